@@ -1,0 +1,58 @@
+"""shellguide: whole-body guidance of serial robots through passive link shells (pHRI).
+
+Quick use::
+
+    import numpy as np
+    import shellguide as sg
+
+    robot = sg.load_robot("configs/robot_5dof.yaml")
+    ctrl = sg.Controller(robot, solver="qp")
+    out = ctrl.step(np.zeros(5), {"link3": np.array([0.01, 0.0, 0.0])}, dt=0.001)
+    out.qdot, out.info
+
+Twists are ordered [linear; angular] throughout (Pinocchio's order); see docs/conventions.md.
+"""
+
+from shellguide.controller import SOLVERS, Controller, ControllerConfig, StepInfo, StepResult
+from shellguide.errors import ConfigError, ShellguideError, SingularMatrixError
+from shellguide.kinematics import (
+    ShellKinematics,
+    selected_reduced_jacobian,
+    shell_jacobian,
+    split_rotation_translation,
+)
+from shellguide.limits import AccelerationLimit, LimitSet, PositionLimit, VelocityLimit
+from shellguide.robot import Robot, load_robot, robot_from_config
+from shellguide.shells import Shell, reduction_matrix, selection_matrix
+from shellguide.tasks import PostureTask, ShellTask, TaskTerm
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "SOLVERS",
+    "AccelerationLimit",
+    "ConfigError",
+    "Controller",
+    "ControllerConfig",
+    "LimitSet",
+    "PositionLimit",
+    "PostureTask",
+    "Robot",
+    "Shell",
+    "ShellKinematics",
+    "ShellTask",
+    "ShellguideError",
+    "SingularMatrixError",
+    "StepInfo",
+    "StepResult",
+    "TaskTerm",
+    "VelocityLimit",
+    "__version__",
+    "load_robot",
+    "reduction_matrix",
+    "robot_from_config",
+    "selected_reduced_jacobian",
+    "selection_matrix",
+    "shell_jacobian",
+    "split_rotation_translation",
+]

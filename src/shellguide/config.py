@@ -1,0 +1,243 @@
+"""Schema of robot configuration files (YAML), validated with pydantic.
+
+A robot file describes the kinematics either as rows of Denavit-Hartenberg parameters in the
+paper's distal convention (Table 1) or as a URDF file, the joint limits (Table 2) and the
+shells. Numbers may be written as arithmetic on ``pi`` (``pi/2``, ``4*pi/3``).
+
+Every problem is reported as a :class:`~shellguide.errors.ConfigError` naming the file, the
+field path and what would be valid.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Annotated, Any, Literal, TypeVar
+
+import yaml
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+
+from shellguide.errors import ConfigError
+
+__all__ = [
+    "DHRow",
+    "JointSpec",
+    "RobotFile",
+    "ShellSpec",
+    "load_yaml",
+    "parse_number",
+    "validate_file",
+]
+
+_BINARY: dict[type[ast.operator], Callable[[float, float], float]] = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
+
+
+def _eval_node(node: ast.AST) -> float:
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+        if isinstance(node.value, bool):
+            raise ValueError("booleans are not numbers")
+        return float(node.value)
+    if isinstance(node, ast.Name) and node.id == "pi":
+        return math.pi
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        value = _eval_node(node.operand)
+        return -value if isinstance(node.op, ast.USub) else value
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+        return _BINARY[type(node.op)](_eval_node(node.left), _eval_node(node.right))
+    raise ValueError("only numbers, 'pi', + - * / ** and parentheses are allowed")
+
+
+def parse_number(value: Any) -> Any:
+    """Turn ``"pi/2"``-style strings into floats; leave other values to pydantic."""
+    if isinstance(value, bool):
+        raise ValueError("expected a number, got a boolean")
+    if isinstance(value, str):
+        try:
+            tree = ast.parse(value.strip(), mode="eval")
+            result = _eval_node(tree.body)
+        except (SyntaxError, ValueError, ZeroDivisionError) as exc:
+            raise ValueError(
+                f"expected a number or an expression such as 'pi/2', got {value!r} ({exc})"
+            ) from None
+        return result
+    return value
+
+
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError("must be finite")
+    return value
+
+
+Number = Annotated[float, BeforeValidator(parse_number)]
+FiniteNumber = Annotated[float, BeforeValidator(parse_number), Field(allow_inf_nan=False)]
+PositiveNumber = Annotated[float, BeforeValidator(parse_number), Field(gt=0, allow_inf_nan=False)]
+NonNegativeNumber = Annotated[
+    float, BeforeValidator(parse_number), Field(ge=0, allow_inf_nan=False)
+]
+Vector3 = tuple[FiniteNumber, FiniteNumber, FiniteNumber]
+
+DofName = Literal["tx", "ty", "tz", "rx", "ry", "rz"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class DHRow(_Strict):
+    """One row of Table 1: frame i to i+1 is ``Rz(theta_i) Tz(b_i) Tx(a_i) Rx(alpha_i)``.
+
+    ``theta_i = q_i + theta_offset``.
+    """
+
+    a: FiniteNumber = 0.0
+    b: FiniteNumber = 0.0
+    alpha: FiniteNumber = 0.0
+    theta_offset: FiniteNumber = 0.0
+
+
+class JointSpec(_Strict):
+    """Limits of one joint (Table 2). Units: rad/s, rad/s^2, rad."""
+
+    name: str
+    velocity_limit: PositiveNumber | None = None
+    acceleration_limit: PositiveNumber | None = None
+    position_limit: tuple[FiniteNumber, FiniteNumber] | None = None
+
+    @model_validator(mode="after")
+    def _ordered(self) -> JointSpec:
+        if self.position_limit is not None and self.position_limit[0] >= self.position_limit[1]:
+            raise ValueError("position_limit must be [lower, upper] with lower < upper")
+        return self
+
+
+class ShellSpec(_Strict):
+    """A passive shell on a link.
+
+    The shell frame has its origin at ``point`` (link frame, m) and its z axis along ``axis``
+    (the link's axis, link frame). Its DOFs select rows of the twist in that frame (the
+    selection matrix S of eq. 21); ``reacting_joints`` lists the joints that respond to it (the
+    reduction matrix R of eq. 22; default: every joint up to the link).
+    """
+
+    name: str
+    link: str
+    point: Vector3 | None = None
+    axis: Vector3 = (0.0, 0.0, 1.0)
+    dofs: list[DofName] = Field(default_factory=lambda: ["tx", "ty", "rz"], min_length=1)
+    reacting_joints: list[str] | None = None
+    gain_translation: PositiveNumber = 50.0
+    gain_rotation: PositiveNumber = 50.0
+    range_translation: PositiveNumber = 0.04
+    range_rotation: PositiveNumber = 0.35
+    deadband_translation: NonNegativeNumber = 1e-4
+    deadband_rotation: NonNegativeNumber = 1e-3
+    hold: bool = False
+    direct_rotation_joint: str | None = None
+    weight_translation: NonNegativeNumber = 1.0
+    weight_rotation: NonNegativeNumber = 1.0
+
+    @model_validator(mode="after")
+    def _check(self) -> ShellSpec:
+        if len(set(self.dofs)) != len(self.dofs):
+            raise ValueError(f"dofs must not repeat a DOF, got {self.dofs}")
+        if math.fsum(c * c for c in self.axis) < 1e-12:
+            raise ValueError("axis must be a non-zero vector")
+        return self
+
+
+class RobotFile(_Strict):
+    """Top level of a robot configuration file.
+
+    Exactly one of ``dh`` (Table 1 rows) and ``urdf`` (a path, relative to the YAML file) is
+    given. ``joints`` gives limits: for DH robots one entry per row, in order; for URDF robots
+    any subset, by name, overriding the URDF (which has no acceleration limits, hence
+    ``default_acceleration_limit``).
+    """
+
+    name: str = "robot"
+    dh: list[DHRow] | None = Field(default=None, min_length=1)
+    urdf: str | None = None
+    joints: list[JointSpec] = Field(default_factory=list)
+    default_velocity_limit: PositiveNumber | None = None
+    default_acceleration_limit: PositiveNumber | None = None
+    shells: list[ShellSpec] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _one_kinematics(self) -> RobotFile:
+        if (self.dh is None) == (self.urdf is None):
+            raise ValueError("give exactly one of 'dh' (a list of DH rows) and 'urdf' (a path)")
+        names = [j.name for j in self.joints]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"joint names must be unique, repeated: {sorted(dup)}")
+        shell_names = [s.name for s in self.shells]
+        dup = {n for n in shell_names if shell_names.count(n) > 1}
+        if dup:
+            raise ValueError(f"shell names must be unique, repeated: {sorted(dup)}")
+        return self
+
+
+def load_yaml(path: str | Path) -> Any:
+    """Read a YAML file, turning I/O and syntax problems into :class:`ConfigError`."""
+    p = Path(path)
+    if not p.exists():
+        raise ConfigError(p, [((), "file not found")])
+    if not p.is_file():
+        raise ConfigError(p, [((), "is not a regular file")])
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(p, [((), f"cannot be read ({exc})")]) from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError(p, [((), f"malformed YAML{where}: {problem}")]) from None
+
+
+M = TypeVar("M", bound=BaseModel)
+
+
+def _describe(err: Mapping[str, Any]) -> str:
+    kind = err.get("type", "")
+    msg = str(err.get("msg", "invalid"))
+    if kind == "extra_forbidden":
+        return "unknown key (check the spelling; see docs/configuration.md for valid keys)"
+    if kind == "missing":
+        return "required field is missing"
+    if kind.startswith("too_short") or kind.startswith("too_long"):
+        return msg
+    given = err.get("input")
+    if given is not None and not isinstance(given, (dict, list)):
+        return f"{msg} (got {given!r})"
+    return msg
+
+
+def validate_file(model: type[M], data: Any, file: str | Path | None) -> M:
+    """Validate ``data`` against ``model``; errors become a :class:`ConfigError`."""
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(file, [((), f"expected a mapping at the top level, got {type(data).__name__}")])
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        problems = []
+        for err in exc.errors():
+            loc = [p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))]
+            # pydantic adds the union branch or the Literal name to the path: drop those tags.
+            loc = [p for p in loc if p not in ("tuple[float, float, float]",)]
+            problems.append((loc, _describe(err)))
+        raise ConfigError(file, problems) from None

@@ -1,0 +1,491 @@
+"""One control tick: shell readings to a joint-velocity command inside the hard limits.
+
+Fallback chain (``StepInfo.fallback`` says when it was used):
+
+1. the requested solver (the QP on its back-end, or a closed-form strategy followed by the
+   limiter);
+2. if it fails (a back-end error, an infeasible or inaccurate QP, a singular matrix for
+   ``inverse``/``pseudo_inverse``, a non-finite result, or the QP over its time budget): the
+   fallback closed-form strategy (default damped least squares), limited to the box;
+3. if that fails too: no demand, i.e. the command in the box closest to rest (the robot
+   decelerates as fast as its acceleration limits allow).
+
+Whatever the inputs, the command returned is finite and inside the box of
+:class:`shellguide.limits.LimitSet` (exactly: it is clipped to it last).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from shellguide.kinematics import ShellKinematics
+from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
+from shellguide.robot import Robot
+from shellguide.solvers.closed_form import STRATEGIES, ClosedFormParameters, ClosedFormSolver
+from shellguide.solvers.limiting import LIMITERS, limit_to_box
+from shellguide.solvers.qp import QPSolver, available_backends
+from shellguide.tasks import PostureTask, ShellTask, TaskTerm
+
+__all__ = ["SOLVERS", "Controller", "ControllerConfig", "StepInfo", "StepResult"]
+
+Array = NDArray[np.float64]
+
+#: Every value ``solver=`` accepts.
+SOLVERS: tuple[str, ...] = ("qp", *sorted(STRATEGIES))
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Controller parameters (all have the documented defaults of docs/conventions.md).
+
+    Attributes
+    ----------
+    solver
+        ``"qp"`` or a closed-form strategy: ``inverse``, ``pseudo_inverse``, ``dls``,
+        ``jacobian_transpose``, ``svd``, ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+    backend
+        QP back-end (``daqp``, ``proxqp``, ``osqp``, ``quadprog``, ...).
+    damping
+        ``lambda^2``: damping of eqs. 9/19/29 and the QP's regularisation (paper: 0.1).
+    weights
+        Per-shell QP weights ``{shell: (translation, rotation)}`` overriding the robot file.
+    direct_rotations
+        Map each shell's rotation reading to its aligned joint (eq. 28).
+    direct_rotation_gain
+        ``eta`` of eq. 28 (1/s); default: each shell's rotation gain.
+    split_rotation_translation
+        Closed form only: solve rotation and translation separately and sum (eqs. 25-27);
+        ``False`` solves the stacked ``W_i`` of eq. 23.
+    limiter
+        How closed-form outputs are brought inside the limits: ``"clip"`` per joint or
+        ``"scale"`` (direction-keeping, falls back to clipping).
+    fallback
+        Closed-form strategy used when the requested solver fails.
+    sigma0, svd_tolerance, gamma_max
+        Variable-damping threshold (eq. 29), zero threshold of eq. 17, SDLS clamp (rad/s).
+    position_limit_gain
+        Fraction of the distance to a position limit one tick may cover.
+    posture_weight, posture_gain, posture_reference
+        Optional low-weight posture task of the QP (weight 0 disables it).
+    time_budget
+        Optional QP solve budget in seconds; a slower solve is replaced by the fallback.
+    input_timeout
+        Optional: a shell whose last fresh reading is older than this (s) makes no demand;
+        when no shell has a fresh reading, the robot decelerates to rest.
+    bound_tolerance
+        A QP solution is accepted if within this of the box (rad/s), then clipped exactly.
+    """
+
+    solver: str = "qp"
+    backend: str = "daqp"
+    damping: float = 0.1
+    weights: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    direct_rotations: bool = False
+    direct_rotation_gain: float | None = None
+    split_rotation_translation: bool = True
+    limiter: Literal["clip", "scale"] = "clip"
+    fallback: str = "dls"
+    sigma0: float = 1.0
+    svd_tolerance: float = 1e-6
+    gamma_max: float = math.pi / 4
+    position_limit_gain: float = 0.5
+    posture_weight: float = 0.0
+    posture_gain: float = 1.0
+    posture_reference: Sequence[float] | None = None
+    time_budget: float | None = None
+    input_timeout: float | None = None
+    bound_tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {list(SOLVERS)}, got {self.solver!r}")
+        if self.fallback not in STRATEGIES or self.fallback in ("inverse", "pseudo_inverse"):
+            valid = sorted(set(STRATEGIES) - {"inverse", "pseudo_inverse"})
+            raise ValueError(f"fallback must be a strategy that never fails: {valid}, got {self.fallback!r}")
+        if self.limiter not in LIMITERS:
+            raise ValueError(f"limiter must be one of {list(LIMITERS)}, got {self.limiter!r}")
+        for name in ("damping", "svd_tolerance", "posture_weight", "bound_tolerance"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        for name in ("sigma0", "gamma_max", "posture_gain"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if not 0.0 < self.position_limit_gain <= 1.0:
+            raise ValueError(f"position_limit_gain must be in (0, 1], got {self.position_limit_gain!r}")
+        for name in ("time_budget", "input_timeout", "direct_rotation_gain"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be None or a finite number > 0, got {v!r}")
+        for shell, w in self.weights.items():
+            if len(w) != 2 or not all(math.isfinite(x) and x >= 0 for x in w):
+                raise ValueError(
+                    f"weights[{shell!r}] must be (translation, rotation), two finite numbers >= 0; got {w!r}"
+                )
+
+
+@dataclass(frozen=True, slots=True)
+class StepInfo:
+    """Diagnostics of one tick.
+
+    Attributes
+    ----------
+    solver
+        What produced the command: ``"qp/<backend>"``, a strategy name, or ``"rest"``.
+    requested
+        The solver that was asked for.
+    status
+        The solver's status text (``"solved"`` or why it failed).
+    fallback
+        Whether the command came from the fallback chain.
+    fallback_reason
+        Why the requested solver's answer was not used.
+    limiter
+        For closed-form commands: ``"none"``, ``"clip"``, ``"scale"`` or ``"scale->clip"``.
+    active_limits
+        ``"<joint>:<limit>_<lower|upper>"`` for each bound the command touches.
+    flags
+        Input problems handled this tick: ``reading_nonfinite:<shell>``,
+        ``reading_clamped:<shell>``, ``no_reading:<shell>``, ``reading_stale:<shell>``,
+        ``input_timeout``, ``q_nonfinite``, ``<limit>_unreachable:<joint>`` (the previous
+        command is outside today's box: decelerating at the acceleration limit).
+    active_tasks
+        Task terms that made a demand.
+    solve_time
+        Seconds spent in the solver (QP or closed form) this tick.
+    """
+
+    solver: str
+    requested: str
+    status: str
+    fallback: bool
+    fallback_reason: str | None
+    limiter: str
+    active_limits: tuple[str, ...]
+    flags: tuple[str, ...]
+    active_tasks: tuple[str, ...]
+    solve_time: float
+
+
+@dataclass(frozen=True, slots=True)
+class StepResult:
+    """Output of :meth:`Controller.step`: ``qdot`` (nv,) to command, and ``info``."""
+
+    qdot: Array
+    info: StepInfo
+
+
+class Controller:
+    """Shell guidance controller: one :meth:`step` per control tick.
+
+    Parameters
+    ----------
+    robot
+        The robot (see :func:`shellguide.load_robot`).
+    solver
+        Shortcut for ``config.solver``.
+    config
+        Parameters; keyword arguments override its fields.
+
+    Examples
+    --------
+    >>> ctrl = Controller(robot, solver="qp")               # doctest: +SKIP
+    >>> out = ctrl.step(q, {"link3": [0.01, 0.0, 0.0]}, dt=0.001)  # doctest: +SKIP
+    >>> out.qdot, out.info.solver                           # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        solver: str | None = None,
+        config: ControllerConfig | None = None,
+        **overrides: Any,
+    ) -> None:
+        config = config or ControllerConfig()
+        valid = {f.name for f in fields(ControllerConfig)}
+        unknown = set(overrides) - valid
+        if unknown:
+            raise ValueError(f"unknown controller parameter(s) {sorted(unknown)}; valid: {sorted(valid)}")
+        if solver is not None:
+            overrides["solver"] = solver
+        self.config = replace(config, **overrides) if overrides else config
+        cfg = self.config
+        for shell in cfg.weights:
+            robot.shell(shell)  # ValueError naming the valid shells
+        if cfg.solver == "qp" and cfg.backend not in available_backends():
+            raise ValueError(
+                f"QP back-end {cfg.backend!r} is not installed; available: {available_backends()}"
+            )
+        self.robot = robot
+        nv = robot.nv
+        self.nv = nv
+        self.kinematics = ShellKinematics(robot)
+        self.shell_tasks: dict[str, ShellTask] = {}
+        for name, shell in robot.shells.items():
+            w = cfg.weights.get(name)
+            self.shell_tasks[name] = ShellTask(
+                shell, nv,
+                weight_translation=None if w is None else w[0],
+                weight_rotation=None if w is None else w[1],
+                direct_rotation=cfg.direct_rotations,
+                direct_rotation_gain=cfg.direct_rotation_gain,
+            )
+        self.terms: list[TaskTerm] = [t for task in self.shell_tasks.values() for t in task.terms]
+        self.posture: PostureTask | None = None
+        if cfg.posture_weight > 0:
+            ref = robot.neutral() if cfg.posture_reference is None else np.asarray(cfg.posture_reference, float)
+            if ref.shape != (robot.nq,):
+                raise ValueError(f"posture_reference must have {robot.nq} entries, got shape {ref.shape}")
+            self.posture = PostureTask(nv, cfg.posture_weight, cfg.posture_gain, ref)
+            self.terms.append(self.posture)
+        self._groups = [task.terms for task in self.shell_tasks.values()]
+        limits: list[Limit] = [
+            AccelerationLimit(robot.acceleration_limit),
+            VelocityLimit(robot.velocity_limit),
+        ]
+        if robot.position_lower is not None and robot.position_upper is not None:
+            limits.append(PositionLimit(robot.position_lower, robot.position_upper,
+                                        robot.acceleration_limit, cfg.position_limit_gain))
+        self.limits = LimitSet(limits)
+        params = ClosedFormParameters(cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max)
+        split = cfg.split_rotation_translation
+        self.closed_form = (
+            None if cfg.solver == "qp" else ClosedFormSolver(cfg.solver, params, split=split)
+        )
+        self.fallback_solver = ClosedFormSolver(cfg.fallback, params, split=split)
+        self.qp = QPSolver(nv, cfg.backend, cfg.damping) if cfg.solver == "qp" else None
+        self._solver_label = f"qp/{cfg.backend}" if cfg.solver == "qp" else cfg.solver
+        self.qdot_prev = np.zeros(nv)
+        self._buffer = np.zeros(nv)
+        self._readings: dict[str, Array | None] = {}
+        self._clock = 0.0
+        self._last_fresh: dict[str, float] = {}
+
+    # ------------------------------------------------------------------ public API
+    def reset(self, qdot: ArrayLike | None = None) -> None:
+        """Forget the previous command (acceleration limits are relative to it).
+
+        ``qdot`` is the joint velocity the robot has now (default: at rest).
+        """
+        if qdot is None:
+            self.qdot_prev[:] = 0.0
+        else:
+            arr = np.asarray(qdot, dtype=np.float64)
+            if arr.shape != (self.nv,) or not np.all(np.isfinite(arr)):
+                raise ValueError(f"qdot must be a finite array of shape ({self.nv},), got {arr!r}")
+            self.qdot_prev[:] = arr
+        self._clock = 0.0
+        self._last_fresh.clear()
+
+    def step(
+        self,
+        q: ArrayLike,
+        readings: Mapping[str, ArrayLike | None] | None,
+        dt: float,
+        *,
+        now: float | None = None,
+        stamps: Mapping[str, float] | None = None,
+    ) -> StepResult:
+        """Compute the joint-velocity command for one tick.
+
+        Parameters
+        ----------
+        q
+            Joint configuration, shape ``(nq,)``.
+        readings
+            Shell readings by shell name: the shell's displacement from neutral in its own
+            frame, one entry per DOF in the shell's DOF order (default ``[tx, ty, rz]``, m and
+            rad). A shell left out or given ``None`` makes no demand.
+        dt
+            Control period in seconds (> 0).
+        now, stamps
+            For the input timeout: the current time and, per shell, when its reading was
+            taken (default: now). Without ``now`` the controller's clock advances by ``dt``.
+
+        Raises
+        ------
+        ValueError
+            Wrong shapes, unknown shell names or ``dt <= 0``: programming errors. Numerical
+            trouble never raises: see the fallback chain in the module docstring.
+        """
+        q_arr = self._check_inputs(q, dt)
+        flags: list[str] = []
+        self._clock = self._clock + dt if now is None else float(now)
+        self._sanitise(readings, stamps, flags)
+        q_finite = bool(np.all(np.isfinite(q_arr)))
+        if not q_finite:
+            flags.append("q_nonfinite")
+        lim = self.limits
+        lim.compute(q_arr if q_finite else np.zeros_like(q_arr), self.qdot_prev, dt)
+        for name, joints in lim.conflicts.items():
+            flags.extend(f"{name}_unreachable:{self.robot.joint_names[j]}" for j in joints)
+        lower, upper = lim.lower, lim.upper
+
+        any_active = False
+        if q_finite:
+            self.kinematics.update(q_arr)
+            for name, task in self.shell_tasks.items():
+                task.update(self.kinematics.jacobians[name], self._readings.get(name))
+            if self.posture is not None:
+                self.posture.update(q_arr)
+            any_active = any(t.active for t in self.terms)
+        else:
+            for task in self.shell_tasks.values():
+                task.deactivate()
+
+        fallback_reason: str | None = None
+        limiter = "none"
+        status = "solved"
+        label = self._solver_label
+        t0 = time.perf_counter()
+        qdot: Array | None
+        if not any_active:
+            qdot, label, status = None, "rest", "no demand"
+        elif self.qp is not None:
+            qdot, status = self.qp.solve(self.terms, lower, upper, self.qdot_prev)
+            budget = self.config.time_budget
+            if qdot is None:
+                fallback_reason = status
+            elif not np.all(np.isfinite(qdot)):
+                qdot, fallback_reason = None, "QP returned a non-finite solution"
+            elif (np.any(qdot < lower - self.config.bound_tolerance)
+                  or np.any(qdot > upper + self.config.bound_tolerance)):
+                qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
+            elif budget is not None and time.perf_counter() - t0 > budget:
+                qdot, fallback_reason = None, f"QP solve over its time budget of {budget} s"
+        else:
+            assert self.closed_form is not None
+            qdot, fallback_reason, limiter = self._closed_form(self.closed_form, lower, upper)
+
+        if qdot is None and fallback_reason is not None:
+            qdot, reason2, limiter = self._closed_form(self.fallback_solver, lower, upper)
+            label = self.fallback_solver.name
+            if qdot is None:
+                label, fallback_reason = "rest", f"{fallback_reason}; fallback failed: {reason2}"
+        solve_time = time.perf_counter() - t0
+
+        out = self._buffer
+        if qdot is None:
+            out[:] = 0.0
+        else:
+            out[:] = qdot
+        np.clip(out, lower, upper, out=out)
+        result = out.copy()
+        self.qdot_prev[:] = result
+
+        active = tuple(f"{self.robot.joint_names[j]}:{kind}" for j, kind in lim.active(result))
+        info = StepInfo(
+            solver=label,
+            requested=self._solver_label,
+            status=status,
+            fallback=fallback_reason is not None,
+            fallback_reason=fallback_reason,
+            limiter=limiter,
+            active_limits=active,
+            flags=tuple(flags),
+            active_tasks=tuple(t.name for t in self.terms if t.active),
+            solve_time=solve_time,
+        )
+        return StepResult(result, info)
+
+    # ------------------------------------------------------------------ internals
+    def _closed_form(
+        self, solver: ClosedFormSolver, lower: Array, upper: Array
+    ) -> tuple[Array | None, str | None, str]:
+        try:
+            with np.errstate(all="ignore"):
+                solver.solve(self._groups, self._buffer)
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            return None, f"{solver.name}: {exc}", "none"
+        if not np.all(np.isfinite(self._buffer)):
+            return None, f"{solver.name} returned a non-finite command", "none"
+        qdot, limiter = limit_to_box(self._buffer, lower, upper, self.config.limiter)
+        return qdot, None, limiter
+
+    def _check_inputs(self, q: ArrayLike, dt: float) -> Array:
+        try:
+            q_arr = np.asarray(q, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"q must be an array of {self.robot.nq} numbers, got {q!r}") from None
+        if q_arr.shape != (self.robot.nq,):
+            raise ValueError(f"q must have shape ({self.robot.nq},), got shape {q_arr.shape}")
+        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
+            raise ValueError(f"dt must be a number of seconds > 0, got {dt!r}")
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a finite number of seconds > 0, got {dt!r}")
+        return q_arr
+
+    def _sanitise(
+        self,
+        readings: Mapping[str, ArrayLike | None] | None,
+        stamps: Mapping[str, float] | None,
+        flags: list[str],
+    ) -> None:
+        readings = readings or {}
+        if not isinstance(readings, Mapping):
+            raise ValueError(
+                f"readings must be a mapping of shell name to reading, got {type(readings).__name__}"
+            )
+        for name in readings:
+            if name not in self.shell_tasks:
+                raise ValueError(
+                    f"readings: unknown shell {name!r}; this robot's shells are {sorted(self.shell_tasks)}"
+                )
+        timeout = self.config.input_timeout
+        for name, task in self.shell_tasks.items():
+            value = readings.get(name)
+            shell = task.shell
+            if value is None:
+                self._readings[name] = None
+                flags.append(f"no_reading:{name}")
+                continue
+            try:
+                r = np.array(value, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, got {value!r}"
+                ) from None
+            if r.shape != (shell.n_dofs,):
+                raise ValueError(
+                    f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
+                    f"{list(shell.dofs)}, got shape {r.shape}"
+                )
+            if not np.all(np.isfinite(r)):
+                self._readings[name] = None
+                flags.append(f"reading_nonfinite:{name}")
+                continue
+            if timeout is not None:
+                stamp = self._clock if stamps is None or name not in stamps else float(stamps[name])
+                if not math.isfinite(stamp) or self._clock - stamp > timeout:
+                    self._readings[name] = None
+                    flags.append(f"reading_stale:{name}")
+                    continue
+                self._last_fresh[name] = stamp
+            ti, ri = shell.translation_index, shell.rotation_index
+            clamped = False
+            if ti.size:
+                c = r[ti]
+                norm = float(np.sqrt(c @ c))
+                if norm > shell.range_translation:
+                    r[ti] = c * (shell.range_translation / norm)
+                    clamped = True
+            if ri.size:
+                c = r[ri]
+                if np.any(np.abs(c) > shell.range_rotation):
+                    r[ri] = np.clip(c, -shell.range_rotation, shell.range_rotation)
+                    clamped = True
+            if clamped:
+                flags.append(f"reading_clamped:{name}")
+            self._readings[name] = r
+        if timeout is not None and all(v is None for v in self._readings.values()):
+            newest = max(self._last_fresh.values(), default=-math.inf)
+            if self._clock - newest > timeout:
+                flags.append("input_timeout")

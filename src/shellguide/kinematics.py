@@ -1,0 +1,93 @@
+"""Shell Jacobians (eq. 20) and their selected, reduced and split forms (eqs. 21-24).
+
+All twists are ordered [linear; angular] (see :mod:`shellguide.shells`).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from shellguide.robot import Robot
+from shellguide.shells import DOF_ROWS, Shell
+
+__all__ = [
+    "ShellKinematics",
+    "selected_reduced_jacobian",
+    "shell_jacobian",
+    "split_rotation_translation",
+]
+
+_FRAMES = {"link": pin.LOCAL, "world": pin.LOCAL_WORLD_ALIGNED}
+
+
+def shell_jacobian(
+    robot: Robot, q: NDArray[np.float64], shell: Shell | str, frame: Literal["link", "world"] = "link"
+) -> NDArray[np.float64]:
+    """Jacobian ``J_i`` of eq. 20 at a shell point (6 x nv, twist ordered [linear; angular]).
+
+    Parameters
+    ----------
+    frame
+        ``"link"``: twist of the shell point expressed in the shell frame (the paper's link
+        space, the frame S of eq. 21 selects from). ``"world"``: the same twist expressed in
+        world axes (Pinocchio's LOCAL_WORLD_ALIGNED).
+    """
+    if frame not in _FRAMES:
+        raise ValueError(f"frame must be 'link' or 'world', got {frame!r}")
+    s = robot.shell(shell) if isinstance(shell, str) else shell
+    pin.computeJointJacobians(robot.model, robot.data, np.asarray(q, dtype=np.float64))
+    return np.asarray(pin.getFrameJacobian(robot.model, robot.data, s.frame_id, _FRAMES[frame]))
+
+
+def selected_reduced_jacobian(J: NDArray[np.float64], shell: Shell) -> NDArray[np.float64]:
+    """``W_i = S_i J_i R_i`` (eq. 23): the shell's DOF rows and its reacting joints' columns.
+
+    ``J`` is the link-frame Jacobian of :func:`shell_jacobian`; the result is ``ell_i x k_i``
+    with rows in the shell's DOF order.
+    """
+    rows = np.array([DOF_ROWS[d] for d in shell.dofs], dtype=np.intp)
+    return np.asarray(J[np.ix_(rows, shell.reacting)])
+
+
+def split_rotation_translation(
+    J: NDArray[np.float64], shell: Shell
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(W_ir, W_it)`` of eq. 24: rotational and translational rows of ``W_i``."""
+    cols = shell.reacting
+    return (
+        np.asarray(J[np.ix_(shell.rotation_rows, cols)]),
+        np.asarray(J[np.ix_(shell.translation_rows, cols)]),
+    )
+
+
+class ShellKinematics:
+    """One Pinocchio pass per tick for every shell, into preallocated arrays.
+
+    ``update(q)`` runs ``computeJointJacobians`` once, then reads each shell's link-frame
+    Jacobian (eq. 20). The controller owns one instance (with its own ``pin.Data``), so ticks
+    never rebuild the model.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.shells = list(robot.shells.values())
+        self.jacobians: dict[str, NDArray[np.float64]] = {
+            s.name: np.zeros((6, robot.nv)) for s in self.shells
+        }
+
+    def update(self, q: NDArray[np.float64]) -> None:
+        """Compute every shell Jacobian at ``q`` (link frame, [linear; angular])."""
+        pin.computeJointJacobians(self.model, self.data, q)
+        for s in self.shells:
+            self.jacobians[s.name][:] = pin.getFrameJacobian(
+                self.model, self.data, s.frame_id, pin.LOCAL
+            )
+
+    def pose(self, shell: Shell) -> pin.SE3:
+        """World pose of the shell frame at the last ``update``."""
+        return self.data.oMf[shell.frame_id]

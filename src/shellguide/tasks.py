@@ -1,0 +1,203 @@
+"""Tasks: the least-squares terms that the QP and the closed-form strategies share.
+
+A task term asks ``J qdot = t`` over its reacting joints with a weight ``w``. The QP adds
+``w ||J qdot - t||^2`` to its objective (:meth:`TaskTerm.compute_qp_objective`); the closed-form
+strategies solve each term on its own with ``J`` restricted to the reacting joints and sum the
+solutions (eq. 27). A shell gives two terms, its rotation and its translation (eqs. 24-26),
+because they have different units and scales.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shellguide.shells import Shell
+
+__all__ = ["PostureTask", "ShellTask", "TaskTerm"]
+
+
+class TaskTerm:
+    """One weighted least-squares term ``w ||J qdot - t||^2``.
+
+    Attributes
+    ----------
+    name
+        ``"<shell>.translation"``, ``"<shell>.rotation"`` or ``"posture"``.
+    jacobian
+        ``J`` (m x nv). Columns of joints that do not react are zero (``J R R^T``, eq. 22).
+    target
+        ``t`` (m,), the desired selected twist (eq. 23) or joint velocity.
+    weight
+        ``w >= 0``.
+    reacting
+        Velocity indices of the joints this term may move (R of eq. 22).
+    active
+        Whether the term makes a demand this tick. An inactive term is left out of both the QP
+        and the closed-form sum.
+    direct
+        The term is a joint-velocity assignment (``J`` selects joints): closed-form strategies
+        assign ``t`` instead of inverting (direct rotations, eq. 28).
+    qp_only
+        The closed-form strategies ignore this term (the posture task).
+    """
+
+    __slots__ = ("active", "direct", "jacobian", "name", "qp_only", "reacting", "target", "weight")
+
+    def __init__(
+        self,
+        name: str,
+        m: int,
+        nv: int,
+        reacting: Sequence[int] | NDArray[np.intp],
+        weight: float,
+        *,
+        direct: bool = False,
+        qp_only: bool = False,
+    ) -> None:
+        self.name = name
+        self.jacobian = np.zeros((m, nv))
+        self.target = np.zeros(m)
+        self.weight = float(weight)
+        self.reacting = np.asarray(reacting, dtype=np.intp)
+        self.active = False
+        self.direct = direct
+        self.qp_only = qp_only
+
+    def compute_error(self) -> NDArray[np.float64]:
+        """The target ``t`` (the demanded selected twist)."""
+        return self.target
+
+    def compute_jacobian(self) -> NDArray[np.float64]:
+        """The term's Jacobian ``J`` (full width, non-reacting columns zero)."""
+        return self.jacobian
+
+    def reduced_jacobian(self) -> NDArray[np.float64]:
+        """``J R`` (m x k): only the reacting joints' columns (``W`` of eq. 23)."""
+        return self.jacobian[:, self.reacting]
+
+    def compute_qp_objective(self, H: NDArray[np.float64], g: NDArray[np.float64]) -> None:
+        """Add ``w J^T J`` to ``H`` and ``-w J^T t`` to ``g`` in place (if active).
+
+        With the QP written as ``min 1/2 x^T H x + g^T x``, this is ``w ||J x - t||^2`` up to a
+        constant and a factor 2 common to every term.
+        """
+        if not self.active or self.weight == 0.0:
+            return
+        J = self.jacobian
+        H += self.weight * (J.T @ J)
+        g -= self.weight * (J.T @ self.target)
+
+
+class ShellTask:
+    """The task of one shell: a translation term and a rotation term (eqs. 24-26).
+
+    The reading (shell displacement from neutral, shell frame) becomes a desired link twist
+    ``t = gain * reading``. A part whose reading norm is within its deadband makes no demand
+    (the term is inactive), unless the shell is configured as a hold task, in which case it asks
+    the link to stay still along that part.
+
+    Parameters
+    ----------
+    shell
+        The shell.
+    nv
+        Number of joint velocities.
+    weight_translation, weight_rotation
+        QP weights of the two terms (default: the shell's configured weights).
+    direct_rotation
+        Map the rotational reading straight to the shell's aligned joint, eq. 28:
+        ``qdot_j = eta * r``; the translation then reacts with the preceding joints only.
+    direct_rotation_gain
+        ``eta`` of eq. 28 (1/s); default: the shell's rotation gain.
+    """
+
+    def __init__(
+        self,
+        shell: Shell,
+        nv: int,
+        *,
+        weight_translation: float | None = None,
+        weight_rotation: float | None = None,
+        direct_rotation: bool = False,
+        direct_rotation_gain: float | None = None,
+    ) -> None:
+        self.shell = shell
+        w_t = shell.weight_translation if weight_translation is None else weight_translation
+        w_r = shell.weight_rotation if weight_rotation is None else weight_rotation
+        self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
+        self.eta = shell.gain_rotation if direct_rotation_gain is None else direct_rotation_gain
+        reacting_t = shell.reacting
+        if self.direct_rotation:
+            reacting_t = np.array(
+                [j for j in shell.reacting if j != shell.direct_rotation_joint], dtype=np.intp
+            )
+        self.translation = TaskTerm(
+            f"{shell.name}.translation", len(shell.translation_rows), nv, reacting_t, w_t
+        )
+        if self.direct_rotation:
+            assert shell.direct_rotation_joint is not None
+            j = shell.direct_rotation_joint
+            self.rotation = TaskTerm(
+                f"{shell.name}.rotation", len(shell.rotation_rows), nv, [j], w_r, direct=True
+            )
+            self.rotation.jacobian[:, j] = 1.0
+        else:
+            self.rotation = TaskTerm(
+                f"{shell.name}.rotation", len(shell.rotation_rows), nv, shell.reacting, w_r
+            )
+        self._ix_t = np.ix_(shell.translation_rows, self.translation.reacting)
+        self._ix_r = np.ix_(shell.rotation_rows, self.rotation.reacting)
+        self.terms = (self.rotation, self.translation)
+
+    def deactivate(self) -> None:
+        """Make no demand this tick (no reading, or a reading that could not be used)."""
+        self.translation.active = False
+        self.rotation.active = False
+
+    def update(self, J_local: NDArray[np.float64], reading: NDArray[np.float64] | None) -> None:
+        """Refresh both terms from the shell Jacobian (link frame) and a sanitised reading."""
+        s = self.shell
+        if reading is None:
+            self.deactivate()
+            return
+        tr = self.translation
+        if tr.target.size:
+            c = reading[s.translation_index]
+            pushed = float(np.sqrt(c @ c)) > s.deadband_translation
+            tr.active = pushed or s.hold
+            if tr.active:
+                tr.jacobian[:, tr.reacting] = J_local[self._ix_t]
+                np.multiply(c, s.gain_translation if pushed else 0.0, out=tr.target)
+        rot = self.rotation
+        if rot.target.size:
+            c = reading[s.rotation_index]
+            pushed = float(np.sqrt(c @ c)) > s.deadband_rotation
+            rot.active = pushed or s.hold
+            if rot.active:
+                gain = self.eta if self.direct_rotation else s.gain_rotation
+                if not self.direct_rotation:
+                    rot.jacobian[:, rot.reacting] = J_local[self._ix_r]
+                np.multiply(c, gain if pushed else 0.0, out=rot.target)
+
+
+class PostureTask(TaskTerm):
+    """Low-weight joint-space regularisation towards a reference posture (QP only).
+
+    Term ``w ||qdot - k (q_ref - q)||^2``: with a small ``w`` it uses redundancy to drift back to
+    ``q_ref`` without disturbing the shell tasks.
+    """
+
+    def __init__(self, nv: int, weight: float, gain: float, reference: NDArray[np.float64]) -> None:
+        super().__init__("posture", nv, nv, np.arange(nv), weight, qp_only=True)
+        self.jacobian[:] = np.eye(nv)
+        self.gain = float(gain)
+        self.reference = np.asarray(reference, dtype=np.float64).copy()
+
+    def update(self, q: NDArray[np.float64]) -> None:
+        """Refresh the target from the current configuration."""
+        self.active = self.weight > 0.0
+        np.subtract(self.reference, q, out=self.target)
+        self.target *= self.gain
