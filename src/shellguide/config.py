@@ -84,9 +84,11 @@ PositiveNumber = Annotated[float, BeforeValidator(parse_number), Field(gt=0, all
 NonNegativeNumber = Annotated[
     float, BeforeValidator(parse_number), Field(ge=0, allow_inf_nan=False)
 ]
-Vector3 = tuple[FiniteNumber, FiniteNumber, FiniteNumber]
+Vector3 = Annotated[list[FiniteNumber], Field(min_length=3, max_length=3)]
+Interval = Annotated[list[FiniteNumber], Field(min_length=2, max_length=2)]
 
 DofName = Literal["tx", "ty", "tz", "rx", "ry", "rz"]
+_DEFAULT_DOFS: tuple[DofName, ...] = ("tx", "ty", "rz")
 
 
 class _Strict(BaseModel):
@@ -111,7 +113,7 @@ class JointSpec(_Strict):
     name: str
     velocity_limit: PositiveNumber | None = None
     acceleration_limit: PositiveNumber | None = None
-    position_limit: tuple[FiniteNumber, FiniteNumber] | None = None
+    position_limit: Interval | None = None
 
     @model_validator(mode="after")
     def _ordered(self) -> JointSpec:
@@ -132,8 +134,8 @@ class ShellSpec(_Strict):
     name: str
     link: str
     point: Vector3 | None = None
-    axis: Vector3 = (0.0, 0.0, 1.0)
-    dofs: list[DofName] = Field(default_factory=lambda: ["tx", "ty", "rz"], min_length=1)
+    axis: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    dofs: list[DofName] = Field(default_factory=lambda: list(_DEFAULT_DOFS), min_length=1)
     reacting_joints: list[str] | None = None
     gain_translation: PositiveNumber = 50.0
     gain_rotation: PositiveNumber = 50.0
@@ -217,8 +219,12 @@ def _describe(err: Mapping[str, Any]) -> str:
         return "unknown key (check the spelling; see docs/configuration.md for valid keys)"
     if kind == "missing":
         return "required field is missing"
-    if kind.startswith("too_short") or kind.startswith("too_long"):
-        return msg
+    if kind in ("too_short", "too_long"):
+        ctx = err.get("ctx") or {}
+        n = ctx.get("min_length") if kind == "too_short" else ctx.get("max_length")
+        got = ctx.get("actual_length")
+        bound = "at least" if kind == "too_short" else "at most"
+        return f"wrong length: expected {bound} {n} values, got {got}"
     given = err.get("input")
     if given is not None and not isinstance(given, (dict, list)):
         return f"{msg} (got {given!r})"
@@ -230,14 +236,18 @@ def validate_file(model: type[M], data: Any, file: str | Path | None) -> M:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(file, [((), f"expected a mapping at the top level, got {type(data).__name__}")])
+        raise ConfigError(
+            file, [((), f"expected a mapping at the top level, got {type(data).__name__}")]
+        )
     try:
         return model.model_validate(data)
     except ValidationError as exc:
         problems = []
         for err in exc.errors():
             loc = [p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))]
-            # pydantic adds the union branch or the Literal name to the path: drop those tags.
-            loc = [p for p in loc if p not in ("tuple[float, float, float]",)]
+            # pydantic adds union branch tags such as 'list[...]' to the path: drop them.
+            loc = [
+                p for p in loc if not (isinstance(p, str) and ("[" in p or p in ("float", "str")))
+            ]
             problems.append((loc, _describe(err)))
         raise ConfigError(file, problems) from None

@@ -25,7 +25,10 @@ _FRAMES = {"link": pin.LOCAL, "world": pin.LOCAL_WORLD_ALIGNED}
 
 
 def shell_jacobian(
-    robot: Robot, q: NDArray[np.float64], shell: Shell | str, frame: Literal["link", "world"] = "link"
+    robot: Robot,
+    q: NDArray[np.float64],
+    shell: Shell | str,
+    frame: Literal["link", "world"] = "link",
 ) -> NDArray[np.float64]:
     """Jacobian ``J_i`` of eq. 20 at a shell point (6 x nv, twist ordered [linear; angular]).
 

@@ -113,9 +113,7 @@ def load_robot(path: str | Path) -> Robot:
     return robot_from_config(spec, file=p)
 
 
-def robot_from_config(
-    spec: RobotFile | dict[str, Any], *, file: str | Path | None = None
-) -> Robot:
+def robot_from_config(spec: RobotFile | dict[str, Any], *, file: str | Path | None = None) -> Robot:
     """Build a :class:`Robot` from a validated (or raw) configuration."""
     if not isinstance(spec, RobotFile):
         spec = validate_file(RobotFile, spec, file)
@@ -144,7 +142,11 @@ def _limit_arrays(
     by_name = {j.name: (i, j) for i, j in enumerate(spec.joints)}
     for name, (i, _) in by_name.items():
         if name not in joint_names:
-            raise _err(file, ["joints", i, "name"], f"unknown joint {name!r}; joints are {list(joint_names)}")
+            raise _err(
+                file,
+                ["joints", i, "name"],
+                f"unknown joint {name!r}; joints are {list(joint_names)}",
+            )
     vel = np.empty(n)
     acc = np.empty(n)
     lo = np.full(n, -np.inf) if urdf_lower is None else urdf_lower.copy()
@@ -152,7 +154,12 @@ def _limit_arrays(
     for k, name in enumerate(joint_names):
         idx, js = by_name.get(name, (None, None))
         v = js.velocity_limit if js is not None else None
-        if v is None and urdf_velocity is not None and np.isfinite(urdf_velocity[k]) and urdf_velocity[k] > 0:
+        if (
+            v is None
+            and urdf_velocity is not None
+            and np.isfinite(urdf_velocity[k])
+            and urdf_velocity[k] > 0
+        ):
             v = float(urdf_velocity[k])
         if v is None:
             v = spec.default_velocity_limit
@@ -161,11 +168,19 @@ def _limit_arrays(
             a = spec.default_acceleration_limit
         path: list[str | int] = ["joints", idx] if idx is not None else ["joints"]
         if v is None:
-            raise _err(file, [*path, "velocity_limit"] if idx is not None else ["default_velocity_limit"],
-                       f"joint {name!r} has no velocity limit: give a positive number (rad/s)")
+            raise _err(
+                file,
+                [*path, "velocity_limit"] if idx is not None else ["default_velocity_limit"],
+                f"joint {name!r} has no velocity limit: give a positive number (rad/s)",
+            )
         if a is None:
-            raise _err(file, [*path, "acceleration_limit"] if idx is not None else ["default_acceleration_limit"],
-                       f"joint {name!r} has no acceleration limit: give a positive number (rad/s^2)")
+            raise _err(
+                file,
+                [*path, "acceleration_limit"]
+                if idx is not None
+                else ["default_acceleration_limit"],
+                f"joint {name!r} has no acceleration limit: give a positive number (rad/s^2)",
+            )
         vel[k], acc[k] = v, a
         if js is not None and js.position_limit is not None:
             lo[k], hi[k] = js.position_limit
@@ -178,18 +193,36 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
     rows = tuple(DHParameters(r.a, r.b, r.alpha, r.theta_offset) for r in rows_spec)
     n = len(rows)
     if spec.joints and len(spec.joints) != n:
-        raise _err(file, ["joints"], f"a DH robot needs one joint entry per DH row: {n} rows, "
-                   f"{len(spec.joints)} joints")
-    joint_names = [j.name for j in spec.joints] if spec.joints else [f"joint{i + 1}" for i in range(n)]
+        raise _err(
+            file,
+            ["joints"],
+            f"a DH robot needs one joint entry per DH row: {n} rows, {len(spec.joints)} joints",
+        )
+    joint_names = (
+        [j.name for j in spec.joints] if spec.joints else [f"joint{i + 1}" for i in range(n)]
+    )
     link_names = [f"link{i + 1}" for i in range(n)]
     vel, acc, lo, hi = _limit_arrays(spec, joint_names, file)
-    model = build_dh_model(rows, joint_names, link_names, lower=lo, upper=hi, velocity=vel, name=spec.name)
+    model = build_dh_model(
+        rows, joint_names, link_names, lower=lo, upper=hi, velocity=vel, name=spec.name
+    )
     default_points = {
         link_names[i]: np.array([rows[i].a / 2.0, 0.0, rows[i].b / 2.0]) for i in range(n)
     }
     shells = _resolve_shells(model, spec.shells, link_names, joint_names, default_points, file)
-    return Robot(spec.name, model, tuple(joint_names), tuple(link_names), vel, acc, lo, hi,
-                 shells, dh=rows, source=None if file is None else Path(file))
+    return Robot(
+        spec.name,
+        model,
+        tuple(joint_names),
+        tuple(link_names),
+        vel,
+        acc,
+        lo,
+        hi,
+        shells,
+        dh=rows,
+        source=None if file is None else Path(file),
+    )
 
 
 def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
@@ -200,8 +233,12 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with the parser's text
         raise _err(file, ["urdf"], f"{urdf} does not parse as URDF: {str(exc).strip()}") from None
     if model.nq != model.nv or model.njoints < 2:
-        raise _err(file, ["urdf"], f"{urdf}: only serial robots of 1-DOF revolute or prismatic "
-                   "joints are supported (continuous and multi-DOF joints are not)")
+        raise _err(
+            file,
+            ["urdf"],
+            f"{urdf}: only serial robots of 1-DOF revolute or prismatic "
+            "joints are supported (continuous and multi-DOF joints are not)",
+        )
     joint_names = [str(model.names[j]) for j in range(1, model.njoints)]
     link_names = [str(f.name) for f in model.frames if f.type == pin.FrameType.BODY]
     urdf_lo = np.asarray(model.lowerPositionLimit, dtype=float).copy()
@@ -209,8 +246,9 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     # Pinocchio reports +-max float for joints without limits.
     urdf_lo[np.abs(urdf_lo) > 1e10] = -np.inf
     urdf_hi[np.abs(urdf_hi) > 1e10] = np.inf
-    vel, acc, lo, hi = _limit_arrays(spec, joint_names, file,
-                                     np.asarray(model.velocityLimit, dtype=float), urdf_lo, urdf_hi)
+    vel, acc, lo, hi = _limit_arrays(
+        spec, joint_names, file, np.asarray(model.velocityLimit, dtype=float), urdf_lo, urdf_hi
+    )
     default_points: dict[str, NDArray[np.float64]] = {}
     for link in link_names:
         frame = model.frames[model.getFrameId(link)]
@@ -221,12 +259,22 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
         else:
             default_points[link] = np.zeros(3)
     shells = _resolve_shells(model, spec.shells, link_names, joint_names, default_points, file)
-    return Robot(spec.name, model, tuple(joint_names), tuple(link_names), vel, acc, lo, hi,
-                 shells, source=None if file is None else Path(file))
+    return Robot(
+        spec.name,
+        model,
+        tuple(joint_names),
+        tuple(link_names),
+        vel,
+        acc,
+        lo,
+        hi,
+        shells,
+        source=None if file is None else Path(file),
+    )
 
 
 def _axis_rotation(axis: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation (link to shell frame) whose z column is ``axis``; x as close to link x as possible."""
+    """Rotation (link to shell frame) whose z column is ``axis``, x as close to link x as can be."""
     z = axis / np.linalg.norm(axis)
     ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     x = ref - z * (ref @ z)
@@ -247,8 +295,11 @@ def _resolve_shells(
     joint_index = {name: k for k, name in enumerate(joint_names)}
     for i, s in enumerate(specs):
         if s.link not in link_names:
-            raise _err(file, ["shells", i, "link"],
-                       f"unknown link {s.link!r}; valid links are {list(link_names)}")
+            raise _err(
+                file,
+                ["shells", i, "link"],
+                f"unknown link {s.link!r}; valid links are {list(link_names)}",
+            )
         link_frame = model.frames[model.getFrameId(s.link)]
         parent_joint = int(link_frame.parentJoint)
         chain = [int(j) for j in model.supports[parent_joint] if j > 0]
@@ -259,12 +310,18 @@ def _resolve_shells(
             reacting = []
             for k, jn in enumerate(s.reacting_joints):
                 if jn not in joint_index:
-                    raise _err(file, ["shells", i, "reacting_joints", k],
-                               f"unknown joint {jn!r}; valid joints are {list(joint_names)}")
+                    raise _err(
+                        file,
+                        ["shells", i, "reacting_joints", k],
+                        f"unknown joint {jn!r}; valid joints are {list(joint_names)}",
+                    )
                 if joint_index[jn] not in chain_v:
-                    raise _err(file, ["shells", i, "reacting_joints", k],
-                               f"joint {jn!r} does not move link {s.link!r}; joints that do: "
-                               f"{[joint_names[v] for v in chain_v]}")
+                    raise _err(
+                        file,
+                        ["shells", i, "reacting_joints", k],
+                        f"joint {jn!r} does not move link {s.link!r}; joints that do: "
+                        f"{[joint_names[v] for v in chain_v]}",
+                    )
                 reacting.append(joint_index[jn])
             if len(set(reacting)) != len(reacting):
                 raise _err(file, ["shells", i, "reacting_joints"], "a joint is listed twice")
@@ -279,18 +336,32 @@ def _resolve_shells(
         direct: int | None
         if s.direct_rotation_joint is not None:
             if s.direct_rotation_joint not in joint_index:
-                raise _err(file, ["shells", i, "direct_rotation_joint"],
-                           f"unknown joint {s.direct_rotation_joint!r}; valid joints are {list(joint_names)}")
+                raise _err(
+                    file,
+                    ["shells", i, "direct_rotation_joint"],
+                    f"unknown joint {s.direct_rotation_joint!r}; "
+                    f"valid joints are {list(joint_names)}",
+                )
             direct = joint_index[s.direct_rotation_joint]
         else:
             direct = int(model.joints[parent_joint].idx_v) if parent_joint > 0 else None
         shells[s.name] = Shell(
-            name=s.name, link=s.link, frame_id=int(fid), point=point, axis=axis,
-            dofs=tuple(s.dofs), reacting=np.asarray(reacting, dtype=np.intp),
-            gain_translation=s.gain_translation, gain_rotation=s.gain_rotation,
-            range_translation=s.range_translation, range_rotation=s.range_rotation,
-            deadband_translation=s.deadband_translation, deadband_rotation=s.deadband_rotation,
-            hold=s.hold, direct_rotation_joint=direct,
-            weight_translation=s.weight_translation, weight_rotation=s.weight_rotation,
+            name=s.name,
+            link=s.link,
+            frame_id=int(fid),
+            point=point,
+            axis=axis,
+            dofs=tuple(s.dofs),
+            reacting=np.asarray(reacting, dtype=np.intp),
+            gain_translation=s.gain_translation,
+            gain_rotation=s.gain_rotation,
+            range_translation=s.range_translation,
+            range_rotation=s.range_rotation,
+            deadband_translation=s.deadband_translation,
+            deadband_rotation=s.deadband_rotation,
+            hold=s.hold,
+            direct_rotation_joint=direct,
+            weight_translation=s.weight_translation,
+            weight_rotation=s.weight_rotation,
         )
     return shells

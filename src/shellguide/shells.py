@@ -50,7 +50,7 @@ def selection_matrix(dofs: Sequence[str], convention: str = "internal") -> NDArr
 
 
 def reduction_matrix(reacting: Sequence[int], nv: int) -> NDArray[np.float64]:
-    """Reduction matrix R of eq. 22 (``nv x k``): column c is the unit vector of joint reacting[c]."""
+    """Reduction matrix R of eq. 22 (``nv x k``): column c is the unit vector of reacting[c]."""
     R = np.zeros((nv, len(reacting)))
     for c, j in enumerate(reacting):
         R[j, c] = 1.0

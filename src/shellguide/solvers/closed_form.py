@@ -79,7 +79,9 @@ def pseudo_inverse(W: Array, t: Array) -> Array:
         return np.zeros(k)
     s = np.linalg.eigvalsh(G)
     if s[0] <= SINGULAR_RCOND * max(s[-1], 1e-300):
-        raise SingularMatrixError("W is rank deficient; the pseudo-inverse of eqs. 7/8 needs full rank")
+        raise SingularMatrixError(
+            "W is rank deficient; the pseudo-inverse of eqs. 7/8 needs full rank"
+        )
     if m >= k:
         return np.asarray(np.linalg.solve(G, W.T @ t))
     return np.asarray(W.T @ np.linalg.solve(G, t))
@@ -249,7 +251,9 @@ class ClosedFormSolver:
 
     def __init__(self, strategy: str, params: ClosedFormParameters, *, split: bool = True) -> None:
         if strategy not in STRATEGIES:
-            raise ValueError(f"unknown closed-form strategy {strategy!r}; valid: {sorted(STRATEGIES)}")
+            raise ValueError(
+                f"unknown closed-form strategy {strategy!r}; valid: {sorted(STRATEGIES)}"
+            )
         self.name = strategy
         self.strategy = STRATEGIES[strategy]
         self.params = params
