@@ -1,0 +1,158 @@
+"""Command line: ``shellguide run | compare | reproduce``.
+
+* ``shellguide run SCENARIO --out DIR [--method NAME]``: one method (default: the first).
+* ``shellguide compare SCENARIO... --out DIR``: every method each scenario lists, same input.
+* ``shellguide reproduce --out DIR``: the paper's three trajectories (Table 3) with damped
+  least squares, the Jacobian transpose, the variably damped SVD and the QP.
+
+Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
+file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from shellguide.errors import ConfigError
+
+__all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
+
+#: The scenario files ``reproduce`` runs (Table 3), in the repository's ``scenarios/``.
+PAPER_SCENARIOS = ("paper_trajectory1.yaml", "paper_trajectory2.yaml", "paper_trajectory3.yaml")
+
+
+class UsageError(Exception):
+    """A bad command-line argument (exit status 2)."""
+
+
+def _default_scenarios_dir() -> Path:
+    return Path(__file__).resolve().parents[2] / "scenarios"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for documentation and tests)."""
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--out", required=True, type=Path, help="output directory")
+    common.add_argument("--force", action="store_true",
+                        help="write into a non-empty --out (each scenario's results are replaced)")
+    common.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    common.add_argument("--no-progress", action="store_true", help="no progress bar")
+    common.add_argument("--debug", action="store_true", help="show tracebacks")
+
+    parser = argparse.ArgumentParser(
+        prog="shellguide",
+        description="Simulate a person guiding a robot through its link shells and compare "
+        "inverse-kinematics strategies (paper section 6).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", parents=[common], help="run one method of a scenario")
+    run.add_argument("scenario", type=Path)
+    run.add_argument("--method", help="method name (default: the scenario's first method)")
+    cmp_ = sub.add_parser("compare", parents=[common], help="compare every method of scenarios")
+    cmp_.add_argument("scenarios", type=Path, nargs="+")
+    rep = sub.add_parser("reproduce", parents=[common],
+                         help="the paper's three trajectories (Table 3) with dls, Jacobian "
+                         "transpose, variably damped SVD and the QP")
+    rep.add_argument("--scenarios-dir", type=Path, default=None,
+                     help="where the paper_trajectory*.yaml files are (default: the repository's "
+                     "scenarios/)")
+    return parser
+
+
+def _prepare_out(out: Path, force: bool) -> None:
+    from shellguide.io import is_nonempty_dir, remove_stale_staging
+
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: exists and is not a directory")
+    if is_nonempty_dir(out):
+        if not force:
+            raise UsageError(f"--out {out}: directory is not empty; pass --force to replace the "
+                             "results in it (or choose another directory)")
+        remove_stale_staging(out)
+    out.mkdir(parents=True, exist_ok=True)
+
+
+def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-untyped-def]
+    from tqdm import tqdm
+
+    # disable=None: tqdm turns itself off when stderr is not a terminal.
+    return tqdm(total=total, desc=desc, unit="tick", leave=False, file=sys.stderr,
+                disable=None if enabled else True, mininterval=0.2)
+
+
+def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
+    from shellguide.report import format_table, write_results
+    from shellguide.scenario import load_scenario
+    from shellguide.sim.runner import RunResult, run_method
+
+    scenarios = [load_scenario(p) for p in paths]  # every file checked before any work
+    names = [s.name for s in scenarios]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
+    methods_of = {}
+    for s in scenarios:
+        if method is not None and method not in s.methods:
+            raise UsageError(f"--method {method!r}: scenario {s.file} has methods {s.methods}")
+        methods_of[s.name] = [method] if method is not None else (
+            s.methods if args.command != "run" else s.methods[:1])
+    _prepare_out(args.out, args.force)
+    t0 = time.perf_counter()
+    for s in scenarios:
+        results: dict[str, RunResult] = {}
+        for m in methods_of[s.name]:
+            with _progress_bar(s.n_ticks, f"{s.name}/{m}", not args.no_progress) as bar:
+                done = [0]
+
+                def advance(k: int, _bar=bar, _done=done) -> None:  # type: ignore[no-untyped-def]
+                    _bar.update(k - _done[0])
+                    _done[0] = k
+
+                results[m] = run_method(s, m, progress=advance)
+        where = write_results(args.out, s, results, plots=not args.no_plots)
+        print(format_table(s.name, {m: r.summary for m, r in results.items()}))
+        print(f"results: {where}\n")
+    print(f"wall time: {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    if args.command == "run":
+        return _run_scenarios([args.scenario], args, args.method)
+    if args.command == "compare":
+        return _run_scenarios(args.scenarios, args, None)
+    base = args.scenarios_dir or _default_scenarios_dir()
+    paths = [base / name for name in PAPER_SCENARIOS]
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise UsageError(f"paper scenarios not found: {missing}; pass --scenarios-dir")
+    return _run_scenarios(paths, args, None)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``shellguide`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return _dispatch(args)
+    except ConfigError as exc:
+        if args.debug:
+            raise
+        print(f"shellguide: configuration error:\n{exc}", file=sys.stderr)
+        return 2
+    except UsageError as exc:
+        if args.debug:
+            raise
+        print(f"shellguide: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

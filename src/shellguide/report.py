@@ -1,0 +1,214 @@
+"""Results of a comparison on disk: time series (CSV), summary.json, metadata, PNG plots.
+
+Layout of one scenario's directory::
+
+    <out>/<scenario>/
+        summary.json                 the table, keyed by method
+        metadata.json                package versions, scenario hash, command, time
+        timeseries_<method>.csv      one row per tick
+        psi.png                      psi(t) per method (like the paper's Figs. 5-7)
+        joint_velocities.png         qdot_j(t) per method against +-limit
+
+The directory is built under a hidden staging name and swapped in at the end
+(:func:`shellguide.io.staged_directory`), every file written atomically.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import io
+import json
+import math
+import platform
+import sys
+from collections.abc import Mapping, Sequence
+from importlib import metadata as importlib_metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from shellguide.io import atomic_write_bytes, atomic_write_text, staged_directory
+from shellguide.scenario import Scenario
+from shellguide.sim.runner import RunResult
+
+__all__ = [
+    "TABLE_COLUMNS",
+    "format_table",
+    "metadata",
+    "timeseries_csv",
+    "write_results",
+]
+
+_PACKAGES = ("shellguide", "numpy", "pin", "daqp", "proxsuite", "qpsolvers", "pydantic",
+             "matplotlib", "pyyaml", "tqdm")
+
+#: (summary key, column header, format) of the printed table.
+TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
+    ("max_psi_deg", "max psi [deg]", "{:.2f}"),
+    ("mean_psi_deg", "mean psi", "{:.2f}"),
+    ("rms_psi_deg", "RMS psi", "{:.2f}"),
+    ("max_psi_first_stroke_deg", "max psi 1st stroke", "{:.2f}"),
+    ("max_psi_moving_deg", "max psi moving", "{:.2f}"),
+    ("max_deflection_m", "max defl [mm]", "mm"),
+    ("clamps", "clamps", "{:d}"),
+    ("limit_active_share", "limit ticks", "{:.1%}"),
+    ("median_solve_time_us", "median solve [us]", "{:.1f}"),
+    ("p99_solve_time_us", "p99 solve [us]", "{:.1f}"),
+)
+
+
+def _fmt(value: Any, fmt: str) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    if fmt == "mm":
+        return f"{1000.0 * float(value):.1f}"
+    return fmt.format(value)
+
+
+def format_table(scenario: str, summaries: Mapping[str, Mapping[str, Any]]) -> str:
+    """A plain-text table of the comparison (one row per method)."""
+    headers = ["method", *[h for _, h, _ in TABLE_COLUMNS]]
+    rows = [[name, *[_fmt(s.get(k), f) for k, _, f in TABLE_COLUMNS]]
+            for name, s in summaries.items()]
+    widths = [max(len(r[i]) for r in [headers, *rows]) for i in range(len(headers))]
+    line = "  ".join("-" * w for w in widths)
+    head = "  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True))
+    out = [f"scenario {scenario}", head, line]
+    for r in rows:
+        cells = zip(r, widths, strict=True)
+        out.append("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(cells)))
+    return "\n".join(out)
+
+
+def _versions() -> dict[str, str | None]:
+    out: dict[str, str | None] = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = importlib_metadata.version(name)
+        except importlib_metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[str, Any]:
+    """Provenance of a run: versions, scenario and robot files with their hash, command, time."""
+    return {
+        "scenario": scenario.name,
+        "scenario_file": str(scenario.file.resolve()),
+        "robot_file": str(scenario.robot_file),
+        "scenario_sha256": scenario.sha256,
+        "dt": scenario.spec.dt,
+        "duration": scenario.spec.duration,
+        "ticks": scenario.n_ticks,
+        "methods": {m: scenario.configs[m].solver for m in scenario.methods},
+        "command": list(sys.argv if command is None else command),
+        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "platform": platform.platform(),
+        "versions": _versions(),
+    }
+
+
+def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
+    """One row per tick: time, q, qdot, psi, speed, per-shell deflection/force/clamps, limits."""
+    robot = scenario.robot
+    cols: list[tuple[str, np.ndarray[Any, Any]]] = [("t", result.t)]
+    cols += [(f"q_{j}", result.q[:, i]) for i, j in enumerate(robot.joint_names)]
+    cols += [(f"qdot_{j}", result.qdot[:, i]) for i, j in enumerate(robot.joint_names)]
+    cols += [("psi_deg", np.degrees(result.psi)), ("link_speed", result.speed)]
+    for s in result.deflection:
+        cols += [(f"deflection_{s}", result.deflection[s]), (f"rotation_{s}", result.rotation[s]),
+                 (f"spring_force_{s}", result.spring_force[s]), (f"clamps_{s}", result.clamps[s])]
+    cols += [("n_active_limits", result.n_active_limits), ("fallback", result.fallback.astype(int)),
+             ("solve_time", result.solve_time)]
+    buf = io.StringIO()
+    buf.write(",".join(name for name, _ in cols) + "\n")
+    data = np.column_stack([np.asarray(c, dtype=np.float64) for _, c in cols])
+    np.savetxt(buf, data, delimiter=",", fmt="%.9g")
+    return buf.getvalue()
+
+
+def _plot_psi(scenario: Scenario, results: Mapping[str, RunResult], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.0, 3.2), dpi=100)
+    for name, r in results.items():
+        ax.plot(r.t, np.degrees(r.psi), lw=1.0, label=r.summary.get("label", name))
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$\psi$ [deg]")
+    ax.set_title(f"{scenario.name}: angle between link velocity and shell motion")
+    ax.set_xlim(0.0, float(scenario.spec.duration))
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def _plot_velocities(scenario: Scenario, results: Mapping[str, RunResult], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    robot = scenario.robot
+    moving = [j for j in range(robot.nv)
+              if any(np.max(np.abs(r.qdot[:, j])) > 1e-9 for r in results.values())]
+    moving = moving or [0]
+    fig, axes = plt.subplots(len(moving), 1, figsize=(7.0, 1.7 * len(moving) + 0.6), dpi=100,
+                             sharex=True, squeeze=False)
+    for ax, j in zip(axes[:, 0], moving, strict=True):
+        for name, r in results.items():
+            ax.plot(r.t, r.qdot[:, j], lw=0.9, label=r.summary.get("label", name))
+        lim = float(robot.velocity_limit[j])
+        ax.axhline(lim, color="k", ls="--", lw=0.7)
+        ax.axhline(-lim, color="k", ls="--", lw=0.7)
+        ax.set_ylabel(f"{robot.joint_names[j]}\n[rad/s]", fontsize=8)
+        ax.grid(True, lw=0.3)
+    axes[0, 0].set_title(f"{scenario.name}: joint velocities (dashed: limits)")
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def write_results(
+    out_dir: str | Path,
+    scenario: Scenario,
+    results: Mapping[str, RunResult],
+    *,
+    plots: bool = True,
+    command: Sequence[str] | None = None,
+) -> Path:
+    """Write one scenario's results under ``out_dir/<scenario name>`` (all or nothing).
+
+    Returns the scenario's result directory.
+    """
+    final = Path(out_dir) / scenario.name
+    summaries = {name: r.summary for name, r in results.items()}
+    with staged_directory(final) as stage:
+        for name, r in results.items():
+            atomic_write_text(stage / f"timeseries_{name}.csv", timeseries_csv(scenario, r))
+        if plots:
+            _plot_psi(scenario, results, stage / "psi.png")
+            _plot_velocities(scenario, results, stage / "joint_velocities.png")
+        atomic_write_text(stage / "metadata.json",
+                          json.dumps(metadata(scenario, command), indent=2, default=_json_default))
+        atomic_write_text(stage / "summary.json",
+                          json.dumps(summaries, indent=2, default=_json_default, allow_nan=False))
+    return final

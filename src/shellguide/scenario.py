@@ -1,0 +1,426 @@
+"""Schema of scenario files (YAML): a robot, a person's shell inputs and the methods to compare.
+
+A scenario names the robot configuration (path relative to the scenario file), optional
+overrides of its shells (gain, range ``p_max``, reference point...), the initial joint angles,
+the sampling period and duration, the shell inputs of the quasi-Cartesian procedure of
+eqs. 30-33, the base controller parameters, the methods to compare (each a name and controller
+overrides) and the definition of the angle psi (section 6.3). Every field and its default is
+documented in docs/scenarios.md.
+
+Every problem is a :class:`~shellguide.errors.ConfigError` naming the file, the field path and
+what would be valid.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import re
+import typing
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field, field_validator, model_validator
+
+from shellguide.config import (
+    FiniteNumber,
+    NonNegativeNumber,
+    Number,
+    PositiveNumber,
+    RobotFile,
+    Vector3,
+    _Strict,
+    load_yaml,
+    validate_file,
+)
+from shellguide.controller import SOLVERS, ControllerConfig
+from shellguide.errors import ConfigError
+from shellguide.robot import Robot, robot_from_config
+
+__all__ = [
+    "ControllerSpec",
+    "MethodSpec",
+    "PsiSpec",
+    "Scenario",
+    "ScenarioFile",
+    "ShellInputSpec",
+    "ShellOverride",
+    "load_scenario",
+]
+
+
+class ShellOverride(_Strict):
+    """Scenario-level changes to one shell of the robot file (``None`` keeps the robot's value)."""
+
+    point: Vector3 | None = None
+    gain_translation: PositiveNumber | None = None
+    gain_rotation: PositiveNumber | None = None
+    range_translation: PositiveNumber | None = None
+    range_rotation: PositiveNumber | None = None
+    deadband_translation: NonNegativeNumber | None = None
+    deadband_rotation: NonNegativeNumber | None = None
+    hold: bool | None = None
+    weight_translation: NonNegativeNumber | None = None
+    weight_rotation: NonNegativeNumber | None = None
+
+
+class ShellInputSpec(_Strict):
+    """A person moving one shell (eq. 30): ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
+
+    ``direction`` is ``u_d`` in the shell frame (the link frame moved to the shell point, z
+    along the link axis); it must lie in the plane perpendicular to the axis. The optional
+    rotation input turns the shell about the link axis by ``R sin(2 pi f_r (t - start))``.
+    ``stiffness_*`` (N/m, N m/rad) only turn the deflection into a reported spring force.
+    """
+
+    shell: str
+    direction: Vector3
+    amplitude: NonNegativeNumber
+    frequency: NonNegativeNumber
+    start: NonNegativeNumber = 0.0
+    rotation_amplitude: NonNegativeNumber = 0.0
+    rotation_frequency: NonNegativeNumber | None = None
+    stiffness_translation: NonNegativeNumber | None = None
+    stiffness_rotation: NonNegativeNumber | None = None
+    hold_rotation: bool = False
+
+    @model_validator(mode="after")
+    def _in_plane(self) -> ShellInputSpec:
+        x, y, z = self.direction
+        norm = math.sqrt(x * x + y * y + z * z)
+        if norm < 1e-12:
+            raise ValueError("direction must be a non-zero vector [x, y, z] in the shell frame")
+        if abs(z) > 1e-9 * norm:
+            raise ValueError(
+                f"direction must be perpendicular to the link axis (the shell frame's z): "
+                f"its z component must be 0, got {list(self.direction)}"
+            )
+        return self
+
+
+class TaskWeights(_Strict):
+    """QP weights of a shell's two task terms (eqs. 24-26)."""
+
+    translation: NonNegativeNumber = 1.0
+    rotation: NonNegativeNumber = 1.0
+
+
+class ControllerSpec(_Strict):
+    """Controller parameters; ``None`` keeps :class:`~shellguide.ControllerConfig`'s default."""
+
+    solver: str | None = None
+    backend: str | None = None
+    damping: NonNegativeNumber | None = None
+    weights: dict[str, TaskWeights] | None = None
+    direct_rotations: bool | None = None
+    direct_rotation_gain: PositiveNumber | None = None
+    split_rotation_translation: bool | None = None
+    limiter: Literal["clip", "scale"] | None = None
+    fallback: str | None = None
+    sigma0: PositiveNumber | None = None
+    svd_tolerance: NonNegativeNumber | None = None
+    gamma_max: PositiveNumber | None = None
+    position_limit_gain: PositiveNumber | None = None
+    posture_weight: NonNegativeNumber | None = None
+    posture_gain: PositiveNumber | None = None
+    posture_reference: list[FiniteNumber] | None = None
+    time_budget: PositiveNumber | None = None
+    input_timeout: PositiveNumber | None = None
+    bound_tolerance: NonNegativeNumber | None = None
+
+    @field_validator("solver")
+    @classmethod
+    def _known_solver(cls, v: str | None) -> str | None:
+        if v is not None and v not in SOLVERS:
+            raise ValueError(f"unknown solver {v!r}; valid solvers are {list(SOLVERS)}")
+        return v
+
+    def overrides(self) -> dict[str, Any]:
+        """The fields that were given, in :class:`ControllerConfig`'s terms."""
+        out: dict[str, Any] = {}
+        for name in type(self).model_fields:
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if name == "weights":
+                value = {s: (w.translation, w.rotation) for s, w in value.items()}
+            elif name == "posture_reference":
+                value = tuple(value)
+            out[name] = value
+        return out
+
+
+class MethodSpec(_Strict):
+    """One method to compare: a name (used in tables, file names and plots) and overrides."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.+-]+$")
+    label: str | None = None
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+
+
+class PsiSpec(_Strict):
+    """Definition of psi, the angle between the link point's velocity and the hand's motion.
+
+    ``definition``: ``"line"`` (default) is the acute angle between the velocity and the line
+    of ``Q_l u_d`` (0..90 deg: how far the link moves off the line the person pushes along);
+    ``"direction"`` is the angle to the signed motion of the hand (0..180 deg: a link still
+    moving the old way after the hand reverses counts as up to 180 deg). psi is undefined
+    (NaN, excluded from the statistics) where the link point's speed is below ``min_speed``
+    (m/s) and, for ``"direction"``, on ticks where the hand does not move.
+
+    Near a reversal of the motion the link point's velocity along ``u_d`` passes through zero
+    while its small parasitic components need not: psi spikes towards 90 deg there whatever
+    the strategy. The summary therefore also reports ``max_psi_moving_deg``, the maximum over
+    ticks where the speed is at least ``moving_fraction`` of the run's peak speed.
+    """
+
+    shell: str | None = None
+    definition: Literal["line", "direction"] = "line"
+    min_speed: PositiveNumber = 1e-6
+    moving_fraction: Annotated[float, Field(ge=0, lt=1)] = 0.1
+
+
+class ScenarioFile(_Strict):
+    """Top level of a scenario file (see docs/scenarios.md)."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.+-]+$")
+    description: str = ""
+    robot: str
+    shells: dict[str, ShellOverride] = Field(default_factory=dict)
+    initial_q: list[Number]
+    dt: PositiveNumber
+    duration: PositiveNumber
+    inputs: list[ShellInputSpec] = Field(min_length=1)
+    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    methods: list[MethodSpec] = Field(min_length=1)
+    psi: PsiSpec = Field(default_factory=PsiSpec)
+
+    @model_validator(mode="after")
+    def _check(self) -> ScenarioFile:
+        names = [m.name for m in self.methods]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"method names must be unique, repeated: {dup}")
+        shells = [i.shell for i in self.inputs]
+        dup = sorted({n for n in shells if shells.count(n) > 1})
+        if dup:
+            raise ValueError(f"each shell may have one input entry, repeated: {dup}")
+        if self.duration < self.dt:
+            raise ValueError(
+                f"duration ({self.duration} s) must be at least one tick dt ({self.dt} s)"
+            )
+        return self
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, resolved against its robot.
+
+    Attributes
+    ----------
+    spec
+        The validated file contents.
+    file
+        The scenario file.
+    robot_file
+        The robot configuration it names.
+    robot
+        The robot, with the scenario's shell overrides applied.
+    q0
+        Initial joint angles.
+    configs
+        A :class:`ControllerConfig` per method name (base controller + method overrides).
+    psi_shell
+        The shell whose psi is reported.
+    sha256
+        Hash of the scenario file's bytes followed by the robot file's bytes.
+    """
+
+    spec: ScenarioFile
+    file: Path
+    robot_file: Path
+    robot: Robot
+    q0: NDArray[np.float64]
+    configs: dict[str, ControllerConfig]
+    psi_shell: str
+    sha256: str
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self.spec.name
+
+    @property
+    def n_ticks(self) -> int:
+        """Number of control ticks, ``round(duration / dt)``."""
+        return max(1, round(self.spec.duration / self.spec.dt))
+
+    @property
+    def methods(self) -> list[str]:
+        """Method names in file order."""
+        return [m.name for m in self.spec.methods]
+
+    def method(self, name: str) -> ControllerConfig:
+        """Controller configuration of method ``name`` (ValueError naming the valid ones)."""
+        if name not in self.configs:
+            raise ValueError(f"unknown method {name!r}; scenario {self.name!r} has {self.methods}")
+        return self.configs[name]
+
+
+def _submodel(annotation: Any) -> type[_Strict] | None:
+    """The pydantic model inside ``Model | None``, ``list[Model]`` or ``dict[str, Model]``."""
+    if isinstance(annotation, type) and issubclass(annotation, _Strict):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _submodel(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _valid_keys(loc: Sequence[str | int]) -> list[str]:
+    """Valid keys of the mapping that holds the last element of ``loc``."""
+    model: type[_Strict] | None = ScenarioFile
+    for part in loc[:-1]:
+        if model is None:
+            return []
+        if isinstance(part, str) and part in model.model_fields:
+            model = _submodel(model.model_fields[part].annotation)
+        # list indices and dict keys stay on the element model
+    return [] if model is None else list(model.model_fields)
+
+
+def _validate(data: Any, file: Path) -> ScenarioFile:
+    """:func:`validate_file`, with unknown keys reported with the valid ones."""
+    try:
+        return validate_file(ScenarioFile, data, file)
+    except ConfigError as exc:
+        problems: list[tuple[list[str | int], str]] = []
+        for field, msg in exc.problems:
+            if msg.startswith("unknown key"):
+                loc = _parse_path(field)
+                keys = _valid_keys(loc)
+                msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
+            problems.append((_parse_path(field), msg))
+        raise ConfigError(file, problems) from None
+
+
+def _parse_path(field: str) -> list[str | int]:
+    """Inverse of :func:`shellguide.errors.format_field_path`."""
+    if field == "<top level>":
+        return []
+    out: list[str | int] = []
+    for name, index in re.findall(r"([^.\[\]]+)|\[(\d+)\]", field):
+        out.append(int(index) if index else name)
+    return out
+
+
+def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
+    return ConfigError(file, [(path, msg)])
+
+
+def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
+    robot_file = (file.parent / spec.robot).resolve()
+    if not robot_file.is_file():
+        raise _problem(file, ["robot"], f"robot file not found: {robot_file} (paths are relative "
+                       "to the scenario file)")
+    robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
+    valid = [s.name for s in robot_spec.shells]
+    shells = list(robot_spec.shells)
+    for name, override in spec.shells.items():
+        if name not in valid:
+            raise _problem(file, ["shells", name],
+                           f"unknown shell {name!r}; the robot's shells are {valid}")
+        changes = {k: v for k, v in override.model_dump().items() if v is not None}
+        k = valid.index(name)
+        shells[k] = shells[k].model_copy(update=changes)
+    robot_spec = robot_spec.model_copy(update={"shells": shells})
+    return robot_from_config(robot_spec, file=robot_file), robot_file
+
+
+def _controller_configs(
+    spec: ScenarioFile, robot: Robot, file: Path
+) -> dict[str, ControllerConfig]:
+    valid_shells = list(robot.shells)
+    base = spec.controller.overrides()
+    for shell in base.get("weights", {}):
+        if shell not in valid_shells:
+            raise _problem(file, ["controller", "weights", shell],
+                           f"unknown shell {shell!r}; the robot's shells are {valid_shells}")
+    try:
+        base_config = ControllerConfig(**base)
+    except ValueError as exc:
+        raise _problem(file, ["controller"], str(exc)) from None
+    configs: dict[str, ControllerConfig] = {}
+    valid_fields = {f.name for f in fields(ControllerConfig)}
+    for i, m in enumerate(spec.methods):
+        over = m.controller.overrides()
+        assert set(over) <= valid_fields
+        for shell in over.get("weights", {}):
+            if shell not in valid_shells:
+                raise _problem(file, ["methods", i, "controller", "weights", shell],
+                               f"unknown shell {shell!r}; the robot's shells are {valid_shells}")
+        merged = dict(base)
+        if "weights" in over:
+            merged["weights"] = {**base.get("weights", {}), **over.pop("weights")}
+        merged.update(over)
+        try:
+            cfg = ControllerConfig(**merged)
+        except ValueError as exc:
+            raise _problem(file, ["methods", i, "controller"], str(exc)) from None
+        ref = cfg.posture_reference
+        if ref is not None and len(ref) != robot.nq:
+            raise _problem(file, ["methods", i, "controller", "posture_reference"],
+                           f"needs {robot.nq} joint angles (one per joint "
+                           f"{list(robot.joint_names)}), got {len(ref)}")
+        if cfg.solver == "qp":
+            from shellguide.solvers.qp import available_backends
+
+            if cfg.backend not in available_backends():
+                raise _problem(file, ["methods", i, "controller", "backend"],
+                               f"QP back-end {cfg.backend!r} is not installed; available: "
+                               f"{available_backends()}")
+        configs[m.name] = cfg
+    _ = base_config
+    return configs
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate a scenario file and the robot it names.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file (the scenario or the robot file), the field path and what is valid.
+    """
+    file = Path(path)
+    spec = _validate(load_yaml(file), file)
+    robot, robot_file = _load_robot(spec, file)
+    if len(spec.initial_q) != robot.nq:
+        raise _problem(file, ["initial_q"], f"needs {robot.nq} joint angles (one per joint "
+                       f"{list(robot.joint_names)}), got {len(spec.initial_q)}")
+    q0 = np.asarray(spec.initial_q, dtype=np.float64)
+    if robot.position_lower is not None and robot.position_upper is not None and (
+        np.any(q0 < robot.position_lower) or np.any(q0 > robot.position_upper)
+    ):
+        raise _problem(file, ["initial_q"], "outside the robot's joint position limits "
+                       f"[{robot.position_lower.tolist()}, {robot.position_upper.tolist()}]")
+    valid_shells = list(robot.shells)
+    for i, inp in enumerate(spec.inputs):
+        if inp.shell not in valid_shells:
+            raise _problem(file, ["inputs", i, "shell"],
+                           f"unknown shell {inp.shell!r}; the robot's shells are {valid_shells}")
+    psi_shell = spec.psi.shell if spec.psi.shell is not None else spec.inputs[0].shell
+    if psi_shell not in valid_shells:
+        raise _problem(file, ["psi", "shell"],
+                       f"unknown shell {psi_shell!r}; the robot's shells are {valid_shells}")
+    if psi_shell not in [i.shell for i in spec.inputs]:
+        raise _problem(file, ["psi", "shell"], f"shell {psi_shell!r} has no input; psi needs a "
+                       f"driven shell: {[i.shell for i in spec.inputs]}")
+    configs = _controller_configs(spec, robot, file)
+    digest = hashlib.sha256(file.read_bytes() + robot_file.read_bytes()).hexdigest()
+    return Scenario(spec, file, robot_file, robot, q0, configs, psi_shell, digest)

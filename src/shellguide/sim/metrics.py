@@ -1,0 +1,130 @@
+"""The angle psi (section 6.3) and the summary statistics of a run.
+
+psi is the angle between the link's Cartesian velocity (the velocity of the shell's reference
+point on the link, produced by the commanded ``qdot``) and the shell's motion imparted by the
+hand (``Q_l u_d``, signed by the direction of the push). The paper does not say whether the
+sign counts; :func:`psi` offers both (see :class:`shellguide.scenario.PsiSpec`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["psi", "summarize"]
+
+Array = NDArray[np.float64]
+
+
+def psi(
+    velocity: Array,
+    direction: Array,
+    push: float,
+    definition: Literal["line", "direction"] = "line",
+    min_speed: float = 1e-6,
+) -> float:
+    """psi in radians, or NaN where it is undefined.
+
+    Parameters
+    ----------
+    velocity
+        World velocity of the link point (m/s).
+    direction
+        World direction of the hand's motion, ``Q_l u_d`` (unit vector).
+    push
+        Signed length of the hand's last move along ``direction`` (its sign gives the sense).
+    definition
+        ``"line"``: acute angle between ``velocity`` and the line of ``direction`` (0..pi/2).
+        ``"direction"``: angle between ``velocity`` and ``sign(push) direction`` (0..pi); NaN
+        when ``push == 0``.
+    min_speed
+        Below this speed (m/s) the velocity has no direction: NaN.
+
+    Notes
+    -----
+    Computed as ``atan2(|v x u|, v . u)``, accurate near 0 and pi (``arccos`` is not).
+    """
+    speed = math.sqrt(float(velocity @ velocity))
+    if not math.isfinite(speed) or speed < min_speed:
+        return math.nan
+    cross = np.cross(velocity, direction)
+    sin_part = math.sqrt(float(cross @ cross))
+    dot = float(velocity @ direction)
+    if definition == "line":
+        return math.atan2(sin_part, abs(dot))
+    if push == 0.0:
+        return math.nan
+    return math.atan2(sin_part, dot if push > 0 else -dot)
+
+
+def _finite_stats(x: Array) -> tuple[float, float, float]:
+    ok = x[np.isfinite(x)]
+    if ok.size == 0:
+        return math.nan, math.nan, math.nan
+    return float(ok.max()), float(ok.mean()), float(math.sqrt(float(np.mean(ok * ok))))
+
+
+def summarize(
+    series: Mapping[str, Any],
+    velocity_limit: Array,
+    moving_fraction: float = 0.1,
+    first_stroke: NDArray[np.bool_] | None = None,
+) -> dict[str, Any]:
+    """The comparison table's row for one run (see :class:`shellguide.sim.runner.RunResult`).
+
+    psi statistics (degrees) exclude the NaN ticks (undefined psi), whose count is reported as
+    ``psi_undefined_ticks``. ``max_psi_moving_deg`` / ``mean_psi_moving_deg`` only count ticks
+    where the link point's speed is at least ``moving_fraction`` of its peak over the run.
+    ``max_psi_first_stroke_deg`` is the maximum over the ticks flagged in ``first_stroke``
+    (the hand's first stroke, from neutral to its first reversal: no reversal inside).
+    """
+    psi_deg = np.degrees(np.asarray(series["psi"], dtype=np.float64))
+    max_psi, mean_psi, rms_psi = _finite_stats(psi_deg)
+    speed = np.asarray(series["speed"], dtype=np.float64)
+    peak = float(np.max(speed)) if speed.size else 0.0
+    moving = speed >= moving_fraction * peak
+    max_moving, mean_moving, _ = _finite_stats(np.where(moving, psi_deg, np.nan))
+    if first_stroke is not None and np.any(first_stroke):
+        max_first = _finite_stats(np.where(first_stroke, psi_deg, np.nan))[0]
+    else:
+        max_first = math.nan
+    solve = np.asarray(series["solve_time"], dtype=np.float64) * 1e6
+    qdot = np.asarray(series["qdot"], dtype=np.float64)
+    n = int(psi_deg.size)
+    deflection = {k: float(np.max(v)) for k, v in series["deflection"].items()}
+    rotation = {k: float(np.max(np.abs(v))) for k, v in series["rotation"].items()}
+    force = {
+        k: float(np.nanmax(v)) if np.any(np.isfinite(v)) else None
+        for k, v in series["spring_force"].items()
+    }
+    limit_ticks = np.asarray(series["limit_active"], dtype=bool)
+    return {
+        "ticks": n,
+        "max_psi_deg": max_psi,
+        "mean_psi_deg": mean_psi,
+        "rms_psi_deg": rms_psi,
+        "psi_undefined_ticks": int(np.count_nonzero(~np.isfinite(psi_deg))),
+        "max_psi_moving_deg": max_moving,
+        "mean_psi_moving_deg": mean_moving,
+        "moving_fraction": moving_fraction,
+        "max_psi_first_stroke_deg": max_first,
+        "peak_link_speed_m_s": peak,
+        "max_deflection_m": max(deflection.values()) if deflection else 0.0,
+        "max_deflection_by_shell_m": deflection,
+        "max_rotation_by_shell_rad": rotation,
+        "max_spring_force_by_shell_n": force,
+        "clamps": int(sum(series["clamps_total"].values())),
+        "clamps_by_shell": {k: int(v) for k, v in series["clamps_total"].items()},
+        "limit_active_share": float(np.mean(limit_ticks)) if n else 0.0,
+        "active_limit_ticks": {k: int(v) for k, v in sorted(series["limit_counts"].items())},
+        "max_velocity_ratio": float(np.max(np.abs(qdot) / velocity_limit)) if n else 0.0,
+        "fallback_ticks": int(np.count_nonzero(series["fallback"])),
+        "solvers": dict(series["solver_counts"]),
+        "statuses": dict(series["status_counts"]),
+        "median_solve_time_us": float(np.median(solve)) if n else math.nan,
+        "p99_solve_time_us": float(np.percentile(solve, 99)) if n else math.nan,
+    }

@@ -1,0 +1,243 @@
+"""Run a scenario with one method (:func:`run_method`) or compare several (:func:`compare`).
+
+Every method of a comparison sees the same input: the same robot, initial configuration,
+sampling period and hand motion (eqs. 30-33, :class:`~shellguide.sim.trajectory.ShellHand`).
+One :class:`~shellguide.Controller` is built per method and every per-tick array is allocated
+once before the loop.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from shellguide.controller import Controller
+from shellguide.scenario import Scenario
+from shellguide.sim.metrics import psi as psi_angle
+from shellguide.sim.metrics import summarize
+from shellguide.sim.trajectory import ShellHand
+
+__all__ = ["RunResult", "compare", "run_method"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class RunResult:
+    """Time series and summary of one method on one scenario.
+
+    Attributes
+    ----------
+    method
+        Method name.
+    t
+        Tick times ``t_k = k dt``, k = 1..N (the command of tick k is applied over
+        ``[t_{k-1}, t_k]``).
+    q
+        Configuration at the start of each tick (N x nq) ; ``q_final`` after the last.
+    qdot
+        Commanded joint velocities (N x nv).
+    psi
+        psi (rad) of the scenario's psi shell, NaN where undefined.
+    speed
+        Speed (m/s) of the psi shell's link point produced by ``qdot``.
+    deflection, rotation
+        Per driven shell: translation norm (m) and rotation (rad) of the reading the controller
+        saw each tick.
+    spring_force
+        Per driven shell: stiffness * deflection (N), NaN without a configured stiffness.
+    clamps
+        Per driven shell: clamps at the range this tick (push and projection).
+    limit_active
+        Whether any hard limit was active (``StepInfo.active_limits`` non-empty).
+    n_active_limits
+        Number of active bounds each tick.
+    fallback
+        Whether the fallback chain produced the command.
+    solve_time
+        Solver time each tick (s, ``StepInfo.solve_time``).
+    solver
+        Per tick, what produced the command (``StepInfo.solver``).
+    summary
+        The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
+    wall_time
+        Wall-clock seconds of the simulation loop.
+    """
+
+    method: str
+    t: Array
+    q: Array
+    q_final: Array
+    qdot: Array
+    psi: Array
+    speed: Array
+    deflection: dict[str, Array]
+    rotation: dict[str, Array]
+    spring_force: dict[str, Array]
+    clamps: dict[str, NDArray[np.int64]]
+    limit_active: NDArray[np.bool_]
+    n_active_limits: NDArray[np.int64]
+    fallback: NDArray[np.bool_]
+    solve_time: Array
+    solver: list[str]
+    summary: dict[str, Any] = field(default_factory=dict)
+    wall_time: float = 0.0
+
+
+def run_method(
+    scenario: Scenario,
+    method: str,
+    *,
+    controller: Controller | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> RunResult:
+    """Simulate the scenario with one method.
+
+    Parameters
+    ----------
+    scenario
+        A loaded scenario (:func:`shellguide.scenario.load_scenario`).
+    method
+        One of ``scenario.methods``.
+    controller
+        Reuse this controller (it is reset); default: build one from the method's config.
+    progress
+        Called with the number of ticks done, every 100 ticks and at the end.
+    """
+    cfg = scenario.method(method)
+    robot = scenario.robot
+    ctrl = controller if controller is not None else Controller(robot, config=cfg)
+    ctrl.reset()
+    spec = scenario.spec
+    dt = float(spec.dt)
+    n = scenario.n_ticks
+    nq, nv = robot.nq, robot.nv
+    driven = [i.shell for i in spec.inputs]
+    psi_shell = robot.shell(scenario.psi_shell)
+    psi_def = spec.psi.definition
+    min_speed = float(spec.psi.min_speed)
+
+    t: Array = dt * np.arange(1, n + 1, dtype=np.float64)
+    q_hist = np.empty((n, nq))
+    qdot_hist = np.empty((n, nv))
+    psi_hist = np.empty(n)
+    speed = np.empty(n)
+    deflection = {s: np.empty(n) for s in driven}
+    rotation = {s: np.empty(n) for s in driven}
+    force = {s: np.empty(n) for s in driven}
+    clamps = {s: np.zeros(n, dtype=np.int64) for s in driven}
+    limit_active = np.zeros(n, dtype=bool)
+    n_active = np.zeros(n, dtype=np.int64)
+    fallback = np.zeros(n, dtype=bool)
+    solve_time = np.empty(n)
+    solvers: list[str] = [""] * n
+    limit_counts: Counter[str] = Counter()
+    status_counts: Counter[str] = Counter()
+
+    hand = ShellHand(robot, spec.inputs)
+    q = scenario.q0.copy()
+    hand.reset(q)
+    readings = hand.readings
+    model, data = hand.model, hand.data
+    jac = np.zeros((6, nv))
+    wall0 = time.perf_counter()
+    for k in range(n):
+        t_prev = k * dt
+        before = dict(hand.clamps)
+        hand.push(t_prev, t[k])  # eqs. 32/33: the hand moves the shells (frames at q)
+        q_hist[k] = q
+        for s in driven:
+            lin, ang = hand.deflection(s)
+            deflection[s][k], rotation[s][k] = lin, ang
+            force[s][k] = hand.spring_force(s)[0]
+        out = ctrl.step(q, readings, dt)
+        qdot = out.qdot
+        info = out.info
+        qdot_hist[k] = qdot
+        # psi: velocity of the psi shell's point produced by qdot, against the hand's motion.
+        jac[:] = pin.computeFrameJacobian(model, data, q, psi_shell.frame_id,
+                                          pin.LOCAL_WORLD_ALIGNED)
+        direction, push = hand.hand_direction(psi_shell.name)
+        velocity = jac[:3] @ qdot
+        speed[k] = math.sqrt(float(velocity @ velocity))
+        psi_hist[k] = psi_angle(velocity, direction, push, psi_def, min_speed)
+        frames = hand.snapshot_frames()
+        q = np.asarray(pin.integrate(model, q, qdot * dt))
+        hand.project(frames, q)  # eq. 33: back onto the mechanism's feasible set
+        for s in driven:
+            clamps[s][k] = hand.clamps[s] - before[s]
+        limit_active[k] = bool(info.active_limits)
+        n_active[k] = len(info.active_limits)
+        limit_counts.update(info.active_limits)
+        status_counts[info.status] += 1
+        fallback[k] = info.fallback
+        solve_time[k] = info.solve_time
+        solvers[k] = info.solver
+        if progress is not None and ((k + 1) % 100 == 0 or k + 1 == n):
+            progress(k + 1)
+    wall = time.perf_counter() - wall0
+
+    result = RunResult(method, t, q_hist, q.copy(), qdot_hist, psi_hist, speed, deflection,
+                       rotation, force, clamps, limit_active, n_active, fallback, solve_time,
+                       solvers, wall_time=wall)
+    result.summary = summarize(
+        {
+            "psi": psi_hist, "speed": speed, "solve_time": solve_time, "qdot": qdot_hist,
+            "deflection": deflection, "rotation": rotation, "spring_force": force,
+            "clamps_total": {s: int(c.sum()) for s, c in clamps.items()},
+            "limit_active": limit_active, "limit_counts": limit_counts,
+            "fallback": fallback, "solver_counts": Counter(solvers),
+            "status_counts": status_counts,
+        },
+        robot.velocity_limit,
+        float(spec.psi.moving_fraction),
+        _first_stroke(scenario, t),
+    )
+    result.summary["label"] = _label(scenario, method)
+    result.summary["solver"] = cfg.solver
+    result.summary["wall_time_s"] = wall
+    result.summary["psi_definition"] = psi_def
+    result.summary["psi_shell"] = psi_shell.name
+    for key, value in result.summary.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            result.summary[key] = None  # JSON has no NaN: undefined statistics are null
+    return result
+
+
+def _first_stroke(scenario: Scenario, t: Array) -> NDArray[np.bool_] | None:
+    """Ticks of the psi shell's first stroke, ``start < t <= start + 1 / (4 f)``."""
+    for inp in scenario.spec.inputs:
+        if inp.shell == scenario.psi_shell and inp.frequency > 0:
+            end = inp.start + 0.25 / inp.frequency
+            return (t > inp.start) & (t <= end + 1e-12)
+    return None
+
+
+def _label(scenario: Scenario, method: str) -> str:
+    for m in scenario.spec.methods:
+        if m.name == method:
+            return m.label or m.name
+    return method
+
+
+def compare(
+    scenario: Scenario,
+    methods: Sequence[str] | None = None,
+    *,
+    progress: Callable[[str, int], None] | None = None,
+) -> dict[str, RunResult]:
+    """Run every listed method (default: all the scenario's) on the same input."""
+    names = list(methods) if methods is not None else scenario.methods
+    results: dict[str, RunResult] = {}
+    for name in names:
+        cb = None if progress is None else (lambda k, _n=name: progress(_n, k))
+        results[name] = run_method(scenario, name, progress=cb)
+    return results
