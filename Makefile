@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 demo: $(STAMP)
-	$(PY) examples/one_step.py
+	$(VENV)/bin/shellguide reproduce --out results/reproduce --force
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -12,6 +12,7 @@ file, the field and what is valid; a traceback only with ``--debug``), 130 inter
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -149,6 +150,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"shellguide: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # stdout piped into e.g. head: not an error of ours
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
         return 130

@@ -116,6 +116,8 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
     cols += [(f"q_{j}", result.q[:, i]) for i, j in enumerate(robot.joint_names)]
     cols += [(f"qdot_{j}", result.qdot[:, i]) for i, j in enumerate(robot.joint_names)]
     cols += [("psi_deg", np.degrees(result.psi)), ("link_speed", result.speed)]
+    cols += [(f"psi_deg_{s}", np.degrees(v)) for s, v in result.psi_by_shell.items()
+             if len(result.psi_by_shell) > 1]
     for s in result.deflection:
         cols += [(f"deflection_{s}", result.deflection[s]), (f"rotation_{s}", result.rotation[s]),
                  (f"spring_force_{s}", result.spring_force[s]), (f"clamps_{s}", result.clamps[s])]

@@ -49,6 +49,8 @@ class RunResult:
         psi (rad) of the scenario's psi shell, NaN where undefined.
     speed
         Speed (m/s) of the psi shell's link point produced by ``qdot``.
+    psi_by_shell
+        psi (rad) of every driven shell (``psi`` is the psi shell's entry).
     deflection, rotation
         Per driven shell: translation norm (m) and rotation (rad) of the reading the controller
         saw each tick.
@@ -88,6 +90,7 @@ class RunResult:
     fallback: NDArray[np.bool_]
     solve_time: Array
     solver: list[str]
+    psi_by_shell: dict[str, Array] = field(default_factory=dict)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
 
@@ -122,13 +125,15 @@ def run_method(
     nq, nv = robot.nq, robot.nv
     driven = [i.shell for i in spec.inputs]
     psi_shell = robot.shell(scenario.psi_shell)
+    driven_shells = [robot.shell(s) for s in driven]
     psi_def = spec.psi.definition
     min_speed = float(spec.psi.min_speed)
 
     t: Array = dt * np.arange(1, n + 1, dtype=np.float64)
     q_hist = np.empty((n, nq))
     qdot_hist = np.empty((n, nv))
-    psi_hist = np.empty(n)
+    psi_all = {s: np.empty(n) for s in driven}
+    psi_hist = psi_all[psi_shell.name]
     speed = np.empty(n)
     deflection = {s: np.empty(n) for s in driven}
     rotation = {s: np.empty(n) for s in driven}
@@ -162,13 +167,15 @@ def run_method(
         qdot = out.qdot
         info = out.info
         qdot_hist[k] = qdot
-        # psi: velocity of the psi shell's point produced by qdot, against the hand's motion.
-        jac[:] = pin.computeFrameJacobian(model, data, q, psi_shell.frame_id,
-                                          pin.LOCAL_WORLD_ALIGNED)
-        direction, push = hand.hand_direction(psi_shell.name)
-        velocity = jac[:3] @ qdot
-        speed[k] = math.sqrt(float(velocity @ velocity))
-        psi_hist[k] = psi_angle(velocity, direction, push, psi_def, min_speed)
+        # psi: velocity of each driven shell's point produced by qdot, against the hand's motion.
+        for sh in driven_shells:
+            jac[:] = pin.computeFrameJacobian(model, data, q, sh.frame_id,
+                                              pin.LOCAL_WORLD_ALIGNED)
+            direction, push = hand.hand_direction(sh.name)
+            velocity = jac[:3] @ qdot
+            if sh is psi_shell:
+                speed[k] = math.sqrt(float(velocity @ velocity))
+            psi_all[sh.name][k] = psi_angle(velocity, direction, push, psi_def, min_speed)
         frames = hand.snapshot_frames()
         q = np.asarray(pin.integrate(model, q, qdot * dt))
         hand.project(frames, q)  # eq. 33: back onto the mechanism's feasible set
@@ -187,7 +194,7 @@ def run_method(
 
     result = RunResult(method, t, q_hist, q.copy(), qdot_hist, psi_hist, speed, deflection,
                        rotation, force, clamps, limit_active, n_active, fallback, solve_time,
-                       solvers, wall_time=wall)
+                       solvers, psi_by_shell=psi_all, wall_time=wall)
     result.summary = summarize(
         {
             "psi": psi_hist, "speed": speed, "solve_time": solve_time, "qdot": qdot_hist,
@@ -206,6 +213,11 @@ def run_method(
     result.summary["wall_time_s"] = wall
     result.summary["psi_definition"] = psi_def
     result.summary["psi_shell"] = psi_shell.name
+    by_shell = {s: np.degrees(v[np.isfinite(v)]) for s, v in psi_all.items()}
+    result.summary["max_psi_by_shell_deg"] = {
+        s: float(v.max()) if v.size else None for s, v in by_shell.items()}
+    result.summary["mean_psi_by_shell_deg"] = {
+        s: float(v.mean()) if v.size else None for s, v in by_shell.items()}
     for key, value in result.summary.items():
         if isinstance(value, float) and not math.isfinite(value):
             result.summary[key] = None  # JSON has no NaN: undefined statistics are null

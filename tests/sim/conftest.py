@@ -1,0 +1,52 @@
+"""Helpers for the simulation tests: short scenarios written to tmp_path."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+ROBOT = ROOT / "configs" / "robot_5dof.yaml"
+SCENARIOS = ROOT / "scenarios"
+
+
+def scenario_dict(**changes: Any) -> dict[str, Any]:
+    """A short paper-trajectory-1 scenario (20 ticks) as a mapping."""
+    data: dict[str, Any] = {
+        "name": "short",
+        "robot": str(ROBOT),
+        "initial_q": [0, "pi", 0, "pi/2", 0],
+        "dt": 0.001,
+        "duration": 0.02,
+        "inputs": [{"shell": "link3", "direction": [1, 0, 0], "amplitude": 0.1, "frequency": 1}],
+        "controller": {"damping": 0.1},
+        "methods": [
+            {"name": "dls", "controller": {"solver": "dls"}},
+            {"name": "jacobian_transpose", "controller": {"solver": "jacobian_transpose"}},
+            {"name": "variable_damping_svd", "controller": {"solver": "variable_damping_svd"}},
+            {"name": "qp", "controller": {"solver": "qp"}},
+        ],
+    }
+    data.update(changes)
+    return data
+
+
+def scenario_writer(directory: Path) -> Callable[..., Path]:
+    """A function writing a scenario mapping (default: :func:`scenario_dict`) to YAML."""
+
+    def write(data: dict[str, Any] | None = None, name: str = "scenario.yaml") -> Path:
+        path = directory / name
+        path.write_text(yaml.safe_dump(data if data is not None else scenario_dict()))
+        return path
+
+    return write
+
+
+@pytest.fixture
+def write_scenario(tmp_path: Path) -> Callable[..., Path]:
+    """Write a scenario mapping to ``tmp_path`` (see :func:`scenario_writer`)."""
+    return scenario_writer(tmp_path)

@@ -1,0 +1,234 @@
+"""The ``shellguide`` command line: errors (exit 2, no traceback), outputs, --out safety, kills."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from tests.sim.conftest import ROOT, scenario_dict, scenario_writer
+
+from shellguide.cli import main
+from shellguide.scenario import load_scenario
+from shellguide.sim.runner import run_method
+
+SHELLGUIDE = [sys.executable, "-m", "shellguide.cli"]
+
+
+@pytest.fixture
+def write_scenario(tmp_path: Path):  # type: ignore[no-untyped-def]
+    return scenario_writer(tmp_path)
+
+
+def _fails_with(capsys, argv: list[str], *needles: str) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    for needle in needles:
+        assert needle in err, err
+    return err
+
+
+def _bad(write_scenario, tmp_path: Path, data) -> list[str]:
+    return ["compare", str(write_scenario(data)), "--out", str(tmp_path / "out")]
+
+
+def test_unknown_key(capsys, write_scenario, tmp_path) -> None:
+    data = scenario_dict(durration=1.0)
+    _fails_with(capsys, _bad(write_scenario, tmp_path, data), "scenario.yaml", "durration",
+                "unknown key", "duration")
+
+
+def test_wrong_type(capsys, write_scenario, tmp_path) -> None:
+    data = scenario_dict()
+    data["inputs"][0]["amplitude"] = [1, 2]
+    _fails_with(capsys, _bad(write_scenario, tmp_path, data), "inputs[0].amplitude")
+
+
+def test_wrong_vector_length(capsys, write_scenario, tmp_path) -> None:
+    data = scenario_dict()
+    data["inputs"][0]["direction"] = [1, 0, 0, 0]
+    _fails_with(capsys, _bad(write_scenario, tmp_path, data), "inputs[0].direction")
+
+
+def test_unknown_shell(capsys, write_scenario, tmp_path) -> None:
+    data = scenario_dict()
+    data["inputs"][0]["shell"] = "forearm"
+    _fails_with(capsys, _bad(write_scenario, tmp_path, data), "inputs[0].shell", "'forearm'",
+                "link3", "link5")
+
+
+def test_missing_file(capsys, tmp_path) -> None:
+    _fails_with(capsys, ["run", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "o")],
+                "missing.yaml", "file not found")
+
+
+def test_missing_robot_file(capsys, write_scenario, tmp_path) -> None:
+    _fails_with(capsys, _bad(write_scenario, tmp_path, scenario_dict(robot="nope.yaml")),
+                "robot", "not found")
+
+
+def test_malformed_yaml(capsys, tmp_path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\n")
+    _fails_with(capsys, ["compare", str(bad), "--out", str(tmp_path / "o")], "bad.yaml",
+                "malformed YAML")
+
+
+@pytest.mark.parametrize("dt", [0.0, -1.0])
+def test_non_positive_dt(capsys, write_scenario, tmp_path, dt) -> None:
+    _fails_with(capsys, _bad(write_scenario, tmp_path, scenario_dict(dt=dt)), ": dt:",
+                "greater than 0")
+
+
+def test_unknown_method(capsys, write_scenario, tmp_path) -> None:
+    argv = ["run", str(write_scenario()), "--out", str(tmp_path / "o"), "--method", "newton"]
+    _fails_with(capsys, argv, "--method", "'newton'", "dls")
+
+
+def test_console_script_exit_code_and_no_traceback(write_scenario, tmp_path) -> None:
+    path = write_scenario(scenario_dict(dt=-1))
+    proc = subprocess.run([*SHELLGUIDE, "compare", str(path), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True, check=False)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert "dt" in proc.stderr
+    debug = subprocess.run([*SHELLGUIDE, "compare", str(path), "--out", str(tmp_path / "o"),
+                            "--debug"], capture_output=True, text=True, check=False)
+    assert "Traceback" in debug.stderr
+
+
+def test_compare_writes_what_it_promises(capsys, write_scenario, tmp_path) -> None:
+    path = write_scenario(scenario_dict(duration=0.03))
+    out = tmp_path / "out"
+    assert main(["compare", str(path), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    where = out / "short"
+    names = {p.name for p in where.iterdir()}
+    methods = ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
+    assert names == {"summary.json", "metadata.json", "psi.png", "joint_velocities.png",
+                     *(f"timeseries_{m}.csv" for m in methods)}
+    summary = json.loads((where / "summary.json").read_text())
+    sc = load_scenario(path)
+    for m in methods:
+        direct = run_method(sc, m)  # the numbers agree with a direct library call
+        assert summary[m]["max_psi_deg"] == pytest.approx(np.degrees(np.nanmax(direct.psi)))
+        assert summary[m]["mean_psi_deg"] == pytest.approx(np.degrees(np.nanmean(direct.psi)))
+        assert summary[m]["clamps"] == direct.summary["clamps"]
+        csv = np.loadtxt(where / f"timeseries_{m}.csv", delimiter=",", skiprows=1)
+        assert np.allclose(csv[:, 0], direct.t)
+        assert m in printed
+    assert "max psi" in printed
+
+
+def test_out_refuses_non_empty_dir_without_force(capsys, write_scenario, tmp_path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "precious.txt").write_text("keep me")
+    path = write_scenario(scenario_dict(duration=0.005))
+    _fails_with(capsys, ["run", str(path), "--out", str(out)], "not empty", "--force")
+    assert sorted(p.name for p in out.iterdir()) == ["precious.txt"]
+    assert main(["run", str(path), "--out", str(out), "--force", "--no-plots"]) == 0
+    assert (out / "precious.txt").read_text() == "keep me"
+    assert (out / "short" / "timeseries_dls.csv").is_file()
+    assert not (out / "short" / "timeseries_qp.csv").exists()  # run: one method only
+
+
+def _complete(where: Path, ticks: int, methods: list[str]) -> bool:
+    """Whether a scenario directory holds a complete, consistent set of results."""
+    summary = json.loads((where / "summary.json").read_text())
+    assert list(summary) == methods
+    for m in methods:
+        rows = np.loadtxt(where / f"timeseries_{m}.csv", delimiter=",", skiprows=1)
+        assert rows.shape[0] == ticks
+        assert summary[m]["ticks"] == ticks
+    return True
+
+
+def test_killed_run_leaves_complete_previous_outputs_or_none(write_scenario, tmp_path) -> None:
+    methods = ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
+    previous = write_scenario(scenario_dict(duration=0.05), name="previous.yaml")
+    longer = write_scenario(scenario_dict(duration=0.6), name="longer.yaml")
+    out = tmp_path / "out"
+    assert main(["compare", str(previous), "--out", str(out), "--no-plots"]) == 0
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    outcomes = set()
+    for delay in (1.5, 2.5):  # random points of a real run: simulation, writing
+        proc = subprocess.Popen([*SHELLGUIDE, "compare", str(longer), "--out", str(out),
+                                 "--force"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, env=env)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        where = out / "short"
+        if where.exists():
+            summary = json.loads((where / "summary.json").read_text())
+            ticks = summary["dls"]["ticks"]
+            assert ticks in (50, 600)
+            assert _complete(where, ticks, methods)
+            outcomes.add(ticks)
+        else:
+            outcomes.add(0)
+        # staging leftovers are hidden and removed by the next --force run
+        visible = [p.name for p in out.iterdir() if not p.name.startswith(".")]
+        assert visible in ([], ["short"])
+    assert outcomes <= {0, 50, 600}
+
+
+_DIE_WHILE_WRITING = """
+import os, sys
+import shellguide.io as io, shellguide.report as report
+mode, n = sys.argv[1], int(sys.argv[2])
+calls = [0]
+real_write, real_replace = io.atomic_write_bytes, os.replace
+def write(path, data):
+    if calls[0] == n:  # half of this file reaches the disk, then the process dies
+        with open(str(path) + ".partial", "wb") as fh:
+            fh.write(data[: len(data) // 2])
+        os._exit(9)
+    calls[0] += 1
+    real_write(path, data)
+def replace(src, dst):
+    if os.path.isdir(src):
+        if calls[0] == n:  # die between the two renames of the directory swap
+            os._exit(9)
+        calls[0] += 1
+    real_replace(src, dst)
+if mode == "write":
+    io.atomic_write_bytes = write
+    report.atomic_write_bytes = write
+else:
+    io.os.replace = replace
+from shellguide.cli import main
+sys.exit(main(sys.argv[3:]))
+"""
+
+
+@pytest.mark.parametrize(("mode", "n"), [("write", 0), ("write", 3), ("write", 7), ("swap", 1)])
+def test_death_while_writing_leaves_previous_or_nothing(write_scenario, tmp_path, mode, n) -> None:
+    methods = ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
+    previous = write_scenario(scenario_dict(duration=0.05), name="previous.yaml")
+    newer = write_scenario(scenario_dict(duration=0.02), name="newer.yaml")
+    out = tmp_path / "out"
+    assert main(["compare", str(previous), "--out", str(out), "--no-plots"]) == 0
+    proc = subprocess.run([sys.executable, "-c", _DIE_WHILE_WRITING, mode, str(n), "compare",
+                           str(newer), "--out", str(out), "--force"], capture_output=True,
+                          check=False)
+    assert proc.returncode == 9, proc.stderr
+    where = out / "short"
+    if mode == "write":  # the swap never happened: the previous results, complete
+        assert _complete(where, 50, methods)
+        assert not list(where.glob("*.partial"))
+    else:  # killed between the renames: no results under the final name, none half-written
+        assert not where.exists()
+    assert [p.name for p in out.iterdir() if not p.name.startswith(".")] in ([], ["short"])
+    # the next run cleans the hidden leftovers and writes complete results
+    assert main(["compare", str(newer), "--out", str(out), "--force", "--no-plots"]) == 0
+    assert _complete(where, 20, methods)
+    assert [p.name for p in out.iterdir()] == ["short"]
