@@ -1,8 +1,9 @@
 # Passing through a singular configuration: link 3 parallel to link 1 (theta2 = pi), where no
 # joint can move the link-3 shell point along the shell frame's y. The person starts 0.15 rad
 # before it and pushes along [1, 0.3, 0] (mostly u_d, a little along the singular direction),
-# so the arm sweeps through theta2 = pi twice per period. The undamped pseudo-inverse raises
-# there and the controller falls back to dls (counted as fallback ticks).
+# so the arm sweeps through theta2 = pi twice per period. No tick lands exactly on the
+# singularity, so the undamped pseudo-inverse never raises (no fallback): it commands the huge
+# near-singular velocities that only the joint limits stop. The damped methods stay sane.
 name: singular_crossing
 description: "link-3 shell pushed along [1, 0.3, 0] through theta2 = pi (link 3 parallel to link 1)"
 robot: ../configs/robot_5dof.yaml

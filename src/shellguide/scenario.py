@@ -170,7 +170,7 @@ class PsiSpec(_Strict):
     ``"direction"`` is the angle to the signed motion of the hand (0..180 deg: a link still
     moving the old way after the hand reverses counts as up to 180 deg). psi is undefined
     (NaN, excluded from the statistics) where the link point's speed is below ``min_speed``
-    (m/s) and, for ``"direction"``, on ticks where the hand does not move.
+    (m/s) and on ticks where the hand does not move the shell (before its start time).
 
     Near a reversal of the motion the link point's velocity along ``u_d`` passes through zero
     while its small parasitic components need not: psi spikes towards 90 deg there whatever

@@ -134,6 +134,7 @@ def test_psi_definitions() -> None:
     assert math.degrees(psi(v, u, 1.0, "direction")) == pytest.approx(135.0)
     assert math.degrees(psi(v, u, -1.0, "direction")) == pytest.approx(45.0)
     assert math.isnan(psi(v, u, 0.0, "direction"))
+    assert math.isnan(psi(v, u, 0.0, "line"))  # the hand did not move the shell
     assert math.isnan(psi(np.zeros(3), u, 1.0, "line"))
     assert math.isnan(psi(np.array([1e-8, 0, 0]), u, 1.0, "line", min_speed=1e-6))
     # accurate near zero, where arccos is not

@@ -39,8 +39,9 @@ def psi(
         Signed length of the hand's last move along ``direction`` (its sign gives the sense).
     definition
         ``"line"``: acute angle between ``velocity`` and the line of ``direction`` (0..pi/2).
-        ``"direction"``: angle between ``velocity`` and ``sign(push) direction`` (0..pi); NaN
-        when ``push == 0``.
+        ``"direction"``: angle between ``velocity`` and ``sign(push) direction`` (0..pi).
+        Either way psi is NaN when ``push == 0``: the hand did not move the shell this tick
+        (e.g. before the input's start time), so there is no shell motion to compare with.
     min_speed
         Below this speed (m/s) the velocity has no direction: NaN.
 
@@ -51,13 +52,15 @@ def psi(
     speed = math.sqrt(float(velocity @ velocity))
     if not math.isfinite(speed) or speed < min_speed:
         return math.nan
-    cross = np.cross(velocity, direction)
-    sin_part = math.sqrt(float(cross @ cross))
-    dot = float(velocity @ direction)
-    if definition == "line":
-        return math.atan2(sin_part, abs(dot))
+    vx, vy, vz = float(velocity[0]), float(velocity[1]), float(velocity[2])
+    ux, uy, uz = float(direction[0]), float(direction[1]), float(direction[2])
+    sin_part = math.sqrt((vy * uz - vz * uy) ** 2 + (vz * ux - vx * uz) ** 2
+                         + (vx * uy - vy * ux) ** 2)
+    dot = vx * ux + vy * uy + vz * uz
     if push == 0.0:
         return math.nan
+    if definition == "line":
+        return math.atan2(sin_part, abs(dot))
     return math.atan2(sin_part, dot if push > 0 else -dot)
 
 
