@@ -103,10 +103,10 @@ class ShellInputSpec(_Strict):
 
 
 class TaskWeights(_Strict):
-    """QP weights of a shell's two task terms (eqs. 24-26)."""
+    """QP weights of a shell's two task terms (eqs. 24-26); ``None``: the robot file's."""
 
-    translation: NonNegativeNumber = 1.0
-    rotation: NonNegativeNumber = 1.0
+    translation: NonNegativeNumber | None = None
+    rotation: NonNegativeNumber | None = None
 
 
 class ControllerSpec(_Strict):
@@ -147,7 +147,7 @@ class ControllerSpec(_Strict):
             if value is None:
                 continue
             if name == "weights":
-                value = {s: (w.translation, w.rotation) for s, w in value.items()}
+                value = {s: (w.translation, w.rotation) for s, w in value.items()}  # None: robot
             elif name == "posture_reference":
                 value = tuple(value)
             out[name] = value
@@ -351,8 +351,14 @@ def _controller_configs(
         if shell not in valid_shells:
             raise _problem(file, ["controller", "weights", shell],
                            f"unknown shell {shell!r}; the robot's shells are {valid_shells}")
+    def resolved(weights: dict[str, tuple[float | None, float | None]]) -> dict[str, Any]:
+        # a part left out keeps the robot file's weight for that shell
+        return {s: (robot.shell(s).weight_translation if w_t is None else w_t,
+                    robot.shell(s).weight_rotation if w_r is None else w_r)
+                for s, (w_t, w_r) in weights.items()}
+
     try:
-        base_config = ControllerConfig(**base)
+        ControllerConfig(**{**base, "weights": resolved(base.get("weights", {}))})
     except ValueError as exc:
         raise _problem(file, ["controller"], str(exc)) from None
     configs: dict[str, ControllerConfig] = {}
@@ -365,8 +371,11 @@ def _controller_configs(
                 raise _problem(file, ["methods", i, "controller", "weights", shell],
                                f"unknown shell {shell!r}; the robot's shells are {valid_shells}")
         merged = dict(base)
-        if "weights" in over:
-            merged["weights"] = {**base.get("weights", {}), **over.pop("weights")}
+        weights = dict(base.get("weights", {}))
+        for shell, (w_t, w_r) in over.pop("weights", {}).items():
+            old = weights.get(shell, (None, None))
+            weights[shell] = (old[0] if w_t is None else w_t, old[1] if w_r is None else w_r)
+        merged["weights"] = resolved(weights)
         merged.update(over)
         try:
             cfg = ControllerConfig(**merged)
@@ -385,7 +394,6 @@ def _controller_configs(
                                f"QP back-end {cfg.backend!r} is not installed; available: "
                                f"{available_backends()}")
         configs[m.name] = cfg
-    _ = base_config
     return configs
 
 
