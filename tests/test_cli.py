@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.sim.conftest import ROOT, scenario_dict, scenario_writer
+from tests.sim.conftest import ROOT, read_numeric_csv, scenario_dict, scenario_writer
 
 from shellguide.cli import main
 from shellguide.scenario import load_scenario
@@ -121,8 +121,12 @@ def test_compare_writes_what_it_promises(capsys, write_scenario, tmp_path) -> No
         assert summary[m]["max_psi_deg"] == pytest.approx(np.degrees(np.nanmax(direct.psi)))
         assert summary[m]["mean_psi_deg"] == pytest.approx(np.degrees(np.nanmean(direct.psi)))
         assert summary[m]["clamps"] == direct.summary["clamps"]
-        csv = np.loadtxt(where / f"timeseries_{m}.csv", delimiter=",", skiprows=1)
+        csv = read_numeric_csv(where / f"timeseries_{m}.csv")
         assert np.allclose(csv[:, 0], direct.t)
+        text = (where / f"timeseries_{m}.csv").read_text().splitlines()
+        assert text[0].endswith(",solver,active_limits")
+        limited = sum(bool(line.rsplit(",", 1)[1]) for line in text[1:])
+        assert limited == round(summary[m]["limit_active_share"] * sc.n_ticks)
         assert m in printed
     assert "max psi" in printed
 
@@ -145,7 +149,7 @@ def _complete(where: Path, ticks: int, methods: list[str]) -> bool:
     summary = json.loads((where / "summary.json").read_text())
     assert list(summary) == methods
     for m in methods:
-        rows = np.loadtxt(where / f"timeseries_{m}.csv", delimiter=",", skiprows=1)
+        rows = read_numeric_csv(where / f"timeseries_{m}.csv")
         assert rows.shape[0] == ticks
         assert summary[m]["ticks"] == ticks
     return True

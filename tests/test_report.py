@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.sim.conftest import scenario_dict, scenario_writer
+from tests.sim.conftest import read_numeric_csv, scenario_dict, scenario_writer
 
 from shellguide.io import atomic_write_text, remove_stale_staging, staged_directory
 from shellguide.report import format_table, timeseries_csv, write_results
@@ -68,7 +68,7 @@ def test_files_agree_with_the_library(tmp_path: Path, write_scenario) -> None:
     assert list(summary) == sc.methods
     for name, r in results.items():
         assert summary[name]["max_psi_deg"] == pytest.approx(np.degrees(np.nanmax(r.psi)))
-        rows = np.loadtxt(where / f"timeseries_{name}.csv", delimiter=",", skiprows=1)
+        rows = read_numeric_csv(where / f"timeseries_{name}.csv")
         assert rows.shape[0] == sc.n_ticks
         header = (where / f"timeseries_{name}.csv").read_text().splitlines()[0].split(",")
         assert np.allclose(rows[:, header.index("qdot_joint2")], r.qdot[:, 1], rtol=1e-8)

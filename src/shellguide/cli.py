@@ -77,9 +77,14 @@ def _prepare_out(out: Path, force: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
 
+#: Runs shorter than this many ticks get no progress bar.
+LONG_RUN_TICKS = 5000
+
+
 def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-untyped-def]
     from tqdm import tqdm
 
+    enabled = enabled and total >= LONG_RUN_TICKS
     # disable=None: tqdm turns itself off when stderr is not a terminal.
     return tqdm(total=total, desc=desc, unit="tick", leave=False, file=sys.stderr,
                 disable=None if enabled else True, mininterval=0.2)
@@ -105,8 +110,10 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
     t0 = time.perf_counter()
     for s in scenarios:
         results: dict[str, RunResult] = {}
-        for m in methods_of[s.name]:
-            with _progress_bar(s.n_ticks, f"{s.name}/{m}", not args.no_progress) as bar:
+        methods = methods_of[s.name]
+        with _progress_bar(s.n_ticks * len(methods), s.name, not args.no_progress) as bar:
+            for m in methods:
+                bar.set_postfix_str(m, refresh=False)
                 done = [0]
 
                 def advance(k: int, _bar=bar, _done=done) -> None:  # type: ignore[no-untyped-def]

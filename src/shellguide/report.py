@@ -110,7 +110,11 @@ def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[s
 
 
 def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
-    """One row per tick: time, q, qdot, psi, speed, per-shell deflection/force/clamps, limits."""
+    """One row per tick: time, q, qdot, psi, speed, per-shell deflection/force/clamps, limits.
+
+    The last two columns are text: the solver that produced the command and the active
+    bounds (``joint2:acceleration_upper;...``, empty when none).
+    """
     robot = scenario.robot
     cols: list[tuple[str, np.ndarray[Any, Any]]] = [("t", result.t)]
     cols += [(f"q_{j}", result.q[:, i]) for i, j in enumerate(robot.joint_names)]
@@ -124,10 +128,13 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
     cols += [("n_active_limits", result.n_active_limits), ("fallback", result.fallback.astype(int)),
              ("solve_time", result.solve_time)]
     buf = io.StringIO()
-    buf.write(",".join(name for name, _ in cols) + "\n")
     data = np.column_stack([np.asarray(c, dtype=np.float64) for _, c in cols])
     np.savetxt(buf, data, delimiter=",", fmt="%.9g")
-    return buf.getvalue()
+    numeric = buf.getvalue().splitlines()
+    header = ",".join([*(name for name, _ in cols), "solver", "active_limits"])
+    rows = [f"{line},{solver},{limits}" for line, solver, limits
+            in zip(numeric, result.solver, result.active_limits, strict=True)]
+    return "\n".join([header, *rows]) + "\n"
 
 
 def _plot_psi(scenario: Scenario, results: Mapping[str, RunResult], path: Path) -> None:

@@ -6,6 +6,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 import yaml
 
@@ -33,6 +34,12 @@ def scenario_dict(**changes: Any) -> dict[str, Any]:
     }
     data.update(changes)
     return data
+
+
+def read_numeric_csv(path: Path) -> np.ndarray:
+    """The numeric columns of a time-series CSV (the last two, solver and limits, are text)."""
+    n_cols = len(path.read_text().splitlines()[0].split(","))
+    return np.loadtxt(path, delimiter=",", skiprows=1, usecols=range(n_cols - 2), ndmin=2)
 
 
 def scenario_writer(directory: Path) -> Callable[..., Path]:

@@ -171,3 +171,18 @@ def test_undriven_shell_reads_zero_and_two_shell_runs_report_both(write_scenario
 def test_scenario_path_is_relative_to_the_scenario_file(tmp_path: Path) -> None:
     sc = load_scenario(SCENARIOS / "two_shells.yaml")
     assert sc.robot_file == (SCENARIOS.parent / "configs" / "robot_5dof.yaml").resolve()
+
+
+def test_spring_force_and_rotation_input(write_scenario) -> None:
+    data = scenario_dict(duration=0.1)
+    data["inputs"][0].update(stiffness_translation=200.0, rotation_amplitude=0.2,
+                             rotation_frequency=2.0)
+    r = run_method(load_scenario(write_scenario(data)), "qp")
+    assert np.allclose(r.spring_force["link3"], 200.0 * r.deflection["link3"])
+    assert np.max(np.abs(r.rotation["link3"])) > 0.01
+    assert np.max(np.abs(r.qdot[:, 2])) > 0.1  # joint 3 turns link 3 about its axis
+    assert r.summary["max_spring_force_by_shell_n"]["link3"] == pytest.approx(
+        200.0 * r.summary["max_deflection_m"])
+    no_k = run_method(load_scenario(write_scenario(scenario_dict(duration=0.01), "b.yaml")), "qp")
+    assert np.all(np.isnan(no_k.spring_force["link3"]))
+    assert no_k.summary["max_spring_force_by_shell_n"]["link3"] is None

@@ -68,6 +68,8 @@ class RunResult:
         Solver time each tick (s, ``StepInfo.solve_time``).
     solver
         Per tick, what produced the command (``StepInfo.solver``).
+    active_limits
+        Per tick, the active bounds (``StepInfo.active_limits``) joined by ``;``.
     summary
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
@@ -91,6 +93,7 @@ class RunResult:
     solve_time: Array
     solver: list[str]
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
+    active_limits: list[str] = field(default_factory=list)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
 
@@ -144,6 +147,7 @@ def run_method(
     fallback = np.zeros(n, dtype=bool)
     solve_time = np.empty(n)
     solvers: list[str] = [""] * n
+    active_names: list[str] = [""] * n
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
 
@@ -184,6 +188,8 @@ def run_method(
         limit_active[k] = bool(info.active_limits)
         n_active[k] = len(info.active_limits)
         limit_counts.update(info.active_limits)
+        if info.active_limits:
+            active_names[k] = ";".join(info.active_limits)
         status_counts[info.status] += 1
         fallback[k] = info.fallback
         solve_time[k] = info.solve_time
@@ -194,7 +200,8 @@ def run_method(
 
     result = RunResult(method, t, q_hist, q.copy(), qdot_hist, psi_hist, speed, deflection,
                        rotation, force, clamps, limit_active, n_active, fallback, solve_time,
-                       solvers, psi_by_shell=psi_all, wall_time=wall)
+                       solvers, psi_by_shell=psi_all, active_limits=active_names,
+                       wall_time=wall)
     result.summary = summarize(
         {
             "psi": psi_hist, "speed": speed, "solve_time": solve_time, "qdot": qdot_hist,
