@@ -236,3 +236,26 @@ def test_death_while_writing_leaves_previous_or_nothing(write_scenario, tmp_path
     assert main(["compare", str(newer), "--out", str(out), "--force", "--no-plots"]) == 0
     assert _complete(where, 20, methods)
     assert [p.name for p in out.iterdir()] == ["short"]
+
+
+def test_reproduce_runs_the_three_paper_trajectories(capsys, tmp_path) -> None:
+    import yaml
+
+    from shellguide.cli import PAPER_SCENARIOS
+
+    short = tmp_path / "scenarios"
+    short.mkdir()
+    for name in PAPER_SCENARIOS:  # the shipped files, shortened to 10 ticks
+        data = yaml.safe_load((ROOT / "scenarios" / name).read_text())
+        data["robot"] = str(ROOT / "configs" / "robot_5dof.yaml")
+        data["duration"] = 0.01
+        (short / name).write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    assert main(["reproduce", "--out", str(out), "--scenarios-dir", str(short), "--no-plots"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [f"paper_trajectory{i}" for i in (1, 2, 3)]
+    for i in (1, 2, 3):
+        summary = json.loads((out / f"paper_trajectory{i}" / "summary.json").read_text())
+        assert list(summary) == ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
+    assert capsys.readouterr().out.count("scenario paper_trajectory") == 3
+    _fails_with(capsys, ["reproduce", "--out", str(tmp_path / "o2"), "--scenarios-dir",
+                         str(tmp_path)], "paper scenarios not found", "--scenarios-dir")
