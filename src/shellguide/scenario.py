@@ -29,7 +29,6 @@ from pydantic import Field, field_validator, model_validator
 from shellguide.config import (
     FiniteNumber,
     NonNegativeNumber,
-    Number,
     PositiveNumber,
     RobotFile,
     Vector3,
@@ -191,7 +190,7 @@ class ScenarioFile(_Strict):
     description: str = ""
     robot: str
     shells: dict[str, ShellOverride] = Field(default_factory=dict)
-    initial_q: list[Number]
+    initial_q: list[FiniteNumber]
     dt: PositiveNumber
     duration: PositiveNumber
     inputs: list[ShellInputSpec] = Field(min_length=1)
