@@ -15,7 +15,7 @@ inputs:
 controller:
   damping: 0.1
 methods:
-  - {name: pseudo_inverse, label: "pseudo-inverse (eqs. 7-8), dls fallback", controller: {solver: pseudo_inverse}}
+  - {name: pseudo_inverse, label: "pseudo-inverse (eqs. 7-8), undamped", controller: {solver: pseudo_inverse}}
   - {name: dls, label: "damped least squares (eq. 9)", controller: {solver: dls}}
   - {name: variable_damping_svd, label: "variably damped SVD (eqs. 19, 29)", controller: {solver: variable_damping_svd}}
   - {name: sdls, label: "selectively damped least squares", controller: {solver: sdls}}
