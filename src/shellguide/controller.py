@@ -31,7 +31,7 @@ from shellguide.robot import Robot
 from shellguide.solvers.closed_form import STRATEGIES, ClosedFormParameters, ClosedFormSolver
 from shellguide.solvers.limiting import LIMITERS, limit_to_box
 from shellguide.solvers.qp import QPSolver, available_backends
-from shellguide.tasks import PostureTask, ShellTask, TaskTerm
+from shellguide.tasks import PostureTask, ShellTask, TaskTerm, TermStack
 
 __all__ = ["SOLVERS", "Controller", "ControllerConfig", "StepInfo", "StepResult"]
 
@@ -246,6 +246,8 @@ class Controller:
                 raise ValueError(f"posture_reference must have {robot.nq} entries, got shape {ref.shape}")
             self.posture = PostureTask(nv, cfg.posture_weight, cfg.posture_gain, ref)
             self.terms.append(self.posture)
+        # One stacked J and t for every term (the QP builds H and g from it in two products).
+        self._stack = TermStack(self.terms)
         self._groups = [task.terms for task in self.shell_tasks.values()]
         limits: list[Limit] = [
             AccelerationLimit(robot.acceleration_limit),
@@ -268,6 +270,15 @@ class Controller:
         self._readings: dict[str, Array | None] = {}
         self._clock = 0.0
         self._last_fresh: dict[str, float] = {}
+        # Per-tick constants, built once: flag texts, active-task tuples by activity pattern.
+        self._flag_texts = {
+            name: {kind: f"{kind}:{name}" for kind in
+                   ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")}
+            for name in self.shell_tasks
+        }
+        self._active_names: dict[int, tuple[str, ...]] = {}
+        self._slack = np.zeros(nv)
+        self._slack_upper = np.zeros(nv)
 
     # ------------------------------------------------------------------ public API
     def reset(self, qdot: ArrayLike | None = None) -> None:
@@ -336,7 +347,7 @@ class Controller:
                 task.update(self.kinematics.jacobians[name], self._readings.get(name))
             if self.posture is not None:
                 self.posture.update(q_arr)
-            any_active = any(t.active for t in self.terms)
+            any_active = self._active_mask() != 0
         else:
             for task in self.shell_tasks.values():
                 task.deactivate()
@@ -350,15 +361,15 @@ class Controller:
         if not any_active:
             qdot, label, status = None, "rest", "no demand"
         elif self.qp is not None:
-            qdot, status = self.qp.solve(self.terms, lower, upper, self.qdot_prev)
+            qdot, status = self.qp.solve(self._stack, lower, upper, self.qdot_prev)
             budget = self.config.time_budget
             if qdot is None:
                 fallback_reason = status
-            elif not np.all(np.isfinite(qdot)):
-                qdot, fallback_reason = None, "QP returned a non-finite solution"
-            elif (np.any(qdot < lower - self.config.bound_tolerance)
-                  or np.any(qdot > upper + self.config.bound_tolerance)):
-                qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
+            elif not self._within_box(qdot, lower, upper):
+                if not np.all(np.isfinite(qdot)):
+                    qdot, fallback_reason = None, "QP returned a non-finite solution"
+                else:
+                    qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
             elif budget is not None and time.perf_counter() - t0 > budget:
                 qdot, fallback_reason = None, f"QP solve over its time budget of {budget} s"
         else:
@@ -377,11 +388,14 @@ class Controller:
             out[:] = 0.0
         else:
             out[:] = qdot
-        np.clip(out, lower, upper, out=out)
+        # np.clip(out, lower, upper), as two ufuncs (np.clip's overhead dominates on a few joints).
+        np.maximum(out, lower, out=out)
+        np.minimum(out, upper, out=out)
         result = out.copy()
         self.qdot_prev[:] = result
 
-        active = tuple(f"{self.robot.joint_names[j]}:{kind}" for j, kind in lim.active(result))
+        names = self.robot.joint_names
+        active = tuple(f"{names[j]}:{kind}" for j, kind in lim.active(result))
         info = StepInfo(
             solver=label,
             requested=self._solver_label,
@@ -391,12 +405,32 @@ class Controller:
             limiter=limiter,
             active_limits=active,
             flags=tuple(flags),
-            active_tasks=tuple(t.name for t in self.terms if t.active),
+            active_tasks=self._active_names[self._active_mask()],
             solve_time=solve_time,
         )
         return StepResult(result, info)
 
     # ------------------------------------------------------------------ internals
+    def _active_mask(self) -> int:
+        """Bit ``k`` set if term ``k`` is active; caches the matching tuple of term names."""
+        mask = 0
+        bit = 1
+        for term in self.terms:
+            if term.active:
+                mask |= bit
+            bit <<= 1
+        if mask not in self._active_names:
+            self._active_names[mask] = tuple(t.name for t in self.terms if t.active)
+        return mask
+
+    def _within_box(self, x: Array, lower: Array, upper: Array) -> bool:
+        """``lower - tol <= x <= upper + tol`` with ``x`` finite (NaN compares false)."""
+        below, above = self._slack, self._slack_upper
+        np.subtract(lower, x, out=below)
+        np.subtract(x, upper, out=above)
+        np.maximum(below, above, out=below)
+        return bool(below.max() <= self.config.bound_tolerance)
+
     def _closed_form(
         self, solver: ClosedFormSolver, lower: Array, upper: Array
     ) -> tuple[Array | None, str | None, str]:
@@ -443,9 +477,10 @@ class Controller:
         for name, task in self.shell_tasks.items():
             value = readings.get(name)
             shell = task.shell
+            texts = self._flag_texts[name]
             if value is None:
                 self._readings[name] = None
-                flags.append(f"no_reading:{name}")
+                flags.append(texts["no_reading"])
                 continue
             try:
                 r = np.array(value, dtype=np.float64)
@@ -458,32 +493,33 @@ class Controller:
                     f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
                     f"{list(shell.dofs)}, got shape {r.shape}"
                 )
-            if not np.all(np.isfinite(r)):
+            # Python floats: a reading has a handful of entries, where NumPy calls cost more.
+            values = r.tolist()
+            if not all(map(math.isfinite, values)):
                 self._readings[name] = None
-                flags.append(f"reading_nonfinite:{name}")
+                flags.append(texts["reading_nonfinite"])
                 continue
             if timeout is not None:
                 stamp = self._clock if stamps is None or name not in stamps else float(stamps[name])
                 if not math.isfinite(stamp) or self._clock - stamp > timeout:
                     self._readings[name] = None
-                    flags.append(f"reading_stale:{name}")
+                    flags.append(texts["reading_stale"])
                     continue
                 self._last_fresh[name] = stamp
             ti, ri = shell.translation_index, shell.rotation_index
             clamped = False
             if ti.size:
-                c = r[ti]
-                norm = float(np.sqrt(c @ c))
+                norm = math.sqrt(sum(values[i] * values[i] for i in ti.tolist()))
                 if norm > shell.range_translation:
-                    r[ti] = c * (shell.range_translation / norm)
+                    r[ti] = r[ti] * (shell.range_translation / norm)
                     clamped = True
             if ri.size:
-                c = r[ri]
-                if np.any(np.abs(c) > shell.range_rotation):
-                    r[ri] = np.clip(c, -shell.range_rotation, shell.range_rotation)
+                limit = shell.range_rotation
+                if any(abs(values[i]) > limit for i in ri.tolist()):
+                    r[ri] = np.clip(r[ri], -limit, limit)
                     clamped = True
             if clamped:
-                flags.append(f"reading_clamped:{name}")
+                flags.append(texts["reading_clamped"])
             self._readings[name] = r
         if timeout is not None and all(v is None for v in self._readings.values()):
             newest = max(self._last_fresh.values(), default=-math.inf)

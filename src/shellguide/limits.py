@@ -144,36 +144,51 @@ class LimitSet:
         self.lower = np.zeros(nv)
         self.upper = np.zeros(nv)
         self.conflicts: dict[str, NDArray[np.intp]] = {}
+        # Preallocated work arrays: a tick allocates nothing here when no limit conflicts.
+        self._new_lower = np.zeros(nv)
+        self._clipped = np.zeros(nv)
+        self._above = np.zeros(nv, dtype=bool)
+        self._below = np.zeros(nv, dtype=bool)
 
     def compute(self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float) -> None:
         """Compute the combined box for this tick."""
-        self.conflicts = {}
+        if self.conflicts:
+            self.conflicts = {}
+        lower, upper = self.lower, self.upper
         first = True
         for lim in self.limits:
             lim.compute_bounds(q, qdot_prev, dt)
             if first:
-                self.lower[:] = lim.lower
-                self.upper[:] = lim.upper
+                np.copyto(lower, lim.lower)
+                np.copyto(upper, lim.upper)
                 first = False
                 continue
-            empty = (lim.lower > self.upper) | (lim.upper < self.lower)
-            if empty.any():
-                self.conflicts[lim.name] = np.flatnonzero(empty)
+            above, below = self._above, self._below
+            np.greater(lim.lower, upper, out=above)
+            np.less(lim.upper, lower, out=below)
+            np.logical_or(above, below, out=above)
+            if above.any():
+                self.conflicts[lim.name] = np.flatnonzero(above)
             # Intersection; where empty, it collapses onto the nearest point of the current box.
-            new_lo = np.clip(lim.lower, self.lower, self.upper)
-            np.clip(lim.upper, self.lower, self.upper, out=self.upper)
-            self.lower[:] = new_lo
+            # clip(x, lower, upper) as min(max(x, lower), upper), into preallocated arrays.
+            new_lower, clipped = self._new_lower, self._clipped
+            np.maximum(lim.lower, lower, out=new_lower)
+            np.minimum(new_lower, upper, out=new_lower)
+            np.maximum(lim.upper, lower, out=clipped)
+            np.minimum(clipped, upper, out=upper)
+            np.copyto(lower, new_lower)
 
     def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str]]:
         """``(joint index, "<limit>_lower|upper")`` for every bound that ``qdot`` touches."""
         out: list[tuple[int, str]] = []
-        near = (qdot <= self.lower + tol) | (qdot >= self.upper - tol)
-        if not near.any():
-            return out
-        for j in np.flatnonzero(near):
+        # Python floats: a few joints, where NumPy's per-call cost dominates.
+        lower, upper = self.lower.tolist(), self.upper.tolist()
+        for j, x in enumerate(qdot.tolist()):
+            if not (x <= lower[j] + tol or x >= upper[j] - tol):
+                continue
             for lim in self.limits:
-                if abs(qdot[j] - lim.upper[j]) <= tol:
-                    out.append((int(j), f"{lim.name}_upper"))
-                elif abs(qdot[j] - lim.lower[j]) <= tol:
-                    out.append((int(j), f"{lim.name}_lower"))
+                if abs(x - float(lim.upper[j])) <= tol:
+                    out.append((j, f"{lim.name}_upper"))
+                elif abs(x - float(lim.lower[j])) <= tol:
+                    out.append((j, f"{lim.name}_lower"))
         return out

@@ -9,14 +9,16 @@ because they have different units and scales.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Iterator, Sequence
+from typing import overload
 
 import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.shells import Shell
 
-__all__ = ["PostureTask", "ShellTask", "TaskTerm"]
+__all__ = ["PostureTask", "ShellTask", "TaskTerm", "TermStack"]
 
 
 class TaskTerm:
@@ -148,8 +150,10 @@ class ShellTask:
             self.rotation = TaskTerm(
                 f"{shell.name}.rotation", len(shell.rotation_rows), nv, shell.reacting, w_r
             )
-        self._ix_t = np.ix_(shell.translation_rows, self.translation.reacting)
-        self._ix_r = np.ix_(shell.rotation_rows, self.rotation.reacting)
+        self._copy_t = _block_copy(shell.translation_rows, self.translation.reacting)
+        self._copy_r = _block_copy(shell.rotation_rows, self.rotation.reacting)
+        self._t_index = tuple(int(i) for i in shell.translation_index)
+        self._r_index = tuple(int(i) for i in shell.rotation_index)
         self.terms = (self.rotation, self.translation)
 
     def deactivate(self) -> None:
@@ -163,24 +167,66 @@ class ShellTask:
         if reading is None:
             self.deactivate()
             return
+        # Python floats: a reading has a handful of entries, where NumPy calls cost more.
+        values = reading.tolist()
         tr = self.translation
-        if tr.target.size:
-            c = reading[s.translation_index]
-            pushed = float(np.sqrt(c @ c)) > s.deadband_translation
+        index = self._t_index
+        if index:
+            pushed = _norm(values, index) > s.deadband_translation
             tr.active = pushed or s.hold
             if tr.active:
-                tr.jacobian[:, tr.reacting] = J_local[self._ix_t]
-                np.multiply(c, s.gain_translation if pushed else 0.0, out=tr.target)
+                src, dst = self._copy_t
+                tr.jacobian[dst] = J_local[src]
+                gain = s.gain_translation if pushed else 0.0
+                target = tr.target
+                for k, i in enumerate(index):
+                    target[k] = values[i] * gain
         rot = self.rotation
-        if rot.target.size:
-            c = reading[s.rotation_index]
-            pushed = float(np.sqrt(c @ c)) > s.deadband_rotation
+        index = self._r_index
+        if index:
+            pushed = _norm(values, index) > s.deadband_rotation
             rot.active = pushed or s.hold
             if rot.active:
                 gain = self.eta if self.direct_rotation else s.gain_rotation
                 if not self.direct_rotation:
-                    rot.jacobian[:, rot.reacting] = J_local[self._ix_r]
-                np.multiply(c, gain if pushed else 0.0, out=rot.target)
+                    src, dst = self._copy_r
+                    rot.jacobian[dst] = J_local[src]
+                gain = gain if pushed else 0.0
+                target = rot.target
+                for k, i in enumerate(index):
+                    target[k] = values[i] * gain
+
+
+def _norm(values: list[float], index: tuple[int, ...]) -> float:
+    """Euclidean norm of ``values[index]`` on Python floats."""
+    total = 0.0
+    for i in index:
+        v = values[i]
+        total += v * v
+    return math.sqrt(total)
+
+
+_Index = tuple[slice, slice] | tuple[NDArray[np.intp], NDArray[np.intp]] | tuple[slice, NDArray[np.intp]]
+
+
+def _contiguous(index: NDArray[np.intp]) -> slice | None:
+    """``index`` as a slice if it is a run of consecutive integers, else ``None``."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + int(index.size))
+    return None
+
+
+def _block_copy(rows: NDArray[np.intp], cols: NDArray[np.intp]) -> tuple[_Index, _Index]:
+    """``(source, destination)`` indices copying ``J_local[rows][:, cols]`` into a term Jacobian.
+
+    Slices where the rows and columns are consecutive (the usual serial chain: a view, no
+    fancy-indexing temporaries), ``np.ix_`` otherwise.
+    """
+    row_slice, col_slice = _contiguous(rows), _contiguous(cols)
+    if row_slice is not None and col_slice is not None:
+        return (row_slice, col_slice), (slice(None), col_slice)
+    ix = np.ix_(rows, cols)
+    return (ix[0], ix[1]), (slice(None), cols)
 
 
 class PostureTask(TaskTerm):
@@ -201,3 +247,72 @@ class PostureTask(TaskTerm):
         self.active = self.weight > 0.0
         np.subtract(self.reference, q, out=self.target)
         self.target *= self.gain
+
+
+class TermStack(Sequence[TaskTerm]):
+    """The task terms with their Jacobians and targets stored as rows of one matrix.
+
+    On construction, each term's ``jacobian`` and ``target`` are rebound to row views of the
+    stacked ``jacobian`` (M x nv) and ``target`` (M,) (their values kept): a term updated in
+    place updates the stack, and the QP builds ``H`` and ``g`` with two matrix products instead
+    of one pair per term (:meth:`shellguide.solvers.qp.QPSolver.build`). It is a sequence of the
+    terms, so it can be passed wherever a list of terms is expected. Terms must be updated in
+    place from then on (``term.jacobian[...] = ...``), never rebound.
+
+    Attributes
+    ----------
+    jacobian, target
+        The stacked ``J`` and ``t``.
+    row_sqrt_weight
+        ``sqrt(w)`` of each row's term, 0 for inactive terms; refreshed by
+        :meth:`refresh_weights`.
+    """
+
+    def __init__(self, terms: Sequence[TaskTerm]) -> None:
+        if not terms:
+            raise ValueError("a TermStack needs at least one task term")
+        self.terms = tuple(terms)
+        nv = self.terms[0].jacobian.shape[1]
+        m = sum(t.target.shape[0] for t in self.terms)
+        self.jacobian = np.zeros((m, nv))
+        self.target = np.zeros(m)
+        self.row_sqrt_weight = np.zeros(m)
+        self._ranges: list[tuple[TaskTerm, int, int]] = []
+        start = 0
+        for term in self.terms:
+            if term.jacobian.shape[1] != nv:
+                raise ValueError(f"term {term.name!r} has {term.jacobian.shape[1]} columns, expected {nv}")
+            stop = start + term.target.shape[0]
+            self.jacobian[start:stop] = term.jacobian
+            self.target[start:stop] = term.target
+            term.jacobian = self.jacobian[start:stop]
+            term.target = self.target[start:stop]
+            self._ranges.append((term, start, stop))
+            start = stop
+        self._last = [-1.0] * len(self._ranges)
+
+    def refresh_weights(self) -> NDArray[np.float64]:
+        """Fill and return ``row_sqrt_weight`` from the terms' weights and ``active`` flags."""
+        w = self.row_sqrt_weight
+        last = self._last
+        for k, (term, start, stop) in enumerate(self._ranges):
+            value = math.sqrt(term.weight) if term.active else 0.0
+            if value != last[k]:
+                w[start:stop] = value
+                last[k] = value
+        return w
+
+    def __len__(self) -> int:
+        return len(self.terms)
+
+    @overload
+    def __getitem__(self, index: int) -> TaskTerm: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> Sequence[TaskTerm]: ...
+
+    def __getitem__(self, index: int | slice) -> TaskTerm | Sequence[TaskTerm]:
+        return self.terms[index]
+
+    def __iter__(self) -> Iterator[TaskTerm]:
+        return iter(self.terms)

@@ -13,8 +13,9 @@ back-end gets them as bounds, not as inequality rows.
 
 Back-ends
 ---------
-``daqp`` (default) is called through its own API: a dual active-set method, exact on this
-box-constrained problem and measured fastest here (docs/performance.md). ``proxqp`` keeps one
+``daqp`` (default) is called through its own API, one persistent ``daqp.Model`` updated in
+place each tick and warm-started from the previous active set: a dual active-set method, exact
+on this box-constrained problem and measured fastest here (docs/performance.md). ``proxqp`` keeps one
 persistent proxsuite problem with native box constraints and warm-starts from the previous
 solution. Every other installed qpsolvers back-end (``osqp``, ``quadprog``, ...) goes through
 ``qpsolvers.solve_problem`` with tolerances tightened for small decision variables, warm-started
@@ -30,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.tasks import TaskTerm
+from shellguide.tasks import TaskTerm, TermStack
 
 __all__ = ["BACKENDS", "QPBackend", "QPSolver", "available_backends", "make_backend"]
 
@@ -53,26 +54,45 @@ class QPBackend(ABC):
 
 
 class DaqpBackend(QPBackend):
-    """DAQP through its own API; box bounds as simple bounds (no constraint rows)."""
+    """DAQP through its own API; box bounds as simple bounds (no constraint rows).
+
+    One ``daqp.Model`` is set up on the first solve and then updated in place: no workspace
+    allocation per tick, and the previous tick's active set warm-starts the next one (an
+    active-set method still terminates on the exact optimum; the warm start only saves
+    iterations). After a failure the model is set up afresh on the next solve.
+    """
 
     name = "daqp"
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import daqp
 
-        self._solve = daqp.solve
+        self._daqp = daqp
+        self._model: Any = None
         self._A = np.zeros((0, nv))
-        self._sense = np.zeros(nv, dtype=np.int32)
         self.settings = {"primal_tol": 1e-10, **settings}
 
     def solve(
         self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
     ) -> tuple[Array | None, str]:
-        self._sense[:] = 0
-        x, _, exitflag, _ = self._solve(H, g, self._A, ub, lb, self._sense, **self.settings)
+        model = self._model
+        if model is None:
+            model = self._daqp.Model()
+            flag, _ = model.setup(H, g, self._A, ub, lb)
+            if flag < 0:
+                return None, f"daqp setup exitflag {flag}"
+            model.settings = self.settings
+            self._model = model
+        else:
+            flag = model.update(H=H, f=g, bupper=ub, blower=lb)
+            if flag < 0:
+                self._model = None
+                return None, f"daqp update exitflag {flag}"
+        x, _, exitflag, _ = model.solve()
         if exitflag < 1:
+            self._model = None
             return None, f"daqp exitflag {exitflag}"
-        return np.asarray(x), "solved"
+        return x, "solved"
 
 
 class ProxqpBackend(QPBackend):
@@ -194,12 +214,33 @@ class QPSolver:
         self.damping = max(float(damping), MIN_REGULARISATION)
         self.H = np.zeros((nv, nv))
         self.g = np.zeros(nv)
+        self._H_diagonal = self.H.reshape(-1)[:: nv + 1]  # a view of H's diagonal
+        self._weighted_jacobian = np.zeros((0, nv))
+        self._weighted_target = np.zeros(0)
 
     def build(self, terms: Sequence[TaskTerm]) -> None:
-        """Assemble ``H = sum w J^T J + lambda^2 I`` and ``g = -sum w J^T t`` in place."""
+        """Assemble ``H = sum w J^T J + lambda^2 I`` and ``g = -sum w J^T t`` in place.
+
+        With a :class:`~shellguide.tasks.TermStack` this is ``A = sqrt(w) J`` (row-scaled),
+        ``H = A^T A + lambda^2 I`` and ``g = -A^T (sqrt(w) t)``: a handful of NumPy calls into
+        preallocated arrays whatever the number of terms (``H`` exactly symmetric).
+        """
         H, g = self.H, self.g
+        if isinstance(terms, TermStack):
+            sqrt_w = terms.refresh_weights()
+            A, b = self._weighted_jacobian, self._weighted_target
+            if A.shape != terms.jacobian.shape:
+                A = self._weighted_jacobian = np.zeros(terms.jacobian.shape)
+                b = self._weighted_target = np.zeros(terms.target.shape)
+            np.multiply(terms.jacobian, sqrt_w[:, None], out=A)
+            np.multiply(terms.target, sqrt_w, out=b)
+            np.dot(A.T, A, out=H)
+            np.add(self._H_diagonal, self.damping, out=self._H_diagonal)
+            np.dot(A.T, b, out=g)
+            np.negative(g, out=g)
+            return
         H[:] = 0.0
-        H.flat[:: self.nv + 1] = self.damping
+        self._H_diagonal[:] = self.damping
         g[:] = 0.0
         for term in terms:
             term.compute_qp_objective(H, g)
