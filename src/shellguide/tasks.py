@@ -206,7 +206,9 @@ def _norm(values: list[float], index: tuple[int, ...]) -> float:
     return math.sqrt(total)
 
 
-_Index = tuple[slice, slice] | tuple[NDArray[np.intp], NDArray[np.intp]] | tuple[slice, NDArray[np.intp]]
+_Index = (
+    tuple[slice, slice] | tuple[NDArray[np.intp], NDArray[np.intp]] | tuple[slice, NDArray[np.intp]]
+)
 
 
 def _contiguous(index: NDArray[np.intp]) -> slice | None:
@@ -281,7 +283,9 @@ class TermStack(Sequence[TaskTerm]):
         start = 0
         for term in self.terms:
             if term.jacobian.shape[1] != nv:
-                raise ValueError(f"term {term.name!r} has {term.jacobian.shape[1]} columns, expected {nv}")
+                raise ValueError(
+                    f"term {term.name!r} has {term.jacobian.shape[1]} columns, expected {nv}"
+                )
             stop = start + term.target.shape[0]
             self.jacobian[start:stop] = term.jacobian
             self.target[start:stop] = term.target

@@ -15,8 +15,8 @@ Back-ends
 ---------
 ``daqp`` (default) is called through its own API, one persistent ``daqp.Model`` updated in
 place each tick and warm-started from the previous active set: a dual active-set method, exact
-on this box-constrained problem and measured fastest here (docs/performance.md). ``proxqp`` keeps one
-persistent proxsuite problem with native box constraints and warm-starts from the previous
+on this box-constrained problem and measured fastest here (docs/performance.md). ``proxqp``
+keeps one persistent proxsuite problem with native box constraints and warm-starts from the previous
 solution. Every other installed qpsolvers back-end (``osqp``, ``quadprog``, ...) goes through
 ``qpsolvers.solve_problem`` with tolerances tightened for small decision variables, warm-started
 where the solver accepts an initial guess.
