@@ -29,6 +29,9 @@ __all__ = ["robot_to_mjcf", "write_mjcf"]
 _MIN_MASS = 1e-3
 _MIN_INERTIA = 1e-6
 
+#: Entries of MJCF's ``fullinertia`` (ixx iyy izz ixy ixz iyz).
+_FULLINERTIA_ORDER = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 
 
@@ -74,7 +77,7 @@ def _inertial(parent: ET.Element, inertia: pin.Inertia) -> None:
         "inertial",
         pos=_fmt(com),
         mass=repr(mass),
-        fullinertia=_fmt([rot_inertia[i, j] for i, j in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))]),
+        fullinertia=_fmt([rot_inertia[i, j] for i, j in _FULLINERTIA_ORDER]),
     )
 
 
@@ -100,15 +103,16 @@ def robot_to_mjcf(robot: Robot) -> str:
     lower, upper = robot.position_lower, robot.position_upper
     for j in range(1, model.njoints):
         parent = bodies[int(model.parents[j])]
-        body_attrs = {"name": f"{model.names[j]}_body", **_pose_attributes(model.jointPlacements[j])}
+        body_attrs = {"name": f"{model.names[j]}_body"}
+        body_attrs.update(_pose_attributes(model.jointPlacements[j]))
         body = ET.SubElement(parent, "body", body_attrs)
         kind, axis = _joint_kind_and_axis(model.joints[j])
-        attrs = {"name": str(model.names[j]), "type": kind, "axis": _fmt(axis)}
+        attrs: dict[str, str] = {"name": str(model.names[j]), "type": kind, "axis": _fmt(axis)}
         v = int(model.joints[j].idx_v)
         limited = lower is not None and upper is not None
         if limited and np.isfinite(lower[v]) and np.isfinite(upper[v]):  # type: ignore[index]
             attrs["range"] = _fmt([lower[v], upper[v]])  # type: ignore[index]
-        ET.SubElement(body, "joint", **attrs)
+        ET.SubElement(body, "joint", attrs)
         _inertial(body, model.inertias[j])
         bodies[j] = body
     for frame in model.frames:
