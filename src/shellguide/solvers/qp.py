@@ -107,6 +107,11 @@ class ProxqpBackend(QPBackend):
         self._qp = proxqp.dense.QP(nv, 0, 0, True)
         self._qp.settings.eps_abs = eps_abs
         self._qp.settings.eps_rel = 0.0
+        # Small primal and dual residuals alone let a bound's multiplier sit on an inactive
+        # bound: answers off by ~4e-6 rad/s were measured. The duality gap closes that.
+        self._qp.settings.check_duality_gap = True
+        self._qp.settings.eps_duality_gap_abs = eps_abs
+        self._qp.settings.eps_duality_gap_rel = 0.0
         self._qp.settings.verbose = False
         for key, value in settings.items():
             setattr(self._qp.settings, key, value)
@@ -132,7 +137,8 @@ class ProxqpBackend(QPBackend):
 #: Settings that make qpsolvers back-ends accurate on joint velocities of a few rad/s.
 _TIGHT: dict[str, dict[str, Any]] = {
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 20000},
-    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
+    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0, "check_duality_gap": True,
+               "eps_duality_gap_abs": 1e-10, "eps_duality_gap_rel": 0.0},
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
     "highs": {},
