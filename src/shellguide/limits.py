@@ -31,8 +31,18 @@ class Limit(ABC):
     name: str
 
     def __init__(self, nv: int) -> None:
-        self.lower = np.zeros(nv)
-        self.upper = np.zeros(nv)
+        #: ``[lower; upper]`` (2 x nv); ``lower`` and ``upper`` are views of its rows, so that
+        #: :class:`LimitSet` intersects both bounds in one call. Fill them in place.
+        self.bounds = np.zeros((2, nv))
+        self.lower = self.bounds[0]
+        self.upper = self.bounds[1]
+
+    def bounds_array(self) -> NDArray[np.float64]:
+        """``[lower; upper]`` as one (2 x nv) array (a copy if a subclass rebound them)."""
+        bounds = self.bounds
+        if self.lower.base is not bounds or self.upper.base is not bounds:
+            bounds = np.vstack([self.lower, self.upper])
+        return bounds
 
     @abstractmethod
     def compute_bounds(
@@ -70,15 +80,19 @@ class AccelerationLimit(Limit):
         self.a_max = np.asarray(a_max, dtype=np.float64)
         if not np.all(self.a_max > 0) or not np.all(np.isfinite(self.a_max)):
             raise ValueError("a_max must be finite and positive for every joint")
-        self._step = np.zeros(len(a_max))
+        self._signed_step = np.zeros((2, len(a_max)))  # [-a_max dt; a_max dt]
+        self._dt: float | None = None
 
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
         """Centre the box on the previous command."""
-        np.multiply(self.a_max, dt, out=self._step)
-        np.subtract(qdot_prev, self._step, out=self.lower)
-        np.add(qdot_prev, self._step, out=self.upper)
+        if dt != self._dt:
+            np.multiply(self.a_max, dt, out=self._signed_step[1])
+            np.negative(self._signed_step[1], out=self._signed_step[0])
+            self._dt = dt
+        # qdot_prev + (-a dt) is exactly qdot_prev - a dt in IEEE arithmetic.
+        np.add(qdot_prev, self._signed_step, out=self.bounds)
 
 
 class PositionLimit(Limit):
@@ -144,39 +158,47 @@ class LimitSet:
         self.lower = np.zeros(nv)
         self.upper = np.zeros(nv)
         self.conflicts: dict[str, NDArray[np.intp]] = {}
-        # Preallocated work arrays: a tick allocates nothing here when no limit conflicts.
-        self._new_lower = np.zeros(nv)
-        self._clipped = np.zeros(nv)
-        self._above = np.zeros(nv, dtype=bool)
-        self._below = np.zeros(nv, dtype=bool)
+        # [lower; upper] as one array (lower/upper are views of it), and work arrays: a tick
+        # allocates nothing here when no limit conflicts.
+        self.bounds = np.zeros((2, nv))
+        self.lower = self.bounds[0]
+        self.upper = self.bounds[1]
+        self._clipped = np.zeros((2, nv))
+        self._excess = np.zeros((2, nv))
+        self._outside = np.zeros((2, nv), dtype=bool)
+        self._sign = np.array([[-1.0], [1.0]])
 
     def compute(self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float) -> None:
         """Compute the combined box for this tick."""
         if self.conflicts:
             self.conflicts = {}
+        box = self.bounds
         lower, upper = self.lower, self.upper
         first = True
         for lim in self.limits:
             lim.compute_bounds(q, qdot_prev, dt)
+            bounds = lim.bounds_array()
             if first:
-                np.copyto(lower, lim.lower)
-                np.copyto(upper, lim.upper)
+                np.copyto(box, bounds)
                 first = False
                 continue
-            above, below = self._above, self._below
-            np.greater(lim.lower, upper, out=above)
-            np.less(lim.upper, lower, out=below)
-            np.logical_or(above, below, out=above)
-            if above.any():
-                self.conflicts[lim.name] = np.flatnonzero(above)
-            # Intersection; where empty, it collapses onto the nearest point of the current box.
-            # clip(x, lower, upper) as min(max(x, lower), upper), into preallocated arrays.
-            new_lower, clipped = self._new_lower, self._clipped
-            np.maximum(lim.lower, lower, out=new_lower)
-            np.minimum(new_lower, upper, out=new_lower)
-            np.maximum(lim.upper, lower, out=clipped)
-            np.minimum(clipped, upper, out=upper)
-            np.copyto(lower, new_lower)
+            # Intersection: clip both of the limit's bounds to the current box, i.e.
+            # clip(x, lower, upper) = min(max(x, lower), upper); where the intersection is
+            # empty, it collapses onto the nearest point of the current box.
+            clipped = self._clipped
+            np.maximum(bounds, lower, out=clipped)
+            np.minimum(clipped, upper, out=clipped)
+            # The intersection is empty where the limit's lower bound is above the current
+            # upper one or its upper bound below the current lower one, which is exactly
+            # where clipping lowered its lower bound or raised its upper bound.
+            excess = self._excess
+            np.subtract(clipped, bounds, out=excess)
+            np.multiply(excess, self._sign, out=excess)
+            outside = self._outside
+            np.greater(excess, 0.0, out=outside)
+            if outside.any():
+                self.conflicts[lim.name] = np.flatnonzero(outside[0] | outside[1])
+            np.copyto(box, clipped)
 
     def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str]]:
         """``(joint index, "<limit>_lower|upper")`` for every bound that ``qdot`` touches."""
