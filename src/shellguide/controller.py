@@ -277,6 +277,13 @@ class Controller:
             for name in self.shell_tasks
         }
         self._active_names: dict[int, tuple[str, ...]] = {}
+        self._shell_inputs = [
+            (name, task.shell, (task.shell.n_dofs,),
+             tuple(task.shell.translation_index.tolist()),
+             tuple(task.shell.rotation_index.tolist()),
+             self._flag_texts[name])
+            for name, task in self.shell_tasks.items()
+        ]
         self._slack = np.zeros(nv)
         self._slack_upper = np.zeros(nv)
 
@@ -331,7 +338,9 @@ class Controller:
         flags: list[str] = []
         self._clock = self._clock + dt if now is None else float(now)
         self._sanitise(readings, stamps, flags)
-        q_finite = bool(np.all(np.isfinite(q_arr)))
+        # q.q is finite exactly when every entry is (an inf or nan propagates); only an
+        # overflow of finite entries needs the elementwise test.
+        q_finite = math.isfinite(float(q_arr @ q_arr)) or bool(np.all(np.isfinite(q_arr)))
         if not q_finite:
             flags.append("q_nonfinite")
         lim = self.limits
@@ -474,12 +483,11 @@ class Controller:
                     f"readings: unknown shell {name!r}; this robot's shells are {sorted(self.shell_tasks)}"
                 )
         timeout = self.config.input_timeout
-        for name, task in self.shell_tasks.items():
+        store = self._readings
+        for name, shell, shape, t_index, r_index, texts in self._shell_inputs:
             value = readings.get(name)
-            shell = task.shell
-            texts = self._flag_texts[name]
             if value is None:
-                self._readings[name] = None
+                store[name] = None
                 flags.append(texts["no_reading"])
                 continue
             try:
@@ -488,7 +496,7 @@ class Controller:
                 raise ValueError(
                     f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, got {value!r}"
                 ) from None
-            if r.shape != (shell.n_dofs,):
+            if r.shape != shape:
                 raise ValueError(
                     f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
                     f"{list(shell.dofs)}, got shape {r.shape}"
@@ -496,31 +504,37 @@ class Controller:
             # Python floats: a reading has a handful of entries, where NumPy calls cost more.
             values = r.tolist()
             if not all(map(math.isfinite, values)):
-                self._readings[name] = None
+                store[name] = None
                 flags.append(texts["reading_nonfinite"])
                 continue
             if timeout is not None:
                 stamp = self._clock if stamps is None or name not in stamps else float(stamps[name])
                 if not math.isfinite(stamp) or self._clock - stamp > timeout:
-                    self._readings[name] = None
+                    store[name] = None
                     flags.append(texts["reading_stale"])
                     continue
                 self._last_fresh[name] = stamp
-            ti, ri = shell.translation_index, shell.rotation_index
             clamped = False
-            if ti.size:
-                norm = math.sqrt(sum(values[i] * values[i] for i in ti.tolist()))
+            if t_index:
+                total = 0.0
+                for i in t_index:
+                    total += values[i] * values[i]
+                norm = math.sqrt(total)
                 if norm > shell.range_translation:
+                    ti = shell.translation_index
                     r[ti] = r[ti] * (shell.range_translation / norm)
                     clamped = True
-            if ri.size:
+            if r_index:
                 limit = shell.range_rotation
-                if any(abs(values[i]) > limit for i in ri.tolist()):
-                    r[ri] = np.clip(r[ri], -limit, limit)
-                    clamped = True
+                for i in r_index:
+                    if abs(values[i]) > limit:
+                        ri = shell.rotation_index
+                        r[ri] = np.clip(r[ri], -limit, limit)
+                        clamped = True
+                        break
             if clamped:
                 flags.append(texts["reading_clamped"])
-            self._readings[name] = r
+            store[name] = r
         if timeout is not None and all(v is None for v in self._readings.values()):
             newest = max(self._last_fresh.values(), default=-math.inf)
             if self._clock - newest > timeout:
