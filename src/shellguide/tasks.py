@@ -279,6 +279,9 @@ class TermStack(Sequence[TaskTerm]):
         self.jacobian = np.zeros((m, nv))
         self.target = np.zeros(m)
         self.row_sqrt_weight = np.zeros(m)
+        #: ``-sqrt(w)`` per row, and ``sqrt(w)`` as an (M x 1) column view for row scaling.
+        self.row_negative_sqrt_weight = np.zeros(m)
+        self.row_sqrt_weight_column = self.row_sqrt_weight[:, None]
         self._ranges: list[tuple[TaskTerm, int, int]] = []
         start = 0
         for term in self.terms:
@@ -303,6 +306,7 @@ class TermStack(Sequence[TaskTerm]):
             value = math.sqrt(term.weight) if term.active else 0.0
             if value != last[k]:
                 w[start:stop] = value
+                self.row_negative_sqrt_weight[start:stop] = -value
                 last[k] = value
         return w
 

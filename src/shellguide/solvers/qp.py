@@ -228,22 +228,21 @@ class QPSolver:
         """Assemble ``H = sum w J^T J + lambda^2 I`` and ``g = -sum w J^T t`` in place.
 
         With a :class:`~shellguide.tasks.TermStack` this is ``A = sqrt(w) J`` (row-scaled),
-        ``H = A^T A + lambda^2 I`` and ``g = -A^T (sqrt(w) t)``: a handful of NumPy calls into
+        ``H = A^T A + lambda^2 I`` and ``g = A^T (-sqrt(w) t)``: five NumPy calls into
         preallocated arrays whatever the number of terms (``H`` exactly symmetric).
         """
         H, g = self.H, self.g
         if isinstance(terms, TermStack):
-            sqrt_w = terms.refresh_weights()
+            terms.refresh_weights()
             A, b = self._weighted_jacobian, self._weighted_target
             if A.shape != terms.jacobian.shape:
                 A = self._weighted_jacobian = np.zeros(terms.jacobian.shape)
                 b = self._weighted_target = np.zeros(terms.target.shape)
-            np.multiply(terms.jacobian, sqrt_w[:, None], out=A)
-            np.multiply(terms.target, sqrt_w, out=b)
+            np.multiply(terms.jacobian, terms.row_sqrt_weight_column, out=A)
+            np.multiply(terms.target, terms.row_negative_sqrt_weight, out=b)
             np.dot(A.T, A, out=H)
             np.add(self._H_diagonal, self.damping, out=self._H_diagonal)
             np.dot(A.T, b, out=g)
-            np.negative(g, out=g)
             return
         H[:] = 0.0
         self._H_diagonal[:] = self.damping
