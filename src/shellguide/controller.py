@@ -277,6 +277,9 @@ class Controller:
             for name in self.shell_tasks
         }
         self._active_names: dict[int, tuple[str, ...]] = {}
+        self._task_inputs = [
+            (name, task, self.kinematics.jacobians[name]) for name, task in self.shell_tasks.items()
+        ]
         self._shell_inputs = [
             (name, task.shell, (task.shell.n_dofs,),
              tuple(task.shell.translation_index.tolist()),
@@ -350,21 +353,27 @@ class Controller:
         lower, upper = lim.lower, lim.upper
 
         any_active = False
+        mask = 0
         if q_finite:
             self.kinematics.update(q_arr)
-            for name, task in self.shell_tasks.items():
-                task.update(self.kinematics.jacobians[name], self._readings.get(name))
+            readings_now = self._readings
+            for name, task, jacobian in self._task_inputs:
+                task.update(jacobian, readings_now.get(name))
             if self.posture is not None:
                 self.posture.update(q_arr)
-            any_active = self._active_mask() != 0
+            mask = self._active_mask()
+            any_active = mask != 0
         else:
             for task in self.shell_tasks.values():
                 task.deactivate()
+            mask = self._active_mask()
 
         fallback_reason: str | None = None
         limiter = "none"
         status = "solved"
         label = self._solver_label
+        out = self._buffer
+        clipped = False  # whether ``out`` already holds the command clipped to the box
         t0 = time.perf_counter()
         qdot: Array | None
         if not any_active:
@@ -374,13 +383,15 @@ class Controller:
             budget = self.config.time_budget
             if qdot is None:
                 fallback_reason = status
-            elif not self._within_box(qdot, lower, upper):
+            elif not self._clip_within_tolerance(qdot, lower, upper, out):
                 if not np.all(np.isfinite(qdot)):
                     qdot, fallback_reason = None, "QP returned a non-finite solution"
                 else:
                     qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
             elif budget is not None and time.perf_counter() - t0 > budget:
                 qdot, fallback_reason = None, f"QP solve over its time budget of {budget} s"
+            else:
+                clipped = True
         else:
             assert self.closed_form is not None
             qdot, fallback_reason, limiter = self._closed_form(self.closed_form, lower, upper)
@@ -392,14 +403,14 @@ class Controller:
                 label, fallback_reason = "rest", f"{fallback_reason}; fallback failed: {reason2}"
         solve_time = time.perf_counter() - t0
 
-        out = self._buffer
-        if qdot is None:
-            out[:] = 0.0
-        else:
-            out[:] = qdot
-        # np.clip(out, lower, upper), as two ufuncs (np.clip's overhead dominates on a few joints).
-        np.maximum(out, lower, out=out)
-        np.minimum(out, upper, out=out)
+        if not clipped:
+            if qdot is None:
+                out[:] = 0.0
+            else:
+                out[:] = qdot
+            # np.clip(out, lower, upper) as two ufuncs (np.clip's overhead dominates here).
+            np.maximum(out, lower, out=out)
+            np.minimum(out, upper, out=out)
         result = out.copy()
         self.qdot_prev[:] = result
 
@@ -414,7 +425,7 @@ class Controller:
             limiter=limiter,
             active_limits=active,
             flags=tuple(flags),
-            active_tasks=self._active_names[self._active_mask()],
+            active_tasks=self._active_names[mask],
             solve_time=solve_time,
         )
         return StepResult(result, info)
@@ -431,6 +442,23 @@ class Controller:
         if mask not in self._active_names:
             self._active_names[mask] = tuple(t.name for t in self.terms if t.active)
         return mask
+
+    def _clip_within_tolerance(self, x: Array, lower: Array, upper: Array, out: Array) -> bool:
+        """Write ``clip(x, lower, upper)`` into ``out``; whether ``x`` was finite and within
+        ``bound_tolerance`` of the box.
+
+        The clipping distance ``d = out - x`` gives a fast accept (``||d||_2 <= tol`` implies
+        ``max |d| <= tol``; a nan or inf in ``x`` makes ``d.d`` nan or inf); only otherwise is
+        the exact per-joint test run.
+        """
+        np.maximum(x, lower, out=out)
+        np.minimum(out, upper, out=out)
+        d = self._slack
+        np.subtract(out, x, out=d)
+        tol = self.config.bound_tolerance
+        if float(d @ d) <= tol * tol:
+            return True
+        return self._within_box(x, lower, upper)
 
     def _within_box(self, x: Array, lower: Array, upper: Array) -> bool:
         """``lower - tol <= x <= upper + tol`` with ``x`` finite (NaN compares false)."""
