@@ -43,7 +43,7 @@ from benchmarks.baselines import (
     within_range,
 )
 from benchmarks.scenarios import PAPER_ROBOT, Q0, TABLE3, Recording, chain_config, pushers, record
-from shellguide.solvers.qp import QpsolversBackend, available_backends
+from shellguide.solvers.qp import QpsolversBackend, available_backends, make_backend
 
 Array = NDArray[np.float64]
 
@@ -160,31 +160,41 @@ def qp_accuracy(robot: sg.Robot, rec: Recording, backend: str | None,
     runs the back-end through qpsolvers with the solver's own default tolerances, to show what
     shellguide's settings buy.
     """
-    ctrl = sg.Controller(robot, backend=backend or DEFAULT_BACKEND)
+    name = backend or DEFAULT_BACKEND
+    ctrl = sg.Controller(robot, backend=name)
     assert ctrl.qp is not None
     if qpsolvers_defaults:
-        generic = QpsolversBackend(backend or DEFAULT_BACKEND)
+        generic = QpsolversBackend(name)
         generic.settings = {}
         ctrl.qp.backend = generic
-    reference = exact_box_qp_daqp if backend == "quadprog" else exact_box_qp
-    worst = worst_saturated = 0.0
+    # The back-end's own answer (before the controller's bound check, fallback and clip), from
+    # a second instance fed the same QPs.
+    raw_backend = ctrl.qp.backend if qpsolvers_defaults else make_backend(name, robot.nv)
+    reference = exact_box_qp_daqp if name == "quadprog" else exact_box_qp
+    worst = worst_saturated = worst_raw = 0.0
     saturated = fallbacks = 0
     for q, readings in zip(rec.q, rec.readings, strict=True):
         out = ctrl.step(q, readings, rec.dt)
         if out.info.solver == "rest":
             continue
-        x = reference(ctrl.qp.H, ctrl.qp.g, ctrl.limits.lower, ctrl.limits.upper)
+        H, g = ctrl.qp.H, ctrl.qp.g
+        lower, upper = ctrl.limits.lower, ctrl.limits.upper
+        x = reference(H, g, lower, upper)
         err = float(np.max(np.abs(out.qdot - x)))
         worst = max(worst, err)
         if out.info.active_limits:
             saturated += 1
             worst_saturated = max(worst_saturated, err)
         fallbacks += out.info.fallback
+        raw, _ = raw_backend.solve(H, g, lower, upper, out.qdot)
+        if raw is not None:
+            worst_raw = max(worst_raw, float(np.max(np.abs(raw - x))))
     return {
-        "backend": backend,
+        "backend": name,
         "settings": "solver defaults via qpsolvers" if qpsolvers_defaults else "shellguide",
         "worst_error_rad_s": worst,
         "worst_error_saturated_rad_s": worst_saturated,
+        "worst_backend_answer_error_rad_s": worst_raw,
         "saturated_share": saturated / len(rec),
         "fallbacks": fallbacks,
     }
@@ -196,13 +206,18 @@ def library_agreement(robot: sg.Robot, rec: Recording) -> dict[str, float]:
     assert ctrl.qp is not None
     ticks = {"mink": MinkTick(robot), "pink": PinkTick(robot)}
     worst = dict.fromkeys(ticks, 0.0)
+    violation = dict.fromkeys(ticks, 0.0)
     v = robot.velocity_limit
     for q, readings in zip(rec.q, rec.readings, strict=True):
         ctrl.step(q, readings, rec.dt)  # builds H and g for these inputs
         x = exact_box_qp(ctrl.qp.H, ctrl.qp.g, -v, v)
         for name, tick in ticks.items():
-            worst[name] = max(worst[name], float(np.max(np.abs(tick.step(q, readings, rec.dt) - x))))
-    return {f"{k}_worst_difference_rad_s": val for k, val in worst.items()}
+            y = tick.step(q, readings, rec.dt)
+            worst[name] = max(worst[name], float(np.max(np.abs(y - x))))
+            violation[name] = max(violation[name], float(np.max(np.abs(y) - v)))
+    out = {f"{k}_worst_difference_rad_s": val for k, val in worst.items()}
+    out.update({f"{k}_worst_velocity_limit_excess_rad_s": val for k, val in violation.items()})
+    return out
 
 
 # ---------------------------------------------------------------- simulation throughput
@@ -334,9 +349,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "accuracy" in result:
         print("\n## accuracy against an exact active-set solution of the same QP (rad/s)")
         for a in result["accuracy"]:
-            print(f"{a['backend']:10s} {a['settings']:32s} worst {a['worst_error_rad_s']:.2e}"
-                  f"  on saturated ticks {a['worst_error_saturated_rad_s']:.2e}"
-                  f"  fallbacks {a['fallbacks']}")
+            print(f"{a['backend']:10s} {a['settings']:30s} command: worst {a['worst_error_rad_s']:.2e}"
+                  f" (saturated ticks {a['worst_error_saturated_rad_s']:.2e}),"
+                  f" back-end answer: worst {a['worst_backend_answer_error_rad_s']:.2e},"
+                  f" fallbacks {a['fallbacks']}")
         print("mink/pink vs shellguide QP with velocity box only:", result["library_agreement"])
 
     if "sim" not in args.skip:

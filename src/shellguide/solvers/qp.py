@@ -17,9 +17,10 @@ Back-ends
 place each tick and warm-started from the previous active set: a dual active-set method, exact
 on this box-constrained problem and measured fastest here (docs/performance.md). ``proxqp``
 keeps one persistent proxsuite problem with native box constraints and warm-starts from the previous
-solution. Every other installed qpsolvers back-end (``osqp``, ``quadprog``, ...) goes through
-``qpsolvers.solve_problem`` with tolerances tightened for small decision variables, warm-started
-where the solver accepts an initial guess.
+solution. ``osqp`` keeps one persistent OSQP problem, updated in place and polished; ``quadprog``
+is called directly with its constraint matrix built once. Every other installed qpsolvers
+back-end goes through ``qpsolvers.solve_problem`` with tolerances tightened for small decision
+variables, warm-started where the solver accepts an initial guess.
 """
 
 from __future__ import annotations
@@ -33,7 +34,18 @@ from numpy.typing import NDArray
 
 from shellguide.tasks import TaskTerm, TermStack
 
-__all__ = ["BACKENDS", "QPBackend", "QPSolver", "available_backends", "make_backend"]
+__all__ = [
+    "BACKENDS",
+    "DaqpBackend",
+    "OsqpBackend",
+    "ProxqpBackend",
+    "QPBackend",
+    "QPSolver",
+    "QpsolversBackend",
+    "QuadprogBackend",
+    "available_backends",
+    "make_backend",
+]
 
 Array = NDArray[np.float64]
 
@@ -134,6 +146,91 @@ class ProxqpBackend(QPBackend):
         return np.array(qp.results.x), "solved"
 
 
+class OsqpBackend(QPBackend):
+    """A persistent OSQP problem (box as the identity constraint matrix), updated in place and
+    warm-started, with tight tolerances and solution polishing.
+
+    Polishing solves the equality-constrained QP of the detected active set, which gives the
+    exact active-set solution (ADMM alone stops at ``eps``-accurate iterates: errors up to
+    ~1 rad/s were seen at qpsolvers' default settings on saturated ticks).
+    """
+
+    name = "osqp"
+
+    def __init__(self, nv: int, **settings: Any) -> None:
+        import osqp
+        import scipy.sparse as sparse
+
+        self._osqp = osqp
+        self._sparse = sparse
+        self.nv = nv
+        rows, cols = np.triu_indices(nv)
+        order = np.lexsort((rows, cols))  # CSC order: by column, then row
+        self._rows, self._cols = rows[order], cols[order]
+        self.settings = {
+            "eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 20000,
+            "verbose": False, "warm_starting": True, **settings,
+        }
+        self._problem: Any = None
+
+    def _setup(self, H: Array, g: Array, lb: Array, ub: Array) -> None:
+        sparse = self._sparse
+        P = sparse.csc_matrix((H[self._rows, self._cols], (self._rows, self._cols)),
+                              shape=(self.nv, self.nv))
+        problem = self._osqp.OSQP()
+        problem.setup(P=P, q=g, A=sparse.identity(self.nv, format="csc"), l=lb, u=ub,
+                      **self.settings)
+        self._problem = problem
+
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
+    ) -> tuple[Array | None, str]:
+        try:
+            if self._problem is None:
+                self._setup(H, g, lb, ub)
+            else:
+                self._problem.update(Px=H[self._rows, self._cols], q=g, l=lb, u=ub)
+            result = self._problem.solve()
+        except Exception as exc:  # a back-end failure is a status, never a crash
+            self._problem = None
+            return None, f"osqp raised {type(exc).__name__}: {exc}"
+        if result.info.status_val != 1 or result.x is None:  # 1: OSQP_SOLVED
+            self._problem = None
+            return None, f"osqp {result.info.status}"
+        return np.array(result.x, dtype=np.float64), "solved"
+
+
+class QuadprogBackend(QPBackend):
+    """quadprog (Goldfarb-Idnani dual active set, exact) through its own API, the box as
+    ``x >= lb`` and ``-x >= -ub`` with the constraint matrix built once."""
+
+    name = "quadprog"
+
+    def __init__(self, nv: int, **settings: Any) -> None:
+        import quadprog
+
+        if settings:
+            raise ValueError(f"quadprog takes no settings, got {sorted(settings)}")
+        self._solve_qp = quadprog.solve_qp
+        self._C = np.hstack([np.eye(nv), -np.eye(nv)])
+        self._b = np.zeros(2 * nv)
+        self._a = np.zeros(nv)
+        self.nv = nv
+
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
+    ) -> tuple[Array | None, str]:
+        nv = self.nv
+        self._b[:nv] = lb
+        np.negative(ub, out=self._b[nv:])
+        np.negative(g, out=self._a)
+        try:
+            x = self._solve_qp(H, self._a, self._C, self._b, 0)[0]
+        except ValueError as exc:  # inconsistent constraints or a non-definite H
+            return None, f"quadprog: {exc}"
+        return np.asarray(x, dtype=np.float64), "solved"
+
+
 #: Settings that make qpsolvers back-ends accurate on joint velocities of a few rad/s.
 _TIGHT: dict[str, dict[str, Any]] = {
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 20000},
@@ -180,11 +277,12 @@ def available_backends() -> list[str]:
 
 
 #: Back-ends with a direct (non-qpsolvers) implementation.
-BACKENDS = ("daqp", "proxqp")
+BACKENDS = ("daqp", "proxqp", "osqp", "quadprog")
 
 
 def make_backend(name: str, nv: int, **settings: Any) -> QPBackend:
-    """Build a back-end by name (``daqp``, ``proxqp``, or any qpsolvers solver name).
+    """Build a back-end by name (``daqp``, ``proxqp``, ``osqp``, ``quadprog`` have direct
+    implementations; any other qpsolvers solver name goes through qpsolvers).
 
     Raises
     ------
@@ -198,6 +296,10 @@ def make_backend(name: str, nv: int, **settings: Any) -> QPBackend:
         return DaqpBackend(nv, **settings)
     if name == "proxqp":
         return ProxqpBackend(nv, **settings)
+    if name == "osqp":
+        return OsqpBackend(nv, **settings)
+    if name == "quadprog":
+        return QuadprogBackend(nv, **settings)
     return QpsolversBackend(name, **settings)
 
 
