@@ -14,6 +14,7 @@ answers against shellguide's QP restricted to the velocity box on the same input
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
@@ -242,10 +243,10 @@ def exact_box_qp(H: Array, g: Array, lower: Array, upper: Array) -> Array:
     active-set method (Goldfarb-Idnani), the benchmark's accuracy reference."""
     import quadprog
 
-    n = len(g)
-    C = np.hstack([np.eye(n), -np.eye(n)])
-    b = np.concatenate([lower, -upper])
-    return np.asarray(quadprog.solve_qp(H, -g, C, b, 0)[0])
+    from shellguide.solvers.qp import box_constraints_with_equalities
+
+    C, b, meq = box_constraints_with_equalities(lower, upper, lower == upper)
+    return np.asarray(quadprog.solve_qp(H, -g, C, b, meq)[0])
 
 
 def exact_box_qp_daqp(H: Array, g: Array, lower: Array, upper: Array) -> Array:

@@ -349,7 +349,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "accuracy" in result:
         print("\n## accuracy against an exact active-set solution of the same QP (rad/s)")
         for a in result["accuracy"]:
-            print(f"{a['backend']:10s} {a['settings']:30s} command: worst {a['worst_error_rad_s']:.2e}"
+            print(f"{a['backend']:10s} {a['settings']:30s}"
+                  f" command: worst {a['worst_error_rad_s']:.2e}"
                   f" (saturated ticks {a['worst_error_saturated_rad_s']:.2e}),"
                   f" back-end answer: worst {a['worst_backend_answer_error_rad_s']:.2e},"
                   f" fallbacks {a['fallbacks']}")
@@ -371,8 +372,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{'joints':>6s} {'shells':>6s} {'case':16s} {'median':>8s} {'p99':>8s}"
               f" {'vs_dls':>7s} {'vs_mink':>7s}")
         for s in sc:
+            vs_mink = s.get("vs_mink.solve_ik", float("nan"))
             print(f"{s['joints']:6d} {s['shells']:6d} {s['label']:16s} {s['median_us']:8.1f}"
-                  f" {s['p99_us']:8.1f} {s['vs_dls']:7.2f} {s.get('vs_mink.solve_ik', float('nan')):7.2f}")
+                  f" {s['p99_us']:8.1f} {s['vs_dls']:7.2f} {vs_mink:7.2f}")
 
     if limiter is not None:
         limiter.restore_original_limits()

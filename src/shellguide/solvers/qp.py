@@ -44,6 +44,7 @@ __all__ = [
     "QpsolversBackend",
     "QuadprogBackend",
     "available_backends",
+    "box_constraints_with_equalities",
     "make_backend",
 ]
 
@@ -124,6 +125,9 @@ class ProxqpBackend(QPBackend):
         self._qp.settings.check_duality_gap = True
         self._qp.settings.eps_duality_gap_abs = eps_abs
         self._qp.settings.eps_duality_gap_rel = 0.0
+        # A tick must end: proxsuite's default iteration cap took 24 s on an infeasible box;
+        # the benchmark's ticks take at most 13 iterations (median 7).
+        self._qp.settings.max_iter = 200
         self._qp.settings.verbose = False
         for key, value in settings.items():
             setattr(self._qp.settings, key, value)
@@ -190,7 +194,7 @@ class OsqpBackend(QPBackend):
                 self._setup(H, g, lb, ub)
             else:
                 self._problem.update(Px=H[self._rows, self._cols], q=g, l=lb, u=ub)
-            result = self._problem.solve()
+            result = self._problem.solve(raise_error=False)
         except Exception as exc:  # a back-end failure is a status, never a crash
             self._problem = None
             return None, f"osqp raised {type(exc).__name__}: {exc}"
@@ -201,8 +205,13 @@ class OsqpBackend(QPBackend):
 
 
 class QuadprogBackend(QPBackend):
-    """quadprog (Goldfarb-Idnani dual active set, exact) through its own API, the box as
-    ``x >= lb`` and ``-x >= -ub`` with the constraint matrix built once."""
+    """quadprog (Goldfarb-Idnani dual active set, exact) through its own API.
+
+    The box is ``x >= lb`` and ``-x >= -ub`` with the constraint matrix built once; a joint
+    whose box collapsed to a point (``lb == ub``, as :class:`~shellguide.limits.LimitSet`
+    yields on a conflict) becomes an equality, which quadprog needs (it reports the two
+    opposite inequalities as inconsistent).
+    """
 
     name = "quadprog"
 
@@ -220,15 +229,33 @@ class QuadprogBackend(QPBackend):
     def solve(
         self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
     ) -> tuple[Array | None, str]:
-        nv = self.nv
-        self._b[:nv] = lb
-        np.negative(ub, out=self._b[nv:])
         np.negative(g, out=self._a)
+        fixed = lb == ub
+        if fixed.any():
+            C, b, meq = box_constraints_with_equalities(lb, ub, fixed)
+        else:
+            nv = self.nv
+            self._b[:nv] = lb
+            np.negative(ub, out=self._b[nv:])
+            C, b, meq = self._C, self._b, 0
         try:
-            x = self._solve_qp(H, self._a, self._C, self._b, 0)[0]
+            x = self._solve_qp(H, self._a, C, b, meq)[0]
         except ValueError as exc:  # inconsistent constraints or a non-definite H
             return None, f"quadprog: {exc}"
         return np.asarray(x, dtype=np.float64), "solved"
+
+
+def box_constraints_with_equalities(
+    lb: Array, ub: Array, fixed: NDArray[np.bool_]
+) -> tuple[Array, Array, int]:
+    """quadprog's ``(C, b, meq)`` for ``lb <= x <= ub`` with ``x_j = lb_j`` where ``fixed``:
+    the equalities first, then ``x >= lb`` and ``-x >= -ub`` for the other joints."""
+    n = len(lb)
+    eye = np.eye(n)
+    free = ~fixed
+    C = np.hstack([eye[:, fixed], eye[:, free], -eye[:, free]])
+    b = np.concatenate([lb[fixed], lb[free], -ub[free]])
+    return C, b, int(fixed.sum())
 
 
 #: Settings that make qpsolvers back-ends accurate on joint velocities of a few rad/s.
