@@ -19,6 +19,7 @@ Results: a table on stdout, everything in a JSON file (``--json``).
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib.metadata
 import json
 import os
@@ -306,6 +307,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--threads", type=int, default=1,
                         help="BLAS threads (a controller runs single-threaded; 0: leave as is)")
     parser.add_argument("--skip", nargs="*", default=[], choices=["scaling", "sim", "accuracy"])
+    parser.add_argument("--realtime", type=int, default=0, metavar="PRIORITY",
+                        help="run under SCHED_FIFO at this priority (1-99), as a 1 kHz control "
+                             "loop would, so that other processes do not preempt a tick "
+                             "(needs the permission; 0: normal scheduling)")
+    parser.add_argument("--no-gc", action="store_true",
+                        help="gc.freeze() and gc.disable() before timing, as a control loop may")
     args = parser.parse_args(argv)
     if args.ticks < 10 or args.warmup < 1:
         parser.error("--ticks must be >= 10 and --warmup >= 1")
@@ -316,6 +323,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     limiter = threadpoolctl.threadpool_limits(args.threads) if args.threads > 0 else None
     env = environment()
+    env["realtime_priority"] = 0
+    if args.realtime:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(args.realtime))
+            env["realtime_priority"] = args.realtime
+        except (PermissionError, OSError) as exc:
+            print(f"warning: SCHED_FIFO not available ({exc}); normal scheduling", file=sys.stderr)
+    env["gc"] = "frozen and disabled" if args.no_gc else "enabled"
     print("# shellguide tick benchmark")
     print(json.dumps(env, indent=None, default=str))
     robot = sg.load_robot(PAPER_ROBOT)
@@ -327,6 +342,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     cases.append(controller_case("dls", robot, rec, solver="dls"))
     cases += [library_case(MinkTick(robot), rec), library_case(PinkTick(robot), rec),
               library_case(BareDlsTick(robot), rec)]
+    if args.no_gc:
+        gc.collect()
+        gc.freeze()
+        gc.disable()
     run_interleaved(cases, args.ticks, args.warmup)
     tick_rows = summarise(cases, "dls", "mink.solve_ik")
     result: dict[str, Any] = {"environment": env, "ticks": args.ticks, "warmup": args.warmup,

@@ -277,6 +277,7 @@ class Controller:
             for name in self.shell_tasks
         }
         self._active_names: dict[int, tuple[str, ...]] = {}
+        self._active_labels: dict[tuple[int, str], str] = {}
         self._task_inputs = [
             (name, task, self.kinematics.jacobians[name]) for name, task in self.shell_tasks.items()
         ]
@@ -414,8 +415,14 @@ class Controller:
         result = out.copy()
         self.qdot_prev[:] = result
 
-        names = self.robot.joint_names
-        active = tuple(f"{names[j]}:{kind}" for j, kind in lim.active(result))
+        labels = self._active_labels
+        active_list = []
+        for key in lim.active(result):
+            label = labels.get(key)
+            if label is None:
+                label = labels[key] = f"{self.robot.joint_names[key[0]]}:{key[1]}"
+            active_list.append(label)
+        active = tuple(active_list)
         info = StepInfo(
             solver=label,
             requested=self._solver_label,

@@ -210,7 +210,18 @@ class LimitSet:
                 continue
             for lim in self.limits:
                 if abs(x - float(lim.upper[j])) <= tol:
-                    out.append((j, f"{lim.name}_upper"))
+                    out.append((j, _bound_label(lim.name, "upper")))
                 elif abs(x - float(lim.lower[j])) <= tol:
-                    out.append((j, f"{lim.name}_lower"))
+                    out.append((j, _bound_label(lim.name, "lower")))
         return out
+
+
+_BOUND_LABELS: dict[tuple[str, str], str] = {}
+
+
+def _bound_label(limit: str, side: str) -> str:
+    """``"<limit>_<side>"``, built once per pair (no string formatting per tick)."""
+    label = _BOUND_LABELS.get((limit, side))
+    if label is None:
+        label = _BOUND_LABELS[(limit, side)] = f"{limit}_{side}"
+    return label
