@@ -418,10 +418,10 @@ class Controller:
         labels = self._active_labels
         active_list = []
         for key in lim.active(result):
-            label = labels.get(key)
-            if label is None:
-                label = labels[key] = f"{self.robot.joint_names[key[0]]}:{key[1]}"
-            active_list.append(label)
+            text = labels.get(key)
+            if text is None:
+                text = labels[key] = f"{self.robot.joint_names[key[0]]}:{key[1]}"
+            active_list.append(text)
         active = tuple(active_list)
         info = StepInfo(
             solver=label,
