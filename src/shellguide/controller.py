@@ -342,9 +342,9 @@ class Controller:
         flags: list[str] = []
         self._clock = self._clock + dt if now is None else float(now)
         self._sanitise(readings, stamps, flags)
-        # q.q is finite exactly when every entry is (an inf or nan propagates); only an
+        # The sum is finite exactly when every entry is (an inf or nan propagates); only an
         # overflow of finite entries needs the elementwise test.
-        q_finite = math.isfinite(float(q_arr @ q_arr)) or bool(np.all(np.isfinite(q_arr)))
+        q_finite = math.isfinite(sum(q_arr.tolist())) or bool(np.all(np.isfinite(q_arr)))
         if not q_finite:
             flags.append("q_nonfinite")
         lim = self.limits
@@ -454,14 +454,17 @@ class Controller:
         """Write ``clip(x, lower, upper)`` into ``out``; whether ``x`` was finite and within
         ``bound_tolerance`` of the box.
 
-        The clipping distance ``d = out - x`` gives a fast accept (``||d||_2 <= tol`` implies
-        ``max |d| <= tol``; a nan or inf in ``x`` makes ``d.d`` nan or inf); only otherwise is
+        The clipping distance ``d = out - x`` gives fast accepts: ``d == 0`` (an exact solver's
+        answer, on or inside the box), else ``||d||_2 <= tol``, which implies ``max |d| <= tol``
+        (a nan or inf in ``x`` makes ``d`` non-zero and ``d.d`` nan or inf); only otherwise is
         the exact per-joint test run.
         """
         np.maximum(x, lower, out=out)
         np.minimum(out, upper, out=out)
         d = self._slack
         np.subtract(out, x, out=d)
+        if not np.count_nonzero(d):
+            return True
         tol = self.config.bound_tolerance
         if float(d @ d) <= tol * tol:
             return True

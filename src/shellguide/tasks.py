@@ -152,6 +152,12 @@ class ShellTask:
             )
         self._copy_t = _block_copy(shell.translation_rows, self.translation.reacting)
         self._copy_r = _block_copy(shell.rotation_rows, self.rotation.reacting)
+        self._contiguous_t = isinstance(self._copy_t[0][0], slice)
+        self._contiguous_r = isinstance(self._copy_r[0][0], slice)
+        # (J_local, term Jacobian, source view, destination view) of the last update per term:
+        # slice views stay valid while the arrays do, so a tick only copies.
+        self._views_t: tuple[NDArray[np.float64], ...] | None = None
+        self._views_r: tuple[NDArray[np.float64], ...] | None = None
         self._t_index = tuple(int(i) for i in shell.translation_index)
         self._r_index = tuple(int(i) for i in shell.rotation_index)
         self.terms = (self.rotation, self.translation)
@@ -175,8 +181,16 @@ class ShellTask:
             pushed = _norm(values, index) > s.deadband_translation
             tr.active = pushed or s.hold
             if tr.active:
-                src, dst = self._copy_t
-                tr.jacobian[dst] = J_local[src]
+                if self._contiguous_t:
+                    views = self._views_t
+                    if views is None or views[0] is not J_local or views[1] is not tr.jacobian:
+                        src, dst = self._copy_t
+                        views = self._views_t = (J_local, tr.jacobian, J_local[src],
+                                                 tr.jacobian[dst])
+                    np.copyto(views[3], views[2])
+                else:
+                    src, dst = self._copy_t
+                    tr.jacobian[dst] = J_local[src]
                 gain = s.gain_translation if pushed else 0.0
                 target = tr.target
                 for k, i in enumerate(index):
@@ -189,8 +203,17 @@ class ShellTask:
             if rot.active:
                 gain = self.eta if self.direct_rotation else s.gain_rotation
                 if not self.direct_rotation:
-                    src, dst = self._copy_r
-                    rot.jacobian[dst] = J_local[src]
+                    if self._contiguous_r:
+                        views = self._views_r
+                        if (views is None or views[0] is not J_local
+                                or views[1] is not rot.jacobian):
+                            src, dst = self._copy_r
+                            views = self._views_r = (J_local, rot.jacobian, J_local[src],
+                                                     rot.jacobian[dst])
+                        np.copyto(views[3], views[2])
+                    else:
+                        src, dst = self._copy_r
+                        rot.jacobian[dst] = J_local[src]
                 gain = gain if pushed else 0.0
                 target = rot.target
                 for k, i in enumerate(index):
