@@ -79,14 +79,14 @@ class ShellKinematics:
         self.jacobians: dict[str, NDArray[np.float64]] = {
             s.name: np.zeros((6, robot.nv)) for s in self.shells
         }
+        self._targets = [(s.frame_id, self.jacobians[s.name]) for s in self.shells]
 
     def update(self, q: NDArray[np.float64]) -> None:
         """Compute every shell Jacobian at ``q`` (link frame, [linear; angular])."""
-        pin.computeJointJacobians(self.model, self.data, q)
-        for s in self.shells:
-            self.jacobians[s.name][:] = pin.getFrameJacobian(
-                self.model, self.data, s.frame_id, pin.LOCAL
-            )
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        for frame_id, jacobian in self._targets:
+            np.copyto(jacobian, pin.getFrameJacobian(model, data, frame_id, pin.LOCAL))
 
     def pose(self, shell: Shell) -> pin.SE3:
         """World pose of the shell frame at the last ``update``."""
