@@ -26,6 +26,7 @@ import os
 import platform
 import sys
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -350,11 +351,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     tick_rows = summarise(cases, "dls", "mink.solve_ik")
     result: dict[str, Any] = {"environment": env, "ticks": args.ticks, "warmup": args.warmup,
                               "trajectory": "trajectory2", "tick": tick_rows}
+    # The same cases one at a time (no other case between two ticks: warm caches), to show
+    # what the interleaving costs each of them.
+    solo_labels = (f"qp/{DEFAULT_BACKEND}", "dls", "mink.solve_ik", "pink.solve_ik")
+    solo_cases = [c for c in cases if c.label in solo_labels]
+    for case in solo_cases:
+        run_interleaved([case], args.ticks, args.warmup)
+    result["tick_solo"] = summarise(solo_cases, "dls", "mink.solve_ik")
 
     if "accuracy" not in args.skip:
         acc = [qp_accuracy(robot, rec, b) for b in backends]
-        acc += [qp_accuracy(robot, rec, b, qpsolvers_defaults=True)
-                for b in ("proxqp", "osqp") if b in backends]
+        with warnings.catch_warnings():  # qpsolvers' dense-to-sparse notice for osqp
+            warnings.simplefilter("ignore")
+            acc += [qp_accuracy(robot, rec, b, qpsolvers_defaults=True)
+                    for b in ("proxqp", "osqp") if b in backends]
         result["accuracy"] = acc
         result["library_agreement"] = library_agreement(robot, rec)
         by_backend = {a["backend"]: a for a in acc if a["settings"] == "shellguide"}
@@ -365,6 +375,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 r["saturated"] = by_backend[b]["saturated_share"]
     print_table("tick: paper robot, 2 shells, velocity + acceleration limits, trajectory 2",
                 tick_rows, extra=("worst_err", "saturated") if "accuracy" not in args.skip else ())
+    print_table("the same, each case run alone (not interleaved)", result["tick_solo"])
     if "accuracy" in result:
         print("\n## accuracy against an exact active-set solution of the same QP (rad/s)")
         for a in result["accuracy"]:

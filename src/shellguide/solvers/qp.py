@@ -17,7 +17,7 @@ Back-ends
 place each tick and warm-started from the previous active set: a dual active-set method, exact
 on this box-constrained problem and measured fastest here (docs/performance.md). ``proxqp``
 keeps one persistent proxsuite problem with native box constraints and warm-starts from the previous
-solution. ``osqp`` keeps one persistent OSQP problem, updated in place and polished; ``quadprog``
+solution. ``osqp`` keeps one persistent OSQP problem, updated in place; ``quadprog``
 is called directly with its constraint matrix built once. Every other installed qpsolvers
 back-end goes through ``qpsolvers.solve_problem`` with tolerances tightened for small decision
 variables, warm-started where the solver accepts an initial guess.
@@ -152,11 +152,13 @@ class ProxqpBackend(QPBackend):
 
 class OsqpBackend(QPBackend):
     """A persistent OSQP problem (box as the identity constraint matrix), updated in place and
-    warm-started, with tight tolerances and solution polishing.
+    warm-started, with tight tolerances.
 
-    Polishing solves the equality-constrained QP of the detected active set, which gives the
-    exact active-set solution (ADMM alone stops at ``eps``-accurate iterates: errors up to
-    ~1 rad/s were seen at qpsolvers' default settings on saturated ticks).
+    At qpsolvers' default settings OSQP's ADMM stops far from the optimum (4e-3 rad/s in the
+    benchmark, 0.96 rad/s seen on saturated ticks elsewhere); with ``eps_abs = eps_rel = 1e-10``
+    the worst error the benchmark measures is ~3e-9 rad/s. Solution polishing is off: it did
+    not improve on that materially (2e-9), and OSQP 1.1 then prints a line to stdout on every
+    tick without an active bound, whatever ``verbose`` says.
     """
 
     name = "osqp"
@@ -172,7 +174,7 @@ class OsqpBackend(QPBackend):
         order = np.lexsort((rows, cols))  # CSC order: by column, then row
         self._rows, self._cols = rows[order], cols[order]
         self.settings = {
-            "eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 20000,
+            "eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": False, "max_iter": 20000,
             "verbose": False, "warm_starting": True, **settings,
         }
         self._problem: Any = None
