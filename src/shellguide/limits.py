@@ -173,32 +173,39 @@ class LimitSet:
         if self.conflicts:
             self.conflicts = {}
         box = self.bounds
-        lower, upper = self.lower, self.upper
-        first = True
+        current_lower: NDArray[np.float64] | None = None
+        current_upper = self.upper
         for lim in self.limits:
             lim.compute_bounds(q, qdot_prev, dt)
-            bounds = lim.bounds_array()
-            if first:
-                np.copyto(box, bounds)
-                first = False
+            bounds = lim.bounds
+            if lim.lower.base is not bounds or lim.upper.base is not bounds:
+                bounds = lim.bounds_array()
+            if current_lower is None:
+                current_lower, current_upper = bounds[0], bounds[1]
                 continue
             # Intersection: clip both of the limit's bounds to the current box, i.e.
             # clip(x, lower, upper) = min(max(x, lower), upper); where the intersection is
             # empty, it collapses onto the nearest point of the current box.
             clipped = self._clipped
-            np.maximum(bounds, lower, out=clipped)
-            np.minimum(clipped, upper, out=clipped)
+            np.maximum(bounds, current_lower, out=clipped)
+            np.minimum(clipped, current_upper, out=clipped)
             # The intersection is empty where the limit's lower bound is above the current
             # upper one or its upper bound below the current lower one, which is exactly
-            # where clipping lowered its lower bound or raised its upper bound.
+            # where clipping lowered its lower bound or raised its upper bound. (An empty
+            # intersection need not collapse to a point: a limit's own box can be inverted, as
+            # a position limit's is for a joint beyond it.)
             excess = self._excess
             np.subtract(clipped, bounds, out=excess)
             np.multiply(excess, self._sign, out=excess)
             outside = self._outside
             np.greater(excess, 0.0, out=outside)
-            if np.count_nonzero(outside):  # (a quarter of ndarray.any's cost on small arrays)
+            if np.count_nonzero(outside):  # (a quarter of ndarray.any's cost here)
                 self.conflicts[lim.name] = np.flatnonzero(outside[0] | outside[1])
             np.copyto(box, clipped)
+            current_lower, current_upper = self.lower, self.upper
+        if current_lower is not self.lower and current_lower is not None:
+            np.copyto(self.lower, current_lower)
+            np.copyto(self.upper, current_upper)
 
     def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str]]:
         """``(joint index, "<limit>_lower|upper")`` for every bound that ``qdot`` touches."""
