@@ -29,6 +29,11 @@ class Limit(ABC):
 
     #: Short name used in diagnostics (``"velocity"``, ``"acceleration"``, ``"position"``).
     name: str
+    #: Whether ``lower > upper`` can happen for this limit (a position limit's box is inverted
+    #: for a joint beyond it). :class:`LimitSet` uses it to skip an exact test: the
+    #: intersection with a box that cannot be inverted is empty only where it collapses to a
+    #: point. Leave it ``True`` unless ``lower <= upper`` always holds.
+    may_invert: bool = True
 
     def __init__(self, nv: int) -> None:
         #: ``[lower; upper]`` (2 x nv); ``lower`` and ``upper`` are views of its rows, so that
@@ -55,6 +60,7 @@ class VelocityLimit(Limit):
     """``-v_max <= qdot <= v_max``."""
 
     name = "velocity"
+    may_invert = False
 
     def __init__(self, v_max: NDArray[np.float64]) -> None:
         super().__init__(len(v_max))
@@ -74,6 +80,7 @@ class AccelerationLimit(Limit):
     """``qdot_prev - a_max dt <= qdot <= qdot_prev + a_max dt``."""
 
     name = "acceleration"
+    may_invert = False
 
     def __init__(self, a_max: NDArray[np.float64]) -> None:
         super().__init__(len(a_max))
@@ -164,9 +171,9 @@ class LimitSet:
         self.lower = self.bounds[0]
         self.upper = self.bounds[1]
         self._clipped = np.zeros((2, nv))
-        self._excess = np.zeros((2, nv))
-        self._outside = np.zeros((2, nv), dtype=bool)
-        self._sign = np.array([[-1.0], [1.0]])
+        self._collapsed = np.zeros(nv, dtype=bool)
+        self._above = np.zeros(nv, dtype=bool)
+        self._below = np.zeros(nv, dtype=bool)
 
     def compute(self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float) -> None:
         """Compute the combined box for this tick."""
@@ -190,17 +197,23 @@ class LimitSet:
             np.maximum(bounds, current_lower, out=clipped)
             np.minimum(clipped, current_upper, out=clipped)
             # The intersection is empty where the limit's lower bound is above the current
-            # upper one or its upper bound below the current lower one, which is exactly
-            # where clipping lowered its lower bound or raised its upper bound. (An empty
-            # intersection need not collapse to a point: a limit's own box can be inverted, as
-            # a position limit's is for a joint beyond it.)
-            excess = self._excess
-            np.subtract(clipped, bounds, out=excess)
-            np.multiply(excess, self._sign, out=excess)
-            outside = self._outside
-            np.greater(excess, 0.0, out=outside)
-            if np.count_nonzero(outside):  # (a quarter of ndarray.any's cost here)
-                self.conflicts[lim.name] = np.flatnonzero(outside[0] | outside[1])
+            # upper one or its upper bound below the current lower one. For a limit whose box
+            # cannot be inverted, an empty intersection collapses to a point (and so does
+            # everything when the current box is inverted), so that test runs only where
+            # clipped lower == clipped upper.
+            if lim.may_invert:
+                suspect = True
+            else:
+                collapsed = self._collapsed
+                np.equal(clipped[0], clipped[1], out=collapsed)
+                suspect = np.count_nonzero(collapsed) > 0  # (a quarter of ndarray.any's cost)
+            if suspect:
+                above, below = self._above, self._below
+                np.greater(bounds[0], current_upper, out=above)
+                np.less(bounds[1], current_lower, out=below)
+                np.logical_or(above, below, out=above)
+                if np.count_nonzero(above):
+                    self.conflicts[lim.name] = np.flatnonzero(above)
             np.copyto(box, clipped)
             current_lower, current_upper = self.lower, self.upper
         if current_lower is not self.lower and current_lower is not None:
