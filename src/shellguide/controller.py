@@ -31,7 +31,7 @@ from shellguide.robot import Robot
 from shellguide.solvers.closed_form import STRATEGIES, ClosedFormParameters, ClosedFormSolver
 from shellguide.solvers.limiting import LIMITERS, limit_to_box
 from shellguide.solvers.qp import QPSolver, available_backends
-from shellguide.tasks import PostureTask, ShellTask, TaskTerm
+from shellguide.tasks import PostureTask, ShellTask, TaskTerm, TermStack
 
 __all__ = ["SOLVERS", "Controller", "ControllerConfig", "StepInfo", "StepResult"]
 
@@ -246,6 +246,8 @@ class Controller:
                 raise ValueError(f"posture_reference must have {robot.nq} entries, got shape {ref.shape}")
             self.posture = PostureTask(nv, cfg.posture_weight, cfg.posture_gain, ref)
             self.terms.append(self.posture)
+        # One stacked J and t for every term (the QP builds H and g from it in two products).
+        self._stack = TermStack(self.terms)
         self._groups = [task.terms for task in self.shell_tasks.values()]
         limits: list[Limit] = [
             AccelerationLimit(robot.acceleration_limit),
@@ -268,6 +270,26 @@ class Controller:
         self._readings: dict[str, Array | None] = {}
         self._clock = 0.0
         self._last_fresh: dict[str, float] = {}
+        # Per-tick constants, built once: flag texts, active-task tuples by activity pattern.
+        self._flag_texts = {
+            name: {kind: f"{kind}:{name}" for kind in
+                   ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")}
+            for name in self.shell_tasks
+        }
+        self._active_names: dict[int, tuple[str, ...]] = {}
+        self._active_labels: dict[tuple[int, str], str] = {}
+        self._task_inputs = [
+            (name, task, self.kinematics.jacobians[name]) for name, task in self.shell_tasks.items()
+        ]
+        self._shell_inputs = [
+            (name, task.shell, (task.shell.n_dofs,),
+             tuple(task.shell.translation_index.tolist()),
+             tuple(task.shell.rotation_index.tolist()),
+             self._flag_texts[name])
+            for name, task in self.shell_tasks.items()
+        ]
+        self._slack = np.zeros(nv)
+        self._slack_upper = np.zeros(nv)
 
     # ------------------------------------------------------------------ public API
     def reset(self, qdot: ArrayLike | None = None) -> None:
@@ -320,7 +342,9 @@ class Controller:
         flags: list[str] = []
         self._clock = self._clock + dt if now is None else float(now)
         self._sanitise(readings, stamps, flags)
-        q_finite = bool(np.all(np.isfinite(q_arr)))
+        # The sum is finite exactly when every entry is (an inf or nan propagates); only an
+        # overflow of finite entries needs the elementwise test.
+        q_finite = math.isfinite(sum(q_arr.tolist())) or bool(np.all(np.isfinite(q_arr)))
         if not q_finite:
             flags.append("q_nonfinite")
         lim = self.limits
@@ -330,37 +354,45 @@ class Controller:
         lower, upper = lim.lower, lim.upper
 
         any_active = False
+        mask = 0
         if q_finite:
             self.kinematics.update(q_arr)
-            for name, task in self.shell_tasks.items():
-                task.update(self.kinematics.jacobians[name], self._readings.get(name))
+            readings_now = self._readings
+            for name, task, jacobian in self._task_inputs:
+                task.update(jacobian, readings_now.get(name))
             if self.posture is not None:
                 self.posture.update(q_arr)
-            any_active = any(t.active for t in self.terms)
+            mask = self._active_mask()
+            any_active = mask != 0
         else:
             for task in self.shell_tasks.values():
                 task.deactivate()
+            mask = self._active_mask()
 
         fallback_reason: str | None = None
         limiter = "none"
         status = "solved"
         label = self._solver_label
+        out = self._buffer
+        clipped = False  # whether ``out`` already holds the command clipped to the box
         t0 = time.perf_counter()
         qdot: Array | None
         if not any_active:
             qdot, label, status = None, "rest", "no demand"
         elif self.qp is not None:
-            qdot, status = self.qp.solve(self.terms, lower, upper, self.qdot_prev)
+            qdot, status = self.qp.solve(self._stack, lower, upper, self.qdot_prev)
             budget = self.config.time_budget
             if qdot is None:
                 fallback_reason = status
-            elif not np.all(np.isfinite(qdot)):
-                qdot, fallback_reason = None, "QP returned a non-finite solution"
-            elif (np.any(qdot < lower - self.config.bound_tolerance)
-                  or np.any(qdot > upper + self.config.bound_tolerance)):
-                qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
+            elif not self._clip_within_tolerance(qdot, lower, upper, out):
+                if not np.all(np.isfinite(qdot)):
+                    qdot, fallback_reason = None, "QP returned a non-finite solution"
+                else:
+                    qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
             elif budget is not None and time.perf_counter() - t0 > budget:
                 qdot, fallback_reason = None, f"QP solve over its time budget of {budget} s"
+            else:
+                clipped = True
         else:
             assert self.closed_form is not None
             qdot, fallback_reason, limiter = self._closed_form(self.closed_form, lower, upper)
@@ -372,16 +404,25 @@ class Controller:
                 label, fallback_reason = "rest", f"{fallback_reason}; fallback failed: {reason2}"
         solve_time = time.perf_counter() - t0
 
-        out = self._buffer
-        if qdot is None:
-            out[:] = 0.0
-        else:
-            out[:] = qdot
-        np.clip(out, lower, upper, out=out)
+        if not clipped:
+            if qdot is None:
+                out[:] = 0.0
+            else:
+                out[:] = qdot
+            # np.clip(out, lower, upper) as two ufuncs (np.clip's overhead dominates here).
+            np.maximum(out, lower, out=out)
+            np.minimum(out, upper, out=out)
         result = out.copy()
         self.qdot_prev[:] = result
 
-        active = tuple(f"{self.robot.joint_names[j]}:{kind}" for j, kind in lim.active(result))
+        labels = self._active_labels
+        active_list = []
+        for key in lim.active(result):
+            text = labels.get(key)
+            if text is None:
+                text = labels[key] = f"{self.robot.joint_names[key[0]]}:{key[1]}"
+            active_list.append(text)
+        active = tuple(active_list)
         info = StepInfo(
             solver=label,
             requested=self._solver_label,
@@ -391,12 +432,52 @@ class Controller:
             limiter=limiter,
             active_limits=active,
             flags=tuple(flags),
-            active_tasks=tuple(t.name for t in self.terms if t.active),
+            active_tasks=self._active_names[mask],
             solve_time=solve_time,
         )
         return StepResult(result, info)
 
     # ------------------------------------------------------------------ internals
+    def _active_mask(self) -> int:
+        """Bit ``k`` set if term ``k`` is active; caches the matching tuple of term names."""
+        mask = 0
+        bit = 1
+        for term in self.terms:
+            if term.active:
+                mask |= bit
+            bit <<= 1
+        if mask not in self._active_names:
+            self._active_names[mask] = tuple(t.name for t in self.terms if t.active)
+        return mask
+
+    def _clip_within_tolerance(self, x: Array, lower: Array, upper: Array, out: Array) -> bool:
+        """Write ``clip(x, lower, upper)`` into ``out``; whether ``x`` was finite and within
+        ``bound_tolerance`` of the box.
+
+        The clipping distance ``d = out - x`` gives fast accepts: ``d == 0`` (an exact solver's
+        answer, on or inside the box), else ``||d||_2 <= tol``, which implies ``max |d| <= tol``
+        (a nan or inf in ``x`` makes ``d`` non-zero and ``d.d`` nan or inf); only otherwise is
+        the exact per-joint test run.
+        """
+        np.maximum(x, lower, out=out)
+        np.minimum(out, upper, out=out)
+        d = self._slack
+        np.subtract(out, x, out=d)
+        if not np.count_nonzero(d):
+            return True
+        tol = self.config.bound_tolerance
+        if float(d @ d) <= tol * tol:
+            return True
+        return self._within_box(x, lower, upper)
+
+    def _within_box(self, x: Array, lower: Array, upper: Array) -> bool:
+        """``lower - tol <= x <= upper + tol`` with ``x`` finite (NaN compares false)."""
+        below, above = self._slack, self._slack_upper
+        np.subtract(lower, x, out=below)
+        np.subtract(x, upper, out=above)
+        np.maximum(below, above, out=below)
+        return bool(below.max() <= self.config.bound_tolerance)
+
     def _closed_form(
         self, solver: ClosedFormSolver, lower: Array, upper: Array
     ) -> tuple[Array | None, str | None, str]:
@@ -440,12 +521,12 @@ class Controller:
                     f"readings: unknown shell {name!r}; this robot's shells are {sorted(self.shell_tasks)}"
                 )
         timeout = self.config.input_timeout
-        for name, task in self.shell_tasks.items():
+        store = self._readings
+        for name, shell, shape, t_index, r_index, texts in self._shell_inputs:
             value = readings.get(name)
-            shell = task.shell
             if value is None:
-                self._readings[name] = None
-                flags.append(f"no_reading:{name}")
+                store[name] = None
+                flags.append(texts["no_reading"])
                 continue
             try:
                 r = np.array(value, dtype=np.float64)
@@ -453,38 +534,45 @@ class Controller:
                 raise ValueError(
                     f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, got {value!r}"
                 ) from None
-            if r.shape != (shell.n_dofs,):
+            if r.shape != shape:
                 raise ValueError(
                     f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
                     f"{list(shell.dofs)}, got shape {r.shape}"
                 )
-            if not np.all(np.isfinite(r)):
-                self._readings[name] = None
-                flags.append(f"reading_nonfinite:{name}")
+            # Python floats: a reading has a handful of entries, where NumPy calls cost more.
+            values = r.tolist()
+            if not all(map(math.isfinite, values)):
+                store[name] = None
+                flags.append(texts["reading_nonfinite"])
                 continue
             if timeout is not None:
                 stamp = self._clock if stamps is None or name not in stamps else float(stamps[name])
                 if not math.isfinite(stamp) or self._clock - stamp > timeout:
-                    self._readings[name] = None
-                    flags.append(f"reading_stale:{name}")
+                    store[name] = None
+                    flags.append(texts["reading_stale"])
                     continue
                 self._last_fresh[name] = stamp
-            ti, ri = shell.translation_index, shell.rotation_index
             clamped = False
-            if ti.size:
-                c = r[ti]
-                norm = float(np.sqrt(c @ c))
+            if t_index:
+                total = 0.0
+                for i in t_index:
+                    total += values[i] * values[i]
+                norm = math.sqrt(total)
                 if norm > shell.range_translation:
-                    r[ti] = c * (shell.range_translation / norm)
+                    ti = shell.translation_index
+                    r[ti] = r[ti] * (shell.range_translation / norm)
                     clamped = True
-            if ri.size:
-                c = r[ri]
-                if np.any(np.abs(c) > shell.range_rotation):
-                    r[ri] = np.clip(c, -shell.range_rotation, shell.range_rotation)
-                    clamped = True
+            if r_index:
+                limit = shell.range_rotation
+                for i in r_index:
+                    if abs(values[i]) > limit:
+                        ri = shell.rotation_index
+                        r[ri] = np.clip(r[ri], -limit, limit)
+                        clamped = True
+                        break
             if clamped:
-                flags.append(f"reading_clamped:{name}")
-            self._readings[name] = r
+                flags.append(texts["reading_clamped"])
+            store[name] = r
         if timeout is not None and all(v is None for v in self._readings.values()):
             newest = max(self._last_fresh.values(), default=-math.inf)
             if self._clock - newest > timeout:

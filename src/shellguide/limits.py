@@ -29,10 +29,25 @@ class Limit(ABC):
 
     #: Short name used in diagnostics (``"velocity"``, ``"acceleration"``, ``"position"``).
     name: str
+    #: Whether ``lower > upper`` can happen for this limit (a position limit's box is inverted
+    #: for a joint beyond it). :class:`LimitSet` uses it to skip an exact test: the
+    #: intersection with a box that cannot be inverted is empty only where it collapses to a
+    #: point. Leave it ``True`` unless ``lower <= upper`` always holds.
+    may_invert: bool = True
 
     def __init__(self, nv: int) -> None:
-        self.lower = np.zeros(nv)
-        self.upper = np.zeros(nv)
+        #: ``[lower; upper]`` (2 x nv); ``lower`` and ``upper`` are views of its rows, so that
+        #: :class:`LimitSet` intersects both bounds in one call. Fill them in place.
+        self.bounds = np.zeros((2, nv))
+        self.lower = self.bounds[0]
+        self.upper = self.bounds[1]
+
+    def bounds_array(self) -> NDArray[np.float64]:
+        """``[lower; upper]`` as one (2 x nv) array (a copy if a subclass rebound them)."""
+        bounds = self.bounds
+        if self.lower.base is not bounds or self.upper.base is not bounds:
+            bounds = np.vstack([self.lower, self.upper])
+        return bounds
 
     @abstractmethod
     def compute_bounds(
@@ -45,6 +60,7 @@ class VelocityLimit(Limit):
     """``-v_max <= qdot <= v_max``."""
 
     name = "velocity"
+    may_invert = False
 
     def __init__(self, v_max: NDArray[np.float64]) -> None:
         super().__init__(len(v_max))
@@ -64,21 +80,26 @@ class AccelerationLimit(Limit):
     """``qdot_prev - a_max dt <= qdot <= qdot_prev + a_max dt``."""
 
     name = "acceleration"
+    may_invert = False
 
     def __init__(self, a_max: NDArray[np.float64]) -> None:
         super().__init__(len(a_max))
         self.a_max = np.asarray(a_max, dtype=np.float64)
         if not np.all(self.a_max > 0) or not np.all(np.isfinite(self.a_max)):
             raise ValueError("a_max must be finite and positive for every joint")
-        self._step = np.zeros(len(a_max))
+        self._signed_step = np.zeros((2, len(a_max)))  # [-a_max dt; a_max dt]
+        self._dt: float | None = None
 
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
         """Centre the box on the previous command."""
-        np.multiply(self.a_max, dt, out=self._step)
-        np.subtract(qdot_prev, self._step, out=self.lower)
-        np.add(qdot_prev, self._step, out=self.upper)
+        if dt != self._dt:
+            np.multiply(self.a_max, dt, out=self._signed_step[1])
+            np.negative(self._signed_step[1], out=self._signed_step[0])
+            self._dt = dt
+        # qdot_prev + (-a dt) is exactly qdot_prev - a dt in IEEE arithmetic.
+        np.add(qdot_prev, self._signed_step, out=self.bounds)
 
 
 class PositionLimit(Limit):
@@ -144,36 +165,83 @@ class LimitSet:
         self.lower = np.zeros(nv)
         self.upper = np.zeros(nv)
         self.conflicts: dict[str, NDArray[np.intp]] = {}
+        # [lower; upper] as one array (lower/upper are views of it), and work arrays: a tick
+        # allocates nothing here when no limit conflicts.
+        self.bounds = np.zeros((2, nv))
+        self.lower = self.bounds[0]
+        self.upper = self.bounds[1]
+        self._clipped = np.zeros((2, nv))
+        self._collapsed = np.zeros(nv, dtype=bool)
+        self._above = np.zeros(nv, dtype=bool)
+        self._below = np.zeros(nv, dtype=bool)
 
     def compute(self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float) -> None:
         """Compute the combined box for this tick."""
-        self.conflicts = {}
-        first = True
+        if self.conflicts:
+            self.conflicts = {}
+        box = self.bounds
+        current_lower: NDArray[np.float64] | None = None
+        current_upper = self.upper
         for lim in self.limits:
             lim.compute_bounds(q, qdot_prev, dt)
-            if first:
-                self.lower[:] = lim.lower
-                self.upper[:] = lim.upper
-                first = False
+            bounds = lim.bounds
+            if lim.lower.base is not bounds or lim.upper.base is not bounds:
+                bounds = lim.bounds_array()
+            if current_lower is None:
+                current_lower, current_upper = bounds[0], bounds[1]
                 continue
-            empty = (lim.lower > self.upper) | (lim.upper < self.lower)
-            if empty.any():
-                self.conflicts[lim.name] = np.flatnonzero(empty)
-            # Intersection; where empty, it collapses onto the nearest point of the current box.
-            new_lo = np.clip(lim.lower, self.lower, self.upper)
-            np.clip(lim.upper, self.lower, self.upper, out=self.upper)
-            self.lower[:] = new_lo
+            # Intersection: clip both of the limit's bounds to the current box, i.e.
+            # clip(x, lower, upper) = min(max(x, lower), upper); where the intersection is
+            # empty, it collapses onto the nearest point of the current box.
+            clipped = self._clipped
+            np.maximum(bounds, current_lower, out=clipped)
+            np.minimum(clipped, current_upper, out=clipped)
+            # The intersection is empty where the limit's lower bound is above the current
+            # upper one or its upper bound below the current lower one. For a limit whose box
+            # cannot be inverted, an empty intersection collapses to a point (and so does
+            # everything when the current box is inverted), so that test runs only where
+            # clipped lower == clipped upper.
+            if lim.may_invert:
+                suspect = True
+            else:
+                collapsed = self._collapsed
+                np.equal(clipped[0], clipped[1], out=collapsed)
+                suspect = np.count_nonzero(collapsed) > 0  # (a quarter of ndarray.any's cost)
+            if suspect:
+                above, below = self._above, self._below
+                np.greater(bounds[0], current_upper, out=above)
+                np.less(bounds[1], current_lower, out=below)
+                np.logical_or(above, below, out=above)
+                if np.count_nonzero(above):
+                    self.conflicts[lim.name] = np.flatnonzero(above)
+            np.copyto(box, clipped)
+            current_lower, current_upper = self.lower, self.upper
+        if current_lower is not self.lower and current_lower is not None:
+            np.copyto(self.lower, current_lower)
+            np.copyto(self.upper, current_upper)
 
     def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str]]:
         """``(joint index, "<limit>_lower|upper")`` for every bound that ``qdot`` touches."""
         out: list[tuple[int, str]] = []
-        near = (qdot <= self.lower + tol) | (qdot >= self.upper - tol)
-        if not near.any():
-            return out
-        for j in np.flatnonzero(near):
+        # Python floats: a few joints, where NumPy's per-call cost dominates.
+        lower, upper = self.lower.tolist(), self.upper.tolist()
+        for j, x in enumerate(qdot.tolist()):
+            if not (x <= lower[j] + tol or x >= upper[j] - tol):
+                continue
             for lim in self.limits:
-                if abs(qdot[j] - lim.upper[j]) <= tol:
-                    out.append((int(j), f"{lim.name}_upper"))
-                elif abs(qdot[j] - lim.lower[j]) <= tol:
-                    out.append((int(j), f"{lim.name}_lower"))
+                if abs(x - float(lim.upper[j])) <= tol:
+                    out.append((j, _bound_label(lim.name, "upper")))
+                elif abs(x - float(lim.lower[j])) <= tol:
+                    out.append((j, _bound_label(lim.name, "lower")))
         return out
+
+
+_BOUND_LABELS: dict[tuple[str, str], str] = {}
+
+
+def _bound_label(limit: str, side: str) -> str:
+    """``"<limit>_<side>"``, built once per pair (no string formatting per tick)."""
+    label = _BOUND_LABELS.get((limit, side))
+    if label is None:
+        label = _BOUND_LABELS[(limit, side)] = f"{limit}_{side}"
+    return label
