@@ -5,7 +5,8 @@ Each limit turns the state into a box ``lower <= qdot <= upper``:
 * :class:`AccelerationLimit`: ``|qdot - qdot_prev| <= a_max dt`` (Table 2);
 * :class:`VelocityLimit`: ``|qdot| <= v_max`` (Table 2);
 * :class:`PositionLimit`: ``q + qdot dt`` stays inside ``[q_min, q_max]`` and the joint can
-  still brake before the limit: ``qdot <= sqrt(2 a_max (q_max - q))`` (and symmetrically).
+  still brake before the limit: ``qdot <= sqrt(2 a_max (q_max - q))`` in continuous time, its
+  exact sampled-time form in :class:`PositionLimit` (and symmetrically).
 
 :class:`LimitSet` intersects them **in priority order** (acceleration, then velocity, then
 position). The acceleration box always contains a command the drive can execute; where a later
@@ -22,6 +23,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = ["AccelerationLimit", "Limit", "LimitSet", "PositionLimit", "VelocityLimit"]
+
+#: Gap (rad/s) between two boxes below which :class:`LimitSet` does not report a conflict.
+CONFLICT_TOLERANCE = 1e-9
 
 
 class Limit(ABC):
@@ -89,11 +93,13 @@ class PositionLimit(Limit):
     q_min, q_max
         Bounds (``-inf``/``inf`` where a joint has none).
     a_max
-        Acceleration limits, for the braking bound ``|qdot| <= sqrt(2 a_max d)`` where ``d`` is
-        the distance to the limit.
+        Acceleration limits, for the braking bound (``|qdot| <= sqrt(2 a_max d)`` in continuous
+        time, where ``d`` is the distance to the limit; see :meth:`_braking_speed`).
     gain
         Fraction in (0, 1] of the remaining distance that one tick may cover (as mink's
-        ``ConfigurationLimit``); 1 reaches the limit in one tick.
+        ``ConfigurationLimit``); 1 reaches the limit in one tick. Where keeping to it would
+        need braking harder than ``a_max``, the joint brakes at ``a_max`` instead (the braking
+        bound guarantees it still stops inside).
     """
 
     name = "position"
@@ -113,17 +119,41 @@ class PositionLimit(Limit):
         self.a_max = np.asarray(a_max, dtype=np.float64)
         self.gain = gain
 
+    def _braking_speed(self, d: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
+        """Largest speed ``v >= 0`` from which braking at ``a_max`` per tick stops within ``d``.
+
+        Sampled at ``dt``, the speeds ``v, v - a dt, ...`` cover at most
+        ``v^2 / (2a) + v dt / 2 + a dt^2 / 8`` (this tick included), which is at least
+        ``v dt``; that is ``d`` for ``v = sqrt(2 a d) - a dt / 2``. The continuous
+        ``sqrt(2 a d)`` is too fast by about ``a dt / 2`` and lets a joint overshoot.
+        Braking from this speed at ``a_max`` keeps satisfying the bound tick after tick.
+        """
+        return np.asarray(
+            np.maximum(np.sqrt(2.0 * self.a_max * d) - 0.5 * self.a_max * dt, 0.0),
+            dtype=np.float64,
+        )
+
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
-        """Bound the step and the speed towards each limit."""
-        with np.errstate(invalid="ignore"):
+        """Bound the step and the speed towards each limit.
+
+        Inside the limits, the ``gain`` bound never asks to brake harder than ``a_max``
+        (where it would, the braking bound alone keeps the joint inside); beyond a limit the
+        box points back inside.
+        """
+        with np.errstate(invalid="ignore", over="ignore"):
             up = self.q_max - q
             lo = self.q_min - q
-            brake_up = np.sqrt(2.0 * self.a_max * np.maximum(up, 0.0))
-            brake_lo = -np.sqrt(2.0 * self.a_max * np.maximum(-lo, 0.0))
-            np.minimum(self.gain * up / dt, brake_up, out=self.upper)
-            np.maximum(self.gain * lo / dt, brake_lo, out=self.lower)
+            a_dt = self.a_max * dt
+            brake_up = self._braking_speed(np.maximum(up, 0.0), dt)
+            brake_lo = -self._braking_speed(np.maximum(-lo, 0.0), dt)
+            step_up = self.gain * up / dt
+            step_lo = self.gain * lo / dt
+            step_up = np.where(up >= 0.0, np.maximum(step_up, qdot_prev - a_dt), step_up)
+            step_lo = np.where(lo <= 0.0, np.minimum(step_lo, qdot_prev + a_dt), step_lo)
+            np.minimum(step_up, brake_up, out=self.upper)
+            np.maximum(step_lo, brake_lo, out=self.lower)
         # Joints without a limit (inf - q) give inf or nan: leave them unbounded.
         self.upper[~np.isfinite(self.q_max)] = np.inf
         self.lower[~np.isfinite(self.q_min)] = -np.inf
@@ -156,7 +186,11 @@ class LimitSet:
                 self.upper[:] = lim.upper
                 first = False
                 continue
-            empty = (lim.lower > self.upper) | (lim.upper < self.lower)
+            # A gap of a few ulps is rounding (e.g. braking exactly at the braking bound),
+            # not a conflict worth flagging; the clip below still closes it.
+            empty = (lim.lower > self.upper + CONFLICT_TOLERANCE) | (
+                lim.upper < self.lower - CONFLICT_TOLERANCE
+            )
             if empty.any():
                 self.conflicts[lim.name] = np.flatnonzero(empty)
             # Intersection; where empty, it collapses onto the nearest point of the current box.
