@@ -473,7 +473,7 @@ class Controller:
             clamped = False
             if ti.size:
                 c = r[ti]
-                norm = float(np.sqrt(c @ c))
+                norm = math.hypot(*c.tolist())  # no overflow for readings near 1e300
                 if norm > shell.range_translation:
                     r[ti] = c * (shell.range_translation / norm)
                     clamped = True
