@@ -317,9 +317,15 @@ class Controller:
             trouble never raises: see the fallback chain in the module docstring.
         """
         q_arr = self._check_inputs(q, dt)
+        stamp_values = self._check_clock(now, stamps)
         flags: list[str] = []
+        clock = self._clock
         self._clock = self._clock + dt if now is None else float(now)
-        self._sanitise(readings, stamps, flags)
+        try:
+            self._sanitise(readings, stamp_values, flags)
+        except ValueError:
+            self._clock = clock  # a rejected call is not a tick
+            raise
         q_finite = bool(np.all(np.isfinite(q_arr)))
         if not q_finite:
             flags.append("q_nonfinite")
@@ -411,10 +417,9 @@ class Controller:
         return qdot, None, limiter
 
     def _check_inputs(self, q: ArrayLike, dt: float) -> Array:
-        try:
-            q_arr = np.asarray(q, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"q must be an array of {self.robot.nq} numbers, got {q!r}") from None
+        q_arr = _real_array(q)
+        if q_arr is None:
+            raise ValueError(f"q must be an array of {self.robot.nq} real numbers, got {q!r}")
         if q_arr.shape != (self.robot.nq,):
             raise ValueError(f"q must have shape ({self.robot.nq},), got shape {q_arr.shape}")
         if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
@@ -422,6 +427,28 @@ class Controller:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a finite number of seconds > 0, got {dt!r}")
         return q_arr
+
+    def _check_clock(
+        self, now: float | None, stamps: Mapping[str, float] | None
+    ) -> dict[str, float] | None:
+        if now is not None and not (_is_real(now) and math.isfinite(now)):
+            raise ValueError(f"now must be a finite number of seconds or None, got {now!r}")
+        if stamps is None:
+            return None
+        if not isinstance(stamps, Mapping):
+            raise ValueError(
+                f"stamps must be a mapping of shell name to time (s), got {type(stamps).__name__}"
+            )
+        out: dict[str, float] = {}
+        for name, stamp in stamps.items():
+            if name not in self.shell_tasks:
+                raise ValueError(
+                    f"stamps: unknown shell {name!r}; this robot's shells are {sorted(self.shell_tasks)}"
+                )
+            if not _is_real(stamp):
+                raise ValueError(f"stamps[{name!r}] must be a time in seconds, got {stamp!r}")
+            out[name] = float(stamp)  # a non-finite stamp makes the reading stale
+        return out
 
     def _sanitise(
         self,
@@ -447,12 +474,11 @@ class Controller:
                 self._readings[name] = None
                 flags.append(f"no_reading:{name}")
                 continue
-            try:
-                r = np.array(value, dtype=np.float64)
-            except (TypeError, ValueError):
+            r = _real_array(value, copy=True)
+            if r is None:
                 raise ValueError(
                     f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, got {value!r}"
-                ) from None
+                )
             if r.shape != (shell.n_dofs,):
                 raise ValueError(
                     f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
@@ -489,3 +515,20 @@ class Controller:
             newest = max(self._last_fresh.values(), default=-math.inf)
             if self._clock - newest > timeout:
                 flags.append("input_timeout")
+
+
+def _is_real(x: object) -> bool:
+    """A real number (Python or NumPy), not a bool, string or complex."""
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def _real_array(value: object, copy: bool = False) -> Array | None:
+    """``value`` as a float64 array if it holds only real numbers (no strings, booleans,
+    complex numbers or objects), else ``None``."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    if arr.dtype.kind not in "iuf":
+        return None
+    return np.array(arr, dtype=np.float64, copy=copy) if copy else arr.astype(np.float64, copy=False)
