@@ -356,17 +356,7 @@ class Controller:
         if not any_active:
             qdot, label, status = None, "rest", "no demand"
         elif self.qp is not None:
-            qdot, status = self.qp.solve(self.terms, lower, upper, self.qdot_prev)
-            budget = self.config.time_budget
-            if qdot is None:
-                fallback_reason = status
-            elif not np.all(np.isfinite(qdot)):
-                qdot, fallback_reason = None, "QP returned a non-finite solution"
-            elif (np.any(qdot < lower - self.config.bound_tolerance)
-                  or np.any(qdot > upper + self.config.bound_tolerance)):
-                qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
-            elif budget is not None and time.perf_counter() - t0 > budget:
-                qdot, fallback_reason = None, f"QP solve over its time budget of {budget} s"
+            qdot, status, fallback_reason = self._solve_qp(lower, upper, t0)
         else:
             assert self.closed_form is not None
             qdot, fallback_reason, limiter = self._closed_form(self.closed_form, lower, upper)
@@ -403,6 +393,39 @@ class Controller:
         return StepResult(result, info)
 
     # ------------------------------------------------------------------ internals
+    def _solve_qp(
+        self, lower: Array, upper: Array, t0: float
+    ) -> tuple[Array | None, str, str | None]:
+        """``(qdot, status, None)``, or ``(None, status, reason)`` when the QP's answer is not
+        usable: the back-end raised, gave no, a malformed, a non-finite or an out-of-box
+        solution, or took longer than the time budget. Never raises for a back-end failure."""
+        assert self.qp is not None
+        try:
+            with np.errstate(all="ignore"):
+                raw, status = self.qp.solve(self.terms, lower, upper, self.qdot_prev)
+        except Exception as exc:  # a back-end failure is a status, never a crash
+            reason = f"{self._solver_label} raised {type(exc).__name__}: {exc}"
+            return None, reason, reason
+        status = str(status)
+        if raw is None:
+            return None, status, status
+        qdot = _real_array(raw)
+        if qdot is None or qdot.shape != (self.nv,):
+            shape = getattr(raw, "shape", None)
+            return None, status, (
+                f"QP returned a malformed solution ({type(raw).__name__}, shape {shape}; "
+                f"expected {self.nv} numbers)"
+            )
+        if not np.all(np.isfinite(qdot)):
+            return None, status, "QP returned a non-finite solution"
+        tol = self.config.bound_tolerance
+        if np.any(qdot < lower - tol) or np.any(qdot > upper + tol):
+            return None, status, "QP solution violates the bounds beyond tolerance"
+        budget = self.config.time_budget
+        if budget is not None and time.perf_counter() - t0 > budget:
+            return None, status, f"QP solve over its time budget of {budget} s"
+        return qdot, status, None
+
     def _closed_form(
         self, solver: ClosedFormSolver, lower: Array, upper: Array
     ) -> tuple[Array | None, str | None, str]:
@@ -443,7 +466,8 @@ class Controller:
         for name, stamp in stamps.items():
             if name not in self.shell_tasks:
                 raise ValueError(
-                    f"stamps: unknown shell {name!r}; this robot's shells are {sorted(self.shell_tasks)}"
+                    f"stamps: unknown shell {name!r}; "
+                    f"this robot's shells are {sorted(self.shell_tasks)}"
                 )
             if not _is_real(stamp):
                 raise ValueError(f"stamps[{name!r}] must be a time in seconds, got {stamp!r}")
@@ -519,7 +543,8 @@ class Controller:
 
 def _is_real(x: object) -> bool:
     """A real number (Python or NumPy), not a bool, string or complex."""
-    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+    real = isinstance(x, (int, float, np.integer, np.floating))
+    return real and not isinstance(x, (bool, np.bool_))
 
 
 def _real_array(value: object, copy: bool = False) -> Array | None:
@@ -531,4 +556,4 @@ def _real_array(value: object, copy: bool = False) -> Array | None:
         return None
     if arr.dtype.kind not in "iuf":
         return None
-    return np.array(arr, dtype=np.float64, copy=copy) if copy else arr.astype(np.float64, copy=False)
+    return np.array(arr, dtype=np.float64) if copy else arr.astype(np.float64, copy=False)
