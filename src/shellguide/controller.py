@@ -342,10 +342,14 @@ class Controller:
                 task.update(self.kinematics.jacobians[name], self._readings.get(name))
             if self.posture is not None:
                 self.posture.update(q_arr)
+                if "input_timeout" in flags:
+                    self.posture.active = False  # no fresh input at all: brake to rest
             any_active = any(t.active for t in self.terms)
         else:
             for task in self.shell_tasks.values():
                 task.deactivate()
+            if self.posture is not None:
+                self.posture.active = False
 
         fallback_reason: str | None = None
         limiter = "none"
