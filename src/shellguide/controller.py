@@ -330,7 +330,7 @@ class Controller:
         if not q_finite:
             flags.append("q_nonfinite")
         lim = self.limits
-        lim.compute(q_arr if q_finite else np.zeros_like(q_arr), self.qdot_prev, dt)
+        lim.compute(q_arr, self.qdot_prev, dt)  # position limits ignore joints with unknown q
         for name, joints in lim.conflicts.items():
             flags.extend(f"{name}_unreachable:{self.robot.joint_names[j]}" for j in joints)
         lower, upper = lim.lower, lim.upper

@@ -154,9 +154,11 @@ class PositionLimit(Limit):
             step_lo = np.where(lo <= 0.0, np.minimum(step_lo, qdot_prev + a_dt), step_lo)
             np.minimum(step_up, brake_up, out=self.upper)
             np.maximum(step_lo, brake_lo, out=self.lower)
-        # Joints without a limit (inf - q) give inf or nan: leave them unbounded.
-        self.upper[~np.isfinite(self.q_max)] = np.inf
-        self.lower[~np.isfinite(self.q_min)] = -np.inf
+        # Joints without a limit (inf - q) give inf or nan: leave them unbounded; so are joints
+        # whose position is unknown (non-finite q): no position bound can be evaluated.
+        unknown = ~np.isfinite(q)
+        self.upper[~np.isfinite(self.q_max) | unknown] = np.inf
+        self.lower[~np.isfinite(self.q_min) | unknown] = -np.inf
 
 
 class LimitSet:
