@@ -436,8 +436,8 @@ class Controller:
         try:
             with np.errstate(all="ignore"):
                 solver.solve(self._groups, self._buffer)
-        except (np.linalg.LinAlgError, ValueError) as exc:
-            return None, f"{solver.name}: {exc}", "none"
+        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+            return None, f"{solver.name}: {type(exc).__name__}: {exc}", "none"
         if not np.all(np.isfinite(self._buffer)):
             return None, f"{solver.name} returned a non-finite command", "none"
         qdot, limiter = limit_to_box(self._buffer, lower, upper, self.config.limiter)
