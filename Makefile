@@ -20,6 +20,10 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(PY) -m pytest -q
 
+# The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
+soak: $(STAMP)
+	SHELLGUIDE_SOAK_TICKS=600000 $(PY) -m pytest -q tests/safety/test_safety_soak.py
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/mypy
