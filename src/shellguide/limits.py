@@ -154,6 +154,11 @@ class PositionLimit(Limit):
             step_lo = np.where(lo <= 0.0, np.minimum(step_lo, qdot_prev + a_dt), step_lo)
             np.minimum(step_up, brake_up, out=self.upper)
             np.maximum(step_lo, brake_lo, out=self.lower)
+        # Beyond a limit the step back inside can exceed the (conservative) braking bound
+        # towards the opposite limit (a range shorter than a_max dt^2 / 8): the step back
+        # wins, it cannot reach the opposite limit this tick. The box is never inverted.
+        np.minimum(self.lower, self.upper, out=self.lower, where=q > self.q_max)
+        np.maximum(self.upper, self.lower, out=self.upper, where=q < self.q_min)
         # Joints without a limit (inf - q) give inf or nan: leave them unbounded; so are joints
         # whose position is unknown (non-finite q): no position bound can be evaluated.
         unknown = ~np.isfinite(q)

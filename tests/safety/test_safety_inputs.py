@@ -168,6 +168,7 @@ def test_huge_and_tiny_numbers_stay_safe(solver: str, backend: str, data: st.Dat
         warnings.simplefilter("error", RuntimeWarning)
         out = ctrl.step(q, readings, dt)
     assert_command_safe(robot, out, prev, dt, q)
+    assert np.all(ctrl.limits.lower <= ctrl.limits.upper)  # the QP was given a feasible box
 
 
 # ------------------------------------------------------------------ argument errors
