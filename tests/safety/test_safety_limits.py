@@ -26,12 +26,12 @@ import shellguide as sg
 
 
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
-@settings(SAFETY, max_examples=60)
+@settings(SAFETY, max_examples=150)
 @given(data=st.data())
 def test_one_tick_is_finite_and_inside_the_limits(
     solver: str, backend: str, data: st.DataObject
 ) -> None:
-    """60 examples per solver (12 solvers: 720): random robot/limits, pose (a third exactly
+    """150 examples per solver (12 solvers: 1,800): random robot/limits, pose (a third exactly
     singular), readings (absent, beyond range, NaN/inf, 1e300), dt and previous command."""
     robot = data.draw(robots(), label="robot")
     q = data.draw(configurations(robot), label="q")
@@ -51,10 +51,10 @@ def test_one_tick_is_finite_and_inside_the_limits(
 
 
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
-@settings(SAFETY, max_examples=12)
+@settings(SAFETY, max_examples=25)
 @given(data=st.data())
 def test_closed_loop_stays_inside_limits(solver: str, backend: str, data: st.DataObject) -> None:
-    """12 examples per solver (144 runs of 40 ticks): integrate ``q += qdot dt`` under random
+    """25 examples per solver (300 runs of 40 ticks): integrate ``q += qdot dt`` under random
     readings changing every tick; every tick is checked, and with position limits the joints
     never leave them."""
     robot = data.draw(robots(), label="robot")
