@@ -315,9 +315,9 @@ class Controller:
         ValueError
             Wrong shapes, unknown shell names, non-numeric values (strings, booleans,
             complex), ``dt`` not a finite number > 0, ``now`` not finite, malformed
-            ``stamps``: programming errors, raised before any state changes. Numerical
-            trouble never raises: see the fallback chain in the module docstring and
-            docs/safety.md.
+            ``stamps``: programming errors; they leave the previous command and the clock
+            unchanged. Numerical trouble never raises: see the fallback chain in the module
+            docstring and docs/safety.md.
         """
         q_arr = self._check_inputs(q, dt)
         stamp_values = self._check_clock(now, stamps)
