@@ -27,6 +27,10 @@ BENCH_ARGS ?=
 bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
 
+# The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
+soak: $(STAMP)
+	SHELLGUIDE_SOAK_TICKS=600000 $(PY) -m pytest -q tests/safety/test_safety_soak.py
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/mypy

@@ -335,20 +335,29 @@ class Controller:
         Raises
         ------
         ValueError
-            Wrong shapes, unknown shell names or ``dt <= 0``: programming errors. Numerical
-            trouble never raises: see the fallback chain in the module docstring.
+            Wrong shapes, unknown shell names, non-numeric values (strings, booleans,
+            complex), ``dt`` not a finite number > 0, ``now`` not finite, malformed
+            ``stamps``: programming errors; they leave the previous command and the clock
+            unchanged. Numerical trouble never raises: see the fallback chain in the module
+            docstring and docs/safety.md.
         """
         q_arr = self._check_inputs(q, dt)
+        stamp_values = self._check_clock(now, stamps)
         flags: list[str] = []
+        clock = self._clock
         self._clock = self._clock + dt if now is None else float(now)
-        self._sanitise(readings, stamps, flags)
+        try:
+            self._sanitise(readings, stamp_values, flags)
+        except ValueError:
+            self._clock = clock  # a rejected call is not a tick
+            raise
         # The sum is finite exactly when every entry is (an inf or nan propagates); only an
         # overflow of finite entries needs the elementwise test.
         q_finite = math.isfinite(sum(q_arr.tolist())) or bool(np.all(np.isfinite(q_arr)))
         if not q_finite:
             flags.append("q_nonfinite")
         lim = self.limits
-        lim.compute(q_arr if q_finite else np.zeros_like(q_arr), self.qdot_prev, dt)
+        lim.compute(q_arr, self.qdot_prev, dt)  # position limits ignore joints with unknown q
         for name, joints in lim.conflicts.items():
             flags.extend(f"{name}_unreachable:{self.robot.joint_names[j]}" for j in joints)
         lower, upper = lim.lower, lim.upper
@@ -362,11 +371,15 @@ class Controller:
                 task.update(jacobian, readings_now.get(name))
             if self.posture is not None:
                 self.posture.update(q_arr)
+                if "input_timeout" in flags:
+                    self.posture.active = False  # no fresh input at all: brake to rest
             mask = self._active_mask()
             any_active = mask != 0
         else:
             for task in self.shell_tasks.values():
                 task.deactivate()
+            if self.posture is not None:
+                self.posture.active = False
             mask = self._active_mask()
 
         fallback_reason: str | None = None
@@ -380,19 +393,8 @@ class Controller:
         if not any_active:
             qdot, label, status = None, "rest", "no demand"
         elif self.qp is not None:
-            qdot, status = self.qp.solve(self._stack, lower, upper, self.qdot_prev)
-            budget = self.config.time_budget
-            if qdot is None:
-                fallback_reason = status
-            elif not self._clip_within_tolerance(qdot, lower, upper, out):
-                if not np.all(np.isfinite(qdot)):
-                    qdot, fallback_reason = None, "QP returned a non-finite solution"
-                else:
-                    qdot, fallback_reason = None, "QP solution violates the bounds beyond tolerance"
-            elif budget is not None and time.perf_counter() - t0 > budget:
-                qdot, fallback_reason = None, f"QP solve over its time budget of {budget} s"
-            else:
-                clipped = True
+            qdot, status, fallback_reason = self._solve_qp(lower, upper, t0, out)
+            clipped = qdot is not None
         else:
             assert self.closed_form is not None
             qdot, fallback_reason, limiter = self._closed_form(self.closed_form, lower, upper)
@@ -478,24 +480,56 @@ class Controller:
         np.maximum(below, above, out=below)
         return bool(below.max() <= self.config.bound_tolerance)
 
+    def _solve_qp(
+        self, lower: Array, upper: Array, t0: float, out: Array
+    ) -> tuple[Array | None, str, str | None]:
+        """``(qdot, status, None)``, or ``(None, status, reason)`` when the QP's answer is not
+        usable: the back-end raised, gave no, a malformed, a non-finite or an out-of-box
+        solution, or took longer than the time budget. Never raises for a back-end failure.
+        On success ``out`` holds the solution clipped to the box."""
+        assert self.qp is not None
+        try:
+            with np.errstate(all="ignore"):
+                raw, status = self.qp.solve(self._stack, lower, upper, self.qdot_prev)
+        except Exception as exc:  # a back-end failure is a status, never a crash
+            reason = f"{self._solver_label} raised {type(exc).__name__}: {exc}"
+            return None, reason, reason
+        status = str(status)
+        if raw is None:
+            return None, status, status
+        qdot = _real_array(raw)
+        if qdot is None or qdot.shape != (self.nv,):
+            shape = getattr(raw, "shape", None)
+            return None, status, (
+                f"QP returned a malformed solution ({type(raw).__name__}, shape {shape}; "
+                f"expected {self.nv} numbers)"
+            )
+        if not self._clip_within_tolerance(qdot, lower, upper, out):  # clipped into out
+            if not np.all(np.isfinite(qdot)):
+                return None, status, "QP returned a non-finite solution"
+            return None, status, "QP solution violates the bounds beyond tolerance"
+        budget = self.config.time_budget
+        if budget is not None and time.perf_counter() - t0 > budget:
+            return None, status, f"QP solve over its time budget of {budget} s"
+        return qdot, status, None
+
     def _closed_form(
         self, solver: ClosedFormSolver, lower: Array, upper: Array
     ) -> tuple[Array | None, str | None, str]:
         try:
             with np.errstate(all="ignore"):
                 solver.solve(self._groups, self._buffer)
-        except (np.linalg.LinAlgError, ValueError) as exc:
-            return None, f"{solver.name}: {exc}", "none"
+        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+            return None, f"{solver.name}: {type(exc).__name__}: {exc}", "none"
         if not np.all(np.isfinite(self._buffer)):
             return None, f"{solver.name} returned a non-finite command", "none"
         qdot, limiter = limit_to_box(self._buffer, lower, upper, self.config.limiter)
         return qdot, None, limiter
 
     def _check_inputs(self, q: ArrayLike, dt: float) -> Array:
-        try:
-            q_arr = np.asarray(q, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"q must be an array of {self.robot.nq} numbers, got {q!r}") from None
+        q_arr = _real_array(q)
+        if q_arr is None:
+            raise ValueError(f"q must be an array of {self.robot.nq} real numbers, got {q!r}")
         if q_arr.shape != (self.robot.nq,):
             raise ValueError(f"q must have shape ({self.robot.nq},), got shape {q_arr.shape}")
         if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
@@ -503,6 +537,29 @@ class Controller:
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a finite number of seconds > 0, got {dt!r}")
         return q_arr
+
+    def _check_clock(
+        self, now: float | None, stamps: Mapping[str, float] | None
+    ) -> dict[str, float] | None:
+        if now is not None and not (_is_real(now) and math.isfinite(now)):
+            raise ValueError(f"now must be a finite number of seconds or None, got {now!r}")
+        if stamps is None:
+            return None
+        if not isinstance(stamps, Mapping):
+            raise ValueError(
+                f"stamps must be a mapping of shell name to time (s), got {type(stamps).__name__}"
+            )
+        out: dict[str, float] = {}
+        for name, stamp in stamps.items():
+            if name not in self.shell_tasks:
+                raise ValueError(
+                    f"stamps: unknown shell {name!r}; "
+                    f"this robot's shells are {sorted(self.shell_tasks)}"
+                )
+            if not _is_real(stamp):
+                raise ValueError(f"stamps[{name!r}] must be a time in seconds, got {stamp!r}")
+            out[name] = float(stamp)  # a non-finite stamp makes the reading stale
+        return out
 
     def _sanitise(
         self,
@@ -528,12 +585,11 @@ class Controller:
                 store[name] = None
                 flags.append(texts["no_reading"])
                 continue
-            try:
-                r = np.array(value, dtype=np.float64)
-            except (TypeError, ValueError):
+            r = _real_array(value, copy=True)
+            if r is None:
                 raise ValueError(
                     f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, got {value!r}"
-                ) from None
+                )
             if r.shape != shape:
                 raise ValueError(
                     f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
@@ -554,10 +610,8 @@ class Controller:
                 self._last_fresh[name] = stamp
             clamped = False
             if t_index:
-                total = 0.0
-                for i in t_index:
-                    total += values[i] * values[i]
-                norm = math.sqrt(total)
+                # math.hypot: no overflow for readings near 1e300
+                norm = math.hypot(*[values[i] for i in t_index])
                 if norm > shell.range_translation:
                     ti = shell.translation_index
                     r[ti] = r[ti] * (shell.range_translation / norm)
@@ -577,3 +631,21 @@ class Controller:
             newest = max(self._last_fresh.values(), default=-math.inf)
             if self._clock - newest > timeout:
                 flags.append("input_timeout")
+
+
+def _is_real(x: object) -> bool:
+    """A real number (Python or NumPy), not a bool, string or complex."""
+    real = isinstance(x, (int, float, np.integer, np.floating))
+    return real and not isinstance(x, (bool, np.bool_))
+
+
+def _real_array(value: object, copy: bool = False) -> Array | None:
+    """``value`` as a float64 array if it holds only real numbers (no strings, booleans,
+    complex numbers or objects), else ``None``."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    if arr.dtype.kind not in "iuf":
+        return None
+    return np.array(arr, dtype=np.float64) if copy else arr.astype(np.float64, copy=False)
