@@ -72,6 +72,10 @@ class ControllerConfig:
         Variable-damping threshold (eq. 29), zero threshold of eq. 17, SDLS clamp (rad/s).
     position_limit_gain
         Fraction of the distance to a position limit one tick may cover.
+    position_limit_return
+        Whether a joint beyond a position limit is driven back inside with no demand
+        (``True``, mink's behaviour) or only kept from going further (``False``: the robot
+        never moves by itself).
     posture_weight, posture_gain, posture_reference
         Optional low-weight posture task of the QP (weight 0 disables it).
     time_budget
@@ -96,6 +100,7 @@ class ControllerConfig:
     svd_tolerance: float = 1e-6
     gamma_max: float = math.pi / 4
     position_limit_gain: float = 0.5
+    position_limit_return: bool = False
     posture_weight: float = 0.0
     posture_gain: float = 1.0
     posture_reference: Sequence[float] | None = None
@@ -255,7 +260,8 @@ class Controller:
         ]
         if robot.position_lower is not None and robot.position_upper is not None:
             limits.append(PositionLimit(robot.position_lower, robot.position_upper,
-                                        robot.acceleration_limit, cfg.position_limit_gain))
+                                        robot.acceleration_limit, cfg.position_limit_gain,
+                                        cfg.position_limit_return))
         self.limits = LimitSet(limits)
         params = ClosedFormParameters(cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max)
         split = cfg.split_rotation_translation

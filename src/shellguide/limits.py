@@ -121,6 +121,12 @@ class PositionLimit(Limit):
         ``ConfigurationLimit``); 1 reaches the limit in one tick. Where keeping to it would
         need braking harder than ``a_max``, the joint brakes at ``a_max`` instead (the braking
         bound guarantees it still stops inside).
+    return_inside
+        What a joint *beyond* a limit (limits tightened at run time, a robot started outside)
+        may do. ``False`` (default): it may not move further out and may move back in when
+        pushed, but the box contains rest, so the robot never moves by itself next to a
+        person. ``True``: the box points back inside, so the joint returns at up to ``gain``
+        of its excess per tick even with no demand (mink's behaviour).
     """
 
     name = "position"
@@ -131,6 +137,7 @@ class PositionLimit(Limit):
         q_max: NDArray[np.float64],
         a_max: NDArray[np.float64],
         gain: float = 0.5,
+        return_inside: bool = False,
     ) -> None:
         super().__init__(len(q_min))
         if not 0.0 < gain <= 1.0:
@@ -139,6 +146,7 @@ class PositionLimit(Limit):
         self.q_max = np.asarray(q_max, dtype=np.float64)
         self.a_max = np.asarray(a_max, dtype=np.float64)
         self.gain = gain
+        self.return_inside = return_inside
 
     def _braking_speed(self, d: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
         """Largest speed ``v >= 0`` from which braking at ``a_max`` per tick stops within ``d``.
@@ -161,7 +169,7 @@ class PositionLimit(Limit):
 
         Inside the limits, the ``gain`` bound never asks to brake harder than ``a_max``
         (where it would, the braking bound alone keeps the joint inside); beyond a limit the
-        box points back inside.
+        box forbids moving further out, and points back inside if ``return_inside``.
         """
         with np.errstate(invalid="ignore", over="ignore"):
             up = self.q_max - q
@@ -180,6 +188,10 @@ class PositionLimit(Limit):
         # wins, it cannot reach the opposite limit this tick. The box is never inverted.
         np.minimum(self.lower, self.upper, out=self.lower, where=q > self.q_max)
         np.maximum(self.upper, self.lower, out=self.upper, where=q < self.q_min)
+        if not self.return_inside:
+            # Beyond a limit: no further out, back in only on demand; rest stays allowed.
+            np.maximum(self.upper, 0.0, out=self.upper, where=q > self.q_max)
+            np.minimum(self.lower, 0.0, out=self.lower, where=q < self.q_min)
         # Joints without a limit (inf - q) give inf or nan: leave them unbounded; so are joints
         # whose position is unknown (non-finite q): no position bound can be evaluated.
         unknown = ~np.isfinite(q)

@@ -124,6 +124,7 @@ class ControllerSpec(_Strict):
     svd_tolerance: NonNegativeNumber | None = None
     gamma_max: PositiveNumber | None = None
     position_limit_gain: PositiveNumber | None = None
+    position_limit_return: bool | None = None
     posture_weight: NonNegativeNumber | None = None
     posture_gain: PositiveNumber | None = None
     posture_reference: list[FiniteNumber] | None = None

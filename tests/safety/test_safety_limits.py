@@ -108,3 +108,21 @@ def test_driven_into_position_limits_never_crosses_them(kind: str, data: st.Data
         assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9), (q, lo, hi, out.info)
         prev = out.qdot
 
+
+
+def test_beyond_a_position_limit_the_robot_does_not_move_by_itself() -> None:
+    """Default: a joint past its limit stays at rest with no demand, may not go further out,
+    and moves back in on demand; ``position_limit_return=True`` drives it back inside."""
+    from shellguide.limits import PositionLimit
+
+    q_min, q_max, a_max = np.array([-1.0]), np.array([1.0]), np.array([10.0])
+    q, dt, rest = np.array([1.2]), 0.001, np.zeros(1)
+    hold = PositionLimit(q_min, q_max, a_max, gain=0.5)
+    hold.compute_bounds(q, rest, dt)
+    assert hold.lower[0] < 0.0 and hold.upper[0] == 0.0  # rest allowed, further out not
+    back = PositionLimit(q_min, q_max, a_max, gain=0.5, return_inside=True)
+    back.compute_bounds(q, rest, dt)
+    assert back.upper[0] < 0.0  # must move back in
+    q = np.array([-1.3])
+    hold.compute_bounds(q, rest, dt)
+    assert hold.lower[0] == 0.0 and hold.upper[0] > 0.0
