@@ -28,8 +28,16 @@ Array = NDArray[np.float64]
 class ShellTermSpec:
     """The rows, columns and weight of one shellguide task term, for the other libraries."""
 
-    def __init__(self, shell: sg.Shell, rows: NDArray[np.intp], index: NDArray[np.intp],
-                 weight: float, gain: float, deadband: float, nv: int) -> None:
+    def __init__(
+        self,
+        shell: sg.Shell,
+        rows: NDArray[np.intp],
+        index: NDArray[np.intp],
+        weight: float,
+        gain: float,
+        deadband: float,
+        nv: int,
+    ) -> None:
         self.shell = shell
         self.rows = np.asarray(rows, dtype=np.intp)
         self.index = np.asarray(index, dtype=np.intp)
@@ -60,12 +68,28 @@ def term_specs(robot: sg.Robot) -> list[ShellTermSpec]:
     """Two specs per shell (translation, rotation), as shellguide's ShellTask builds them."""
     out: list[ShellTermSpec] = []
     for shell in robot.shells.values():
-        out.append(ShellTermSpec(shell, shell.translation_rows, shell.translation_index,
-                                 shell.weight_translation, shell.gain_translation,
-                                 shell.deadband_translation, robot.nv))
-        out.append(ShellTermSpec(shell, shell.rotation_rows, shell.rotation_index,
-                                 shell.weight_rotation, shell.gain_rotation,
-                                 shell.deadband_rotation, robot.nv))
+        out.append(
+            ShellTermSpec(
+                shell,
+                shell.translation_rows,
+                shell.translation_index,
+                shell.weight_translation,
+                shell.gain_translation,
+                shell.deadband_translation,
+                robot.nv,
+            )
+        )
+        out.append(
+            ShellTermSpec(
+                shell,
+                shell.rotation_rows,
+                shell.rotation_index,
+                shell.weight_rotation,
+                shell.gain_rotation,
+                shell.deadband_rotation,
+                robot.nv,
+            )
+        )
     return out
 
 
@@ -107,8 +131,9 @@ class MinkTick:
             spec.set_reading(r)
             task.dt = dt
         active = [t for s, t in zip(self.specs, self.tasks, strict=True) if s.active]
-        v: Array = self._solve_ik(self.configuration, active, dt, self.solver,
-                                  damping=self.damping, limits=self.limits)
+        v: Array = self._solve_ik(
+            self.configuration, active, dt, self.solver, damping=self.damping, limits=self.limits
+        )
         return v
 
 
@@ -160,8 +185,15 @@ class PinkTick:
             spec.set_reading(r)
             task.dt = dt
         active = [t for s, t in zip(self.specs, self.tasks, strict=True) if s.active]
-        v: Array = self._solve_ik(self.configuration, active, dt, self.solver,
-                                  damping=self.damping, limits=self.limits, safety_break=False)
+        v: Array = self._solve_ik(
+            self.configuration,
+            active,
+            dt,
+            self.solver,
+            damping=self.damping,
+            limits=self.limits,
+            safety_break=False,
+        )
         return v
 
 
@@ -224,8 +256,9 @@ class BareDlsTick:
                 continue
             name = spec.shell.name
             if name not in jacobians:
-                jacobians[name] = pin.getFrameJacobian(self.model, self.data,
-                                                        spec.shell.frame_id, pin.LOCAL)
+                jacobians[name] = pin.getFrameJacobian(
+                    self.model, self.data, spec.shell.frame_id, pin.LOCAL
+                )
             W = jacobians[name][ix]
             A = W @ W.T
             A.flat[:: A.shape[0] + 1] += self.damping
@@ -253,8 +286,15 @@ def exact_box_qp_daqp(H: Array, g: Array, lower: Array, upper: Array) -> Array:
     """The same reference by a fresh (cold) daqp solve, for checking quadprog itself."""
     import daqp
 
-    x, _, flag, _ = daqp.solve(H, g, np.zeros((0, len(g))), upper, lower,
-                               np.zeros(len(g), dtype=np.int32), primal_tol=1e-12)
+    x, _, flag, _ = daqp.solve(
+        H,
+        g,
+        np.zeros((0, len(g))),
+        upper,
+        lower,
+        np.zeros(len(g), dtype=np.int32),
+        primal_tol=1e-12,
+    )
     if flag < 1:
         raise RuntimeError(f"daqp reference failed with exitflag {flag}")
     return np.asarray(x)

@@ -171,7 +171,6 @@ def chain_config(n_joints: int, n_shells: int = 2) -> dict[str, Any]:
     if len(links) < n_shells:  # rounding collisions: take the last free links
         links = list(range(n_joints - n_shells, n_joints))
     shells = [
-        {"name": f"shell{i + 1}", "link": f"link{i + 1}", "dofs": ["tx", "ty", "rz"]}
-        for i in links
+        {"name": f"shell{i + 1}", "link": f"link{i + 1}", "dofs": ["tx", "ty", "rz"]} for i in links
     ]
     return {"name": f"chain{n_joints}_{n_shells}", "dh": rows, "joints": joints, "shells": shells}

@@ -143,8 +143,10 @@ def print_table(title: str, rows: Sequence[dict[str, Any]], extra: Sequence[str]
     print(head)
     print("-" * len(head))
     for r in rows:
-        line = (f"{r['label']:34s} {r['median_us']:8.1f} {r['p90_us']:8.1f} {r['p99_us']:8.1f}"
-                f" {r['p99_over_median']:7.2f}")
+        line = (
+            f"{r['label']:34s} {r['median_us']:8.1f} {r['p90_us']:8.1f} {r['p99_us']:8.1f}"
+            f" {r['p99_over_median']:7.2f}"
+        )
         line += "".join(f" {r.get(k, float('nan')):12.2f}" for k in ratio_keys)
         for k in extra:
             v = r.get(k)
@@ -153,8 +155,9 @@ def print_table(title: str, rows: Sequence[dict[str, Any]], extra: Sequence[str]
 
 
 # ---------------------------------------------------------------- accuracy
-def qp_accuracy(robot: sg.Robot, rec: Recording, backend: str | None,
-                qpsolvers_defaults: bool = False) -> dict[str, Any]:
+def qp_accuracy(
+    robot: sg.Robot, rec: Recording, backend: str | None, qpsolvers_defaults: bool = False
+) -> dict[str, Any]:
     """Replay ``rec`` with one back-end and compare each tick with an exact solution.
 
     The reference solves the tick's own QP (``H``, ``g`` and box of that controller's tick) by
@@ -242,14 +245,27 @@ def simulation_throughput(robot: sg.Robot, n: int, solvers: Sequence[str]) -> li
                 readings = {p.shell.name: p.reading(q, t, dt) for p in shells}
                 q = q + ctrl.step(q, readings, dt).qdot * dt
             elapsed = time.perf_counter() - t0
-            rows.append({"trajectory": name, "solver": solver, "ticks": n,
-                         "ticks_per_s": n / elapsed, "realtime_factor": n * dt / elapsed})
+            rows.append(
+                {
+                    "trajectory": name,
+                    "solver": solver,
+                    "ticks": n,
+                    "ticks_per_s": n / elapsed,
+                    "realtime_factor": n * dt / elapsed,
+                }
+            )
     return rows
 
 
 # ---------------------------------------------------------------- scaling
-def scaling(n_ticks: int, warmup: int, joints: Sequence[int], shells: Sequence[int],
-            shell_chain: int, with_mink: bool) -> list[dict[str, Any]]:
+def scaling(
+    n_ticks: int,
+    warmup: int,
+    joints: Sequence[int],
+    shells: Sequence[int],
+    shell_chain: int,
+    with_mink: bool,
+) -> list[dict[str, Any]]:
     """Tick time against the number of joints (2 shells) and of shells (on one chain)."""
     rows: list[dict[str, Any]] = []
     configs = [(n, 2, "joints") for n in joints] + [(shell_chain, s, "shells") for s in shells]
@@ -285,8 +301,20 @@ def environment() -> dict[str, Any]:
         "cpu_count": os.cpu_count(),
         "load_average": os.getloadavg(),
         "numpy": np.__version__,
-        **{name: version(name) for name in ("pin", "daqp", "proxsuite", "osqp", "quadprog",
-                                             "qpsolvers", "mink", "mujoco", "pin-pink")},
+        **{
+            name: version(name)
+            for name in (
+                "pin",
+                "daqp",
+                "proxsuite",
+                "osqp",
+                "quadprog",
+                "qpsolvers",
+                "mink",
+                "mujoco",
+                "pin-pink",
+            )
+        },
         "blas": [
             {k: info.get(k) for k in ("internal_api", "version", "architecture", "num_threads")}
             for info in threadpoolctl.threadpool_info()
@@ -298,22 +326,37 @@ def environment() -> dict[str, Any]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark; see ``--help``."""
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.tick", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m benchmarks.tick",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--ticks", type=int, default=2000, help="timed ticks per case")
     parser.add_argument("--warmup", type=int, default=300, help="untimed ticks first")
     parser.add_argument("--scaling-ticks", type=int, default=600)
     parser.add_argument("--sim-ticks", type=int, default=3000, help="ticks per trajectory")
     parser.add_argument("--json", type=Path, default=Path("results/bench_tick.json"))
-    parser.add_argument("--threads", type=int, default=1,
-                        help="BLAS threads (a controller runs single-threaded; 0: leave as is)")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="BLAS threads (a controller runs single-threaded; 0: leave as is)",
+    )
     parser.add_argument("--skip", nargs="*", default=[], choices=["scaling", "sim", "accuracy"])
-    parser.add_argument("--realtime", type=int, default=0, metavar="PRIORITY",
-                        help="run under SCHED_FIFO at this priority (1-99), as a 1 kHz control "
-                             "loop would, so that other processes do not preempt a tick "
-                             "(needs the permission; 0: normal scheduling)")
-    parser.add_argument("--no-gc", action="store_true",
-                        help="gc.freeze() and gc.disable() before timing, as a control loop may")
+    parser.add_argument(
+        "--realtime",
+        type=int,
+        default=0,
+        metavar="PRIORITY",
+        help="run under SCHED_FIFO at this priority (1-99), as a 1 kHz control "
+        "loop would, so that other processes do not preempt a tick "
+        "(needs the permission; 0: normal scheduling)",
+    )
+    parser.add_argument(
+        "--no-gc",
+        action="store_true",
+        help="gc.freeze() and gc.disable() before timing, as a control loop may",
+    )
     args = parser.parse_args(argv)
     if args.ticks < 10 or args.warmup < 1:
         parser.error("--ticks must be >= 10 and --warmup >= 1")
@@ -336,21 +379,33 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(json.dumps(env, indent=None, default=str))
     robot = sg.load_robot(PAPER_ROBOT)
     rec = record(robot, "trajectory2", *TABLE3["trajectory2"], args.ticks + args.warmup, q0=Q0)
-    assert all(within_range(robot.shell(n), r) for rd in rec.readings for n, r in rd.items()
-               if r is not None), "recorded readings must be within the shells' range"
+    assert all(
+        within_range(robot.shell(n), r)
+        for rd in rec.readings
+        for n, r in rd.items()
+        if r is not None
+    ), "recorded readings must be within the shells' range"
     backends = [b for b in QP_BACKENDS if b in available_backends()]
     cases = [controller_case(f"qp/{b}", robot, rec, backend=b) for b in backends]
     cases.append(controller_case("dls", robot, rec, solver="dls"))
-    cases += [library_case(MinkTick(robot), rec), library_case(PinkTick(robot), rec),
-              library_case(BareDlsTick(robot), rec)]
+    cases += [
+        library_case(MinkTick(robot), rec),
+        library_case(PinkTick(robot), rec),
+        library_case(BareDlsTick(robot), rec),
+    ]
     if args.no_gc:
         gc.collect()
         gc.freeze()
         gc.disable()
     run_interleaved(cases, args.ticks, args.warmup)
     tick_rows = summarise(cases, "dls", "mink.solve_ik")
-    result: dict[str, Any] = {"environment": env, "ticks": args.ticks, "warmup": args.warmup,
-                              "trajectory": "trajectory2", "tick": tick_rows}
+    result: dict[str, Any] = {
+        "environment": env,
+        "ticks": args.ticks,
+        "warmup": args.warmup,
+        "trajectory": "trajectory2",
+        "tick": tick_rows,
+    }
     # The same cases one at a time (no other case between two ticks: warm caches), to show
     # what the interleaving costs each of them.
     solo_labels = (f"qp/{DEFAULT_BACKEND}", "dls", "mink.solve_ik", "pink.solve_ik")
@@ -363,8 +418,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         acc = [qp_accuracy(robot, rec, b) for b in backends]
         with warnings.catch_warnings():  # qpsolvers' dense-to-sparse notice for osqp
             warnings.simplefilter("ignore")
-            acc += [qp_accuracy(robot, rec, b, qpsolvers_defaults=True)
-                    for b in ("proxqp", "osqp") if b in backends]
+            acc += [
+                qp_accuracy(robot, rec, b, qpsolvers_defaults=True)
+                for b in ("proxqp", "osqp")
+                if b in backends
+            ]
         result["accuracy"] = acc
         result["library_agreement"] = library_agreement(robot, rec)
         by_backend = {a["backend"]: a for a in acc if a["settings"] == "shellguide"}
@@ -373,17 +431,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             if b in by_backend:
                 r["worst_err"] = by_backend[b]["worst_error_rad_s"]
                 r["saturated"] = by_backend[b]["saturated_share"]
-    print_table("tick: paper robot, 2 shells, velocity + acceleration limits, trajectory 2",
-                tick_rows, extra=("worst_err", "saturated") if "accuracy" not in args.skip else ())
+    print_table(
+        "tick: paper robot, 2 shells, velocity + acceleration limits, trajectory 2",
+        tick_rows,
+        extra=("worst_err", "saturated") if "accuracy" not in args.skip else (),
+    )
     print_table("the same, each case run alone (not interleaved)", result["tick_solo"])
     if "accuracy" in result:
         print("\n## accuracy against an exact active-set solution of the same QP (rad/s)")
         for a in result["accuracy"]:
-            print(f"{a['backend']:10s} {a['settings']:30s}"
-                  f" command: worst {a['worst_error_rad_s']:.2e}"
-                  f" (saturated ticks {a['worst_error_saturated_rad_s']:.2e}),"
-                  f" back-end answer: worst {a['worst_backend_answer_error_rad_s']:.2e},"
-                  f" fallbacks {a['fallbacks']}")
+            print(
+                f"{a['backend']:10s} {a['settings']:30s}"
+                f" command: worst {a['worst_error_rad_s']:.2e}"
+                f" (saturated ticks {a['worst_error_saturated_rad_s']:.2e}),"
+                f" back-end answer: worst {a['worst_backend_answer_error_rad_s']:.2e},"
+                f" fallbacks {a['fallbacks']}"
+            )
         print("mink/pink vs shellguide QP with velocity box only:", result["library_agreement"])
 
     if "sim" not in args.skip:
@@ -391,20 +454,32 @@ def main(argv: Sequence[str] | None = None) -> int:
         result["simulation"] = sim
         print("\n## closed-loop simulation throughput (benchmark's own eq. 30-33 loop)")
         for s in sim:
-            print(f"{s['trajectory']:12s} {s['solver']:4s} {s['ticks_per_s']:9.0f} ticks/s"
-                  f"  ({s['realtime_factor']:.1f}x real time at 1 kHz)")
+            print(
+                f"{s['trajectory']:12s} {s['solver']:4s} {s['ticks_per_s']:9.0f} ticks/s"
+                f"  ({s['realtime_factor']:.1f}x real time at 1 kHz)"
+            )
 
     if "scaling" not in args.skip:
-        sc = scaling(args.scaling_ticks, min(args.warmup, 200), (5, 7, 12, 24), range(1, 7), 12,
-                     with_mink=True)
+        sc = scaling(
+            args.scaling_ticks,
+            min(args.warmup, 200),
+            (5, 7, 12, 24),
+            range(1, 7),
+            12,
+            with_mink=True,
+        )
         result["scaling"] = sc
         print("\n## scaling (median us; ratio to dls and to mink in the same run)")
-        print(f"{'joints':>6s} {'shells':>6s} {'case':16s} {'median':>8s} {'p99':>8s}"
-              f" {'vs_dls':>7s} {'vs_mink':>7s}")
+        print(
+            f"{'joints':>6s} {'shells':>6s} {'case':16s} {'median':>8s} {'p99':>8s}"
+            f" {'vs_dls':>7s} {'vs_mink':>7s}"
+        )
         for s in sc:
             vs_mink = s.get("vs_mink.solve_ik", float("nan"))
-            print(f"{s['joints']:6d} {s['shells']:6d} {s['label']:16s} {s['median_us']:8.1f}"
-                  f" {s['p99_us']:8.1f} {s['vs_dls']:7.2f} {vs_mink:7.2f}")
+            print(
+                f"{s['joints']:6d} {s['shells']:6d} {s['label']:16s} {s['median_us']:8.1f}"
+                f" {s['p99_us']:8.1f} {s['vs_dls']:7.2f} {vs_mink:7.2f}"
+            )
 
     if limiter is not None:
         limiter.restore_original_limits()

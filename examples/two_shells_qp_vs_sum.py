@@ -44,8 +44,10 @@ def main(dampings: list[float], samples: int = 1000) -> None:
                 errors[name].append(np.sqrt(err / dem))
         for name, e in errors.items():
             a = np.array(e)
-            print(f"damping {lam2:g}  {name:4s} relative twist error: median {np.median(a):.3f}, "
-                  f"p90 {np.percentile(a, 90):.3f}")
+            print(
+                f"damping {lam2:g}  {name:4s} relative twist error: median {np.median(a):.3f}, "
+                f"p90 {np.percentile(a, 90):.3f}"
+            )
 
 
 if __name__ == "__main__":

@@ -41,8 +41,14 @@ def _bad(write_scenario, tmp_path: Path, data) -> list[str]:
 
 def test_unknown_key(capsys, write_scenario, tmp_path) -> None:
     data = scenario_dict(durration=1.0)
-    _fails_with(capsys, _bad(write_scenario, tmp_path, data), "scenario.yaml", "durration",
-                "unknown key", "duration")
+    _fails_with(
+        capsys,
+        _bad(write_scenario, tmp_path, data),
+        "scenario.yaml",
+        "durration",
+        "unknown key",
+        "duration",
+    )
 
 
 def test_wrong_type(capsys, write_scenario, tmp_path) -> None:
@@ -60,31 +66,47 @@ def test_wrong_vector_length(capsys, write_scenario, tmp_path) -> None:
 def test_unknown_shell(capsys, write_scenario, tmp_path) -> None:
     data = scenario_dict()
     data["inputs"][0]["shell"] = "forearm"
-    _fails_with(capsys, _bad(write_scenario, tmp_path, data), "inputs[0].shell", "'forearm'",
-                "link3", "link5")
+    _fails_with(
+        capsys,
+        _bad(write_scenario, tmp_path, data),
+        "inputs[0].shell",
+        "'forearm'",
+        "link3",
+        "link5",
+    )
 
 
 def test_missing_file(capsys, tmp_path) -> None:
-    _fails_with(capsys, ["run", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "o")],
-                "missing.yaml", "file not found")
+    _fails_with(
+        capsys,
+        ["run", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "o")],
+        "missing.yaml",
+        "file not found",
+    )
 
 
 def test_missing_robot_file(capsys, write_scenario, tmp_path) -> None:
-    _fails_with(capsys, _bad(write_scenario, tmp_path, scenario_dict(robot="nope.yaml")),
-                "robot", "not found")
+    _fails_with(
+        capsys,
+        _bad(write_scenario, tmp_path, scenario_dict(robot="nope.yaml")),
+        "robot",
+        "not found",
+    )
 
 
 def test_malformed_yaml(capsys, tmp_path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: [unclosed\n")
-    _fails_with(capsys, ["compare", str(bad), "--out", str(tmp_path / "o")], "bad.yaml",
-                "malformed YAML")
+    _fails_with(
+        capsys, ["compare", str(bad), "--out", str(tmp_path / "o")], "bad.yaml", "malformed YAML"
+    )
 
 
 @pytest.mark.parametrize("dt", [0.0, -1.0])
 def test_non_positive_dt(capsys, write_scenario, tmp_path, dt) -> None:
-    _fails_with(capsys, _bad(write_scenario, tmp_path, scenario_dict(dt=dt)), ": dt:",
-                "greater than 0")
+    _fails_with(
+        capsys, _bad(write_scenario, tmp_path, scenario_dict(dt=dt)), ": dt:", "greater than 0"
+    )
 
 
 def test_unknown_method(capsys, write_scenario, tmp_path) -> None:
@@ -94,13 +116,21 @@ def test_unknown_method(capsys, write_scenario, tmp_path) -> None:
 
 def test_console_script_exit_code_and_no_traceback(write_scenario, tmp_path) -> None:
     path = write_scenario(scenario_dict(dt=-1))
-    proc = subprocess.run([*SHELLGUIDE, "compare", str(path), "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [*SHELLGUIDE, "compare", str(path), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert "dt" in proc.stderr
-    debug = subprocess.run([*SHELLGUIDE, "compare", str(path), "--out", str(tmp_path / "o"),
-                            "--debug"], capture_output=True, text=True, check=False)
+    debug = subprocess.run(
+        [*SHELLGUIDE, "compare", str(path), "--out", str(tmp_path / "o"), "--debug"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert "Traceback" in debug.stderr
 
 
@@ -112,8 +142,13 @@ def test_compare_writes_what_it_promises(capsys, write_scenario, tmp_path) -> No
     where = out / "short"
     names = {p.name for p in where.iterdir()}
     methods = ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
-    assert names == {"summary.json", "metadata.json", "psi.png", "joint_velocities.png",
-                     *(f"timeseries_{m}.csv" for m in methods)}
+    assert names == {
+        "summary.json",
+        "metadata.json",
+        "psi.png",
+        "joint_velocities.png",
+        *(f"timeseries_{m}.csv" for m in methods),
+    }
     summary = json.loads((where / "summary.json").read_text())
     sc = load_scenario(path)
     for m in methods:
@@ -164,9 +199,12 @@ def test_killed_run_leaves_complete_previous_outputs_or_none(write_scenario, tmp
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     outcomes = set()
     for delay in (1.5, 2.5):  # random points of a real run: simulation, writing
-        proc = subprocess.Popen([*SHELLGUIDE, "compare", str(longer), "--out", str(out),
-                                 "--force"], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL, env=env)
+        proc = subprocess.Popen(
+            [*SHELLGUIDE, "compare", str(longer), "--out", str(out), "--force"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env=env,
+        )
         time.sleep(delay)
         proc.send_signal(signal.SIGKILL)
         proc.wait()
@@ -221,9 +259,22 @@ def test_death_while_writing_leaves_previous_or_nothing(write_scenario, tmp_path
     newer = write_scenario(scenario_dict(duration=0.02), name="newer.yaml")
     out = tmp_path / "out"
     assert main(["compare", str(previous), "--out", str(out), "--no-plots"]) == 0
-    proc = subprocess.run([sys.executable, "-c", _DIE_WHILE_WRITING, mode, str(n), "compare",
-                           str(newer), "--out", str(out), "--force"], capture_output=True,
-                          check=False)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            _DIE_WHILE_WRITING,
+            mode,
+            str(n),
+            "compare",
+            str(newer),
+            "--out",
+            str(out),
+            "--force",
+        ],
+        capture_output=True,
+        check=False,
+    )
     assert proc.returncode == 9, proc.stderr
     where = out / "short"
     if mode == "write":  # the swap never happened: the previous results, complete
@@ -257,5 +308,9 @@ def test_reproduce_runs_the_three_paper_trajectories(capsys, tmp_path) -> None:
         summary = json.loads((out / f"paper_trajectory{i}" / "summary.json").read_text())
         assert list(summary) == ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
     assert capsys.readouterr().out.count("scenario paper_trajectory") == 3
-    _fails_with(capsys, ["reproduce", "--out", str(tmp_path / "o2"), "--scenarios-dir",
-                         str(tmp_path)], "paper scenarios not found", "--scenarios-dir")
+    _fails_with(
+        capsys,
+        ["reproduce", "--out", str(tmp_path / "o2"), "--scenarios-dir", str(tmp_path)],
+        "paper scenarios not found",
+        "--scenarios-dir",
+    )

@@ -42,8 +42,11 @@ def test_fused_intersection_matches_reference(seed: int) -> None:
         q_min, q_max = rng.uniform(-3, -0.5, n), rng.uniform(0.5, 3, n)
         if trial % 3 == 0:
             q_max[0], q_min[1] = np.inf, -np.inf
-        pool: list[Limit] = [AccelerationLimit(a), VelocityLimit(v),
-                             PositionLimit(q_min, q_max, a, 0.5)]
+        pool: list[Limit] = [
+            AccelerationLimit(a),
+            VelocityLimit(v),
+            PositionLimit(q_min, q_max, a, 0.5),
+        ]
         # Any order and subset (the controller uses acceleration, velocity, position).
         limits = [pool[i] for i in rng.permutation(3)[: 1 + trial % 3]]
         box = LimitSet(limits)

@@ -22,6 +22,7 @@ from shellguide.sim.runner import compare
 def write_scenario(tmp_path: Path):  # type: ignore[no-untyped-def]
     return scenario_writer(tmp_path)
 
+
 def test_atomic_write_replaces_whole_file(tmp_path: Path) -> None:
     target = tmp_path / "a.txt"
     atomic_write_text(target, "old")

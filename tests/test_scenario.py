@@ -18,15 +18,20 @@ def test_shipped_scenarios_load(path: Path) -> None:
     assert len(sc.sha256) == 64
 
 
-
 @pytest.fixture
 def write_scenario(tmp_path: Path):  # type: ignore[no-untyped-def]
     return scenario_writer(tmp_path)
 
+
 def test_required_scenarios_are_shipped() -> None:
     names = {p.stem for p in SCENARIOS.glob("*.yaml")}
-    assert {"paper_trajectory1", "paper_trajectory2", "paper_trajectory3",
-            "two_shells", "singular_crossing"} <= names
+    assert {
+        "paper_trajectory1",
+        "paper_trajectory2",
+        "paper_trajectory3",
+        "two_shells",
+        "singular_crossing",
+    } <= names
     table3 = {1: (0.1, 1.0), 2: (0.5, 1.0), 3: (0.1, 3.0)}
     for i, (amp, freq) in table3.items():
         inp = load_scenario(SCENARIOS / f"paper_trajectory{i}.yaml").spec.inputs[0]
@@ -45,8 +50,9 @@ def _error(write_scenario, data) -> ConfigError:
 
 
 def test_defaults_resolve_per_method(write_scenario) -> None:
-    data = scenario_dict(controller={"damping": 0.05, "limiter": "scale",
-                                     "weights": {"link3": {"translation": 2.0}}})
+    data = scenario_dict(
+        controller={"damping": 0.05, "limiter": "scale", "weights": {"link3": {"translation": 2.0}}}
+    )
     data["methods"][0]["controller"]["damping"] = 0.2
     data["methods"][3]["controller"]["weights"] = {"link5": {"rotation": 0.5}}
     sc = load_scenario(write_scenario(data))
@@ -61,7 +67,7 @@ def test_unknown_key_lists_valid_keys(write_scenario) -> None:
     data = scenario_dict()
     data["inputs"][0]["amplitud"] = 0.1
     err = _error(write_scenario, data)
-    (field, msg), = err.problems
+    ((field, msg),) = err.problems
     assert field == "inputs[0].amplitud"
     assert "unknown key" in msg and "amplitude" in msg
 

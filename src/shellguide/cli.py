@@ -38,8 +38,11 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--out", required=True, type=Path, help="output directory")
-    common.add_argument("--force", action="store_true",
-                        help="write into a non-empty --out (each scenario's results are replaced)")
+    common.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty --out (each scenario's results are replaced)",
+    )
     common.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -55,12 +58,18 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--method", help="method name (default: the scenario's first method)")
     cmp_ = sub.add_parser("compare", parents=[common], help="compare every method of scenarios")
     cmp_.add_argument("scenarios", type=Path, nargs="+")
-    rep = sub.add_parser("reproduce", parents=[common],
-                         help="the paper's three trajectories (Table 3) with dls, Jacobian "
-                         "transpose, variably damped SVD and the QP")
-    rep.add_argument("--scenarios-dir", type=Path, default=None,
-                     help="where the paper_trajectory*.yaml files are (default: the repository's "
-                     "scenarios/)")
+    rep = sub.add_parser(
+        "reproduce",
+        parents=[common],
+        help="the paper's three trajectories (Table 3) with dls, Jacobian "
+        "transpose, variably damped SVD and the QP",
+    )
+    rep.add_argument(
+        "--scenarios-dir",
+        type=Path,
+        default=None,
+        help="where the paper_trajectory*.yaml files are (default: the repository's scenarios/)",
+    )
     return parser
 
 
@@ -71,8 +80,10 @@ def _prepare_out(out: Path, force: bool) -> None:
         raise UsageError(f"--out {out}: exists and is not a directory")
     if is_nonempty_dir(out):
         if not force:
-            raise UsageError(f"--out {out}: directory is not empty; pass --force to replace the "
-                             "results in it (or choose another directory)")
+            raise UsageError(
+                f"--out {out}: directory is not empty; pass --force to replace the "
+                "results in it (or choose another directory)"
+            )
         remove_stale_staging(out)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -86,8 +97,15 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 
     enabled = enabled and total >= LONG_RUN_TICKS
     # disable=None: tqdm turns itself off when stderr is not a terminal.
-    return tqdm(total=total, desc=desc, unit="tick", leave=False, file=sys.stderr,
-                disable=None if enabled else True, mininterval=0.2)
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="tick",
+        leave=False,
+        file=sys.stderr,
+        disable=None if enabled else True,
+        mininterval=0.2,
+    )
 
 
 def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
@@ -104,8 +122,11 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
     for s in scenarios:
         if method is not None and method not in s.methods:
             raise UsageError(f"--method {method!r}: scenario {s.file} has methods {s.methods}")
-        methods_of[s.name] = [method] if method is not None else (
-            s.methods if args.command != "run" else s.methods[:1])
+        methods_of[s.name] = (
+            [method]
+            if method is not None
+            else (s.methods if args.command != "run" else s.methods[:1])
+        )
     _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
     for s in scenarios:

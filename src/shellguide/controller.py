@@ -113,7 +113,9 @@ class ControllerConfig:
             raise ValueError(f"solver must be one of {list(SOLVERS)}, got {self.solver!r}")
         if self.fallback not in STRATEGIES or self.fallback in ("inverse", "pseudo_inverse"):
             valid = sorted(set(STRATEGIES) - {"inverse", "pseudo_inverse"})
-            raise ValueError(f"fallback must be a strategy that never fails: {valid}, got {self.fallback!r}")
+            raise ValueError(
+                f"fallback must be a strategy that never fails: {valid}, got {self.fallback!r}"
+            )
         if self.limiter not in LIMITERS:
             raise ValueError(f"limiter must be one of {list(LIMITERS)}, got {self.limiter!r}")
         for name in ("damping", "svd_tolerance", "posture_weight", "bound_tolerance"):
@@ -125,7 +127,9 @@ class ControllerConfig:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
         if not 0.0 < self.position_limit_gain <= 1.0:
-            raise ValueError(f"position_limit_gain must be in (0, 1], got {self.position_limit_gain!r}")
+            raise ValueError(
+                f"position_limit_gain must be in (0, 1], got {self.position_limit_gain!r}"
+            )
         for name in ("time_budget", "input_timeout", "direct_rotation_gain"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
@@ -133,7 +137,8 @@ class ControllerConfig:
         for shell, w in self.weights.items():
             if len(w) != 2 or not all(math.isfinite(x) and x >= 0 for x in w):
                 raise ValueError(
-                    f"weights[{shell!r}] must be (translation, rotation), two finite numbers >= 0; got {w!r}"
+                    f"weights[{shell!r}] must be (translation, rotation), "
+                    f"two finite numbers >= 0; got {w!r}"
                 )
 
 
@@ -218,13 +223,15 @@ class Controller:
         valid = {f.name for f in fields(ControllerConfig)}
         unknown = set(overrides) - valid
         if unknown:
-            raise ValueError(f"unknown controller parameter(s) {sorted(unknown)}; valid: {sorted(valid)}")
+            raise ValueError(
+                f"unknown controller parameter(s) {sorted(unknown)}; valid: {sorted(valid)}"
+            )
         if solver is not None:
             overrides["solver"] = solver
         self.config = replace(config, **overrides) if overrides else config
         cfg = self.config
-        for shell in cfg.weights:
-            robot.shell(shell)  # ValueError naming the valid shells
+        for weighted in cfg.weights:
+            robot.shell(weighted)  # ValueError naming the valid shells
         if cfg.solver == "qp" and cfg.backend not in available_backends():
             raise ValueError(
                 f"QP back-end {cfg.backend!r} is not installed; available: {available_backends()}"
@@ -237,7 +244,8 @@ class Controller:
         for name, shell in robot.shells.items():
             w = cfg.weights.get(name)
             self.shell_tasks[name] = ShellTask(
-                shell, nv,
+                shell,
+                nv,
                 weight_translation=None if w is None else w[0],
                 weight_rotation=None if w is None else w[1],
                 direct_rotation=cfg.direct_rotations,
@@ -246,9 +254,15 @@ class Controller:
         self.terms: list[TaskTerm] = [t for task in self.shell_tasks.values() for t in task.terms]
         self.posture: PostureTask | None = None
         if cfg.posture_weight > 0:
-            ref = robot.neutral() if cfg.posture_reference is None else np.asarray(cfg.posture_reference, float)
+            ref = (
+                robot.neutral()
+                if cfg.posture_reference is None
+                else np.asarray(cfg.posture_reference, float)
+            )
             if ref.shape != (robot.nq,):
-                raise ValueError(f"posture_reference must have {robot.nq} entries, got shape {ref.shape}")
+                raise ValueError(
+                    f"posture_reference must have {robot.nq} entries, got shape {ref.shape}"
+                )
             self.posture = PostureTask(nv, cfg.posture_weight, cfg.posture_gain, ref)
             self.terms.append(self.posture)
         # One stacked J and t for every term (the QP builds H and g from it in two products).
@@ -259,9 +273,15 @@ class Controller:
             VelocityLimit(robot.velocity_limit),
         ]
         if robot.position_lower is not None and robot.position_upper is not None:
-            limits.append(PositionLimit(robot.position_lower, robot.position_upper,
-                                        robot.acceleration_limit, cfg.position_limit_gain,
-                                        cfg.position_limit_return))
+            limits.append(
+                PositionLimit(
+                    robot.position_lower,
+                    robot.position_upper,
+                    robot.acceleration_limit,
+                    cfg.position_limit_gain,
+                    cfg.position_limit_return,
+                )
+            )
         self.limits = LimitSet(limits)
         params = ClosedFormParameters(cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max)
         split = cfg.split_rotation_translation
@@ -278,8 +298,10 @@ class Controller:
         self._last_fresh: dict[str, float] = {}
         # Per-tick constants, built once: flag texts, active-task tuples by activity pattern.
         self._flag_texts = {
-            name: {kind: f"{kind}:{name}" for kind in
-                   ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")}
+            name: {
+                kind: f"{kind}:{name}"
+                for kind in ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")
+            }
             for name in self.shell_tasks
         }
         self._active_names: dict[int, tuple[str, ...]] = {}
@@ -288,10 +310,14 @@ class Controller:
             (name, task, self.kinematics.jacobians[name]) for name, task in self.shell_tasks.items()
         ]
         self._shell_inputs = [
-            (name, task.shell, (task.shell.n_dofs,),
-             tuple(task.shell.translation_index.tolist()),
-             tuple(task.shell.rotation_index.tolist()),
-             self._flag_texts[name])
+            (
+                name,
+                task.shell,
+                (task.shell.n_dofs,),
+                tuple(task.shell.translation_index.tolist()),
+                tuple(task.shell.rotation_index.tolist()),
+                self._flag_texts[name],
+            )
             for name, task in self.shell_tasks.items()
         ]
         self._slack = np.zeros(nv)
@@ -474,8 +500,9 @@ class Controller:
         if not np.count_nonzero(d):
             return True
         tol = self.config.bound_tolerance
-        if float(d @ d) <= tol * tol:
-            return True
+        with np.errstate(over="ignore", invalid="ignore"):  # a garbage x overflows d.d: inf
+            if float(d @ d) <= tol * tol:
+                return True
         return self._within_box(x, lower, upper)
 
     def _within_box(self, x: Array, lower: Array, upper: Array) -> bool:
@@ -506,9 +533,13 @@ class Controller:
         qdot = _real_array(raw)
         if qdot is None or qdot.shape != (self.nv,):
             shape = getattr(raw, "shape", None)
-            return None, status, (
-                f"QP returned a malformed solution ({type(raw).__name__}, shape {shape}; "
-                f"expected {self.nv} numbers)"
+            return (
+                None,
+                status,
+                (
+                    f"QP returned a malformed solution ({type(raw).__name__}, shape {shape}; "
+                    f"expected {self.nv} numbers)"
+                ),
             )
         if not self._clip_within_tolerance(qdot, lower, upper, out):  # clipped into out
             if not np.all(np.isfinite(qdot)):
@@ -576,12 +607,14 @@ class Controller:
         readings = readings or {}
         if not isinstance(readings, Mapping):
             raise ValueError(
-                f"readings must be a mapping of shell name to reading, got {type(readings).__name__}"
+                "readings must be a mapping of shell name to reading, "
+                f"got {type(readings).__name__}"
             )
         for name in readings:
             if name not in self.shell_tasks:
                 raise ValueError(
-                    f"readings: unknown shell {name!r}; this robot's shells are {sorted(self.shell_tasks)}"
+                    f"readings: unknown shell {name!r}; "
+                    f"this robot's shells are {sorted(self.shell_tasks)}"
                 )
         timeout = self.config.input_timeout
         store = self._readings
@@ -594,7 +627,8 @@ class Controller:
             r = _real_array(value, copy=True)
             if r is None:
                 raise ValueError(
-                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, got {value!r}"
+                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, "
+                    f"got {value!r}"
                 )
             if r.shape != shape:
                 raise ValueError(

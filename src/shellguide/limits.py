@@ -256,7 +256,7 @@ class LimitSet:
             else:
                 collapsed = self._collapsed
                 np.equal(clipped[0], clipped[1], out=collapsed)
-                suspect = np.count_nonzero(collapsed) > 0  # (a quarter of ndarray.any's cost)
+                suspect = bool(np.count_nonzero(collapsed))  # (a quarter of ndarray.any's cost)
             if suspect:
                 above, below = self._above, self._below
                 # A gap of a few ulps is rounding (e.g. braking exactly at the braking

@@ -40,8 +40,18 @@ __all__ = [
     "write_results",
 ]
 
-_PACKAGES = ("shellguide", "numpy", "pin", "daqp", "proxsuite", "qpsolvers", "pydantic",
-             "matplotlib", "pyyaml", "tqdm")
+_PACKAGES = (
+    "shellguide",
+    "numpy",
+    "pin",
+    "daqp",
+    "proxsuite",
+    "qpsolvers",
+    "pydantic",
+    "matplotlib",
+    "pyyaml",
+    "tqdm",
+)
 
 #: (summary key, column header, format) of the printed table.
 TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
@@ -69,8 +79,9 @@ def _fmt(value: Any, fmt: str) -> str:
 def format_table(scenario: str, summaries: Mapping[str, Mapping[str, Any]]) -> str:
     """A plain-text table of the comparison (one row per method)."""
     headers = ["method", *[h for _, h, _ in TABLE_COLUMNS]]
-    rows = [[name, *[_fmt(s.get(k), f) for k, _, f in TABLE_COLUMNS]]
-            for name, s in summaries.items()]
+    rows = [
+        [name, *[_fmt(s.get(k), f) for k, _, f in TABLE_COLUMNS]] for name, s in summaries.items()
+    ]
     widths = [max(len(r[i]) for r in [headers, *rows]) for i in range(len(headers))]
     line = "  ".join("-" * w for w in widths)
     head = "  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True))
@@ -120,20 +131,32 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
     cols += [(f"q_{j}", result.q[:, i]) for i, j in enumerate(robot.joint_names)]
     cols += [(f"qdot_{j}", result.qdot[:, i]) for i, j in enumerate(robot.joint_names)]
     cols += [("psi_deg", np.degrees(result.psi)), ("link_speed", result.speed)]
-    cols += [(f"psi_deg_{s}", np.degrees(v)) for s, v in result.psi_by_shell.items()
-             if len(result.psi_by_shell) > 1]
+    cols += [
+        (f"psi_deg_{s}", np.degrees(v))
+        for s, v in result.psi_by_shell.items()
+        if len(result.psi_by_shell) > 1
+    ]
     for s in result.deflection:
-        cols += [(f"deflection_{s}", result.deflection[s]), (f"rotation_{s}", result.rotation[s]),
-                 (f"spring_force_{s}", result.spring_force[s]), (f"clamps_{s}", result.clamps[s])]
-    cols += [("n_active_limits", result.n_active_limits), ("fallback", result.fallback.astype(int)),
-             ("solve_time", result.solve_time)]
+        cols += [
+            (f"deflection_{s}", result.deflection[s]),
+            (f"rotation_{s}", result.rotation[s]),
+            (f"spring_force_{s}", result.spring_force[s]),
+            (f"clamps_{s}", result.clamps[s]),
+        ]
+    cols += [
+        ("n_active_limits", result.n_active_limits),
+        ("fallback", result.fallback.astype(int)),
+        ("solve_time", result.solve_time),
+    ]
     buf = io.StringIO()
     data = np.column_stack([np.asarray(c, dtype=np.float64) for _, c in cols])
     np.savetxt(buf, data, delimiter=",", fmt="%.9g")
     numeric = buf.getvalue().splitlines()
     header = ",".join([*(name for name, _ in cols), "solver", "active_limits"])
-    rows = [f"{line},{solver},{limits}" for line, solver, limits
-            in zip(numeric, result.solver, result.active_limits, strict=True)]
+    rows = [
+        f"{line},{solver},{limits}"
+        for line, solver, limits in zip(numeric, result.solver, result.active_limits, strict=True)
+    ]
     return "\n".join([header, *rows]) + "\n"
 
 
@@ -148,8 +171,11 @@ def _plot_psi(scenario: Scenario, results: Mapping[str, RunResult], path: Path) 
         ax.plot(r.t, np.degrees(r.psi), lw=1.0, label=r.summary.get("label", name))
     ax.set_xlabel("t [s]")
     ax.set_ylabel(r"$\psi$ [deg]")
-    ax.set_title(f"{scenario.name}: psi of shell {scenario.psi_shell} "
-                 f"({scenario.spec.psi.definition} definition)", fontsize=10)
+    ax.set_title(
+        f"{scenario.name}: psi of shell {scenario.psi_shell} "
+        f"({scenario.spec.psi.definition} definition)",
+        fontsize=10,
+    )
     ax.set_xlim(0.0, float(scenario.spec.duration))
     ax.set_ylim(bottom=0.0)
     ax.grid(True, lw=0.3)
@@ -168,11 +194,15 @@ def _plot_velocities(scenario: Scenario, results: Mapping[str, RunResult], path:
     import matplotlib.pyplot as plt
 
     robot = scenario.robot
-    moving = [j for j in range(robot.nv)
-              if any(np.max(np.abs(r.qdot[:, j])) > 1e-9 for r in results.values())]
+    moving = [
+        j
+        for j in range(robot.nv)
+        if any(np.max(np.abs(r.qdot[:, j])) > 1e-9 for r in results.values())
+    ]
     moving = moving or [0]
-    fig, axes = plt.subplots(len(moving), 1, figsize=(7.0, 1.7 * len(moving) + 0.6), dpi=100,
-                             sharex=True, squeeze=False)
+    fig, axes = plt.subplots(
+        len(moving), 1, figsize=(7.0, 1.7 * len(moving) + 0.6), dpi=100, sharex=True, squeeze=False
+    )
     for ax, j in zip(axes[:, 0], moving, strict=True):
         for name, r in results.items():
             ax.plot(r.t, r.qdot[:, j], lw=0.9, label=r.summary.get("label", name))
@@ -217,8 +247,12 @@ def write_results(
         if plots:
             _plot_psi(scenario, results, stage / "psi.png")
             _plot_velocities(scenario, results, stage / "joint_velocities.png")
-        atomic_write_text(stage / "metadata.json",
-                          json.dumps(metadata(scenario, command), indent=2, default=_json_default))
-        atomic_write_text(stage / "summary.json",
-                          json.dumps(summaries, indent=2, default=_json_default, allow_nan=False))
+        atomic_write_text(
+            stage / "metadata.json",
+            json.dumps(metadata(scenario, command), indent=2, default=_json_default),
+        )
+        atomic_write_text(
+            stage / "summary.json",
+            json.dumps(summaries, indent=2, default=_json_default, allow_nan=False),
+        )
     return final

@@ -326,15 +326,19 @@ def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
 def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
     robot_file = (file.parent / spec.robot).resolve()
     if not robot_file.is_file():
-        raise _problem(file, ["robot"], f"robot file not found: {robot_file} (paths are relative "
-                       "to the scenario file)")
+        raise _problem(
+            file,
+            ["robot"],
+            f"robot file not found: {robot_file} (paths are relative to the scenario file)",
+        )
     robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
     valid = [s.name for s in robot_spec.shells]
     shells = list(robot_spec.shells)
     for name, override in spec.shells.items():
         if name not in valid:
-            raise _problem(file, ["shells", name],
-                           f"unknown shell {name!r}; the robot's shells are {valid}")
+            raise _problem(
+                file, ["shells", name], f"unknown shell {name!r}; the robot's shells are {valid}"
+            )
         changes = {k: v for k, v in override.model_dump().items() if v is not None}
         k = valid.index(name)
         shells[k] = shells[k].model_copy(update=changes)
@@ -349,13 +353,21 @@ def _controller_configs(
     base = spec.controller.overrides()
     for shell in base.get("weights", {}):
         if shell not in valid_shells:
-            raise _problem(file, ["controller", "weights", shell],
-                           f"unknown shell {shell!r}; the robot's shells are {valid_shells}")
+            raise _problem(
+                file,
+                ["controller", "weights", shell],
+                f"unknown shell {shell!r}; the robot's shells are {valid_shells}",
+            )
+
     def resolved(weights: dict[str, tuple[float | None, float | None]]) -> dict[str, Any]:
         # a part left out keeps the robot file's weight for that shell
-        return {s: (robot.shell(s).weight_translation if w_t is None else w_t,
-                    robot.shell(s).weight_rotation if w_r is None else w_r)
-                for s, (w_t, w_r) in weights.items()}
+        return {
+            s: (
+                robot.shell(s).weight_translation if w_t is None else w_t,
+                robot.shell(s).weight_rotation if w_r is None else w_r,
+            )
+            for s, (w_t, w_r) in weights.items()
+        }
 
     try:
         ControllerConfig(**{**base, "weights": resolved(base.get("weights", {}))})
@@ -368,8 +380,11 @@ def _controller_configs(
         assert set(over) <= valid_fields
         for shell in over.get("weights", {}):
             if shell not in valid_shells:
-                raise _problem(file, ["methods", i, "controller", "weights", shell],
-                               f"unknown shell {shell!r}; the robot's shells are {valid_shells}")
+                raise _problem(
+                    file,
+                    ["methods", i, "controller", "weights", shell],
+                    f"unknown shell {shell!r}; the robot's shells are {valid_shells}",
+                )
         merged = dict(base)
         weights = dict(base.get("weights", {}))
         for shell, (w_t, w_r) in over.pop("weights", {}).items():
@@ -383,16 +398,22 @@ def _controller_configs(
             raise _problem(file, ["methods", i, "controller"], str(exc)) from None
         ref = cfg.posture_reference
         if ref is not None and len(ref) != robot.nq:
-            raise _problem(file, ["methods", i, "controller", "posture_reference"],
-                           f"needs {robot.nq} joint angles (one per joint "
-                           f"{list(robot.joint_names)}), got {len(ref)}")
+            raise _problem(
+                file,
+                ["methods", i, "controller", "posture_reference"],
+                f"needs {robot.nq} joint angles (one per joint "
+                f"{list(robot.joint_names)}), got {len(ref)}",
+            )
         if cfg.solver == "qp":
             from shellguide.solvers.qp import available_backends
 
             if cfg.backend not in available_backends():
-                raise _problem(file, ["methods", i, "controller", "backend"],
-                               f"QP back-end {cfg.backend!r} is not installed; available: "
-                               f"{available_backends()}")
+                raise _problem(
+                    file,
+                    ["methods", i, "controller", "backend"],
+                    f"QP back-end {cfg.backend!r} is not installed; available: "
+                    f"{available_backends()}",
+                )
         configs[m.name] = cfg
     return configs
 
@@ -409,26 +430,46 @@ def load_scenario(path: str | Path) -> Scenario:
     spec = _validate(load_yaml(file), file)
     robot, robot_file = _load_robot(spec, file)
     if len(spec.initial_q) != robot.nq:
-        raise _problem(file, ["initial_q"], f"needs {robot.nq} joint angles (one per joint "
-                       f"{list(robot.joint_names)}), got {len(spec.initial_q)}")
+        raise _problem(
+            file,
+            ["initial_q"],
+            f"needs {robot.nq} joint angles (one per joint "
+            f"{list(robot.joint_names)}), got {len(spec.initial_q)}",
+        )
     q0 = np.asarray(spec.initial_q, dtype=np.float64)
-    if robot.position_lower is not None and robot.position_upper is not None and (
-        np.any(q0 < robot.position_lower) or np.any(q0 > robot.position_upper)
+    if (
+        robot.position_lower is not None
+        and robot.position_upper is not None
+        and (np.any(q0 < robot.position_lower) or np.any(q0 > robot.position_upper))
     ):
-        raise _problem(file, ["initial_q"], "outside the robot's joint position limits "
-                       f"[{robot.position_lower.tolist()}, {robot.position_upper.tolist()}]")
+        raise _problem(
+            file,
+            ["initial_q"],
+            "outside the robot's joint position limits "
+            f"[{robot.position_lower.tolist()}, {robot.position_upper.tolist()}]",
+        )
     valid_shells = list(robot.shells)
     for i, inp in enumerate(spec.inputs):
         if inp.shell not in valid_shells:
-            raise _problem(file, ["inputs", i, "shell"],
-                           f"unknown shell {inp.shell!r}; the robot's shells are {valid_shells}")
+            raise _problem(
+                file,
+                ["inputs", i, "shell"],
+                f"unknown shell {inp.shell!r}; the robot's shells are {valid_shells}",
+            )
     psi_shell = spec.psi.shell if spec.psi.shell is not None else spec.inputs[0].shell
     if psi_shell not in valid_shells:
-        raise _problem(file, ["psi", "shell"],
-                       f"unknown shell {psi_shell!r}; the robot's shells are {valid_shells}")
+        raise _problem(
+            file,
+            ["psi", "shell"],
+            f"unknown shell {psi_shell!r}; the robot's shells are {valid_shells}",
+        )
     if psi_shell not in [i.shell for i in spec.inputs]:
-        raise _problem(file, ["psi", "shell"], f"shell {psi_shell!r} has no input; psi needs a "
-                       f"driven shell: {[i.shell for i in spec.inputs]}")
+        raise _problem(
+            file,
+            ["psi", "shell"],
+            f"shell {psi_shell!r} has no input; psi needs a "
+            f"driven shell: {[i.shell for i in spec.inputs]}",
+        )
     configs = _controller_configs(spec, robot, file)
     digest = hashlib.sha256(file.read_bytes() + robot_file.read_bytes()).hexdigest()
     return Scenario(spec, file, robot_file, robot, q0, configs, psi_shell, digest)

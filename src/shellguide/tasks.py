@@ -185,8 +185,12 @@ class ShellTask:
                     views = self._views_t
                     if views is None or views[0] is not J_local or views[1] is not tr.jacobian:
                         src, dst = self._copy_t
-                        views = self._views_t = (J_local, tr.jacobian, J_local[src],
-                                                 tr.jacobian[dst])
+                        views = self._views_t = (
+                            J_local,
+                            tr.jacobian,
+                            J_local[src],
+                            tr.jacobian[dst],
+                        )
                     np.copyto(views[3], views[2])
                 else:
                     src, dst = self._copy_t
@@ -205,11 +209,14 @@ class ShellTask:
                 if not self.direct_rotation:
                     if self._contiguous_r:
                         views = self._views_r
-                        if (views is None or views[0] is not J_local
-                                or views[1] is not rot.jacobian):
+                        if views is None or views[0] is not J_local or views[1] is not rot.jacobian:
                             src, dst = self._copy_r
-                            views = self._views_r = (J_local, rot.jacobian, J_local[src],
-                                                     rot.jacobian[dst])
+                            views = self._views_r = (
+                                J_local,
+                                rot.jacobian,
+                                J_local[src],
+                                rot.jacobian[dst],
+                            )
                         np.copyto(views[3], views[2])
                     else:
                         src, dst = self._copy_r

@@ -26,8 +26,9 @@ Q0 = np.array([0.2, math.pi / 2, 0.1, 0.3, 0.2])
 PUSH = {"link3": np.array([0.03, 0.02, 0.3]), "link5": np.array([-0.03, 0.01, 0.3])}
 
 
-def _brake_and_check(robot: sg.Robot, ctrl: sg.Controller, q: np.ndarray, prev: np.ndarray,
-                     tick: Any, max_ticks: int) -> tuple[int, np.ndarray]:
+def _brake_and_check(
+    robot: sg.Robot, ctrl: sg.Controller, q: np.ndarray, prev: np.ndarray, tick: Any, max_ticks: int
+) -> tuple[int, np.ndarray]:
     """Run ``tick(k) -> StepResult`` until rest; every tick must be the rest command (braking
     at exactly ``a_max`` per joint, speeds never growing). Returns ticks taken and final q."""
     a_step = robot.acceleration_limit * DT
@@ -50,8 +51,12 @@ def _drive(
 ) -> tuple[np.ndarray, np.ndarray]:
     q, prev = Q0.copy(), np.zeros(robot.nv)
     for k in range(ticks):
-        out = ctrl.step(q, PUSH, DT, **({"now": k * DT, "stamps": {n: k * DT for n in PUSH}}
-                                         if kw.get("stamped") else {}))
+        out = ctrl.step(
+            q,
+            PUSH,
+            DT,
+            **({"now": k * DT, "stamps": {n: k * DT for n in PUSH}} if kw.get("stamped") else {}),
+        )
         assert_command_safe(robot, out, prev, DT, q)
         q, prev = q + out.qdot * DT, out.qdot
     assert np.max(np.abs(prev)) > 0.5, prev  # really moving before the input stops
@@ -66,8 +71,9 @@ def test_input_timeout_brakes_to_rest(solver: str, backend: str, posture_weight:
     stays there (even with a posture task, which would otherwise keep it moving)."""
     robot = robot_variant("paper")
     timeout = 0.0505  # between two ticks: no rounding question
-    ctrl = make_controller(robot, solver, backend, input_timeout=timeout,
-                           posture_weight=posture_weight)
+    ctrl = make_controller(
+        robot, solver, backend, input_timeout=timeout, posture_weight=posture_weight
+    )
     q, prev = _drive(ctrl, robot, 300, stamped=True)
     last = 299 * DT
     k0 = 300
@@ -85,6 +91,7 @@ def test_input_timeout_brakes_to_rest(solver: str, backend: str, posture_weight:
         assert "input_timeout" not in out.info.flags
         n_fresh += 1
     assert n_fresh == 50
+
     # That tick already braked; keep going until rest, then stay at rest.
     def tick(k: int, q: np.ndarray) -> sg.StepResult:
         out = ctrl.step(q, PUSH, DT, now=(k0 + k) * DT, stamps={n: last for n in PUSH})
@@ -108,8 +115,11 @@ def test_readings_stopping_brakes_to_rest(how: str) -> None:
     robot = robot_variant("paper")
     ctrl = sg.Controller(robot, solver="qp")
     q, prev = _drive(ctrl, robot, 300)
-    value = {"left_out": {}, "none": dict.fromkeys(PUSH),
-             "nan": {n: np.full(3, np.nan) for n in PUSH}}[how]
+    value = {
+        "left_out": {},
+        "none": dict.fromkeys(PUSH),
+        "nan": {n: np.full(3, np.nan) for n in PUSH},
+    }[how]
     flag = {"left_out": "no_reading", "none": "no_reading", "nan": "reading_nonfinite"}[how]
 
     def tick(k: int, q: np.ndarray) -> sg.StepResult:
@@ -127,8 +137,9 @@ def test_readings_stopping_brakes_to_rest(how: str) -> None:
     now=st.sampled_from([0.0, 1.0, 1e6]),
     stale_shell=st.sampled_from(["link3", "link5"]),
 )
-def test_stale_reading_makes_no_demand(timeout: float, lag_factor: float, now: float,
-                                       stale_shell: str) -> None:
+def test_stale_reading_makes_no_demand(
+    timeout: float, lag_factor: float, now: float, stale_shell: str
+) -> None:
     """80 examples: a reading whose stamp lags ``now`` by more than the timeout acts exactly
     as if it were left out (flagged ``reading_stale``); within the timeout (or stamped in the
     future) it counts like a fresh one."""

@@ -76,15 +76,29 @@ class FakeBackend(QPBackend):
         raise AssertionError(mode)
 
 
-FAILURES = ["raises", "raises_linalg", "nan", "inf", "out_of_bounds", "far_out", "wrong_shape",
-            "scalar", "matrix", "strings", "object", "none_status", "bad_tuple"]
+FAILURES = [
+    "raises",
+    "raises_linalg",
+    "nan",
+    "inf",
+    "out_of_bounds",
+    "far_out",
+    "wrong_shape",
+    "scalar",
+    "matrix",
+    "strings",
+    "object",
+    "none_status",
+    "bad_tuple",
+]
 
 Q_PUSH = np.array([0.0, np.pi / 2, 0.0, 0.3, 0.2])
 R_PUSH = {"link3": np.array([0.02, 0.01, 0.1]), "link5": np.array([-0.01, 0.0, 0.05])}
 
 
-def _fallback_reference(robot: sg.Robot, prev: np.ndarray, q: np.ndarray,
-                        readings: dict[str, Any], dt: float) -> np.ndarray:
+def _fallback_reference(
+    robot: sg.Robot, prev: np.ndarray, q: np.ndarray, readings: dict[str, Any], dt: float
+) -> np.ndarray:
     """What the fallback chain's first stage (damped least squares + clip) commands."""
     ref = sg.Controller(robot, solver="dls")
     ref.reset(qdot=prev)
@@ -107,8 +121,9 @@ def test_failing_backend_gives_the_flagged_fallback(mode: str) -> None:
     assert out.info.solver == "dls"
     assert out.info.requested == "qp/daqp"
     assert_command_safe(robot, out, prev, 0.001, Q_PUSH)
-    np.testing.assert_allclose(out.qdot, _fallback_reference(robot, prev, Q_PUSH, R_PUSH, 0.001),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        out.qdot, _fallback_reference(robot, prev, Q_PUSH, R_PUSH, 0.001), atol=1e-12
+    )
 
 
 def test_solution_within_tolerance_is_accepted_and_clipped() -> None:
@@ -156,8 +171,9 @@ def test_uninstalled_qpsolvers_backend_is_a_value_error(monkeypatch: pytest.Monk
     """A back-end qpsolvers knows but that is not installed here (simulated by hiding osqp)."""
     import qpsolvers
 
-    monkeypatch.setattr(qpsolvers, "available_solvers",
-                        [s for s in qpsolvers.available_solvers if s != "osqp"])
+    monkeypatch.setattr(
+        qpsolvers, "available_solvers", [s for s in qpsolvers.available_solvers if s != "osqp"]
+    )
     with pytest.raises(ValueError, match=r"'osqp' is not installed"):
         sg.Controller(robot_variant("paper"), solver="qp", backend="osqp")
 
@@ -209,8 +225,10 @@ def test_singular_closed_form_falls_back(solver: str) -> None:
     assert out.info.solver == "dls"
     assert solver in (out.info.fallback_reason or "")
     np.testing.assert_allclose(
-        out.qdot, _fallback_reference(robot, np.zeros(5), q, {"link3": [0.02, 0.0, 0.0]}, 0.001),
-        atol=1e-12)
+        out.qdot,
+        _fallback_reference(robot, np.zeros(5), q, {"link3": [0.02, 0.0, 0.0]}, 0.001),
+        atol=1e-12,
+    )
 
 
 @settings(SAFETY, max_examples=150)
@@ -240,9 +258,13 @@ def test_random_backend_failures_are_safe(data: st.DataObject) -> None:
 
 @pytest.mark.parametrize(
     "exc",
-    [np.linalg.LinAlgError("SVD did not converge"), ValueError("bad"),
-     FloatingPointError("overflow"), ZeroDivisionError("float division"),
-     OverflowError("math range error")],
+    [
+        np.linalg.LinAlgError("SVD did not converge"),
+        ValueError("bad"),
+        FloatingPointError("overflow"),
+        ZeroDivisionError("float division"),
+        OverflowError("math range error"),
+    ],
     ids=lambda e: type(e).__name__,
 )
 def test_closed_form_numerical_exception_falls_back(
@@ -261,6 +283,8 @@ def test_closed_form_numerical_exception_falls_back(
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert out.info.fallback and out.info.solver == "dls"
     assert type(exc).__name__ in (out.info.fallback_reason or "") or str(exc) in (
-        out.info.fallback_reason or "")
-    np.testing.assert_allclose(out.qdot, _fallback_reference(robot, np.zeros(5), Q_PUSH, R_PUSH,
-                                                             0.001), atol=1e-12)
+        out.info.fallback_reason or ""
+    )
+    np.testing.assert_allclose(
+        out.qdot, _fallback_reference(robot, np.zeros(5), Q_PUSH, R_PUSH, 0.001), atol=1e-12
+    )

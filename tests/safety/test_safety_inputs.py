@@ -30,8 +30,14 @@ import shellguide as sg
 
 
 def _twin_step(
-    robot: sg.Robot, solver: str, backend: str, prev: np.ndarray, q: np.ndarray, dt: float,
-    readings_a: dict[str, Any], readings_b: dict[str, Any],
+    robot: sg.Robot,
+    solver: str,
+    backend: str,
+    prev: np.ndarray,
+    q: np.ndarray,
+    dt: float,
+    readings_a: dict[str, Any],
+    readings_b: dict[str, Any],
 ) -> tuple[sg.StepResult, sg.StepResult]:
     """One tick of two identical controllers from the same state on two sets of readings."""
     outs = []
@@ -44,14 +50,30 @@ def _twin_step(
 
 def _in_range_reading(draw: st.DrawFn, shell: sg.Shell) -> np.ndarray:
     r = np.zeros(shell.n_dofs)
-    r[shell.translation_index] = np.array(
-        draw(st.lists(st.floats(-0.7, 0.7), min_size=shell.translation_index.size,
-                      max_size=shell.translation_index.size))
-    ) * shell.range_translation
-    r[shell.rotation_index] = np.array(
-        draw(st.lists(st.floats(-1.0, 1.0), min_size=shell.rotation_index.size,
-                      max_size=shell.rotation_index.size))
-    ) * shell.range_rotation
+    r[shell.translation_index] = (
+        np.array(
+            draw(
+                st.lists(
+                    st.floats(-0.7, 0.7),
+                    min_size=shell.translation_index.size,
+                    max_size=shell.translation_index.size,
+                )
+            )
+        )
+        * shell.range_translation
+    )
+    r[shell.rotation_index] = (
+        np.array(
+            draw(
+                st.lists(
+                    st.floats(-1.0, 1.0),
+                    min_size=shell.rotation_index.size,
+                    max_size=shell.rotation_index.size,
+                )
+            )
+        )
+        * shell.range_rotation
+    )
     return r
 
 
@@ -66,8 +88,9 @@ def _scene(draw: st.DrawFn) -> tuple[sg.Robot, np.ndarray, float, np.ndarray]:
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
 @settings(SAFETY, max_examples=30)
 @given(scene=_scene(), data=st.data())
-def test_non_finite_reading_is_no_input(solver: str, backend: str, scene: Any,
-                                        data: st.DataObject) -> None:
+def test_non_finite_reading_is_no_input(
+    solver: str, backend: str, scene: Any, data: st.DataObject
+) -> None:
     """30 examples per solver (360): a reading with NaN/inf in any entry is flagged and acts
     exactly as if that shell were left out; with no other input the robot brakes to rest."""
     robot, q, dt, prev = scene
@@ -76,8 +99,9 @@ def test_non_finite_reading_is_no_input(solver: str, backend: str, scene: Any,
     reading = _in_range_reading(data.draw, robot.shells[bad])
     reading[data.draw(st.integers(0, reading.size - 1))] = data.draw(non_finite)
     others = {n: _in_range_reading(data.draw, robot.shells[n]) for n in names if n != bad}
-    with_bad, without = _twin_step(robot, solver, backend, prev, q, dt, {**others, bad: reading},
-                                   others)
+    with_bad, without = _twin_step(
+        robot, solver, backend, prev, q, dt, {**others, bad: reading}, others
+    )
     assert f"reading_nonfinite:{bad}" in with_bad.info.flags
     np.testing.assert_array_equal(with_bad.qdot, without.qdot)
     assert_command_safe(robot, with_bad, prev, dt, q)
@@ -93,16 +117,18 @@ def _clamped(shell: sg.Shell, r: np.ndarray) -> np.ndarray:
     norm = math.hypot(*t.tolist())
     if norm > shell.range_translation:
         out[shell.translation_index] = t * (shell.range_translation / norm)
-    out[shell.rotation_index] = np.clip(r[shell.rotation_index], -shell.range_rotation,
-                                        shell.range_rotation)
+    out[shell.rotation_index] = np.clip(
+        r[shell.rotation_index], -shell.range_rotation, shell.range_rotation
+    )
     return out
 
 
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
 @settings(SAFETY, max_examples=30)
 @given(scene=_scene(), data=st.data())
-def test_out_of_range_reading_is_clamped(solver: str, backend: str, scene: Any,
-                                         data: st.DataObject) -> None:
+def test_out_of_range_reading_is_clamped(
+    solver: str, backend: str, scene: Any, data: st.DataObject
+) -> None:
     """30 examples per solver (360): a reading beyond the shell's physical range (x1.01 to
     x1e300) is flagged and commands exactly what the clamped reading commands."""
     robot, q, dt, prev = scene
@@ -126,8 +152,9 @@ def test_out_of_range_reading_is_clamped(solver: str, backend: str, scene: Any,
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
 @settings(SAFETY, max_examples=20)
 @given(scene=_scene(), data=st.data())
-def test_missing_reading_makes_no_demand(solver: str, backend: str, scene: Any,
-                                         data: st.DataObject) -> None:
+def test_missing_reading_makes_no_demand(
+    solver: str, backend: str, scene: Any, data: st.DataObject
+) -> None:
     """20 examples per solver (240): ``None`` and leaving the shell out are the same, flagged
     ``no_reading``, and make no demand."""
     robot, q, dt, prev = scene
@@ -153,12 +180,18 @@ def test_huge_and_tiny_numbers_stay_safe(solver: str, backend: str, data: st.Dat
     ordinary values) give a finite command inside the limits, without numpy warnings."""
     robot = data.draw(robots(), label="robot")
     nq = robot.nq
-    q = np.array(data.draw(st.lists(st.sampled_from([*EXTREMES, 0.3, math.pi / 2]),
-                                    min_size=nq, max_size=nq)))
+    q = np.array(
+        data.draw(
+            st.lists(st.sampled_from([*EXTREMES, 0.3, math.pi / 2]), min_size=nq, max_size=nq)
+        )
+    )
     dt = data.draw(st.sampled_from([1e-300, 1e-150, 1e-6, 1e-3, 1.0, 1e150, 1e300]), label="dt")
     readings = {
-        name: np.array(data.draw(st.lists(st.sampled_from([*EXTREMES, 0.01]),
-                                          min_size=s.n_dofs, max_size=s.n_dofs)))
+        name: np.array(
+            data.draw(
+                st.lists(st.sampled_from([*EXTREMES, 0.01]), min_size=s.n_dofs, max_size=s.n_dofs)
+            )
+        )
         for name, s in robot.shells.items()
     }
     prev = data.draw(previous_commands(robot), label="qdot_prev")
@@ -218,8 +251,10 @@ def test_bad_dt_is_a_value_error_naming_dt(ctrl: sg.Controller, dt: Any) -> None
         ({"link3": ["a", "b", "c"]}, r"readings\['link3'\] must be 3 numbers"),
         ({"link3": ["0.01", "0", "0"]}, r"readings\['link3'\] must be 3 numbers"),
         ({"link3": "0.01"}, r"readings\['link3'\] must be 3 numbers"),
-        ({"link3": np.array([0.01, 0, 0], dtype=complex)},
-         r"readings\['link3'\] must be 3 numbers"),
+        (
+            {"link3": np.array([0.01, 0, 0], dtype=complex)},
+            r"readings\['link3'\] must be 3 numbers",
+        ),
         ({"link3": [True, False, False]}, r"readings\['link3'\] must be 3 numbers"),
         ({"link3": {"tx": 0.01}}, r"readings\['link3'\] must be 3 numbers"),
         ({"link4": [0.01, 0.0, 0.0]}, r"readings: unknown shell 'link4'.*\['link3', 'link5'\]"),

@@ -49,7 +49,6 @@ def test_one_tick_is_finite_and_inside_the_limits(
             np.testing.assert_allclose(out.qdot, rest_command(robot, prev, dt), atol=1e-12)
 
 
-
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
 @settings(SAFETY, max_examples=25)
 @given(data=st.data())
@@ -71,7 +70,6 @@ def test_closed_loop_stays_inside_limits(solver: str, backend: str, data: st.Dat
         q = q + out.qdot * dt
         assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9), (q, lo, hi, out.info)
         prev = out.qdot
-
 
 
 @pytest.mark.parametrize("kind", ["paper", "iiwa"])
@@ -107,7 +105,6 @@ def test_driven_into_position_limits_never_crosses_them(kind: str, data: st.Data
         q = q + out.qdot * dt
         assert np.all(q >= lo - 1e-9) and np.all(q <= hi + 1e-9), (q, lo, hi, out.info)
         prev = out.qdot
-
 
 
 def test_beyond_a_position_limit_the_robot_does_not_move_by_itself() -> None:

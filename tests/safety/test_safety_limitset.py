@@ -15,8 +15,27 @@ from shellguide.limits import AccelerationLimit, LimitSet, PositionLimit, Veloci
 N = 4
 positive = st.sampled_from([1e-3, 0.1, 1.0, 10.0, 100.0, 1e4])
 widths = st.sampled_from([1e-9, 1e-6, 1e-3, 0.1, 1.0, 6.0])
-offsets = st.sampled_from([-1e300, -10.0, -1.0, -0.5, -1e-6, 0.0, 1e-6, 0.3, 0.5, 0.999999, 1.0,
-                           1.000001, 1.5, 10.0, 1e300, np.nan, np.inf])
+offsets = st.sampled_from(
+    [
+        -1e300,
+        -10.0,
+        -1.0,
+        -0.5,
+        -1e-6,
+        0.0,
+        1e-6,
+        0.3,
+        0.5,
+        0.999999,
+        1.0,
+        1.000001,
+        1.5,
+        10.0,
+        1e300,
+        np.nan,
+        np.inf,
+    ]
+)
 dts = st.sampled_from([1e-300, 1e-6, 1e-3, 0.01, 0.1, 1.0, 1e300])
 gains = st.sampled_from([0.01, 0.5, 1.0])
 
@@ -31,14 +50,20 @@ def _limits(a: np.ndarray, v: np.ndarray, lo: np.ndarray, hi: np.ndarray, gain: 
     v=st.lists(positive, min_size=N, max_size=N),
     width=st.lists(widths, min_size=N, max_size=N),
     offset=st.lists(offsets, min_size=N, max_size=N),
-    prev_factor=st.lists(st.sampled_from([-3.0, -1.0, -0.3, 0.0, 0.5, 1.0, 2.0]), min_size=N,
-                         max_size=N),
+    prev_factor=st.lists(
+        st.sampled_from([-3.0, -1.0, -0.3, 0.0, 0.5, 1.0, 2.0]), min_size=N, max_size=N
+    ),
     dt=dts,
     gain=gains,
 )
 def test_box_is_never_inverted_and_inside_the_acceleration_box(
-    a: list[float], v: list[float], width: list[float], offset: list[float],
-    prev_factor: list[float], dt: float, gain: float,
+    a: list[float],
+    v: list[float],
+    width: list[float],
+    offset: list[float],
+    prev_factor: list[float],
+    dt: float,
+    gain: float,
 ) -> None:
     """400 examples: limits from 1e-3 to 1e4, position ranges from 1e-9 to 6 rad, q inside,
     on, just beyond, far beyond (1e300) or unknown (NaN/inf), dt from 1e-300 to 1e300: the
@@ -65,9 +90,13 @@ def test_box_is_never_inverted_and_inside_the_acceleration_box(
 
 @settings(SAFETY, max_examples=150)
 @given(
-    a=positive, v=positive, width=st.sampled_from([1e-3, 0.1, 1.0, 6.0]),
-    start=st.floats(0.0, 1.0), v0=st.floats(-1.0, 1.0),
-    dt=st.sampled_from([1e-4, 1e-3, 4e-3, 0.02, 0.1]), gain=gains,
+    a=positive,
+    v=positive,
+    width=st.sampled_from([1e-3, 0.1, 1.0, 6.0]),
+    start=st.floats(0.0, 1.0),
+    v0=st.floats(-1.0, 1.0),
+    dt=st.sampled_from([1e-4, 1e-3, 4e-3, 0.02, 0.1]),
+    gain=gains,
     push=st.sampled_from(["upper", "lower", "alternate"]),
 )
 def test_pushing_against_the_box_never_crosses_a_position_limit(

@@ -131,8 +131,21 @@ def run_two_shell_scenario(ticks: int, solver: str = "qp") -> SoakResult:
     rss_end = _rss_kib()
     rms_first = {n: math.sqrt(v / PERIOD) for n, v in sq_first.items()}
     rms_last = {n: math.sqrt(v / PERIOD) for n, v in sq_last.items()}
-    return SoakResult(ticks, max_acc, max_vel, max_offset, rms_first, rms_last, q_first, q_last,
-                      q_prev_period, rss_start, rss_end, fallbacks, glitches)
+    return SoakResult(
+        ticks,
+        max_acc,
+        max_vel,
+        max_offset,
+        rms_first,
+        rms_last,
+        q_first,
+        q_last,
+        q_prev_period,
+        rss_start,
+        rss_end,
+        fallbacks,
+        glitches,
+    )
 
 
 @pytest.mark.slow

@@ -9,8 +9,9 @@ from shellguide.sim.sensitivity import VARIANTS, apply_overrides, run_variants, 
 
 def test_apply_overrides_sets_nested_fields_without_touching_the_original() -> None:
     data = scenario_dict()
-    out = apply_overrides(data, {"dt": 0.005, "inputs.0.hold_rotation": True,
-                                 "shells.link3.range_translation": 0.03})
+    out = apply_overrides(
+        data, {"dt": 0.005, "inputs.0.hold_rotation": True, "shells.link3.range_translation": 0.03}
+    )
     assert out["dt"] == 0.005 and data["dt"] == 0.001
     assert out["inputs"][0]["hold_rotation"] is True
     assert "hold_rotation" not in data["inputs"][0]

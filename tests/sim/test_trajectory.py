@@ -71,8 +71,14 @@ def _local(hand: ShellHand, shell: sg.Shell) -> np.ndarray:
 
 
 def test_projection_keeps_the_shell_on_its_feasible_set(paper_robot: sg.Robot, rng) -> None:
-    spec = ShellInputSpec(shell="link3", direction=(1.0, 0.0, 0.0), amplitude=0.02, frequency=3.0,
-                          rotation_amplitude=0.1, hold_rotation=True)
+    spec = ShellInputSpec(
+        shell="link3",
+        direction=(1.0, 0.0, 0.0),
+        amplitude=0.02,
+        frequency=3.0,
+        rotation_amplitude=0.1,
+        hold_rotation=True,
+    )
     hand = ShellHand(paper_robot, [spec])
     shell = paper_robot.shell("link3")
     q = PAPER_Q0.copy()
@@ -94,8 +100,9 @@ def test_projection_keeps_the_shell_on_its_feasible_set(paper_robot: sg.Robot, r
 
 def test_rotation_about_the_axis_is_projected(paper_robot: sg.Robot) -> None:
     # The hand holds the shell's orientation; joint 3 turns link 3 about its own axis by 0.05.
-    spec = ShellInputSpec(shell="link3", direction=(1.0, 0.0, 0.0), amplitude=0.0, frequency=0.0,
-                          hold_rotation=True)
+    spec = ShellInputSpec(
+        shell="link3", direction=(1.0, 0.0, 0.0), amplitude=0.0, frequency=0.0, hold_rotation=True
+    )
     hand = ShellHand(paper_robot, [spec])
     hand.reset(PAPER_Q0)
     frames = hand.snapshot_frames()
@@ -159,8 +166,9 @@ def test_undriven_shell_reads_zero_and_two_shell_runs_report_both(write_scenario
     data = scenario_dict(duration=0.05)
     r = run_method(load_scenario(write_scenario(data)), "qp")
     assert set(r.psi_by_shell) == {"link3"}
-    data["inputs"].append({"shell": "link5", "direction": [0, 1, 0], "amplitude": 0.05,
-                           "frequency": 0.7})
+    data["inputs"].append(
+        {"shell": "link5", "direction": [0, 1, 0], "amplitude": 0.05, "frequency": 0.7}
+    )
     r2 = run_method(load_scenario(write_scenario(data, name="two.yaml")), "qp")
     assert set(r2.psi_by_shell) == {"link3", "link5"}
     assert set(r2.summary["max_psi_by_shell_deg"]) == {"link3", "link5"}
@@ -175,14 +183,16 @@ def test_scenario_path_is_relative_to_the_scenario_file(tmp_path: Path) -> None:
 
 def test_spring_force_and_rotation_input(write_scenario) -> None:
     data = scenario_dict(duration=0.1)
-    data["inputs"][0].update(stiffness_translation=200.0, rotation_amplitude=0.2,
-                             rotation_frequency=2.0)
+    data["inputs"][0].update(
+        stiffness_translation=200.0, rotation_amplitude=0.2, rotation_frequency=2.0
+    )
     r = run_method(load_scenario(write_scenario(data)), "qp")
     assert np.allclose(r.spring_force["link3"], 200.0 * r.deflection["link3"])
     assert np.max(np.abs(r.rotation["link3"])) > 0.01
     assert np.max(np.abs(r.qdot[:, 2])) > 0.1  # joint 3 turns link 3 about its axis
     assert r.summary["max_spring_force_by_shell_n"]["link3"] == pytest.approx(
-        200.0 * r.summary["max_deflection_m"])
+        200.0 * r.summary["max_deflection_m"]
+    )
     no_k = run_method(load_scenario(write_scenario(scenario_dict(duration=0.01), "b.yaml")), "qp")
     assert np.all(np.isnan(no_k.spring_force["link3"]))
     assert no_k.summary["max_spring_force_by_shell_n"]["link3"] is None

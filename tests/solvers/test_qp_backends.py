@@ -36,8 +36,15 @@ def exact_daqp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarra
     """A cold daqp solve of the same problem (to check the quadprog back-end)."""
     import daqp
 
-    x, _, flag, _ = daqp.solve(H, g, np.zeros((0, len(g))), upper, lower,
-                               np.zeros(len(g), dtype=np.int32), primal_tol=1e-12)
+    x, _, flag, _ = daqp.solve(
+        H,
+        g,
+        np.zeros((0, len(g))),
+        upper,
+        lower,
+        np.zeros(len(g), dtype=np.int32),
+        primal_tol=1e-12,
+    )
     assert flag >= 1
     return np.asarray(x)
 
@@ -82,8 +89,9 @@ def test_backend_matches_exact_solution_on_saturated_problems(
 @pytest.mark.parametrize("backend", INSTALLED)
 def test_backend_reports_an_empty_box_as_a_failure(backend: str) -> None:
     solver = make_backend(backend, 3)
-    x, status = solver.solve(np.eye(3), np.zeros(3), np.array([1.0, 0, 0]),
-                             np.array([0.0, 1, 1]), None)
+    x, status = solver.solve(
+        np.eye(3), np.zeros(3), np.array([1.0, 0, 0]), np.array([0.0, 1, 1]), None
+    )
     assert x is None and status
     # ... and recovers on the next, feasible problem.
     x, status = solver.solve(np.eye(3), -np.ones(3), -np.ones(3) * 0.5, np.ones(3) * 0.5, None)
@@ -125,14 +133,17 @@ def test_backends_agree_with_each_other_tick_by_tick(paper_robot: sg.Robot) -> N
     runs = {b: [out.qdot for _, out in _saturating_run(paper_robot, b, 60)] for b in INSTALLED}
     first = runs[INSTALLED[0]]
     for backend, qdots in runs.items():
-        np.testing.assert_allclose(np.array(qdots), np.array(first), atol=2 * TOLERANCE,
-                                   err_msg=backend)
+        np.testing.assert_allclose(
+            np.array(qdots), np.array(first), atol=2 * TOLERANCE, err_msg=backend
+        )
 
 
 def test_stacked_build_equals_the_per_term_sum(rng: np.random.Generator) -> None:
     nv = 6
-    terms = [TaskTerm(f"t{i}", m, nv, np.arange(nv), w)
-             for i, (m, w) in enumerate([(2, 1.0), (1, 0.5), (3, 2.0), (6, 0.01)])]
+    terms = [
+        TaskTerm(f"t{i}", m, nv, np.arange(nv), w)
+        for i, (m, w) in enumerate([(2, 1.0), (1, 0.5), (3, 2.0), (6, 0.01)])
+    ]
     stack = TermStack(terms)
     solver = QPSolver(nv, "daqp", damping=0.1)
     for trial in range(5):

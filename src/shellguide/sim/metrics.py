@@ -54,8 +54,9 @@ def psi(
         return math.nan
     vx, vy, vz = float(velocity[0]), float(velocity[1]), float(velocity[2])
     ux, uy, uz = float(direction[0]), float(direction[1]), float(direction[2])
-    sin_part = math.sqrt((vy * uz - vz * uy) ** 2 + (vz * ux - vx * uz) ** 2
-                         + (vx * uy - vy * ux) ** 2)
+    sin_part = math.sqrt(
+        (vy * uz - vz * uy) ** 2 + (vz * ux - vx * uz) ** 2 + (vx * uy - vy * ux) ** 2
+    )
     dot = vx * ux + vy * uy + vz * uz
     if push == 0.0:
         return math.nan

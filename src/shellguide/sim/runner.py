@@ -173,8 +173,7 @@ def run_method(
         qdot_hist[k] = qdot
         # psi: velocity of each driven shell's point produced by qdot, against the hand's motion.
         for sh in driven_shells:
-            jac[:] = pin.computeFrameJacobian(model, data, q, sh.frame_id,
-                                              pin.LOCAL_WORLD_ALIGNED)
+            jac[:] = pin.computeFrameJacobian(model, data, q, sh.frame_id, pin.LOCAL_WORLD_ALIGNED)
             direction, push = hand.hand_direction(sh.name)
             velocity = jac[:3] @ qdot
             if sh is psi_shell:
@@ -198,17 +197,41 @@ def run_method(
             progress(k + 1)
     wall = time.perf_counter() - wall0
 
-    result = RunResult(method, t, q_hist, q.copy(), qdot_hist, psi_hist, speed, deflection,
-                       rotation, force, clamps, limit_active, n_active, fallback, solve_time,
-                       solvers, psi_by_shell=psi_all, active_limits=active_names,
-                       wall_time=wall)
+    result = RunResult(
+        method,
+        t,
+        q_hist,
+        q.copy(),
+        qdot_hist,
+        psi_hist,
+        speed,
+        deflection,
+        rotation,
+        force,
+        clamps,
+        limit_active,
+        n_active,
+        fallback,
+        solve_time,
+        solvers,
+        psi_by_shell=psi_all,
+        active_limits=active_names,
+        wall_time=wall,
+    )
     result.summary = summarize(
         {
-            "psi": psi_hist, "speed": speed, "solve_time": solve_time, "qdot": qdot_hist,
-            "deflection": deflection, "rotation": rotation, "spring_force": force,
+            "psi": psi_hist,
+            "speed": speed,
+            "solve_time": solve_time,
+            "qdot": qdot_hist,
+            "deflection": deflection,
+            "rotation": rotation,
+            "spring_force": force,
             "clamps_total": {s: int(c.sum()) for s, c in clamps.items()},
-            "limit_active": limit_active, "limit_counts": limit_counts,
-            "fallback": fallback, "solver_counts": Counter(solvers),
+            "limit_active": limit_active,
+            "limit_counts": limit_counts,
+            "fallback": fallback,
+            "solver_counts": Counter(solvers),
             "status_counts": status_counts,
         },
         robot.velocity_limit,
@@ -222,9 +245,11 @@ def run_method(
     result.summary["psi_shell"] = psi_shell.name
     by_shell = {s: np.degrees(v[np.isfinite(v)]) for s, v in psi_all.items()}
     result.summary["max_psi_by_shell_deg"] = {
-        s: float(v.max()) if v.size else None for s, v in by_shell.items()}
+        s: float(v.max()) if v.size else None for s, v in by_shell.items()
+    }
     result.summary["mean_psi_by_shell_deg"] = {
-        s: float(v.mean()) if v.size else None for s, v in by_shell.items()}
+        s: float(v.mean()) if v.size else None for s, v in by_shell.items()
+    }
     for key, value in result.summary.items():
         if isinstance(value, float) and not math.isfinite(value):
             result.summary[key] = None  # JSON has no NaN: undefined statistics are null

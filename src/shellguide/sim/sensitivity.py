@@ -78,8 +78,14 @@ def run_variants(
                 path.write_text(yaml.safe_dump(apply_overrides(base, overrides)))
                 scenario = load_scenario(path)
                 for method, result in compare(scenario).items():
-                    rows.append({"scenario": scenario.name, "variant": name, "method": method,
-                                 "summary": result.summary})
+                    rows.append(
+                        {
+                            "scenario": scenario.name,
+                            "variant": name,
+                            "method": method,
+                            "summary": result.summary,
+                        }
+                    )
     return rows
 
 
@@ -98,8 +104,10 @@ def to_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
         methods = list(dict.fromkeys(r["method"] for r in sub))
         variants = list(dict.fromkeys(r["variant"] for r in sub))
         out.append(f"### {sc}\n")
-        out.append("psi in degrees: max over the first stroke / max over the run / mean; "
-                   "clamps; share of ticks with a limit active.\n")
+        out.append(
+            "psi in degrees: max over the first stroke / max over the run / mean; "
+            "clamps; share of ticks with a limit active.\n"
+        )
         out.append("| variant | " + " | ".join(methods) + " |")
         out.append("|---|" + "---|" * len(methods))
         for v in variants:
@@ -119,8 +127,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command line: tabulate the variants for the paper's trajectories."""
     root = Path(__file__).resolve().parents[3]
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenarios", nargs="*", type=Path, default=[
-        root / "scenarios" / f"paper_trajectory{i}.yaml" for i in (1, 2, 3)])
+    parser.add_argument(
+        "scenarios",
+        nargs="*",
+        type=Path,
+        default=[root / "scenarios" / f"paper_trajectory{i}.yaml" for i in (1, 2, 3)],
+    )
     parser.add_argument("--out", type=Path, help="write the markdown tables here")
     args = parser.parse_args(argv)
     text = (

@@ -214,6 +214,8 @@ class ShellHand:
         for d in self.driven:
             if d.shell.name == shell:
                 kt, kr = d.stiffness_translation, d.stiffness_rotation
-                return (math.nan if kt is None else kt * lin,
-                        math.nan if kr is None else kr * abs(ang))
+                return (
+                    math.nan if kt is None else kt * lin,
+                    math.nan if kr is None else kr * abs(ang),
+                )
         return math.nan, math.nan

@@ -174,18 +174,25 @@ class OsqpBackend(QPBackend):
         order = np.lexsort((rows, cols))  # CSC order: by column, then row
         self._rows, self._cols = rows[order], cols[order]
         self.settings = {
-            "eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": False, "max_iter": 20000,
-            "verbose": False, "warm_starting": True, **settings,
+            "eps_abs": 1e-10,
+            "eps_rel": 1e-10,
+            "polishing": False,
+            "max_iter": 20000,
+            "verbose": False,
+            "warm_starting": True,
+            **settings,
         }
         self._problem: Any = None
 
     def _setup(self, H: Array, g: Array, lb: Array, ub: Array) -> None:
         sparse = self._sparse
-        P = sparse.csc_matrix((H[self._rows, self._cols], (self._rows, self._cols)),
-                              shape=(self.nv, self.nv))
+        P = sparse.csc_matrix(
+            (H[self._rows, self._cols], (self._rows, self._cols)), shape=(self.nv, self.nv)
+        )
         problem = self._osqp.OSQP()
-        problem.setup(P=P, q=g, A=sparse.identity(self.nv, format="csc"), l=lb, u=ub,
-                      **self.settings)
+        problem.setup(
+            P=P, q=g, A=sparse.identity(self.nv, format="csc"), l=lb, u=ub, **self.settings
+        )
         self._problem = problem
 
     def solve(
@@ -263,8 +270,13 @@ def box_constraints_with_equalities(
 #: Settings that make qpsolvers back-ends accurate on joint velocities of a few rad/s.
 _TIGHT: dict[str, dict[str, Any]] = {
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 20000},
-    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0, "check_duality_gap": True,
-               "eps_duality_gap_abs": 1e-10, "eps_duality_gap_rel": 0.0},
+    "proxqp": {
+        "eps_abs": 1e-10,
+        "eps_rel": 0.0,
+        "check_duality_gap": True,
+        "eps_duality_gap_abs": 1e-10,
+        "eps_duality_gap_rel": 0.0,
+    },
     "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
     "highs": {},
