@@ -314,3 +314,77 @@ def test_reproduce_runs_the_three_paper_trajectories(capsys, tmp_path) -> None:
         "paper scenarios not found",
         "--scenarios-dir",
     )
+
+
+# Robot-file errors reach the user through the CLI the same way: one message naming the robot
+# file and the field, exit 2, no traceback.
+def _robot_data() -> dict:
+    import yaml
+
+    return yaml.safe_load((ROOT / "configs" / "robot_5dof.yaml").read_text())
+
+
+def _with_robot(write_scenario, tmp_path: Path, robot: dict | str) -> list[str]:
+    import yaml
+
+    path = tmp_path / "robot.yaml"
+    path.write_text(robot if isinstance(robot, str) else yaml.safe_dump(robot))
+    return _bad(write_scenario, tmp_path, scenario_dict(robot=str(path)))
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "needle"),
+    [("velocity_limit", -1.0, "greater than 0"), ("acceleration_limit", 0.0, "greater than 0")],
+)
+def test_robot_non_positive_limit(capsys, write_scenario, tmp_path, field, value, needle) -> None:
+    data = _robot_data()
+    data["joints"][1][field] = value
+    _fails_with(
+        capsys,
+        _with_robot(write_scenario, tmp_path, data),
+        "robot.yaml",
+        f"joints[1].{field}",
+        needle,
+    )
+
+
+def test_robot_unknown_key(capsys, write_scenario, tmp_path) -> None:
+    data = _robot_data()
+    data["shells"][0]["gain"] = 3.0
+    _fails_with(
+        capsys,
+        _with_robot(write_scenario, tmp_path, data),
+        "robot.yaml",
+        "shells[0].gain",
+        "unknown key",
+    )
+
+
+def test_robot_shell_on_a_link_that_does_not_exist(capsys, write_scenario, tmp_path) -> None:
+    data = _robot_data()
+    data["shells"][1]["link"] = "link7"
+    _fails_with(
+        capsys,
+        _with_robot(write_scenario, tmp_path, data),
+        "robot.yaml",
+        "shells[1].link",
+        "unknown link 'link7'",
+        "link5",
+    )
+
+
+def test_robot_malformed_yaml(capsys, write_scenario, tmp_path) -> None:
+    _fails_with(
+        capsys,
+        _with_robot(write_scenario, tmp_path, "dh: [{a: 0\n"),
+        "robot.yaml",
+        "malformed YAML",
+    )
+
+
+def test_robot_urdf_that_does_not_parse(capsys, write_scenario, tmp_path) -> None:
+    (tmp_path / "broken.urdf").write_text("<robot name='x'><link name='a'>")
+    robot = {"urdf": "broken.urdf", "default_acceleration_limit": 5.0}
+    _fails_with(
+        capsys, _with_robot(write_scenario, tmp_path, robot), "robot.yaml", "urdf", "does not parse"
+    )
