@@ -150,14 +150,8 @@ class ShellTask:
             self.rotation = TaskTerm(
                 f"{shell.name}.rotation", len(shell.rotation_rows), nv, shell.reacting, w_r
             )
-        self._copy_t = _block_copy(shell.translation_rows, self.translation.reacting)
-        self._copy_r = _block_copy(shell.rotation_rows, self.rotation.reacting)
-        self._contiguous_t = isinstance(self._copy_t[0][0], slice)
-        self._contiguous_r = isinstance(self._copy_r[0][0], slice)
-        # (J_local, term Jacobian, source view, destination view) of the last update per term:
-        # slice views stay valid while the arrays do, so a tick only copies.
-        self._views_t: tuple[NDArray[np.float64], ...] | None = None
-        self._views_r: tuple[NDArray[np.float64], ...] | None = None
+        self._copy_t = _BlockCopy(shell.translation_rows, self.translation.reacting)
+        self._copy_r = _BlockCopy(shell.rotation_rows, self.rotation.reacting)
         self._t_index = tuple(int(i) for i in shell.translation_index)
         self._r_index = tuple(int(i) for i in shell.rotation_index)
         self.terms = (self.rotation, self.translation)
@@ -175,56 +169,46 @@ class ShellTask:
             return
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
         values = reading.tolist()
-        tr = self.translation
-        index = self._t_index
-        if index:
-            pushed = _norm(values, index) > s.deadband_translation
-            tr.active = pushed or s.hold
-            if tr.active:
-                if self._contiguous_t:
-                    views = self._views_t
-                    if views is None or views[0] is not J_local or views[1] is not tr.jacobian:
-                        src, dst = self._copy_t
-                        views = self._views_t = (
-                            J_local,
-                            tr.jacobian,
-                            J_local[src],
-                            tr.jacobian[dst],
-                        )
-                    np.copyto(views[3], views[2])
-                else:
-                    src, dst = self._copy_t
-                    tr.jacobian[dst] = J_local[src]
-                gain = s.gain_translation if pushed else 0.0
-                target = tr.target
-                for k, i in enumerate(index):
-                    target[k] = values[i] * gain
-        rot = self.rotation
-        index = self._r_index
-        if index:
-            pushed = _norm(values, index) > s.deadband_rotation
-            rot.active = pushed or s.hold
-            if rot.active:
-                gain = self.eta if self.direct_rotation else s.gain_rotation
-                if not self.direct_rotation:
-                    if self._contiguous_r:
-                        views = self._views_r
-                        if views is None or views[0] is not J_local or views[1] is not rot.jacobian:
-                            src, dst = self._copy_r
-                            views = self._views_r = (
-                                J_local,
-                                rot.jacobian,
-                                J_local[src],
-                                rot.jacobian[dst],
-                            )
-                        np.copyto(views[3], views[2])
-                    else:
-                        src, dst = self._copy_r
-                        rot.jacobian[dst] = J_local[src]
-                gain = gain if pushed else 0.0
-                target = rot.target
-                for k, i in enumerate(index):
-                    target[k] = values[i] * gain
+        if self._t_index:
+            self._refresh(
+                self.translation,
+                self._copy_t,
+                values,
+                self._t_index,
+                s.deadband_translation,
+                s.gain_translation,
+                J_local,
+            )
+        if self._r_index:
+            copy = None if self.direct_rotation else self._copy_r
+            gain = self.eta if self.direct_rotation else s.gain_rotation
+            self._refresh(
+                self.rotation, copy, values, self._r_index, s.deadband_rotation, gain, J_local
+            )
+
+    def _refresh(
+        self,
+        term: TaskTerm,
+        copy: _BlockCopy | None,
+        values: list[float],
+        index: tuple[int, ...],
+        deadband: float,
+        gain: float,
+        J_local: NDArray[np.float64],
+    ) -> None:
+        """One part (eqs. 25/26): active if pushed beyond its deadband (or held), Jacobian
+        rows copied from ``J_local`` (unless a direct term), target ``gain * reading``."""
+        pushed = _norm(values, index) > deadband
+        term.active = pushed or self.shell.hold
+        if not term.active:
+            return
+        if copy is not None:
+            copy(J_local, term.jacobian)
+        if not pushed:
+            gain = 0.0
+        target = term.target
+        for k, i in enumerate(index):
+            target[k] = values[i] * gain
 
 
 def _norm(values: list[float], index: tuple[int, ...]) -> float:
@@ -248,17 +232,36 @@ def _contiguous(index: NDArray[np.intp]) -> slice | None:
     return None
 
 
-def _block_copy(rows: NDArray[np.intp], cols: NDArray[np.intp]) -> tuple[_Index, _Index]:
-    """``(source, destination)`` indices copying ``J_local[rows][:, cols]`` into a term Jacobian.
+class _BlockCopy:
+    """Copies ``J_local[rows][:, cols]`` into a term Jacobian's reacting columns.
 
-    Slices where the rows and columns are consecutive (the usual serial chain: a view, no
-    fancy-indexing temporaries), ``np.ix_`` otherwise.
+    With consecutive rows and columns (the usual serial chain) the copy goes between cached
+    slice views (no fancy-indexing temporaries; the views stay valid while both arrays do);
+    otherwise through ``np.ix_``.
     """
-    row_slice, col_slice = _contiguous(rows), _contiguous(cols)
-    if row_slice is not None and col_slice is not None:
-        return (row_slice, col_slice), (slice(None), col_slice)
-    ix = np.ix_(rows, cols)
-    return (ix[0], ix[1]), (slice(None), cols)
+
+    __slots__ = ("_dst", "_src", "_views", "contiguous")
+
+    def __init__(self, rows: NDArray[np.intp], cols: NDArray[np.intp]) -> None:
+        row_slice, col_slice = _contiguous(rows), _contiguous(cols)
+        self.contiguous = row_slice is not None and col_slice is not None
+        self._src: _Index
+        self._dst: _Index
+        if row_slice is not None and col_slice is not None:
+            self._src, self._dst = (row_slice, col_slice), (slice(None), col_slice)
+        else:
+            ix = np.ix_(rows, cols)
+            self._src, self._dst = (ix[0], ix[1]), (slice(None), cols)
+        self._views: tuple[NDArray[np.float64], ...] | None = None
+
+    def __call__(self, J_local: NDArray[np.float64], dst: NDArray[np.float64]) -> None:
+        if not self.contiguous:
+            dst[self._dst] = J_local[self._src]
+            return
+        views = self._views
+        if views is None or views[0] is not J_local or views[1] is not dst:
+            views = self._views = (J_local, dst, J_local[self._src], dst[self._dst])
+        np.copyto(views[3], views[2])
 
 
 class PostureTask(TaskTerm):
