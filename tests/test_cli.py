@@ -388,3 +388,12 @@ def test_robot_urdf_that_does_not_parse(capsys, write_scenario, tmp_path) -> Non
     _fails_with(
         capsys, _with_robot(write_scenario, tmp_path, robot), "robot.yaml", "urdf", "does not parse"
     )
+
+
+def test_version(capsys) -> None:
+    import shellguide
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"shellguide {shellguide.__version__}"

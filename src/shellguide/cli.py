@@ -52,6 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate a person guiding a robot through its link shells and compare "
         "inverse-kinematics strategies (paper section 6).",
     )
+    from shellguide import __version__
+
+    parser.add_argument("--version", action="version", version=f"shellguide {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", parents=[common], help="run one method of a scenario")
     run.add_argument("scenario", type=Path)
