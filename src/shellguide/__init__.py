@@ -13,6 +13,8 @@ Quick use::
 Twists are ordered [linear; angular] throughout (Pinocchio's order); see docs/conventions.md.
 """
 
+from importlib import metadata as _metadata
+
 from shellguide.controller import SOLVERS, Controller, ControllerConfig, StepInfo, StepResult
 from shellguide.errors import ConfigError, ShellguideError, SingularMatrixError
 from shellguide.kinematics import (
@@ -26,7 +28,10 @@ from shellguide.robot import Robot, load_robot, robot_from_config
 from shellguide.shells import Shell, reduction_matrix, selection_matrix
 from shellguide.tasks import PostureTask, ShellTask, TaskTerm
 
-__version__ = "0.1.0"
+try:  # one source of truth: the installed distribution's metadata (pyproject.toml)
+    __version__ = _metadata.version("shellguide")
+except _metadata.PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0.0.0+unknown"
 
 __all__ = [
     "SOLVERS",
