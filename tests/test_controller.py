@@ -214,3 +214,55 @@ def test_urdf_robot_end_to_end() -> None:
     cos = moved @ pushed_world / (np.linalg.norm(moved) * np.linalg.norm(pushed_world))
     assert np.linalg.norm(moved) > 0.01 and cos > 0.9
     assert shell.reacting.tolist() == [0, 1, 2]
+
+
+@pytest.mark.parametrize(
+    ("overrides", "match"),
+    [
+        ({"position_limit_gain": "a"}, "position_limit_gain must be"),
+        ({"time_budget": "x"}, "time_budget must be"),
+        ({"damping": True}, "damping must be"),
+        ({"weights": {"link3": 5}}, r"weights\['link3'\]"),
+        ({"weights": {"nope": (1.0, 1.0)}}, "weights: unknown shell 'nope'"),
+        ({"direct_rotations": "yes"}, "direct_rotations must be True or False"),
+        ({"posture_weight": 0.1, "solver": "dls"}, "posture_weight > 0 needs solver='qp'"),
+        ({"posture_weight": 0.1, "posture_reference": [0.0, np.nan, 0, 0, 0]}, "posture_reference"),
+        ({"posture_weight": 0.1, "posture_reference": ["a"] * 5}, "posture_reference"),
+    ],
+)
+def test_config_type_errors_name_the_field(paper_robot, overrides, match) -> None:
+    with pytest.raises(ValueError, match=match):
+        sg.Controller(paper_robot, **overrides)
+
+
+@pytest.mark.parametrize("bad", [[], "", np.zeros(3)])
+def test_readings_must_be_a_mapping(paper_robot, bad) -> None:
+    with pytest.raises(ValueError, match="readings must be a mapping"):
+        sg.Controller(paper_robot).step(Q0, bad, 0.001)
+
+
+def test_direct_rotations_need_a_single_axis_rotation() -> None:
+    robot = _robot_with(link3={"dofs": ["tx", "ty", "rx", "rz"]})
+    with pytest.raises(ValueError, match=r"shell 'link3' senses rotations \['rx', 'rz'\]"):
+        sg.Controller(robot, solver="dls", direct_rotations=True)
+
+
+def test_direct_rotations_with_the_qp() -> None:
+    """Eq. 28 in the QP: the rotation term asks the aligned joint for eta * r."""
+    robot = _robot_with()
+    ctrl = sg.Controller(
+        robot, solver="qp", direct_rotations=True, direct_rotation_gain=7.0, damping=1e-9
+    )
+    out = ctrl.step(Q0, {"link3": np.array([0.0, 0.0, 0.02])}, 0.001)
+    assert out.qdot[2] == pytest.approx(7.0 * 0.02, rel=1e-6)
+    np.testing.assert_allclose(out.qdot[[0, 1, 3, 4]], 0.0, atol=1e-9)
+
+
+def test_rejected_call_leaves_the_input_clock_alone(paper_robot) -> None:
+    ctrl = sg.Controller(paper_robot, input_timeout=0.05)
+    push = np.array([0.01, 0.0, 0.0])
+    with pytest.raises(ValueError):
+        ctrl.step(Q0, {"link3": push, "link5": np.zeros(2)}, 0.001, now=5.0)
+    assert ctrl._last_fresh == {}
+    out = ctrl.step(Q0, {}, 0.001, now=5.0)
+    assert "input_timeout" in out.info.flags

@@ -125,3 +125,19 @@ def test_urdf_robot_limits_and_shells() -> None:
     fore = robot.shell("forearm")
     assert fore.reacting.tolist() == [0, 1, 2, 3, 4]
     np.testing.assert_allclose(fore.point, [0.0, 0.0, 0.2155 / 2])
+
+
+def test_more_config_errors(tmp_path) -> None:
+    data = _paper_dict()
+    data["shells"][0]["direct_rotation_joint"] = "joint5"
+    err = _error(tmp_path, data)
+    assert err.problems[0][0] == "shells[0].direct_rotation_joint"
+    assert "does not move link 'link3'" in str(err)
+    data = _paper_dict()
+    data["shells"][0]["reacting_joints"] = []
+    err = _error(tmp_path, data)
+    assert err.problems[0][0] == "shells[0].reacting_joints"
+    data = _paper_dict()
+    data["joints"][0]["velocity_limit"] = "10**10**10"
+    err = _error(tmp_path, data)
+    assert err.problems[0][0] == "joints[0].velocity_limit"

@@ -64,7 +64,7 @@ def parse_number(value: Any) -> Any:
         try:
             tree = ast.parse(value.strip(), mode="eval")
             result = _eval_node(tree.body)
-        except (SyntaxError, ValueError, ZeroDivisionError) as exc:
+        except (SyntaxError, ValueError, ZeroDivisionError, OverflowError, TypeError) as exc:
             raise ValueError(
                 f"expected a number or an expression such as 'pi/2', got {value!r} ({exc})"
             ) from None
@@ -136,7 +136,7 @@ class ShellSpec(_Strict):
     point: Vector3 | None = None
     axis: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 1.0])
     dofs: list[DofName] = Field(default_factory=lambda: list(_DEFAULT_DOFS), min_length=1)
-    reacting_joints: list[str] | None = None
+    reacting_joints: list[str] | None = Field(default=None, min_length=1)
     gain_translation: PositiveNumber = 50.0
     gain_rotation: PositiveNumber = 50.0
     range_translation: PositiveNumber = 0.04

@@ -120,26 +120,38 @@ class ControllerConfig:
             raise ValueError(f"limiter must be one of {list(LIMITERS)}, got {self.limiter!r}")
         for name in ("damping", "svd_tolerance", "posture_weight", "bound_tolerance"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if not (_is_real(v) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         for name in ("sigma0", "gamma_max", "posture_gain"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            if not (_is_real(v) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        if not 0.0 < self.position_limit_gain <= 1.0:
-            raise ValueError(
-                f"position_limit_gain must be in (0, 1], got {self.position_limit_gain!r}"
-            )
+        v = self.position_limit_gain
+        if not (_is_real(v) and 0.0 < v <= 1.0):
+            raise ValueError(f"position_limit_gain must be a number in (0, 1], got {v!r}")
         for name in ("time_budget", "input_timeout", "direct_rotation_gain"):
             v = getattr(self, name)
-            if v is not None and not (math.isfinite(v) and v > 0):
+            if v is not None and not (_is_real(v) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be None or a finite number > 0, got {v!r}")
+        for name in ("direct_rotations", "split_rotation_translation", "position_limit_return"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if not isinstance(self.weights, Mapping):
+            raise ValueError(
+                f"weights must map shell names to (translation, rotation), got {self.weights!r}"
+            )
         for shell, w in self.weights.items():
-            if len(w) != 2 or not all(math.isfinite(x) and x >= 0 for x in w):
+            ok = isinstance(w, (tuple, list)) and len(w) == 2
+            if not (ok and all(_is_real(x) and math.isfinite(x) and x >= 0 for x in w)):
                 raise ValueError(
                     f"weights[{shell!r}] must be (translation, rotation), "
                     f"two finite numbers >= 0; got {w!r}"
                 )
+        if self.posture_weight > 0 and self.solver != "qp":
+            raise ValueError(
+                f"posture_weight > 0 needs solver='qp': the closed-form strategy {self.solver!r} "
+                "has no posture term"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -231,7 +243,11 @@ class Controller:
         self.config = replace(config, **overrides) if overrides else config
         cfg = self.config
         for weighted in cfg.weights:
-            robot.shell(weighted)  # ValueError naming the valid shells
+            if weighted not in robot.shells:
+                raise ValueError(
+                    f"weights: unknown shell {weighted!r}; this robot's shells are "
+                    f"{sorted(robot.shells)}"
+                )
         if cfg.solver == "qp" and cfg.backend not in available_backends():
             raise ValueError(
                 f"QP back-end {cfg.backend!r} is not installed; available: {available_backends()}"
@@ -254,15 +270,15 @@ class Controller:
         self.terms: list[TaskTerm] = [t for task in self.shell_tasks.values() for t in task.terms]
         self.posture: PostureTask | None = None
         if cfg.posture_weight > 0:
-            ref = (
-                robot.neutral()
-                if cfg.posture_reference is None
-                else np.asarray(cfg.posture_reference, float)
-            )
-            if ref.shape != (robot.nq,):
+            given = None if cfg.posture_reference is None else _real_array(cfg.posture_reference)
+            if cfg.posture_reference is not None and (
+                given is None or given.shape != (robot.nq,) or not np.all(np.isfinite(given))
+            ):
                 raise ValueError(
-                    f"posture_reference must have {robot.nq} entries, got shape {ref.shape}"
+                    f"posture_reference must be {robot.nq} finite joint angles, "
+                    f"got {cfg.posture_reference!r}"
                 )
+            ref = robot.neutral() if given is None else given
             self.posture = PostureTask(nv, cfg.posture_weight, cfg.posture_gain, ref)
             self.terms.append(self.posture)
         # One stacked J and t for every term (the QP builds H and g from it in two products).
@@ -556,6 +572,8 @@ class Controller:
         try:
             with np.errstate(all="ignore"):
                 solver.solve(self._groups, self._buffer)
+        # ValueError included: a strategy's failure is flagged with its type, never a crash
+        # (configuration mistakes are rejected at construction instead).
         except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
             return None, f"{solver.name}: {type(exc).__name__}: {exc}", "none"
         if not np.all(np.isfinite(self._buffer)):
@@ -604,7 +622,8 @@ class Controller:
         stamps: Mapping[str, float] | None,
         flags: list[str],
     ) -> None:
-        readings = readings or {}
+        if readings is None:
+            readings = {}
         if not isinstance(readings, Mapping):
             raise ValueError(
                 "readings must be a mapping of shell name to reading, "
@@ -618,6 +637,7 @@ class Controller:
                 )
         timeout = self.config.input_timeout
         store = self._readings
+        fresh: dict[str, float] = {}  # committed only once every reading has been accepted
         for name, shell, shape, t_index, r_index, texts in self._shell_inputs:
             value = readings.get(name)
             if value is None:
@@ -647,7 +667,7 @@ class Controller:
                     store[name] = None
                     flags.append(texts["reading_stale"])
                     continue
-                self._last_fresh[name] = stamp
+                fresh[name] = stamp
             clamped = False
             if t_index:
                 # math.hypot: no overflow for readings near 1e300
@@ -667,6 +687,7 @@ class Controller:
             if clamped:
                 flags.append(texts["reading_clamped"])
             store[name] = r
+        self._last_fresh.update(fresh)
         if timeout is not None and all(v is None for v in self._readings.values()):
             newest = max(self._last_fresh.values(), default=-math.inf)
             if self._clock - newest > timeout:

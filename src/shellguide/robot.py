@@ -343,6 +343,13 @@ def _resolve_shells(
                     f"valid joints are {list(joint_names)}",
                 )
             direct = joint_index[s.direct_rotation_joint]
+            if direct not in chain_v:
+                raise _err(
+                    file,
+                    ["shells", i, "direct_rotation_joint"],
+                    f"joint {s.direct_rotation_joint!r} does not move link {s.link!r}; "
+                    f"joints that do: {[joint_names[v] for v in chain_v]}",
+                )
         else:
             direct = int(model.joints[parent_joint].idx_v) if parent_joint > 0 else None
         shells[s.name] = Shell(

@@ -130,6 +130,12 @@ class ShellTask:
         w_t = shell.weight_translation if weight_translation is None else weight_translation
         w_r = shell.weight_rotation if weight_rotation is None else weight_rotation
         self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
+        rotations = [d for d in shell.dofs if d.startswith("r")]
+        if self.direct_rotation and rotations != ["rz"]:
+            raise ValueError(
+                f"direct_rotations (eq. 28) maps a rotation about the link axis (rz) to one joint; "
+                f"shell {shell.name!r} senses rotations {rotations}"
+            )
         self.eta = shell.gain_rotation if direct_rotation_gain is None else direct_rotation_gain
         reacting_t = shell.reacting
         if self.direct_rotation:

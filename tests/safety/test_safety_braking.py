@@ -71,6 +71,11 @@ def test_input_timeout_brakes_to_rest(solver: str, backend: str, posture_weight:
     stays there (even with a posture task, which would otherwise keep it moving)."""
     robot = robot_variant("paper")
     timeout = 0.0505  # between two ticks: no rounding question
+    if posture_weight > 0 and solver != "qp":
+        # the posture task is the QP's: a closed form asked for one is a configuration error
+        with pytest.raises(ValueError, match="posture_weight > 0 needs solver='qp'"):
+            make_controller(robot, solver, backend, posture_weight=posture_weight)
+        return
     ctrl = make_controller(
         robot, solver, backend, input_timeout=timeout, posture_weight=posture_weight
     )

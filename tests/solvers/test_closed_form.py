@@ -161,3 +161,9 @@ def test_sdls_is_bounded_near_singularity() -> None:
     x = cf.selectively_damped_least_squares(W, np.array([1.0, -1.0]), gamma_max=0.5)
     assert np.max(np.abs(x)) <= 0.5 + 1e-12
     assert np.all(np.isfinite(x))
+
+
+def test_damped_svd_without_damping_is_the_pseudo_inverse_and_finite() -> None:
+    W = np.array([[1.0, 0.0], [0.0, 0.0]])  # a zero singular value
+    x = cf.damped_svd(W, np.array([2.0, 1.0]), 0.0)
+    np.testing.assert_allclose(x, [2.0, 0.0])

@@ -62,7 +62,9 @@ def psi(
         return math.nan
     if definition == "line":
         return math.atan2(sin_part, abs(dot))
-    return math.atan2(sin_part, dot if push > 0 else -dot)
+    if definition == "direction":
+        return math.atan2(sin_part, dot if push > 0 else -dot)
+    raise ValueError(f"definition must be 'line' or 'direction', got {definition!r}")
 
 
 def _finite_stats(x: Array) -> tuple[float, float, float]:

@@ -78,7 +78,8 @@ def pseudo_inverse(W: Array, t: Array) -> Array:
     if G.size == 0:
         return np.zeros(k)
     s = np.linalg.eigvalsh(G)
-    if s[0] <= SINGULAR_RCOND * max(s[-1], 1e-300):
+    # eigenvalues of the Gram matrix are squared singular values: compare sqrt(ratio) with rcond
+    if s[0] <= SINGULAR_RCOND**2 * max(s[-1], 1e-300):
         raise SingularMatrixError(
             "W is rank deficient; the pseudo-inverse of eqs. 7/8 needs full rank"
         )
@@ -143,7 +144,9 @@ def damped_svd(W: Array, t: Array, damping: float) -> Array:
     Equal to :func:`damped_least_squares` (the paper says so, sec. 6).
     """
     U, s, Vt = np.linalg.svd(W, full_matrices=False)
-    return np.asarray(Vt.T @ ((s / (s * s + damping)) * (U.T @ t)))
+    den = s * s + damping
+    coef = np.divide(s, den, out=np.zeros_like(s), where=den > 1e-300)  # 0/0: a zero direction
+    return np.asarray(Vt.T @ (coef * (U.T @ t)))
 
 
 def variable_damping(sigma: Array, damping: float, sigma0: float = 1.0) -> Array:
@@ -178,7 +181,7 @@ def _clamp_max_abs(w: Array, d: float) -> Array:
 
 
 def selectively_damped_least_squares(
-    W: Array, t: Array, gamma_max: float = math.pi / 4, tolerance: float = 1e-9
+    W: Array, t: Array, gamma_max: float = math.pi / 4, tolerance: float = 1e-6
 ) -> Array:
     """Selectively damped least squares (Buss and Kim 2005, the paper's ref. [30]).
 
