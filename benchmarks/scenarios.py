@@ -8,7 +8,7 @@ shell, which stays put in space while the link moves, is projected back onto its
 controller sees is that projected displacement, in the shell frame.
 
 The benchmark's shell tasks are both shells of the paper's robot, each pushed along its own
-direction (link 3 along ``tx``, link 5 along ``ty``, half a period apart), with a small
+direction (link 3 along ``tx``, link 5 along ``ty``, a quarter period apart), with a small
 harmonic twist ``rz`` on each, so that every translation and rotation term is active.
 """
 
@@ -37,7 +37,8 @@ TABLE3: dict[str, tuple[float, float]] = {
     "trajectory3": (0.100, 3.0),
 }
 
-#: Initial configuration (the paper's Fig. 2: link 3 parallel to link 1).
+#: Initial configuration of the benchmark: a generic pose near the paper's (theta_2 = pi/2
+#: puts link 3 perpendicular to link 1; docs/reproduction.md derives theta_2 = pi for Fig. 2).
 Q0 = np.array([0.0, math.pi / 2, 0.0, 0.3, 0.2])
 
 #: Amplitude (rad) and frequency of the harmonic twist reading on each shell.

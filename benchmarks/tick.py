@@ -44,7 +44,7 @@ from benchmarks.baselines import (
     exact_box_qp_daqp,
     within_range,
 )
-from benchmarks.scenarios import PAPER_ROBOT, Q0, TABLE3, Recording, chain_config, pushers, record
+from benchmarks.scenarios import PAPER_ROBOT, Q0, TABLE3, Recording, chain_config, record
 from shellguide.solvers.qp import QpsolversBackend, available_backends, make_backend
 
 Array = NDArray[np.float64]
@@ -226,29 +226,28 @@ def library_agreement(robot: sg.Robot, rec: Recording) -> dict[str, float]:
 
 
 # ---------------------------------------------------------------- simulation throughput
-def simulation_throughput(robot: sg.Robot, n: int, solvers: Sequence[str]) -> list[dict[str, Any]]:
-    """Ticks per second of the closed loop (input model + ``Controller.step`` + integration).
+def simulation_throughput() -> list[dict[str, Any]]:
+    """Ticks per second of ``shellguide reproduce``'s simulation: every method of the three
+    Table 3 scenarios (``scenarios/paper_trajectory{1,2,3}.yaml``) through
+    :func:`shellguide.sim.runner.run_method` (eqs. 30-33 person model, ``Controller.step``,
+    integration, per-tick metrics), without writing files."""
+    from shellguide.scenario import load_scenario
+    from shellguide.sim.runner import run_method
 
-    shellguide's simulation module lives on another branch; this loop is the benchmark's own
-    (benchmarks/scenarios.py: eqs. 30-33 with the Table 3 harmonic input).
-    """
+    root = Path(__file__).resolve().parent.parent / "scenarios"
     rows = []
-    for name, (D, f) in TABLE3.items():
-        for solver in solvers:
-            ctrl = sg.Controller(robot, solver=solver)
-            shells = pushers(robot, D, f)
-            q = Q0.copy()
-            dt = 0.001
+    for k in (1, 2, 3):
+        scenario = load_scenario(root / f"paper_trajectory{k}.yaml")
+        dt = float(scenario.spec.dt)
+        for method in scenario.methods:
             t0 = time.perf_counter()
-            for k in range(n):
-                t = (k + 1) * dt
-                readings = {p.shell.name: p.reading(q, t, dt) for p in shells}
-                q = q + ctrl.step(q, readings, dt).qdot * dt
+            result = run_method(scenario, method)
             elapsed = time.perf_counter() - t0
+            n = len(result.t)
             rows.append(
                 {
-                    "trajectory": name,
-                    "solver": solver,
+                    "trajectory": f"trajectory{k}",
+                    "solver": method,
                     "ticks": n,
                     "ticks_per_s": n / elapsed,
                     "realtime_factor": n * dt / elapsed,
@@ -334,7 +333,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--ticks", type=int, default=2000, help="timed ticks per case")
     parser.add_argument("--warmup", type=int, default=300, help="untimed ticks first")
     parser.add_argument("--scaling-ticks", type=int, default=600)
-    parser.add_argument("--sim-ticks", type=int, default=3000, help="ticks per trajectory")
     parser.add_argument("--json", type=Path, default=Path("results/bench_tick.json"))
     parser.add_argument(
         "--threads",
@@ -450,12 +448,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("mink/pink vs shellguide QP with velocity box only:", result["library_agreement"])
 
     if "sim" not in args.skip:
-        sim = simulation_throughput(robot, args.sim_ticks, ("qp", "dls"))
+        sim = simulation_throughput()
         result["simulation"] = sim
-        print("\n## closed-loop simulation throughput (benchmark's own eq. 30-33 loop)")
+        print("\n## simulation throughput: shellguide reproduce's runs (shellguide.sim.runner)")
         for s in sim:
             print(
-                f"{s['trajectory']:12s} {s['solver']:4s} {s['ticks_per_s']:9.0f} ticks/s"
+                f"{s['trajectory']:12s} {s['solver']:20s} {s['ticks_per_s']:9.0f} ticks/s"
                 f"  ({s['realtime_factor']:.1f}x real time at 1 kHz)"
             )
 

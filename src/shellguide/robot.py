@@ -34,11 +34,14 @@ class Robot:
     velocity_limit, acceleration_limit
         Hard limits per joint, ``|qdot_j| <= v_max_j`` and ``|qddot_j| <= a_max_j`` (Table 2).
     position_lower, position_upper
-        Joint position limits, ``None`` where not configured.
+        Joint position limits; both ``None`` when no joint has one, otherwise arrays with
+        ``-inf``/``inf`` for the joints without.
     shells
         Shells by name, in configuration order.
     dh
         DH rows (Table 1) when the robot was given by DH parameters.
+    urdf
+        The URDF file when the robot was given by one.
     source
         File the robot was loaded from, if any.
     """
@@ -54,6 +57,7 @@ class Robot:
     shells: dict[str, Shell]
     dh: tuple[DHParameters, ...] | None = None
     source: Path | None = None
+    urdf: Path | None = None
 
     def __post_init__(self) -> None:
         self.data = self.model.createData()
@@ -270,6 +274,7 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
         hi,
         shells,
         source=None if file is None else Path(file),
+        urdf=urdf,
     )
 
 

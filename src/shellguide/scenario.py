@@ -237,7 +237,7 @@ class Scenario:
     psi_shell
         The shell whose psi is reported.
     sha256
-        Hash of the scenario file's bytes followed by the robot file's bytes.
+        Hash of the scenario file's bytes followed by the robot file's (and its URDF's).
     """
 
     spec: ScenarioFile
@@ -471,5 +471,8 @@ def load_scenario(path: str | Path) -> Scenario:
             f"driven shell: {[i.shell for i in spec.inputs]}",
         )
     configs = _controller_configs(spec, robot, file)
-    digest = hashlib.sha256(file.read_bytes() + robot_file.read_bytes()).hexdigest()
+    hashed = file.read_bytes() + robot_file.read_bytes()
+    if robot.urdf is not None:  # a URDF robot's kinematics live in the URDF file
+        hashed += robot.urdf.read_bytes()
+    digest = hashlib.sha256(hashed).hexdigest()
     return Scenario(spec, file, robot_file, robot, q0, configs, psi_shell, digest)

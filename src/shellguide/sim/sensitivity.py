@@ -6,7 +6,7 @@ scenarios with one choice changed at a time and tabulates psi per method.
 
 Run from the repository root::
 
-    .venv/bin/python -m shellguide.sim.sensitivity --out docs/sensitivity.md
+    .venv/bin/python -m shellguide.sim.sensitivity --out docs/sensitivity_tables.md
 """
 
 from __future__ import annotations

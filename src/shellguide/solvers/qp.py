@@ -311,7 +311,8 @@ class QpsolversBackend(QPBackend):
 
 
 def available_backends() -> list[str]:
-    """QP back-ends usable here: the direct ``daqp``/``proxqp`` ones plus qpsolvers' list."""
+    """Installed QP back-ends, by qpsolvers' names (``daqp``, ``proxqp``, ``osqp`` and
+    ``quadprog`` get shellguide's direct back-ends, the others go through qpsolvers)."""
     import qpsolvers
 
     return sorted(set(qpsolvers.available_solvers))
