@@ -79,7 +79,11 @@ def test_numbers_accept_pi_expressions(tmp_path) -> None:
         ),
         (lambda d: d["joints"].pop(), "joints", "one joint entry per DH row"),
         (lambda d: d.pop("dh"), "<top level>", "exactly one of 'dh'"),
-        (lambda d: d["joints"][0].update(position_limit=[1.0, -1.0]), "joints[0]", "lower < upper"),
+        (
+            lambda d: d["joints"][0].update(position_limit=[1.0, -1.0]),
+            "joints[0].position_limit",
+            "lower < upper",
+        ),
     ],
 )
 def test_errors_name_file_and_field(tmp_path, mutate, field, words) -> None:

@@ -18,7 +18,15 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, TypeVar
 
 import yaml
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from shellguide.errors import ConfigError
 
@@ -72,13 +80,6 @@ def parse_number(value: Any) -> Any:
     return value
 
 
-def _finite(value: float) -> float:
-    if not math.isfinite(value):
-        raise ValueError("must be finite")
-    return value
-
-
-Number = Annotated[float, BeforeValidator(parse_number)]
 FiniteNumber = Annotated[float, BeforeValidator(parse_number), Field(allow_inf_nan=False)]
 PositiveNumber = Annotated[float, BeforeValidator(parse_number), Field(gt=0, allow_inf_nan=False)]
 NonNegativeNumber = Annotated[
@@ -115,11 +116,12 @@ class JointSpec(_Strict):
     acceleration_limit: PositiveNumber | None = None
     position_limit: Interval | None = None
 
-    @model_validator(mode="after")
-    def _ordered(self) -> JointSpec:
-        if self.position_limit is not None and self.position_limit[0] >= self.position_limit[1]:
-            raise ValueError("position_limit must be [lower, upper] with lower < upper")
-        return self
+    @field_validator("position_limit")
+    @classmethod
+    def _ordered(cls, v: list[float] | None) -> list[float] | None:
+        if v is not None and v[0] >= v[1]:
+            raise ValueError(f"must be [lower, upper] with lower < upper, got {v}")
+        return v
 
 
 class ShellSpec(_Strict):
@@ -148,13 +150,19 @@ class ShellSpec(_Strict):
     weight_translation: NonNegativeNumber = 1.0
     weight_rotation: NonNegativeNumber = 1.0
 
-    @model_validator(mode="after")
-    def _check(self) -> ShellSpec:
-        if len(set(self.dofs)) != len(self.dofs):
-            raise ValueError(f"dofs must not repeat a DOF, got {self.dofs}")
-        if math.fsum(c * c for c in self.axis) < 1e-12:
-            raise ValueError("axis must be a non-zero vector")
-        return self
+    @field_validator("dofs")
+    @classmethod
+    def _unique(cls, v: list[DofName]) -> list[DofName]:
+        if len(set(v)) != len(v):
+            raise ValueError(f"must not repeat a DOF, got {v}")
+        return v
+
+    @field_validator("axis")
+    @classmethod
+    def _nonzero(cls, v: list[float]) -> list[float]:
+        if math.fsum(c * c for c in v) < 1e-12:
+            raise ValueError(f"must be a non-zero vector, got {v}")
+        return v
 
 
 class RobotFile(_Strict):
@@ -225,6 +233,8 @@ def _describe(err: Mapping[str, Any]) -> str:
         got = ctx.get("actual_length")
         bound = "at least" if kind == "too_short" else "at most"
         return f"wrong length: expected {bound} {n} values, got {got}"
+    if kind == "value_error":  # our own validators' messages say what they got
+        return msg.removeprefix("Value error, ")
     given = err.get("input")
     if given is not None and not isinstance(given, (dict, list)):
         return f"{msg} (got {given!r})"

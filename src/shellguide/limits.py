@@ -17,6 +17,7 @@ box, i.e. it decelerates as fast as the acceleration limit allows, and the joint
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -69,8 +70,7 @@ class VelocityLimit(Limit):
     def __init__(self, v_max: NDArray[np.float64]) -> None:
         super().__init__(len(v_max))
         self.v_max = np.asarray(v_max, dtype=np.float64)
-        if not np.all(self.v_max > 0) or not np.all(np.isfinite(self.v_max)):
-            raise ValueError("v_max must be finite and positive for every joint")
+        _check_positive("v_max", self.v_max)
         np.negative(self.v_max, out=self.lower)
         self.upper[:] = self.v_max
 
@@ -89,8 +89,7 @@ class AccelerationLimit(Limit):
     def __init__(self, a_max: NDArray[np.float64]) -> None:
         super().__init__(len(a_max))
         self.a_max = np.asarray(a_max, dtype=np.float64)
-        if not np.all(self.a_max > 0) or not np.all(np.isfinite(self.a_max)):
-            raise ValueError("a_max must be finite and positive for every joint")
+        _check_positive("a_max", self.a_max)
         self._signed_step = np.zeros((2, len(a_max)))  # [-a_max dt; a_max dt]
         self._dt: float | None = None
 
@@ -211,8 +210,6 @@ class LimitSet:
             raise ValueError("at least one limit is needed")
         self.limits = limits
         nv = len(limits[0].lower)
-        self.lower = np.zeros(nv)
-        self.upper = np.zeros(nv)
         self.conflicts: dict[str, NDArray[np.intp]] = {}
         # [lower; upper] as one array (lower/upper are views of it), and work arrays: a tick
         # allocates nothing here when no limit conflicts.
@@ -300,3 +297,13 @@ def _bound_label(limit: str, side: str) -> str:
     if label is None:
         label = _BOUND_LABELS[(limit, side)] = f"{limit}_{side}"
     return label
+
+
+def _check_positive(name: str, values: NDArray[np.float64]) -> None:
+    """ValueError naming the joints whose limit is not a finite positive number."""
+    bad = [j for j, v in enumerate(values.tolist()) if not (math.isfinite(v) and v > 0)]
+    if bad:
+        raise ValueError(
+            f"{name} must be finite and > 0 for every joint; joints {bad} have "
+            f"{[float(values[j]) for j in bad]}"
+        )

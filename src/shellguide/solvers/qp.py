@@ -269,7 +269,7 @@ def box_constraints_with_equalities(
 
 #: Settings that make qpsolvers back-ends accurate on joint velocities of a few rad/s.
 _TIGHT: dict[str, dict[str, Any]] = {
-    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 20000},
+    "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 20000},
     "proxqp": {
         "eps_abs": 1e-10,
         "eps_rel": 0.0,
