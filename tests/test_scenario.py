@@ -147,3 +147,25 @@ def test_robot_file_errors_name_the_robot_file(tmp_path: Path, write_scenario) -
     err = _error(write_scenario, scenario_dict(robot=str(robot)))
     assert err.file == str(robot)
     assert err.problems[0][0] == "joints[0].velocity_limt"
+
+
+def test_controller_errors_name_where_the_field_was_set(tmp_path) -> None:
+    from tests.sim.conftest import scenario_dict, scenario_writer
+
+    from shellguide.errors import ConfigError
+    from shellguide.scenario import load_scenario
+
+    write = scenario_writer(tmp_path)
+    data = scenario_dict(controller={"backend": "no_such_solver"})
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(write(data))
+    assert exc.value.problems[0][0] == "controller.backend"
+    data = scenario_dict()
+    data["methods"][0]["controller"]["damping"] = -1.0
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(write(data))
+    assert exc.value.problems[0][0].startswith("methods[0].controller")
+    data = scenario_dict(controller={"posture_weight": 0.1})
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(write(data))  # dls and others have no posture term
+    assert exc.value.problems[0][0] == "controller.posture_weight"

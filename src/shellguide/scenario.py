@@ -369,12 +369,18 @@ def _controller_configs(
             for s, (w_t, w_r) in weights.items()
         }
 
+    valid_fields = {f.name for f in fields(ControllerConfig)}
+
+    def field_of(message: str) -> list[str]:
+        """ControllerConfig's messages start with the field they are about."""
+        first = message.split(" ", 1)[0].rstrip(":").split("[", 1)[0]
+        return [first] if first in valid_fields else []
+
     try:
         ControllerConfig(**{**base, "weights": resolved(base.get("weights", {}))})
     except ValueError as exc:
-        raise _problem(file, ["controller"], str(exc)) from None
+        raise _problem(file, ["controller", *field_of(str(exc))], str(exc)) from None
     configs: dict[str, ControllerConfig] = {}
-    valid_fields = {f.name for f in fields(ControllerConfig)}
     for i, m in enumerate(spec.methods):
         over = m.controller.overrides()
         assert set(over) <= valid_fields
@@ -395,7 +401,13 @@ def _controller_configs(
         try:
             cfg = ControllerConfig(**merged)
         except ValueError as exc:
-            raise _problem(file, ["methods", i, "controller"], str(exc)) from None
+            field = field_of(str(exc))
+            where: list[str | int] = (
+                ["methods", i, "controller", *field]
+                if not field or field[0] in over
+                else ["controller", *field]
+            )
+            raise _problem(file, where, str(exc)) from None
         ref = cfg.posture_reference
         if ref is not None and len(ref) != robot.nq:
             raise _problem(
@@ -410,7 +422,9 @@ def _controller_configs(
             if cfg.backend not in available_backends():
                 raise _problem(
                     file,
-                    ["methods", i, "controller", "backend"],
+                    ["methods", i, "controller", "backend"]
+                    if "backend" in over
+                    else ["controller", "backend"],
                     f"QP back-end {cfg.backend!r} is not installed; available: "
                     f"{available_backends()}",
                 )
