@@ -80,4 +80,6 @@ def test_files_agree_with_the_library(tmp_path: Path, write_scenario) -> None:
         assert (where / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "max psi" in format_table(sc.name, summary)
     assert timeseries_csv(sc, results["qp"]).count("\n") == sc.n_ticks + 1
-    assert oct(os.stat(where / "summary.json").st_mode & 0o777) != oct(0o600)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert os.stat(where / "summary.json").st_mode & 0o777 == 0o666 & ~mask  # not mkstemp's 0o600
