@@ -309,7 +309,8 @@ class Controller:
         self._solver_label = f"qp/{cfg.backend}" if cfg.solver == "qp" else cfg.solver
         self.qdot_prev = np.zeros(nv)
         self._buffer = np.zeros(nv)
-        self._readings: dict[str, Array | None] = {}
+        # Sanitised readings as Python floats (what ShellTask.update reads), None: no demand.
+        self._readings: dict[str, list[float] | None] = {}
         self._clock = 0.0
         self._last_fresh: dict[str, float] = {}
         # Per-tick constants, built once: flag texts, active-task tuples by activity pattern.
@@ -686,7 +687,8 @@ class Controller:
                         break
             if clamped:
                 flags.append(texts["reading_clamped"])
-            store[name] = r
+                values = r.tolist()
+            store[name] = values
         self._last_fresh.update(fresh)
         if timeout is not None and all(v is None for v in self._readings.values()):
             newest = max(self._last_fresh.values(), default=-math.inf)

@@ -167,14 +167,17 @@ class ShellTask:
         self.translation.active = False
         self.rotation.active = False
 
-    def update(self, J_local: NDArray[np.float64], reading: NDArray[np.float64] | None) -> None:
-        """Refresh both terms from the shell Jacobian (link frame) and a sanitised reading."""
+    def update(
+        self, J_local: NDArray[np.float64], reading: NDArray[np.float64] | list[float] | None
+    ) -> None:
+        """Refresh both terms from the shell Jacobian (link frame) and a sanitised reading
+        (an array, or already a list of Python floats as the controller hands it over)."""
         s = self.shell
         if reading is None:
             self.deactivate()
             return
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
-        values = reading.tolist()
+        values = reading if isinstance(reading, list) else reading.tolist()
         if self._t_index:
             self._refresh(
                 self.translation,
