@@ -213,19 +213,8 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
     default_points = {
         link_names[i]: np.array([rows[i].a / 2.0, 0.0, rows[i].b / 2.0]) for i in range(n)
     }
-    shells = _resolve_shells(model, spec.shells, link_names, joint_names, default_points, file)
-    return Robot(
-        spec.name,
-        model,
-        tuple(joint_names),
-        tuple(link_names),
-        vel,
-        acc,
-        lo,
-        hi,
-        shells,
-        dh=rows,
-        source=None if file is None else Path(file),
+    return _assemble(
+        spec, model, joint_names, link_names, (vel, acc, lo, hi), default_points, file, dh=rows
     )
 
 
@@ -262,6 +251,23 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
             default_points[link] = np.asarray(tip, dtype=float) / 2.0
         else:
             default_points[link] = np.zeros(3)
+    return _assemble(
+        spec, model, joint_names, link_names, (vel, acc, lo, hi), default_points, file, urdf=urdf
+    )
+
+
+def _assemble(
+    spec: RobotFile,
+    model: pin.Model,
+    joint_names: Sequence[str],
+    link_names: Sequence[str],
+    limits: tuple[Any, Any, Any, Any],
+    default_points: dict[str, NDArray[np.float64]],
+    file: str | Path | None,
+    **kinematics: Any,
+) -> Robot:
+    """Resolve the shells against the model and build the :class:`Robot` (DH or URDF)."""
+    vel, acc, lo, hi = limits
     shells = _resolve_shells(model, spec.shells, link_names, joint_names, default_points, file)
     return Robot(
         spec.name,
@@ -274,7 +280,7 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
         hi,
         shells,
         source=None if file is None else Path(file),
-        urdf=urdf,
+        **kinematics,
     )
 
 
