@@ -263,6 +263,6 @@ def test_rejected_call_leaves_the_input_clock_alone(paper_robot) -> None:
     push = np.array([0.01, 0.0, 0.0])
     with pytest.raises(ValueError):
         ctrl.step(Q0, {"link3": push, "link5": np.zeros(2)}, 0.001, now=5.0)
-    assert ctrl._last_fresh == {}
+    assert ctrl.gate.last_fresh == {}
     out = ctrl.step(Q0, {}, 0.001, now=5.0)
     assert "input_timeout" in out.info.flags

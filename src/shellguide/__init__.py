@@ -15,18 +15,28 @@ Twists are ordered [linear; angular] throughout (Pinocchio's order); see docs/co
 
 from importlib import metadata as _metadata
 
-from shellguide.controller import SOLVERS, Controller, ControllerConfig, StepInfo, StepResult
-from shellguide.errors import ConfigError, ShellguideError, SingularMatrixError
+from shellguide.control import SOLVERS, Controller, ControllerConfig, StepInfo, StepResult
+from shellguide.diagnostics import ActiveBound, Flag
+from shellguide.errors import (
+    BackendNotInstalledError,
+    ConfigError,
+    FieldError,
+    ShellguideError,
+    SingularMatrixError,
+    UnknownShellError,
+)
 from shellguide.kinematics import (
+    RobotState,
     ShellKinematics,
     selected_reduced_jacobian,
     shell_jacobian,
     split_rotation_translation,
 )
-from shellguide.limits import AccelerationLimit, LimitSet, PositionLimit, VelocityLimit
+from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
 from shellguide.robot import Robot, load_robot, robot_from_config
 from shellguide.shells import Shell, reduction_matrix, selection_matrix
-from shellguide.tasks import PostureTask, ShellTask, TaskTerm
+from shellguide.solvers.backends import QPBackend, QPResult, available_backends
+from shellguide.tasks import PostureTask, ShellTask, Task, TaskTerm, TickContext
 
 try:  # one source of truth: the installed distribution's metadata (pyproject.toml)
     __version__ = _metadata.version("shellguide")
@@ -36,13 +46,21 @@ except _metadata.PackageNotFoundError:  # running from a source tree that is not
 __all__ = [
     "SOLVERS",
     "AccelerationLimit",
+    "ActiveBound",
+    "BackendNotInstalledError",
     "ConfigError",
     "Controller",
     "ControllerConfig",
+    "FieldError",
+    "Flag",
+    "Limit",
     "LimitSet",
     "PositionLimit",
     "PostureTask",
+    "QPBackend",
+    "QPResult",
     "Robot",
+    "RobotState",
     "Shell",
     "ShellKinematics",
     "ShellTask",
@@ -50,9 +68,13 @@ __all__ = [
     "SingularMatrixError",
     "StepInfo",
     "StepResult",
+    "Task",
     "TaskTerm",
+    "TickContext",
+    "UnknownShellError",
     "VelocityLimit",
     "__version__",
+    "available_backends",
     "load_robot",
     "reduction_matrix",
     "robot_from_config",

@@ -6,10 +6,12 @@ Two kinds of errors exist:
   file, the field path inside it and what would be valid. The command line prints it and
   exits with status 2.
 * :class:`ValueError` -- a programming error at a library call (wrong array shape, unknown
-  shell name, ``dt <= 0``). The message names the argument and what is valid.
+  shell name, ``dt <= 0``). The message names the argument and what is valid. Two specific
+  subclasses: :class:`UnknownShellError` (a shell name the robot does not have) and
+  :class:`BackendNotInstalledError` (a QP back-end that is not installed).
 
 The controller itself never raises for numerical reasons: it falls back and says so in its
-diagnostics (see :class:`shellguide.controller.StepInfo`).
+diagnostics (see :class:`shellguide.control.StepInfo`).
 """
 
 from __future__ import annotations
@@ -48,10 +50,72 @@ class ConfigError(ShellguideError, ValueError):
         self, file: str | Path | None, problems: Sequence[tuple[Sequence[str | int], str]]
     ) -> None:
         self.file = None if file is None else str(file)
+        #: The problems with their paths as sequences (``problems`` has them formatted).
+        self.locations = [(tuple(p), msg) for p, msg in problems]
         self.problems = [(format_field_path(p), msg) for p, msg in problems]
         where = self.file if self.file is not None else "<config>"
         lines = [f"{where}: {field}: {msg}" for field, msg in self.problems]
         super().__init__("\n".join(lines))
+
+
+class UnknownShellError(ShellguideError, ValueError):
+    """A shell name the robot does not have (the message lists the valid ones).
+
+    Attributes
+    ----------
+    shell
+        The name that was given.
+    valid
+        The robot's shell names.
+    """
+
+    def __init__(self, shell: object, valid: Iterable[str], where: str | None = None) -> None:
+        self.shell = shell
+        self.valid = sorted(valid)
+        prefix = f"{where}: " if where else ""
+        super().__init__(prefix + unknown_shell_message(shell, self.valid))
+
+
+def unknown_shell_message(shell: object, valid: Iterable[str]) -> str:
+    """The one wording of an unknown shell, for exceptions and configuration errors alike."""
+    return f"unknown shell {shell!r}; this robot's shells are {sorted(valid)}"
+
+
+def check_shell(name: object, valid: Iterable[str], where: str | None = None) -> None:
+    """Raise :class:`UnknownShellError` unless ``name`` is one of ``valid``.
+
+    ``where`` (an argument or field name such as ``"readings"``) prefixes the message.
+    """
+    names = valid if isinstance(valid, (dict, set, frozenset)) else set(valid)
+    if name not in names:
+        raise UnknownShellError(name, names, where)
+
+
+class FieldError(ShellguideError, ValueError):
+    """A parameter (for example a :class:`~shellguide.control.ControllerConfig` field) is
+    invalid; ``path`` locates it (``("weights", "link3")``) for configuration files.
+
+    Attributes
+    ----------
+    path
+        Field path, outermost first.
+    """
+
+    def __init__(self, path: Sequence[str | int], message: str) -> None:
+        self.path = tuple(path)
+        super().__init__(message)
+
+
+class BackendNotInstalledError(FieldError):
+    """A QP back-end was asked for by name but is not installed (the message lists those
+    that are); a :class:`FieldError` on ``backend``, so a ``ValueError``."""
+
+    def __init__(self, name: object, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = sorted(available)
+        super().__init__(
+            ("backend",), f"QP back-end {name!r} is not installed; available: {self.available}"
+        )
 
 
 class SingularMatrixError(ShellguideError, ValueError):

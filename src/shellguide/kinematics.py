@@ -15,6 +15,7 @@ from shellguide.robot import Robot
 from shellguide.shells import DOF_ROWS, Shell
 
 __all__ = [
+    "RobotState",
     "ShellKinematics",
     "selected_reduced_jacobian",
     "shell_jacobian",
@@ -39,11 +40,42 @@ def shell_jacobian(
         space, the frame S of eq. 21 selects from). ``"world"``: the same twist expressed in
         world axes (Pinocchio's LOCAL_WORLD_ALIGNED).
     """
-    if frame not in _FRAMES:
-        raise ValueError(f"frame must be 'link' or 'world', got {frame!r}")
-    s = robot.shell(shell) if isinstance(shell, str) else shell
-    pin.computeJointJacobians(robot.model, robot.data, np.asarray(q, dtype=np.float64))
-    return np.asarray(pin.getFrameJacobian(robot.model, robot.data, s.frame_id, _FRAMES[frame]))
+    state = RobotState(robot)
+    state.update(q)
+    return state.shell_jacobian(shell, frame).copy()
+
+
+class RobotState:
+    """A configuration ``q`` with its own Pinocchio data (mink's ``Configuration`` idea).
+
+    Nothing in shellguide updates ``robot.data``: each user of kinematics (the controller, the
+    simulated hand, the runner) owns a state and says when it is updated.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.q = robot.neutral()
+
+    def update(self, q: NDArray[np.float64]) -> None:
+        """Forward kinematics and joint Jacobians at ``q``."""
+        self.q[:] = q
+        pin.computeJointJacobians(self.model, self.data, self.q)
+        pin.updateFramePlacements(self.model, self.data)
+
+    def frame_pose(self, frame_id: int) -> pin.SE3:
+        """World pose of a frame at the last :meth:`update` (a reference into the data)."""
+        return self.data.oMf[frame_id]
+
+    def shell_jacobian(
+        self, shell: Shell | str, frame: Literal["link", "world"] = "link"
+    ) -> NDArray[np.float64]:
+        """Eq. 20 at the last :meth:`update` (a view into the data: copy to keep it)."""
+        if frame not in _FRAMES:
+            raise ValueError(f"frame must be 'link' or 'world', got {frame!r}")
+        s = self.robot.shell(shell) if isinstance(shell, str) else shell
+        return np.asarray(pin.getFrameJacobian(self.model, self.data, s.frame_id, _FRAMES[frame]))
 
 
 def selected_reduced_jacobian(J: NDArray[np.float64], shell: Shell) -> NDArray[np.float64]:

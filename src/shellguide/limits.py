@@ -272,9 +272,9 @@ class LimitSet:
             np.copyto(self.lower, current_lower)
             np.copyto(self.upper, current_upper)
 
-    def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str]]:
-        """``(joint index, "<limit>_lower|upper")`` for every bound that ``qdot`` touches."""
-        out: list[tuple[int, str]] = []
+    def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str, str]]:
+        """``(joint index, limit name, "lower"|"upper")`` for every bound ``qdot`` touches."""
+        out: list[tuple[int, str, str]] = []
         # Python floats: a few joints, where NumPy's per-call cost dominates.
         lower, upper = self.lower.tolist(), self.upper.tolist()
         for j, x in enumerate(qdot.tolist()):
@@ -282,21 +282,10 @@ class LimitSet:
                 continue
             for lim in self.limits:
                 if abs(x - float(lim.upper[j])) <= tol:
-                    out.append((j, _bound_label(lim.name, "upper")))
+                    out.append((j, lim.name, "upper"))
                 elif abs(x - float(lim.lower[j])) <= tol:
-                    out.append((j, _bound_label(lim.name, "lower")))
+                    out.append((j, lim.name, "lower"))
         return out
-
-
-_BOUND_LABELS: dict[tuple[str, str], str] = {}
-
-
-def _bound_label(limit: str, side: str) -> str:
-    """``"<limit>_<side>"``, built once per pair (no string formatting per tick)."""
-    label = _BOUND_LABELS.get((limit, side))
-    if label is None:
-        label = _BOUND_LABELS[(limit, side)] = f"{limit}_{side}"
-    return label
 
 
 def _check_positive(name: str, values: NDArray[np.float64]) -> None:

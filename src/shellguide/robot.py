@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from shellguide.config import RobotFile, ShellSpec, load_yaml, validate_file
 from shellguide.dh import DHParameters, build_dh_model
-from shellguide.errors import ConfigError
+from shellguide.errors import ConfigError, UnknownShellError
 from shellguide.shells import Shell
 
 __all__ = ["Robot", "load_robot", "robot_from_config"]
@@ -77,13 +77,12 @@ class Robot:
         return np.asarray(pin.neutral(self.model), dtype=np.float64)
 
     def shell(self, name: str) -> Shell:
-        """The shell called ``name``; ``ValueError`` naming the valid ones otherwise."""
+        """The shell called ``name``; :class:`~shellguide.errors.UnknownShellError` (a
+        ``ValueError``) naming the valid ones otherwise."""
         try:
             return self.shells[name]
         except KeyError:
-            raise ValueError(
-                f"unknown shell {name!r}; this robot's shells are {sorted(self.shells)}"
-            ) from None
+            raise UnknownShellError(name, self.shells) from None
 
     def frame_id(self, name: str) -> int:
         """Pinocchio frame id of a link, shell (``<shell>_shell``) or ``flange`` frame."""
@@ -94,8 +93,9 @@ class Robot:
     def frame_pose(self, q: NDArray[np.float64], name: str) -> pin.SE3:
         """World pose of frame ``name`` at configuration ``q``."""
         fid = self.frame_id(name)
-        pin.framesForwardKinematics(self.model, self.data, q)
-        return self.data.oMf[fid].copy()
+        data = self.model.createData()  # its own data: robot.data is never updated behind it
+        pin.framesForwardKinematics(self.model, data, q)
+        return data.oMf[fid].copy()
 
     @property
     def has_position_limits(self) -> bool:

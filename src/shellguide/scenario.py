@@ -15,16 +15,15 @@ from __future__ import annotations
 
 import hashlib
 import math
-import re
 import typing
-from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from shellguide.config import (
     FiniteNumber,
@@ -36,12 +35,11 @@ from shellguide.config import (
     load_yaml,
     validate_file,
 )
-from shellguide.controller import SOLVERS, ControllerConfig
-from shellguide.errors import ConfigError
+from shellguide.control import ControllerConfig
+from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.robot import Robot, robot_from_config
 
 __all__ = [
-    "ControllerSpec",
     "MethodSpec",
     "PsiSpec",
     "Scenario",
@@ -101,65 +99,12 @@ class ShellInputSpec(_Strict):
         return self
 
 
-class TaskWeights(_Strict):
-    """QP weights of a shell's two task terms (eqs. 24-26); ``None``: the robot file's."""
-
-    translation: NonNegativeNumber | None = None
-    rotation: NonNegativeNumber | None = None
-
-
-class ControllerSpec(_Strict):
-    """Controller parameters; ``None`` keeps :class:`~shellguide.ControllerConfig`'s default."""
-
-    solver: str | None = None
-    backend: str | None = None
-    damping: NonNegativeNumber | None = None
-    weights: dict[str, TaskWeights] | None = None
-    direct_rotations: bool | None = None
-    direct_rotation_gain: PositiveNumber | None = None
-    split_rotation_translation: bool | None = None
-    limiter: Literal["clip", "scale"] | None = None
-    fallback: str | None = None
-    sigma0: PositiveNumber | None = None
-    svd_tolerance: NonNegativeNumber | None = None
-    gamma_max: PositiveNumber | None = None
-    position_limit_gain: PositiveNumber | None = None
-    position_limit_return: bool | None = None
-    posture_weight: NonNegativeNumber | None = None
-    posture_gain: PositiveNumber | None = None
-    posture_reference: list[FiniteNumber] | None = None
-    time_budget: PositiveNumber | None = None
-    input_timeout: PositiveNumber | None = None
-    bound_tolerance: NonNegativeNumber | None = None
-
-    @field_validator("solver")
-    @classmethod
-    def _known_solver(cls, v: str | None) -> str | None:
-        if v is not None and v not in SOLVERS:
-            raise ValueError(f"unknown solver {v!r}; valid solvers are {list(SOLVERS)}")
-        return v
-
-    def overrides(self) -> dict[str, Any]:
-        """The fields that were given, in :class:`ControllerConfig`'s terms."""
-        out: dict[str, Any] = {}
-        for name in type(self).model_fields:
-            value = getattr(self, name)
-            if value is None:
-                continue
-            if name == "weights":
-                value = {s: (w.translation, w.rotation) for s, w in value.items()}  # None: robot
-            elif name == "posture_reference":
-                value = tuple(value)
-            out[name] = value
-        return out
-
-
 class MethodSpec(_Strict):
     """One method to compare: a name (used in tables, file names and plots) and overrides."""
 
     name: str = Field(pattern=r"^[A-Za-z0-9_.+-]+$")
     label: str | None = None
-    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    controller: dict[str, Any] = Field(default_factory=dict)
 
 
 class PsiSpec(_Strict):
@@ -195,7 +140,7 @@ class ScenarioFile(_Strict):
     dt: PositiveNumber
     duration: PositiveNumber
     inputs: list[ShellInputSpec] = Field(min_length=1)
-    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    controller: dict[str, Any] = Field(default_factory=dict)
     methods: list[MethodSpec] = Field(min_length=1)
     psi: PsiSpec = Field(default_factory=PsiSpec)
 
@@ -299,24 +244,13 @@ def _validate(data: Any, file: Path) -> ScenarioFile:
     try:
         return validate_file(ScenarioFile, data, file)
     except ConfigError as exc:
-        problems: list[tuple[list[str | int], str]] = []
-        for field, msg in exc.problems:
-            if msg.startswith("unknown key"):
-                loc = _parse_path(field)
+        problems: list[tuple[Sequence[str | int], str]] = []
+        for loc, msg in exc.locations:
+            if msg.startswith("unknown key") and loc:
                 keys = _valid_keys(loc)
                 msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
-            problems.append((_parse_path(field), msg))
+            problems.append((loc, msg))
         raise ConfigError(file, problems) from None
-
-
-def _parse_path(field: str) -> list[str | int]:
-    """Inverse of :func:`shellguide.errors.format_field_path`."""
-    if field == "<top level>":
-        return []
-    out: list[str | int] = []
-    for name, index in re.findall(r"([^.\[\]]+)|\[(\d+)\]", field):
-        out.append(int(index) if index else name)
-    return out
 
 
 def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
@@ -336,9 +270,7 @@ def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
     shells = list(robot_spec.shells)
     for name, override in spec.shells.items():
         if name not in valid:
-            raise _problem(
-                file, ["shells", name], f"unknown shell {name!r}; the robot's shells are {valid}"
-            )
+            raise _problem(file, ["shells", name], unknown_shell_message(name, valid))
         changes = {k: v for k, v in override.model_dump().items() if v is not None}
         k = valid.index(name)
         shells[k] = shells[k].model_copy(update=changes)
@@ -346,89 +278,72 @@ def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
     return robot_from_config(robot_spec, file=robot_file), robot_file
 
 
+def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """A method's controller: the base, overridden field by field (``weights`` per shell and
+    part: a part a method leaves out keeps the base's)."""
+    merged = {**base, **over}
+    if isinstance(base.get("weights"), Mapping) and isinstance(over.get("weights"), Mapping):
+        weights = {s: dict(w) if isinstance(w, Mapping) else w for s, w in base["weights"].items()}
+        for shell, w in over["weights"].items():
+            old = weights.get(shell)
+            if isinstance(old, Mapping) and isinstance(w, Mapping):
+                weights[shell] = {**old, **{k: v for k, v in w.items() if v is not None}}
+            else:
+                weights[shell] = w
+        merged["weights"] = weights
+    return merged
+
+
 def _controller_configs(
     spec: ScenarioFile, robot: Robot, file: Path
 ) -> dict[str, ControllerConfig]:
+    """Each method's :class:`ControllerConfig`, validated by :meth:`ControllerConfig.from_mapping`
+    (the one schema); a problem is located where the field was set."""
     valid_shells = list(robot.shells)
-    base = spec.controller.overrides()
-    for shell in base.get("weights", {}):
-        if shell not in valid_shells:
-            raise _problem(
-                file,
-                ["controller", "weights", shell],
-                f"unknown shell {shell!r}; the robot's shells are {valid_shells}",
-            )
 
-    def resolved(weights: dict[str, tuple[float | None, float | None]]) -> dict[str, Any]:
-        # a part left out keeps the robot file's weight for that shell
-        return {
-            s: (
-                robot.shell(s).weight_translation if w_t is None else w_t,
-                robot.shell(s).weight_rotation if w_r is None else w_r,
-            )
-            for s, (w_t, w_r) in weights.items()
-        }
+    def check_shells(raw: Mapping[str, Any], where: list[str | int]) -> None:
+        weights = raw.get("weights")
+        for shell in weights if isinstance(weights, Mapping) else ():
+            if shell not in valid_shells:
+                msg = unknown_shell_message(shell, valid_shells)
+                raise _problem(file, [*where, "weights", shell], msg)
 
-    valid_fields = {f.name for f in fields(ControllerConfig)}
-
-    def field_of(message: str) -> list[str]:
-        """ControllerConfig's messages start with the field they are about."""
-        first = message.split(" ", 1)[0].rstrip(":").split("[", 1)[0]
-        return [first] if first in valid_fields else []
-
+    base = spec.controller
+    check_shells(base, ["controller"])
     try:
-        ControllerConfig(**{**base, "weights": resolved(base.get("weights", {}))})
-    except ValueError as exc:
-        raise _problem(file, ["controller", *field_of(str(exc))], str(exc)) from None
+        ControllerConfig.from_mapping(base)
+    except FieldError as exc:
+        if exc.path[:1] != ("posture_weight",):  # posture needs the method's solver
+            raise _problem(file, ["controller", *exc.path], str(exc)) from None
     configs: dict[str, ControllerConfig] = {}
     for i, m in enumerate(spec.methods):
-        over = m.controller.overrides()
-        assert set(over) <= valid_fields
-        for shell in over.get("weights", {}):
-            if shell not in valid_shells:
-                raise _problem(
-                    file,
-                    ["methods", i, "controller", "weights", shell],
-                    f"unknown shell {shell!r}; the robot's shells are {valid_shells}",
-                )
-        merged = dict(base)
-        weights = dict(base.get("weights", {}))
-        for shell, (w_t, w_r) in over.pop("weights", {}).items():
-            old = weights.get(shell, (None, None))
-            weights[shell] = (old[0] if w_t is None else w_t, old[1] if w_r is None else w_r)
-        merged["weights"] = resolved(weights)
-        merged.update(over)
+        over = m.controller
+        here: list[str | int] = ["methods", i, "controller"]
+        check_shells(over, here)
         try:
-            cfg = ControllerConfig(**merged)
-        except ValueError as exc:
-            field = field_of(str(exc))
-            where: list[str | int] = (
-                ["methods", i, "controller", *field]
-                if not field or field[0] in over
-                else ["controller", *field]
-            )
-            raise _problem(file, where, str(exc)) from None
+            cfg = ControllerConfig.from_mapping(_merge(base, over))
+        except FieldError as exc:
+            key = exc.path[0] if exc.path else None
+            set_here = key in over or key not in base
+            where = here if set_here else ["controller"]
+            raise _problem(file, [*where, *exc.path], str(exc)) from None
         ref = cfg.posture_reference
         if ref is not None and len(ref) != robot.nq:
             raise _problem(
                 file,
-                ["methods", i, "controller", "posture_reference"],
+                [*here, "posture_reference"] if "posture_reference" in over
+                else ["controller", "posture_reference"],
                 f"needs {robot.nq} joint angles (one per joint "
                 f"{list(robot.joint_names)}), got {len(ref)}",
             )
-        if cfg.solver == "qp":
-            from shellguide.solvers.qp import available_backends
-
-            if cfg.backend not in available_backends():
-                raise _problem(
-                    file,
-                    ["methods", i, "controller", "backend"]
-                    if "backend" in over
-                    else ["controller", "backend"],
-                    f"QP back-end {cfg.backend!r} is not installed; available: "
-                    f"{available_backends()}",
-                )
-        configs[m.name] = cfg
+        resolved = {  # a part left out keeps the robot file's weight for that shell
+            s: (
+                robot.shell(s).weight_translation if w_t is None else w_t,
+                robot.shell(s).weight_rotation if w_r is None else w_r,
+            )
+            for s, (w_t, w_r) in cfg.weights.items()
+        }
+        configs[m.name] = replace(cfg, weights=resolved)
     return configs
 
 
@@ -465,18 +380,10 @@ def load_scenario(path: str | Path) -> Scenario:
     valid_shells = list(robot.shells)
     for i, inp in enumerate(spec.inputs):
         if inp.shell not in valid_shells:
-            raise _problem(
-                file,
-                ["inputs", i, "shell"],
-                f"unknown shell {inp.shell!r}; the robot's shells are {valid_shells}",
-            )
+            raise _problem(file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells))
     psi_shell = spec.psi.shell if spec.psi.shell is not None else spec.inputs[0].shell
     if psi_shell not in valid_shells:
-        raise _problem(
-            file,
-            ["psi", "shell"],
-            f"unknown shell {psi_shell!r}; the robot's shells are {valid_shells}",
-        )
+        raise _problem(file, ["psi", "shell"], unknown_shell_message(psi_shell, valid_shells))
     if psi_shell not in [i.shell for i in spec.inputs]:
         raise _problem(
             file,

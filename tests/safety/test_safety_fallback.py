@@ -24,7 +24,8 @@ from safety_support import (
 )
 
 import shellguide as sg
-from shellguide.solvers.qp import QPBackend, available_backends
+from shellguide.solvers import backends
+from shellguide.solvers.backends import QPBackend, QPResult, available_backends
 
 
 class FakeBackend(QPBackend):
@@ -37,8 +38,12 @@ class FakeBackend(QPBackend):
         self.nv = nv
         self.calls = 0
 
-    def solve(self, H: Any, g: Any, lb: Any, ub: Any, x0: Any) -> tuple[Any, str]:
+    def solve(self, H: Any, g: Any, lb: Any, ub: Any, x0: Any) -> Any:
         self.calls += 1
+        answer = self._answer(lb, ub)
+        return answer if self.mode == "bad_tuple" else QPResult(*answer)
+
+    def _answer(self, lb: Any, ub: Any) -> Any:
         mode, nv = self.mode, self.nv
         if mode == "raises":
             raise RuntimeError("solver crashed")
@@ -67,7 +72,7 @@ class FakeBackend(QPBackend):
         if mode == "none_status":
             return None, "fake gave up"
         if mode == "bad_tuple":
-            return None  # not even a (x, status) pair
+            return None  # not even a QPResult
         if mode == "slow":
             time.sleep(0.003)
             return np.clip(np.zeros(nv), lb, ub), "solved"
@@ -108,10 +113,8 @@ def _fallback_reference(
 @pytest.mark.parametrize("mode", FAILURES)
 def test_failing_backend_gives_the_flagged_fallback(mode: str) -> None:
     robot = robot_variant("paper")
-    ctrl = sg.Controller(robot, solver="qp")
     fake = FakeBackend(mode, robot.nv)
-    assert ctrl.qp is not None
-    ctrl.qp.backend = fake
+    ctrl = sg.Controller(robot, solver="qp", backend=fake)
     prev = np.array([0.5, -0.2, 0.0, 1.0, -1.0])
     ctrl.reset(qdot=prev)
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
@@ -119,7 +122,7 @@ def test_failing_backend_gives_the_flagged_fallback(mode: str) -> None:
     assert out.info.fallback
     assert out.info.fallback_reason
     assert out.info.solver == "dls"
-    assert out.info.requested == "qp/daqp"
+    assert out.info.requested == "qp/fake"
     assert_command_safe(robot, out, prev, 0.001, Q_PUSH)
     np.testing.assert_allclose(
         out.qdot, _fallback_reference(robot, prev, Q_PUSH, R_PUSH, 0.001), atol=1e-12
@@ -128,9 +131,7 @@ def test_failing_backend_gives_the_flagged_fallback(mode: str) -> None:
 
 def test_solution_within_tolerance_is_accepted_and_clipped() -> None:
     robot = robot_variant("paper")
-    ctrl = sg.Controller(robot, solver="qp")
-    assert ctrl.qp is not None
-    ctrl.qp.backend = FakeBackend("slightly_out", robot.nv)
+    ctrl = sg.Controller(robot, solver="qp", backend=FakeBackend("slightly_out", robot.nv))
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert not out.info.fallback
     assert_command_safe(robot, out, np.zeros(robot.nv), 0.001, Q_PUSH)
@@ -139,9 +140,7 @@ def test_solution_within_tolerance_is_accepted_and_clipped() -> None:
 
 def test_time_budget_overrun_gives_the_flagged_fallback() -> None:
     robot = robot_variant("paper")
-    ctrl = sg.Controller(robot, solver="qp", time_budget=1e-3)
-    assert ctrl.qp is not None
-    ctrl.qp.backend = FakeBackend("slow", robot.nv)
+    ctrl = sg.Controller(robot, solver="qp", time_budget=1e-3, backend=FakeBackend("slow", robot.nv))
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert out.info.fallback
     assert "time budget" in (out.info.fallback_reason or "")
@@ -168,22 +167,25 @@ def test_missing_backend_is_a_value_error_at_construction(backend: str) -> None:
 
 
 def test_uninstalled_qpsolvers_backend_is_a_value_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A back-end qpsolvers knows but that is not installed here (simulated by hiding osqp)."""
+    """A back-end that is not installed here (simulated by hiding osqp from the probes and
+    from qpsolvers): the specific error, still a ValueError."""
     import qpsolvers
 
     monkeypatch.setattr(
         qpsolvers, "available_solvers", [s for s in qpsolvers.available_solvers if s != "osqp"]
     )
-    with pytest.raises(ValueError, match=r"'osqp' is not installed"):
+    monkeypatch.setattr(backends, "_qpsolvers_names", None)
+    real = backends._installed
+    monkeypatch.setattr(backends, "_installed", lambda module: module != "osqp" and real(module))
+    with pytest.raises(sg.BackendNotInstalledError, match=r"'osqp' is not installed"):
         sg.Controller(robot_variant("paper"), solver="qp", backend="osqp")
+    assert "osqp" not in available_backends()
 
 
 def test_failing_fallback_gives_rest(monkeypatch: pytest.MonkeyPatch) -> None:
     """Both the requested solver and the fallback fail: the command closest to rest."""
     robot = robot_variant("paper")
-    ctrl = sg.Controller(robot, solver="qp")
-    assert ctrl.qp is not None
-    ctrl.qp.backend = FakeBackend("raises", robot.nv)
+    ctrl = sg.Controller(robot, solver="qp", backend=FakeBackend("raises", robot.nv))
 
     def broken(*args: Any, **kwargs: Any) -> None:
         raise np.linalg.LinAlgError("SVD did not converge")
@@ -242,9 +244,7 @@ def test_random_backend_failures_are_safe(data: st.DataObject) -> None:
     dt = data.draw(dts, label="dt")
     prev = data.draw(previous_commands(robot), label="qdot_prev")
     mode = data.draw(st.sampled_from(FAILURES), label="mode")
-    ctrl = sg.Controller(robot, solver="qp")
-    assert ctrl.qp is not None
-    ctrl.qp.backend = FakeBackend(mode, robot.nv)
+    ctrl = sg.Controller(robot, solver="qp", backend=FakeBackend(mode, robot.nv))
     ctrl.reset(qdot=prev)
     out = ctrl.step(q, readings, dt)
     assert_command_safe(robot, out, prev, dt, q)

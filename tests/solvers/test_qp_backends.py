@@ -153,9 +153,11 @@ def test_stacked_build_equals_the_per_term_sum(rng: np.random.Generator) -> None
             term.active = (trial + k) % 3 != 0
         solver.build(stack)
         H_stack, g_stack = solver.H.copy(), solver.g.copy()
-        solver.build(list(terms))
-        np.testing.assert_allclose(H_stack, solver.H, atol=1e-12)
-        np.testing.assert_allclose(g_stack, solver.g, atol=1e-12)
+        H_ref, g_ref = 0.1 * np.eye(nv), np.zeros(nv)
+        for term in terms:
+            term.compute_qp_objective(H_ref, g_ref)
+        np.testing.assert_allclose(H_stack, H_ref, atol=1e-12)
+        np.testing.assert_allclose(g_stack, g_ref, atol=1e-12)
         assert np.array_equal(H_stack, H_stack.T)
 
 

@@ -273,7 +273,7 @@ class ClosedFormSolver:
         """
         out[:] = 0.0
         for terms in groups:
-            active = [t for t in terms if t.active and not t.qp_only]
+            active = [t for t in terms if t.active]
             if not active:
                 continue
             if self.split:

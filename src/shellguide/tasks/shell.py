@@ -1,99 +1,22 @@
-"""Tasks: the least-squares terms that the QP and the closed-form strategies share.
+"""The shell task: a shell's reading as a demanded link twist (eqs. 23-26, 28).
 
-A task term asks ``J qdot = t`` over its reacting joints with a weight ``w``. The QP adds
-``w ||J qdot - t||^2`` to its objective (:meth:`TaskTerm.compute_qp_objective`); the closed-form
-strategies solve each term on its own with ``J`` restricted to the reacting joints and sum the
-solutions (eq. 27). A shell gives two terms, its rotation and its translation (eqs. 24-26),
-because they have different units and scales.
+A shell gives two terms, its rotation and its translation (eqs. 24-26), because they have
+different units and scales.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
-from typing import overload
-
 import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.shells import Shell
+from shellguide.tasks.base import Task, TaskTerm, TickContext
 
-__all__ = ["PostureTask", "ShellTask", "TaskTerm", "TermStack"]
-
-
-class TaskTerm:
-    """One weighted least-squares term ``w ||J qdot - t||^2``.
-
-    Attributes
-    ----------
-    name
-        ``"<shell>.translation"``, ``"<shell>.rotation"`` or ``"posture"``.
-    jacobian
-        ``J`` (m x nv). Columns of joints that do not react are zero (``J R R^T``, eq. 22).
-    target
-        ``t`` (m,), the desired selected twist (eq. 23) or joint velocity.
-    weight
-        ``w >= 0``.
-    reacting
-        Velocity indices of the joints this term may move (R of eq. 22).
-    active
-        Whether the term makes a demand this tick. An inactive term is left out of both the QP
-        and the closed-form sum.
-    direct
-        The term is a joint-velocity assignment (``J`` selects joints): closed-form strategies
-        assign ``t`` instead of inverting (direct rotations, eq. 28).
-    qp_only
-        The closed-form strategies ignore this term (the posture task).
-    """
-
-    __slots__ = ("active", "direct", "jacobian", "name", "qp_only", "reacting", "target", "weight")
-
-    def __init__(
-        self,
-        name: str,
-        m: int,
-        nv: int,
-        reacting: Sequence[int] | NDArray[np.intp],
-        weight: float,
-        *,
-        direct: bool = False,
-        qp_only: bool = False,
-    ) -> None:
-        self.name = name
-        self.jacobian = np.zeros((m, nv))
-        self.target = np.zeros(m)
-        self.weight = float(weight)
-        self.reacting = np.asarray(reacting, dtype=np.intp)
-        self.active = False
-        self.direct = direct
-        self.qp_only = qp_only
-
-    def compute_error(self) -> NDArray[np.float64]:
-        """The target ``t`` (the demanded selected twist)."""
-        return self.target
-
-    def compute_jacobian(self) -> NDArray[np.float64]:
-        """The term's Jacobian ``J`` (full width, non-reacting columns zero)."""
-        return self.jacobian
-
-    def reduced_jacobian(self) -> NDArray[np.float64]:
-        """``J R`` (m x k): only the reacting joints' columns (``W`` of eq. 23)."""
-        return self.jacobian[:, self.reacting]
-
-    def compute_qp_objective(self, H: NDArray[np.float64], g: NDArray[np.float64]) -> None:
-        """Add ``w J^T J`` to ``H`` and ``-w J^T t`` to ``g`` in place (if active).
-
-        With the QP written as ``min 1/2 x^T H x + g^T x``, this is ``w ||J x - t||^2`` up to a
-        constant and a factor 2 common to every term.
-        """
-        if not self.active or self.weight == 0.0:
-            return
-        J = self.jacobian
-        H += self.weight * (J.T @ J)
-        g -= self.weight * (J.T @ self.target)
+__all__ = ["ShellTask"]
 
 
-class ShellTask:
+class ShellTask(Task):
     """The task of one shell: a translation term and a rotation term (eqs. 24-26).
 
     The reading (shell displacement from neutral, shell frame) becomes a desired link twist
@@ -127,6 +50,7 @@ class ShellTask:
         direct_rotation_gain: float | None = None,
     ) -> None:
         self.shell = shell
+        self.name = shell.name
         w_t = shell.weight_translation if weight_translation is None else weight_translation
         w_r = shell.weight_rotation if weight_rotation is None else weight_rotation
         self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
@@ -167,11 +91,15 @@ class ShellTask:
         self.translation.active = False
         self.rotation.active = False
 
-    def update(
+    def update(self, ctx: TickContext) -> None:
+        """Refresh both terms from this shell's Jacobian and sanitised reading in ``ctx``."""
+        self.update_from(ctx.jacobians[self.name], ctx.readings.get(self.name))
+
+    def update_from(
         self, J_local: NDArray[np.float64], reading: NDArray[np.float64] | list[float] | None
     ) -> None:
         """Refresh both terms from the shell Jacobian (link frame) and a sanitised reading
-        (an array, or already a list of Python floats as the controller hands it over)."""
+        (an array, or a list of Python floats as the controller hands it over)."""
         s = self.shell
         if reading is None:
             self.deactivate()
@@ -271,98 +199,3 @@ class _BlockCopy:
         if views is None or views[0] is not J_local or views[1] is not dst:
             views = self._views = (J_local, dst, J_local[self._src], dst[self._dst])
         np.copyto(views[3], views[2])
-
-
-class PostureTask(TaskTerm):
-    """Low-weight joint-space regularisation towards a reference posture (QP only).
-
-    Term ``w ||qdot - k (q_ref - q)||^2``: with a small ``w`` it uses redundancy to drift back to
-    ``q_ref`` without disturbing the shell tasks.
-    """
-
-    def __init__(self, nv: int, weight: float, gain: float, reference: NDArray[np.float64]) -> None:
-        super().__init__("posture", nv, nv, np.arange(nv), weight, qp_only=True)
-        self.jacobian[:] = np.eye(nv)
-        self.gain = float(gain)
-        self.reference = np.asarray(reference, dtype=np.float64).copy()
-
-    def update(self, q: NDArray[np.float64]) -> None:
-        """Refresh the target from the current configuration."""
-        self.active = self.weight > 0.0
-        np.subtract(self.reference, q, out=self.target)
-        self.target *= self.gain
-
-
-class TermStack(Sequence[TaskTerm]):
-    """The task terms with their Jacobians and targets stored as rows of one matrix.
-
-    On construction, each term's ``jacobian`` and ``target`` are rebound to row views of the
-    stacked ``jacobian`` (M x nv) and ``target`` (M,) (their values kept): a term updated in
-    place updates the stack, and the QP builds ``H`` and ``g`` with two matrix products instead
-    of one pair per term (:meth:`shellguide.solvers.qp.QPSolver.build`). It is a sequence of the
-    terms, so it can be passed wherever a list of terms is expected. Terms must be updated in
-    place from then on (``term.jacobian[...] = ...``), never rebound.
-
-    Attributes
-    ----------
-    jacobian, target
-        The stacked ``J`` and ``t``.
-    row_sqrt_weight
-        ``sqrt(w)`` of each row's term, 0 for inactive terms; refreshed by
-        :meth:`refresh_weights`.
-    """
-
-    def __init__(self, terms: Sequence[TaskTerm]) -> None:
-        if not terms:
-            raise ValueError("a TermStack needs at least one task term")
-        self.terms = tuple(terms)
-        nv = self.terms[0].jacobian.shape[1]
-        m = sum(t.target.shape[0] for t in self.terms)
-        self.jacobian = np.zeros((m, nv))
-        self.target = np.zeros(m)
-        self.row_sqrt_weight = np.zeros(m)
-        #: ``-sqrt(w)`` per row, and ``sqrt(w)`` as an (M x 1) column view for row scaling.
-        self.row_negative_sqrt_weight = np.zeros(m)
-        self.row_sqrt_weight_column = self.row_sqrt_weight[:, None]
-        self._ranges: list[tuple[TaskTerm, int, int]] = []
-        start = 0
-        for term in self.terms:
-            if term.jacobian.shape[1] != nv:
-                raise ValueError(
-                    f"term {term.name!r} has {term.jacobian.shape[1]} columns, expected {nv}"
-                )
-            stop = start + term.target.shape[0]
-            self.jacobian[start:stop] = term.jacobian
-            self.target[start:stop] = term.target
-            term.jacobian = self.jacobian[start:stop]
-            term.target = self.target[start:stop]
-            self._ranges.append((term, start, stop))
-            start = stop
-        self._last = [-1.0] * len(self._ranges)
-
-    def refresh_weights(self) -> NDArray[np.float64]:
-        """Fill and return ``row_sqrt_weight`` from the terms' weights and ``active`` flags."""
-        w = self.row_sqrt_weight
-        last = self._last
-        for k, (term, start, stop) in enumerate(self._ranges):
-            value = math.sqrt(term.weight) if term.active else 0.0
-            if value != last[k]:
-                w[start:stop] = value
-                self.row_negative_sqrt_weight[start:stop] = -value
-                last[k] = value
-        return w
-
-    def __len__(self) -> int:
-        return len(self.terms)
-
-    @overload
-    def __getitem__(self, index: int) -> TaskTerm: ...
-
-    @overload
-    def __getitem__(self, index: slice) -> Sequence[TaskTerm]: ...
-
-    def __getitem__(self, index: int | slice) -> TaskTerm | Sequence[TaskTerm]:
-        return self.terms[index]
-
-    def __iter__(self) -> Iterator[TaskTerm]:
-        return iter(self.terms)

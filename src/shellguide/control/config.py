@@ -1,0 +1,289 @@
+"""The controller's parameters: the one definition, its validation and its mapping form.
+
+:class:`ControllerConfig` is the only place the controller's parameters and their checks are
+defined. The scenario files' ``controller:`` blocks (and each method's overrides) are read with
+:meth:`ControllerConfig.from_mapping`, so a wrong key or value gets the same message in a file
+as in Python; every problem is a :class:`~shellguide.errors.FieldError` whose ``path`` names the
+field. Every field is documented in docs/api.md.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from shellguide.errors import FieldError
+from shellguide.solvers.closed_form import STRATEGIES
+from shellguide.solvers.limiting import LIMITERS
+
+if TYPE_CHECKING:
+    from shellguide.solvers.backends import QPBackend
+
+__all__ = ["SOLVERS", "ControllerConfig", "is_real"]
+
+#: Every value ``solver=`` accepts.
+SOLVERS: tuple[str, ...] = ("qp", *sorted(STRATEGIES))
+
+_NEVER_FAILING = sorted(set(STRATEGIES) - {"inverse", "pseudo_inverse"})
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Controller parameters (defaults as in docs/conventions.md; every field in docs/api.md).
+
+    Attributes
+    ----------
+    solver
+        ``"qp"`` or a closed-form strategy: ``inverse``, ``pseudo_inverse``, ``dls``,
+        ``jacobian_transpose``, ``svd``, ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+    backend
+        QP back-end: a name (``daqp``, ``proxqp``, ``osqp``, ``quadprog``, any qpsolvers
+        solver) or a :class:`~shellguide.solvers.backends.QPBackend` instance (it then belongs
+        to one controller: back-ends keep state between ticks).
+    damping
+        ``lambda^2``: damping of eqs. 9/19/29 and the QP's regularisation (paper: 0.1).
+    weights
+        Per-shell QP weights ``{shell: (translation, rotation)}`` overriding the robot file
+        (``None`` for a part keeps the robot file's weight).
+    direct_rotations
+        Map each shell's rotation reading to its aligned joint (eq. 28).
+    direct_rotation_gain
+        ``eta`` of eq. 28 (1/s); default: each shell's rotation gain.
+    split_rotation_translation
+        Closed form only: solve rotation and translation separately and sum (eqs. 25-27);
+        ``False`` solves the stacked ``W_i`` of eq. 23.
+    limiter
+        How closed-form outputs are brought inside the limits: ``"clip"`` per joint or
+        ``"scale"`` (direction-keeping, falls back to clipping).
+    fallback
+        Closed-form strategy used when the requested solver fails.
+    sigma0, svd_tolerance, gamma_max
+        Variable-damping threshold (eq. 29), zero threshold of eq. 17, SDLS clamp (rad/s).
+    position_limit_gain
+        Fraction of the distance to a position limit one tick may cover.
+    position_limit_return
+        Whether a joint beyond a position limit is driven back inside with no demand
+        (``True``, mink's behaviour) or only kept from going further (``False``: the robot
+        never moves by itself).
+    posture_weight, posture_gain, posture_reference
+        Optional low-weight posture task of the QP (weight 0 disables it).
+    time_budget
+        Optional QP solve budget in seconds; a slower solve is replaced by the fallback.
+    input_timeout
+        Optional: a shell whose last fresh reading is older than this (s) makes no demand;
+        when no shell has a fresh reading, the robot decelerates to rest.
+    bound_tolerance
+        A QP solution is accepted if within this of the box (rad/s), then clipped exactly.
+
+    Raises
+    ------
+    FieldError
+        (a ``ValueError``) naming the field and what would be valid;
+        :class:`~shellguide.errors.BackendNotInstalledError` for a back-end name that is not
+        installed.
+    """
+
+    solver: str = "qp"
+    backend: str | QPBackend = "daqp"
+    damping: float = 0.1
+    weights: Mapping[str, tuple[float | None, float | None]] = field(default_factory=dict)
+    direct_rotations: bool = False
+    direct_rotation_gain: float | None = None
+    split_rotation_translation: bool = True
+    limiter: Literal["clip", "scale"] = "clip"
+    fallback: str = "dls"
+    sigma0: float = 1.0
+    svd_tolerance: float = 1e-6
+    gamma_max: float = math.pi / 4
+    position_limit_gain: float = 0.5
+    position_limit_return: bool = False
+    posture_weight: float = 0.0
+    posture_gain: float = 1.0
+    posture_reference: Sequence[float] | None = None
+    time_budget: float | None = None
+    input_timeout: float | None = None
+    bound_tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        _check_choices(self)
+        _check_numbers(self)
+        _check_weights(self.weights)
+        if self.posture_weight > 0 and self.solver != "qp":
+            raise FieldError(
+                ("posture_weight",),
+                f"posture_weight > 0 needs solver='qp': the closed-form strategy "
+                f"{self.solver!r} has no posture term",
+            )
+        if self.solver == "qp" and isinstance(self.backend, str):
+            from shellguide.solvers.backends import available_backends
+
+            if self.backend not in available_backends():
+                from shellguide.errors import BackendNotInstalledError
+
+                raise BackendNotInstalledError(self.backend, available_backends())
+
+    @classmethod
+    def field_names(cls) -> list[str]:
+        """The parameters' names, in definition order."""
+        return [f.name for f in fields(cls)]
+
+    @classmethod
+    def check_keys(cls, keys: Sequence[str] | Mapping[str, Any]) -> None:
+        """:class:`FieldError` on the first unknown key, listing the valid ones."""
+        valid = cls.field_names()
+        unknown = sorted(k for k in keys if k not in valid)
+        if unknown:
+            raise FieldError(
+                (unknown[0],),
+                f"unknown controller parameter(s) {unknown}; valid: {sorted(valid)}",
+            )
+
+    @classmethod
+    def from_mapping(
+        cls, data: Mapping[str, Any], base: ControllerConfig | None = None
+    ) -> ControllerConfig:
+        """Build from a mapping as written in a scenario file.
+
+        ``None`` values keep the default; numbers may be expressions such as ``"pi/4"``;
+        ``weights`` may map a shell to ``{translation: w_t, rotation: w_r}`` (a part left out
+        keeps the robot file's weight). ``base`` supplies the fields not given.
+        """
+        from shellguide.config import parse_number
+
+        if not isinstance(data, Mapping):
+            raise FieldError((), f"must be a mapping of parameters, got {type(data).__name__}")
+        cls.check_keys(data)
+        values: dict[str, Any] = {}
+        for key, value in data.items():
+            if value is None:
+                continue
+            try:
+                if key == "weights":
+                    value = _weights_from_mapping(value)
+                elif key == "posture_reference" and isinstance(value, (list, tuple)):
+                    value = tuple(parse_number(v) for v in value)
+                elif isinstance(value, str) and key not in ("solver", "backend", "limiter"):
+                    if key != "fallback":
+                        value = parse_number(value)
+            except FieldError as exc:
+                raise FieldError((key, *exc.path), str(exc)) from None
+            except ValueError as exc:
+                raise FieldError((key,), f"{key}: {exc}") from None
+            values[key] = value
+        base = base or cls()
+        from dataclasses import replace
+
+        return replace(base, **values)
+
+
+def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, Any]]:
+    from shellguide.config import parse_number
+
+    if not isinstance(value, Mapping):
+        raise FieldError((), f"weights must map shell names to weights, got {value!r}")
+    out: dict[str, tuple[Any, Any]] = {}
+    for shell, w in value.items():
+        if isinstance(w, Mapping):
+            extra = sorted(set(w) - {"translation", "rotation"})
+            if extra:
+                raise FieldError(
+                    (shell, extra[0]),
+                    f"unknown key {extra[0]!r}; valid keys here are ['translation', 'rotation']",
+                )
+            parts = (w.get("translation"), w.get("rotation"))
+        elif isinstance(w, (list, tuple)) and len(w) == 2:
+            parts = (w[0], w[1])
+        else:
+            raise FieldError(
+                (shell,), f"weights[{shell!r}] must be {{translation, rotation}}, got {w!r}"
+            )
+        try:
+            out[shell] = tuple(None if p is None else parse_number(p) for p in parts)  # type: ignore[assignment]
+        except ValueError as exc:
+            raise FieldError((shell,), f"weights[{shell!r}]: {exc}") from None
+    return out
+
+
+def is_real(x: object) -> bool:
+    """A real number (Python or NumPy), not a bool, string or complex."""
+    real = isinstance(x, (int, float, np.integer, np.floating))
+    return real and not isinstance(x, (bool, np.bool_))
+
+
+def _check_choices(cfg: ControllerConfig) -> None:
+    if cfg.solver not in SOLVERS:
+        raise FieldError(
+            ("solver",), f"solver must be one of {list(SOLVERS)}, got {cfg.solver!r}"
+        )
+    if cfg.fallback not in _NEVER_FAILING:
+        raise FieldError(
+            ("fallback",),
+            f"fallback must be a strategy that never fails: {_NEVER_FAILING}, "
+            f"got {cfg.fallback!r}",
+        )
+    if cfg.limiter not in LIMITERS:
+        raise FieldError(
+            ("limiter",), f"limiter must be one of {list(LIMITERS)}, got {cfg.limiter!r}"
+        )
+    if not isinstance(cfg.backend, str) and not callable(getattr(cfg.backend, "solve", None)):
+        raise FieldError(
+            ("backend",),
+            f"backend must be a back-end name or a QPBackend instance, got {cfg.backend!r}",
+        )
+
+
+def _check_numbers(cfg: ControllerConfig) -> None:
+    for name in ("damping", "svd_tolerance", "posture_weight", "bound_tolerance"):
+        v = getattr(cfg, name)
+        if not (is_real(v) and math.isfinite(v) and v >= 0):
+            raise FieldError((name,), f"{name} must be a finite number >= 0, got {v!r}")
+    for name in ("sigma0", "gamma_max", "posture_gain"):
+        v = getattr(cfg, name)
+        if not (is_real(v) and math.isfinite(v) and v > 0):
+            raise FieldError((name,), f"{name} must be a finite number > 0, got {v!r}")
+    v = cfg.position_limit_gain
+    if not (is_real(v) and 0.0 < v <= 1.0):
+        raise FieldError(
+            ("position_limit_gain",), f"position_limit_gain must be a number in (0, 1], got {v!r}"
+        )
+    for name in ("time_budget", "input_timeout", "direct_rotation_gain"):
+        v = getattr(cfg, name)
+        if v is not None and not (is_real(v) and math.isfinite(v) and v > 0):
+            raise FieldError((name,), f"{name} must be None or a finite number > 0, got {v!r}")
+    for name in ("direct_rotations", "split_rotation_translation", "position_limit_return"):
+        if not isinstance(getattr(cfg, name), (bool, np.bool_)):
+            raise FieldError(
+                (name,), f"{name} must be True or False, got {getattr(cfg, name)!r}"
+            )
+    ref = cfg.posture_reference
+    if ref is not None:
+        ok = isinstance(ref, (list, tuple, np.ndarray)) and all(
+            is_real(x) and math.isfinite(x) for x in ref
+        )
+        if not ok:
+            raise FieldError(
+                ("posture_reference",),
+                f"posture_reference must be a list of finite joint angles, got {ref!r}",
+            )
+
+
+def _check_weights(weights: object) -> None:
+    if not isinstance(weights, Mapping):
+        raise FieldError(
+            ("weights",),
+            f"weights must map shell names to (translation, rotation), got {weights!r}",
+        )
+    for shell, w in weights.items():
+        ok = isinstance(w, (tuple, list)) and len(w) == 2
+        if not (
+            ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in w)
+        ):
+            raise FieldError(
+                ("weights", shell),
+                f"weights[{shell!r}] must be (translation, rotation), "
+                f"two finite numbers >= 0 (or None: the robot file's); got {w!r}",
+            )

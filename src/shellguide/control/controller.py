@@ -1,0 +1,252 @@
+"""One control tick: shell readings to a joint-velocity command inside the hard limits.
+
+:meth:`Controller.step` reads as the tick: input gate (:mod:`~shellguide.control.gate`) ->
+limit box (:class:`~shellguide.limits.LimitSet`) -> kinematics and tasks
+(:mod:`shellguide.tasks`) -> solve (:class:`~shellguide.solvers.qp.QPSolver`, which accepts or
+rejects its answer, or a closed form) -> fallback chain (:mod:`~shellguide.control.fallback`)
+-> clip -> result (:mod:`~shellguide.control.result`).
+
+Fallback chain (``StepInfo.fallback`` says when it was used):
+
+1. the requested solver (the QP on its back-end, or a closed-form strategy followed by the
+   limiter);
+2. if it fails (a back-end error, an infeasible or inaccurate QP, a singular matrix for
+   ``inverse``/``pseudo_inverse``, a non-finite result, or the QP over its time budget): the
+   fallback closed-form strategy (default damped least squares), limited to the box;
+3. if that fails too: no demand, i.e. the command in the box closest to rest (the robot
+   decelerates as fast as its acceleration limits allow).
+
+Whatever the inputs, the command returned is finite and inside the box of
+:class:`shellguide.limits.LimitSet` (exactly: it is clipped to it last).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from shellguide.control.config import SOLVERS, ControllerConfig
+from shellguide.control.fallback import Decision, FallbackChain
+from shellguide.control.gate import InputGate
+from shellguide.control.result import StepInfo, StepResult
+from shellguide.control.wiring import build_limits, build_tasks, label_caches
+from shellguide.diagnostics import Flag
+from shellguide.kinematics import ShellKinematics
+from shellguide.limits import Limit
+from shellguide.robot import Robot
+from shellguide.solvers.backends import QPBackend
+from shellguide.solvers.qp import QPSolver
+from shellguide.tasks import Task, TermStack, TickContext
+
+__all__ = ["SOLVERS", "Controller"]
+
+Array = NDArray[np.float64]
+
+
+class Controller:
+    """Shell guidance controller: one :meth:`step` per control tick.
+
+    Parameters
+    ----------
+    robot
+        The robot (see :func:`shellguide.load_robot`).
+    solver
+        Shortcut for ``config.solver``: ``"qp"`` (default) or a closed-form strategy,
+        ``inverse``, ``pseudo_inverse``, ``dls``, ``jacobian_transpose``, ``svd``,
+        ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+    config
+        A :class:`ControllerConfig`; keyword arguments override its fields (every field is
+        documented in docs/api.md and in ``help(shellguide.ControllerConfig)``).
+    tasks
+        Extra :class:`~shellguide.tasks.Task` objects, after the shell tasks and the posture
+        task (see the task protocol in docs/api.md).
+    limits
+        Extra :class:`~shellguide.limits.Limit` objects, intersected after the acceleration,
+        velocity and position limits (acceleration always wins; conflicts are flagged).
+    **overrides
+        ``ControllerConfig`` fields, e.g. ``backend="proxqp"`` or ``backend=my_backend``
+        (a :class:`~shellguide.solvers.backends.QPBackend` instance).
+
+    Examples
+    --------
+    >>> ctrl = Controller(robot, solver="qp")               # doctest: +SKIP
+    >>> out = ctrl.step(q, {"link3": [0.01, 0.0, 0.0]}, dt=0.001)  # doctest: +SKIP
+    >>> out.qdot, out.info.solver                           # doctest: +SKIP
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        solver: str | None = None,
+        config: ControllerConfig | None = None,
+        *,
+        tasks: Sequence[Task] = (),
+        limits: Sequence[Limit] = (),
+        **overrides: Any,
+    ) -> None:
+        config = config or ControllerConfig()
+        ControllerConfig.check_keys(overrides)
+        if solver is not None:
+            overrides["solver"] = solver
+        self.config = cfg = replace(config, **overrides) if overrides else config
+        self.robot = robot
+        self.nv = nv = robot.nv
+        self.kinematics = ShellKinematics(robot)
+        self.shell_tasks, self.posture, self.tasks = build_tasks(robot, cfg, tasks)
+        self.terms = [term for task in self.tasks for term in task.terms]
+        self._stack = TermStack(self.terms)  # the QP's stacked rows (terms bound to them)
+        self.limits = build_limits(robot, cfg, limits)
+        groups = [task.terms for task in self.tasks if task.closed_form]
+        self.chain = FallbackChain(cfg, nv, groups)
+        self.closed_form, self.fallback_solver = self.chain.primary, self.chain.fallback
+        self.qp: QPSolver | None = None
+        if cfg.solver == "qp":
+            backend: str | QPBackend = cfg.backend
+            self.qp = QPSolver(
+                nv,
+                backend,
+                cfg.damping,
+                bound_tolerance=cfg.bound_tolerance,
+                time_budget=cfg.time_budget,
+                objective_tasks=[t for t in self.tasks if t.has_objective],
+            )
+        self._solver_label = self.qp.label if self.qp is not None else cfg.solver
+        self.gate = InputGate(robot, cfg.input_timeout)
+        self.qdot_prev = np.zeros(nv)
+        self._command = np.zeros(nv)
+        self.context = TickContext(
+            nv, robot.neutral(), self.qdot_prev, jacobians=self.kinematics.jacobians
+        )
+        self._labels = label_caches(robot, self.terms)
+
+    def reset(self, qdot: ArrayLike | None = None) -> None:
+        """Forget the previous command (acceleration limits are relative to it) and the clock.
+
+        ``qdot`` is the joint velocity the robot has now (default: at rest).
+        """
+        if qdot is None:
+            self.qdot_prev[:] = 0.0
+        else:
+            arr = np.asarray(qdot, dtype=np.float64)
+            if arr.shape != (self.nv,) or not np.all(np.isfinite(arr)):
+                raise ValueError(f"qdot must be a finite array of shape ({self.nv},), got {arr!r}")
+            self.qdot_prev[:] = arr
+        self.gate.reset()
+
+    def step(
+        self,
+        q: ArrayLike,
+        readings: Mapping[str, ArrayLike | None] | None,
+        dt: float,
+        *,
+        now: float | None = None,
+        stamps: Mapping[str, float] | None = None,
+    ) -> StepResult:
+        """Compute the joint-velocity command for one tick.
+
+        Parameters
+        ----------
+        q
+            Joint configuration, shape ``(nq,)``.
+        readings
+            Shell readings by shell name: the shell's displacement from neutral in its own
+            frame, one entry per DOF in the shell's DOF order (default ``[tx, ty, rz]``, m and
+            rad). A shell left out or given ``None`` makes no demand.
+        dt
+            Control period in seconds (> 0).
+        now, stamps
+            For the input timeout: the current time and, per shell, when its reading was
+            taken (default: now). Without ``now`` the controller's clock advances by ``dt``.
+
+        Raises
+        ------
+        ValueError
+            Wrong shapes, unknown shell names (:class:`~shellguide.errors.UnknownShellError`),
+            non-numeric values (strings, booleans, complex), ``dt`` not a finite number > 0,
+            ``now`` not finite, malformed ``stamps``: programming errors; they leave the
+            previous command and the clock unchanged. Numerical trouble never raises: see the
+            fallback chain in the module docstring and docs/safety.md.
+        """
+        flags: list[Flag] = []
+        ctx = self.context
+        q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
+        lower, upper = self._limit_box(ctx.q, dt, flags)
+        mask = self._update_tasks(ctx, q_finite)
+        t0 = time.perf_counter()
+        status, iterations = "solved", None
+        decision: Decision
+        if mask == 0:
+            decision, status = Decision(None, "rest", None, "none"), "no demand"
+        elif self.qp is not None:
+            answer = self.qp.solve(self._stack, lower, upper, self.qdot_prev, self._command)
+            status, iterations = answer.status, answer.iterations
+            decision = Decision(answer.x, self._solver_label, answer.reason, "none")
+        else:
+            assert self.chain.primary is not None
+            decision = self.chain.closed_form(self.chain.primary, lower, upper)
+            decision = decision._replace(label=self._solver_label)
+        if decision.reason is not None:
+            decision = self.chain.recover(decision.reason, lower, upper)
+        solve_time = time.perf_counter() - t0
+        qdot = self._clip(decision.qdot, lower, upper)
+        info = StepInfo(
+            solver=decision.label,
+            requested=self._solver_label,
+            status=status,
+            fallback=decision.reason is not None,
+            fallback_reason=decision.reason,
+            limiter=decision.limiter,
+            active_limits=self._labels.active_bounds(self.limits.active(qdot)),
+            flags=tuple(flags),
+            active_tasks=self._labels.active_tasks(mask),
+            solve_time=solve_time,
+            iterations=iterations,
+        )
+        return StepResult(qdot, info)
+
+    # ------------------------------------------------------------------ the tick's stages
+    def _limit_box(self, q: Array, dt: float, flags: list[Flag]) -> tuple[Array, Array]:
+        """This tick's box; a limit the previous command cannot reach is flagged per joint."""
+        lim = self.limits
+        lim.compute(q, self.qdot_prev, dt)  # position limits ignore joints with unknown q
+        for name, joints in lim.conflicts.items():
+            flags.extend(self._labels.unreachable(name, j) for j in joints.tolist())
+        return lim.lower, lim.upper
+
+    def _update_tasks(self, ctx: TickContext, q_finite: bool) -> int:
+        """Kinematics at ``q`` and every task updated (deactivated on a non-finite ``q``);
+        the bit mask of the active terms."""
+        if q_finite:
+            self.kinematics.update(ctx.q)
+            for task in self.tasks:
+                task.update(ctx)
+        else:
+            for task in self.tasks:
+                task.deactivate()
+        mask, bit = 0, 1
+        for term in self.terms:
+            if term.active:
+                mask |= bit
+            bit <<= 1
+        return mask
+
+    def _clip(self, qdot: Array | None, lower: Array, upper: Array) -> Array:
+        """The command clipped exactly into the box (rest's nearest point for ``None``),
+        recorded as the previous command; a fresh array."""
+        out = self._command
+        if qdot is None:
+            out[:] = 0.0
+        elif qdot is not out:
+            out[:] = qdot
+        # np.clip(out, lower, upper) as two ufuncs (np.clip's overhead dominates here); a
+        # command the QP solver accepted is already clipped, this is then exact idempotence.
+        np.maximum(out, lower, out=out)
+        np.minimum(out, upper, out=out)
+        result = out.copy()
+        self.qdot_prev[:] = result
+        return result

@@ -1,0 +1,232 @@
+"""The input gate: argument checks, reading sanitising, the clock and stale input.
+
+Everything a tick receives passes here first. Programming errors (wrong shapes, unknown shells,
+non-numeric values, a bad ``dt`` or clock) raise ``ValueError`` and leave the clock unchanged;
+problems of the data itself (non-finite or out-of-range readings, stale readings, no fresh
+input at all, a non-finite ``q``) are handled and reported as
+:class:`~shellguide.diagnostics.Flag` values.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from shellguide.control.config import is_real
+from shellguide.diagnostics import Flag
+from shellguide.errors import check_shell
+
+if TYPE_CHECKING:
+    from shellguide.robot import Robot
+    from shellguide.tasks import TickContext
+
+__all__ = ["InputGate", "real_array"]
+
+Array = NDArray[np.float64]
+
+_READING_FLAGS = ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")
+INPUT_TIMEOUT = Flag("input_timeout")
+Q_NONFINITE = Flag("q_nonfinite")
+
+
+class InputGate:
+    """Checks and cleans one tick's inputs into a :class:`~shellguide.tasks.TickContext`.
+
+    Parameters
+    ----------
+    robot
+        The robot (its shells define the valid readings).
+    input_timeout
+        ``ControllerConfig.input_timeout``.
+
+    Attributes
+    ----------
+    clock
+        The controller's time (s): advanced by ``dt``, or set from ``now``.
+    last_fresh
+        Per shell, the stamp of its last fresh reading (for the input timeout).
+    """
+
+    def __init__(self, robot: Robot, input_timeout: float | None) -> None:
+        self.robot = robot
+        self.timeout = input_timeout
+        self.shells = robot.shells
+        self.clock = 0.0
+        self.last_fresh: dict[str, float] = {}
+        self._inputs = [
+            (
+                name,
+                shell,
+                (shell.n_dofs,),
+                tuple(shell.translation_index.tolist()),
+                tuple(shell.rotation_index.tolist()),
+                {kind: Flag(kind, name) for kind in _READING_FLAGS},
+            )
+            for name, shell in robot.shells.items()
+        ]
+
+    def reset(self) -> None:
+        """Clock to zero, no reading seen yet."""
+        self.clock = 0.0
+        self.last_fresh.clear()
+
+    def admit(
+        self,
+        q: ArrayLike,
+        readings: Mapping[str, ArrayLike | None] | None,
+        dt: float,
+        now: float | None,
+        stamps: Mapping[str, float] | None,
+        ctx: TickContext,
+        flags: list[Flag],
+    ) -> bool:
+        """Check and clean the inputs into ``ctx`` (``q``, ``dt``, ``time``, ``readings``,
+        ``input_timeout``) and ``flags``; whether ``q`` is finite.
+
+        Raises
+        ------
+        ValueError
+            On a programming error (see the module docstring); the clock is then unchanged.
+        """
+        q_arr = self._check_q_dt(q, dt)
+        stamp_values = self._check_clock(now, stamps)
+        previous = self.clock
+        self.clock = self.clock + dt if now is None else float(now)
+        try:
+            timed_out = self._sanitise(readings, stamp_values, ctx.readings, flags)
+        except ValueError:
+            self.clock = previous  # a rejected call is not a tick
+            raise
+        ctx.q, ctx.dt, ctx.time, ctx.input_timeout = q_arr, dt, self.clock, timed_out
+        if timed_out:
+            flags.append(INPUT_TIMEOUT)
+        # The sum is finite exactly when every entry is (an inf or nan propagates); only an
+        # overflow of finite entries needs the elementwise test.
+        q_finite = math.isfinite(sum(q_arr.tolist())) or bool(np.all(np.isfinite(q_arr)))
+        if not q_finite:
+            flags.append(Q_NONFINITE)
+        return q_finite
+
+    def _check_q_dt(self, q: ArrayLike, dt: float) -> Array:
+        nq = self.robot.nq
+        q_arr = real_array(q)
+        if q_arr is None:
+            raise ValueError(f"q must be an array of {nq} real numbers, got {q!r}")
+        if q_arr.shape != (nq,):
+            raise ValueError(f"q must have shape ({nq},), got shape {q_arr.shape}")
+        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
+            raise ValueError(f"dt must be a number of seconds > 0, got {dt!r}")
+        if not (math.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a finite number of seconds > 0, got {dt!r}")
+        return q_arr
+
+    def _check_clock(
+        self, now: float | None, stamps: Mapping[str, float] | None
+    ) -> dict[str, float] | None:
+        if now is not None and not (is_real(now) and math.isfinite(now)):
+            raise ValueError(f"now must be a finite number of seconds or None, got {now!r}")
+        if stamps is None:
+            return None
+        if not isinstance(stamps, Mapping):
+            raise ValueError(
+                f"stamps must be a mapping of shell name to time (s), got {type(stamps).__name__}"
+            )
+        out: dict[str, float] = {}
+        for name, stamp in stamps.items():
+            check_shell(name, self.shells, "stamps")
+            if not is_real(stamp):
+                raise ValueError(f"stamps[{name!r}] must be a time in seconds, got {stamp!r}")
+            out[name] = float(stamp)  # a non-finite stamp makes the reading stale
+        return out
+
+    def _sanitise(
+        self,
+        readings: Mapping[str, ArrayLike | None] | None,
+        stamps: Mapping[str, float] | None,
+        store: dict[str, list[float] | None],
+        flags: list[Flag],
+    ) -> bool:
+        """Fill ``store`` with the usable readings (Python floats, clamped to the shell's
+        range) or ``None``; whether the input timed out altogether."""
+        if readings is None:
+            readings = {}
+        if not isinstance(readings, Mapping):
+            raise ValueError(
+                "readings must be a mapping of shell name to reading, "
+                f"got {type(readings).__name__}"
+            )
+        for name in readings:
+            check_shell(name, self.shells, "readings")
+        timeout, clock = self.timeout, self.clock
+        fresh: dict[str, float] = {}  # committed only once every reading has been accepted
+        for name, shell, shape, t_index, r_index, texts in self._inputs:
+            value = readings.get(name)
+            if value is None:
+                store[name] = None
+                flags.append(texts["no_reading"])
+                continue
+            r = real_array(value, copy=True)
+            if r is None:
+                raise ValueError(
+                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, "
+                    f"got {value!r}"
+                )
+            if r.shape != shape:
+                raise ValueError(
+                    f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
+                    f"{list(shell.dofs)}, got shape {r.shape}"
+                )
+            # Python floats: a reading has a handful of entries, where NumPy calls cost more.
+            values = r.tolist()
+            if not all(map(math.isfinite, values)):
+                store[name] = None
+                flags.append(texts["reading_nonfinite"])
+                continue
+            if timeout is not None:
+                stamp = clock if stamps is None or name not in stamps else float(stamps[name])
+                if not math.isfinite(stamp) or clock - stamp > timeout:
+                    store[name] = None
+                    flags.append(texts["reading_stale"])
+                    continue
+                fresh[name] = stamp
+            clamped = False
+            if t_index:
+                # math.hypot: no overflow for readings near 1e300
+                norm = math.hypot(*[values[i] for i in t_index])
+                if norm > shell.range_translation:
+                    ti = shell.translation_index
+                    r[ti] = r[ti] * (shell.range_translation / norm)
+                    clamped = True
+            if r_index:
+                limit = shell.range_rotation
+                for i in r_index:
+                    if abs(values[i]) > limit:
+                        ri = shell.rotation_index
+                        r[ri] = np.clip(r[ri], -limit, limit)
+                        clamped = True
+                        break
+            if clamped:
+                flags.append(texts["reading_clamped"])
+                values = r.tolist()
+            store[name] = values
+        self.last_fresh.update(fresh)
+        if timeout is not None and all(v is None for v in store.values()):
+            newest = max(self.last_fresh.values(), default=-math.inf)
+            return clock - newest > timeout
+        return False
+
+
+def real_array(value: object, copy: bool = False) -> Array | None:
+    """``value`` as a float64 array if it holds only real numbers (no strings, booleans,
+    complex numbers or objects), else ``None``."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    if arr.dtype.kind not in "iuf":
+        return None
+    return np.array(arr, dtype=np.float64) if copy else arr.astype(np.float64, copy=False)

@@ -1,0 +1,131 @@
+"""Building a controller's parts from its configuration: tasks, limits, diagnostic labels."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from shellguide.control.config import ControllerConfig
+from shellguide.control.gate import real_array
+from shellguide.diagnostics import ActiveBound, Flag
+from shellguide.errors import FieldError, check_shell
+from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
+from shellguide.robot import Robot
+from shellguide.tasks import PostureTask, ShellTask, Task, TaskTerm
+
+__all__ = ["Labels", "build_limits", "build_tasks", "label_caches"]
+
+
+def build_tasks(
+    robot: Robot, cfg: ControllerConfig, extra: Sequence[Task]
+) -> tuple[dict[str, ShellTask], PostureTask | None, list[Task]]:
+    """The shell tasks (one per shell), the posture task if ``posture_weight > 0``, then the
+    user's tasks: ``(shell tasks by name, posture, every task in order)``."""
+    for weighted in cfg.weights:
+        check_shell(weighted, robot.shells, "weights")
+    shell_tasks: dict[str, ShellTask] = {}
+    for name, shell in robot.shells.items():
+        w = cfg.weights.get(name)
+        shell_tasks[name] = ShellTask(
+            shell,
+            robot.nv,
+            weight_translation=None if w is None else w[0],
+            weight_rotation=None if w is None else w[1],
+            direct_rotation=cfg.direct_rotations,
+            direct_rotation_gain=cfg.direct_rotation_gain,
+        )
+    tasks: list[Task] = list(shell_tasks.values())
+    posture = None
+    if cfg.posture_weight > 0:
+        ref = cfg.posture_reference
+        given = None if ref is None else real_array(ref)
+        if ref is not None and (
+            given is None or given.shape != (robot.nq,) or not np.all(np.isfinite(given))
+        ):
+            raise FieldError(
+                ("posture_reference",),
+                f"posture_reference must be {robot.nq} finite joint angles, got {ref!r}",
+            )
+        reference = robot.neutral() if given is None else given
+        posture = PostureTask(robot.nv, cfg.posture_weight, cfg.posture_gain, reference)
+        tasks.append(posture)
+    for task in extra:
+        if not isinstance(task, Task):
+            raise ValueError(f"tasks must be shellguide.tasks.Task objects, got {task!r}")
+        for term in task.terms:
+            if term.jacobian.shape[1] != robot.nv:
+                raise ValueError(
+                    f"task {task.name!r}: term {term.name!r} has {term.jacobian.shape[1]} "
+                    f"columns, the robot has nv = {robot.nv}"
+                )
+        tasks.append(task)
+    return shell_tasks, posture, tasks
+
+
+def build_limits(robot: Robot, cfg: ControllerConfig, extra: Sequence[Limit]) -> LimitSet:
+    """Acceleration, velocity, position (if the robot has position limits), then ``extra``."""
+    limits: list[Limit] = [
+        AccelerationLimit(robot.acceleration_limit),
+        VelocityLimit(robot.velocity_limit),
+    ]
+    if robot.position_lower is not None and robot.position_upper is not None:
+        limits.append(
+            PositionLimit(
+                robot.position_lower,
+                robot.position_upper,
+                robot.acceleration_limit,
+                cfg.position_limit_gain,
+                cfg.position_limit_return,
+            )
+        )
+    for lim in extra:
+        if not isinstance(lim, Limit) or lim.lower.shape != (robot.nv,):
+            raise ValueError(
+                f"limits must be shellguide.limits.Limit objects over {robot.nv} joints, "
+                f"got {lim!r}"
+            )
+        limits.append(lim)
+    return LimitSet(limits)
+
+
+class Labels:
+    """Diagnostic values built once and reused every tick (no formatting per tick)."""
+
+    def __init__(self, robot: Robot, terms: Sequence[TaskTerm]) -> None:
+        self.joint_names = robot.joint_names
+        self.terms = tuple(terms)
+        self._tasks: dict[int, tuple[str, ...]] = {}
+        self._bounds: dict[tuple[int, str, str], ActiveBound] = {}
+        self._unreachable: dict[tuple[str, int], Flag] = {}
+
+    def active_tasks(self, mask: int) -> tuple[str, ...]:
+        """Names of the terms whose bit is set in ``mask``."""
+        names = self._tasks.get(mask)
+        if names is None:
+            names = tuple(t.name for k, t in enumerate(self.terms) if mask >> k & 1)
+            self._tasks[mask] = names
+        return names
+
+    def active_bounds(self, keys: Sequence[tuple[int, str, str]]) -> tuple[ActiveBound, ...]:
+        """The :class:`ActiveBound` of each ``(joint, limit, side)``."""
+        out = []
+        for key in keys:
+            bound = self._bounds.get(key)
+            if bound is None:
+                bound = self._bounds[key] = ActiveBound(self.joint_names[key[0]], *key)
+            out.append(bound)
+        return tuple(out)
+
+    def unreachable(self, limit: str, joint: int) -> Flag:
+        """The ``<limit>_unreachable:<joint>`` flag."""
+        flag = self._unreachable.get((limit, joint))
+        if flag is None:
+            flag = Flag("unreachable", self.joint_names[joint], limit)
+            self._unreachable[(limit, joint)] = flag
+        return flag
+
+
+def label_caches(robot: Robot, terms: Sequence[TaskTerm]) -> Labels:
+    """The :class:`Labels` of a controller."""
+    return Labels(robot, terms)
