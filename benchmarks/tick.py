@@ -45,7 +45,12 @@ from benchmarks.baselines import (
     within_range,
 )
 from benchmarks.scenarios import PAPER_ROBOT, Q0, TABLE3, Recording, chain_config, record
-from shellguide.solvers.qp import QpsolversBackend, available_backends, make_backend
+from shellguide.solvers.backends import (
+    QPBackend,
+    QpsolversBackend,
+    available_backends,
+    make_backend,
+)
 
 Array = NDArray[np.float64]
 
@@ -166,15 +171,16 @@ def qp_accuracy(
     shellguide's settings buy.
     """
     name = backend or DEFAULT_BACKEND
-    ctrl = sg.Controller(robot, backend=name)
-    assert ctrl.qp is not None
+    chosen: str | QPBackend = name
     if qpsolvers_defaults:
         generic = QpsolversBackend(name)
         generic.settings = {}
-        ctrl.qp.backend = generic
+        chosen = generic
+    ctrl = sg.Controller(robot, backend=chosen)
+    assert ctrl.qp is not None
     # The back-end's own answer (before the controller's bound check, fallback and clip), from
-    # a second instance fed the same QPs.
-    raw_backend = ctrl.qp.backend if qpsolvers_defaults else make_backend(name, robot.nv)
+    # a second instance fed the same QPs (qpsolvers' calls keep no state: one instance).
+    raw_backend = generic if qpsolvers_defaults else make_backend(name, robot.nv)
     reference = exact_box_qp_daqp if name == "quadprog" else exact_box_qp
     worst = worst_saturated = worst_raw = 0.0
     saturated = fallbacks = 0
@@ -191,7 +197,7 @@ def qp_accuracy(
             saturated += 1
             worst_saturated = max(worst_saturated, err)
         fallbacks += out.info.fallback
-        raw, _ = raw_backend.solve(H, g, lower, upper, out.qdot)
+        raw = raw_backend.solve(H, g, lower, upper, out.qdot).x
         if raw is not None:
             worst_raw = max(worst_raw, float(np.max(np.abs(raw - x))))
     return {

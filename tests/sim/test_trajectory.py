@@ -11,10 +11,10 @@ import pytest
 from tests.sim.conftest import SCENARIOS, scenario_dict
 
 import shellguide as sg
-from shellguide.scenario import ShellInputSpec, load_scenario
+from shellguide.scenario import load_scenario
 from shellguide.sim.metrics import psi
 from shellguide.sim.runner import run_method
-from shellguide.sim.trajectory import HarmonicInput, ShellHand
+from shellguide.sim.trajectory import HandInput, HarmonicInput, ShellHand
 
 PAPER_Q0 = np.array([0.0, math.pi, 0.0, math.pi / 2, 0.0])
 
@@ -71,7 +71,7 @@ def _local(hand: ShellHand, shell: sg.Shell) -> np.ndarray:
 
 
 def test_projection_keeps_the_shell_on_its_feasible_set(paper_robot: sg.Robot, rng) -> None:
-    spec = ShellInputSpec(
+    spec = HandInput(
         shell="link3",
         direction=(1.0, 0.0, 0.0),
         amplitude=0.02,
@@ -100,7 +100,7 @@ def test_projection_keeps_the_shell_on_its_feasible_set(paper_robot: sg.Robot, r
 
 def test_rotation_about_the_axis_is_projected(paper_robot: sg.Robot) -> None:
     # The hand holds the shell's orientation; joint 3 turns link 3 about its own axis by 0.05.
-    spec = ShellInputSpec(
+    spec = HandInput(
         shell="link3", direction=(1.0, 0.0, 0.0), amplitude=0.0, frequency=0.0, hold_rotation=True
     )
     hand = ShellHand(paper_robot, [spec])
@@ -113,7 +113,7 @@ def test_rotation_about_the_axis_is_projected(paper_robot: sg.Robot) -> None:
 
 
 def test_p_max_clamp_holds_and_is_counted(paper_robot: sg.Robot) -> None:
-    spec = ShellInputSpec(shell="link3", direction=(1.0, 0.0, 0.0), amplitude=0.5, frequency=1.0)
+    spec = HandInput(shell="link3", direction=(1.0, 0.0, 0.0), amplitude=0.5, frequency=1.0)
     hand = ShellHand(paper_robot, [spec])
     shell = paper_robot.shell("link3")
     hand.reset(PAPER_Q0)

@@ -7,6 +7,8 @@
 
 from shellguide.sim.metrics import psi, summarize
 from shellguide.sim.runner import RunResult, compare, run_method
-from shellguide.sim.trajectory import HarmonicInput, ShellHand
+from shellguide.sim.trajectory import HandInput, HarmonicInput, ShellHand
 
-__all__ = ["HarmonicInput", "RunResult", "ShellHand", "compare", "psi", "run_method", "summarize"]
+__all__ = [
+    "HandInput",
+    "HarmonicInput", "RunResult", "ShellHand", "compare", "psi", "run_method", "summarize"]

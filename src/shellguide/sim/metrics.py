@@ -9,11 +9,14 @@ sign counts; :func:`psi` offers both (see :class:`shellguide.scenario.PsiSpec`).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
-from typing import Any, Literal
+from collections import Counter
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from shellguide.sim.runner import RunResult
 
 __all__ = ["psi", "summarize"]
 
@@ -75,12 +78,12 @@ def _finite_stats(x: Array) -> tuple[float, float, float]:
 
 
 def summarize(
-    series: Mapping[str, Any],
+    run: RunResult,
     velocity_limit: Array,
     moving_fraction: float = 0.1,
     first_stroke: NDArray[np.bool_] | None = None,
 ) -> dict[str, Any]:
-    """The comparison table's row for one run (see :class:`shellguide.sim.runner.RunResult`).
+    """The comparison table's row for one run (a :class:`shellguide.sim.runner.RunResult`).
 
     psi statistics (degrees) exclude the NaN ticks (undefined psi), whose count is reported as
     ``psi_undefined_ticks``. ``max_psi_moving_deg`` / ``mean_psi_moving_deg`` only count ticks
@@ -88,9 +91,9 @@ def summarize(
     ``max_psi_first_stroke_deg`` is the maximum over the ticks flagged in ``first_stroke``
     (the hand's first stroke, from neutral to its first reversal: no reversal inside).
     """
-    psi_deg = np.degrees(np.asarray(series["psi"], dtype=np.float64))
+    psi_deg = np.degrees(np.asarray(run.psi, dtype=np.float64))
     max_psi, mean_psi, rms_psi = _finite_stats(psi_deg)
-    speed = np.asarray(series["speed"], dtype=np.float64)
+    speed = np.asarray(run.speed, dtype=np.float64)
     peak = float(np.max(speed)) if speed.size else 0.0
     moving = speed >= moving_fraction * peak
     max_moving, mean_moving, _ = _finite_stats(np.where(moving, psi_deg, np.nan))
@@ -98,16 +101,16 @@ def summarize(
         max_first = _finite_stats(np.where(first_stroke, psi_deg, np.nan))[0]
     else:
         max_first = math.nan
-    solve = np.asarray(series["solve_time"], dtype=np.float64) * 1e6
-    qdot = np.asarray(series["qdot"], dtype=np.float64)
+    solve = np.asarray(run.solve_time, dtype=np.float64) * 1e6
+    qdot = np.asarray(run.qdot, dtype=np.float64)
     n = int(psi_deg.size)
-    deflection = {k: float(np.max(v)) for k, v in series["deflection"].items()}
-    rotation = {k: float(np.max(np.abs(v))) for k, v in series["rotation"].items()}
+    deflection = {k: float(np.max(v)) for k, v in run.deflection.items()}
+    rotation = {k: float(np.max(np.abs(v))) for k, v in run.rotation.items()}
     force = {
         k: float(np.nanmax(v)) if np.any(np.isfinite(v)) else None
-        for k, v in series["spring_force"].items()
+        for k, v in run.spring_force.items()
     }
-    limit_ticks = np.asarray(series["limit_active"], dtype=bool)
+    limit_ticks = np.asarray(run.limit_active, dtype=bool)
     return {
         "ticks": n,
         "max_psi_deg": max_psi,
@@ -123,14 +126,14 @@ def summarize(
         "max_deflection_by_shell_m": deflection,
         "max_rotation_by_shell_rad": rotation,
         "max_spring_force_by_shell_n": force,
-        "clamps": int(sum(series["clamps_total"].values())),
-        "clamps_by_shell": {k: int(v) for k, v in series["clamps_total"].items()},
+        "clamps": int(sum(int(c.sum()) for c in run.clamps.values())),
+        "clamps_by_shell": {k: int(c.sum()) for k, c in run.clamps.items()},
         "limit_active_share": float(np.mean(limit_ticks)) if n else 0.0,
-        "active_limit_ticks": {k: int(v) for k, v in sorted(series["limit_counts"].items())},
+        "active_limit_ticks": {k: int(v) for k, v in sorted(run.limit_counts.items())},
         "max_velocity_ratio": float(np.max(np.abs(qdot) / velocity_limit)) if n else 0.0,
-        "fallback_ticks": int(np.count_nonzero(series["fallback"])),
-        "solvers": dict(series["solver_counts"]),
-        "statuses": dict(series["status_counts"]),
+        "fallback_ticks": int(np.count_nonzero(run.fallback)),
+        "solvers": dict(Counter(run.solver)),
+        "statuses": dict(run.status_counts),
         "median_solve_time_us": float(np.median(solve)) if n else math.nan,
         "p99_solve_time_us": float(np.percentile(solve, 99)) if n else math.nan,
     }

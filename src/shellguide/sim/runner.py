@@ -19,11 +19,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.controller import Controller
+from shellguide.control import Controller
+from shellguide.kinematics import RobotState
 from shellguide.scenario import Scenario
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.metrics import summarize
-from shellguide.sim.trajectory import ShellHand
+from shellguide.sim.trajectory import HandInput, ShellHand
 
 __all__ = ["RunResult", "compare", "run_method"]
 
@@ -70,6 +71,8 @@ class RunResult:
         Per tick, what produced the command (``StepInfo.solver``).
     active_limits
         Per tick, the active bounds (``StepInfo.active_limits``) joined by ``;``.
+    limit_counts, status_counts
+        Ticks each bound was active; ticks per solver status.
     summary
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
@@ -94,6 +97,8 @@ class RunResult:
     solver: list[str]
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
     active_limits: list[str] = field(default_factory=list)
+    limit_counts: Counter[str] = field(default_factory=Counter)
+    status_counts: Counter[str] = field(default_factory=Counter)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
 
@@ -151,12 +156,12 @@ def run_method(
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
 
-    hand = ShellHand(robot, spec.inputs)
+    hand = ShellHand(robot, [HandInput(**i.model_dump()) for i in spec.inputs])
     q = scenario.q0.copy()
     hand.reset(q)
     readings = hand.readings
-    model, data = hand.model, hand.data
-    jac = np.zeros((6, nv))
+    model = robot.model
+    state = RobotState(robot)  # the psi Jacobians: its own kinematics, not the hand's
     wall0 = time.perf_counter()
     for k in range(n):
         t_prev = k * dt
@@ -172,8 +177,9 @@ def run_method(
         info = out.info
         qdot_hist[k] = qdot
         # psi: velocity of each driven shell's point produced by qdot, against the hand's motion.
+        state.update(q)
         for sh in driven_shells:
-            jac[:] = pin.computeFrameJacobian(model, data, q, sh.frame_id, pin.LOCAL_WORLD_ALIGNED)
+            jac = state.shell_jacobian(sh, "world")
             direction, push = hand.hand_direction(sh.name)
             velocity = jac[:3] @ qdot
             if sh is psi_shell:
@@ -218,22 +224,9 @@ def run_method(
         active_limits=active_names,
         wall_time=wall,
     )
+    result.limit_counts, result.status_counts = limit_counts, status_counts
     result.summary = summarize(
-        {
-            "psi": psi_hist,
-            "speed": speed,
-            "solve_time": solve_time,
-            "qdot": qdot_hist,
-            "deflection": deflection,
-            "rotation": rotation,
-            "spring_force": force,
-            "clamps_total": {s: int(c.sum()) for s, c in clamps.items()},
-            "limit_active": limit_active,
-            "limit_counts": limit_counts,
-            "fallback": fallback,
-            "solver_counts": Counter(solvers),
-            "status_counts": status_counts,
-        },
+        result,
         robot.velocity_limit,
         float(spec.psi.moving_fraction),
         _first_stroke(scenario, t),

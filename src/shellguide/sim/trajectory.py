@@ -27,10 +27,9 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.robot import Robot
-from shellguide.scenario import ShellInputSpec
 from shellguide.shells import Shell
 
-__all__ = ["HarmonicInput", "ShellHand"]
+__all__ = ["HandInput", "HarmonicInput", "ShellHand"]
 
 Array = NDArray[np.float64]
 
@@ -50,6 +49,28 @@ class HarmonicInput:
         return self.amplitude * math.sin(2.0 * math.pi * self.frequency * (t - self.start))
 
 
+@dataclass(frozen=True)
+class HandInput:
+    """A person moving one shell (eq. 30): ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
+
+    The same fields as a scenario's ``inputs`` entry (docs/scenarios.md):
+    ``HandInput(**spec.model_dump())`` converts one. ``direction`` is ``u_d`` in the shell
+    frame (perpendicular to the link axis); the optional rotation turns the shell about the
+    axis by ``R sin(2 pi f_r (t - start))``; stiffnesses only turn deflections into forces.
+    """
+
+    shell: str
+    direction: Sequence[float]
+    amplitude: float
+    frequency: float
+    start: float = 0.0
+    rotation_amplitude: float = 0.0
+    rotation_frequency: float | None = None
+    stiffness_translation: float | None = None
+    stiffness_rotation: float | None = None
+    hold_rotation: bool = False
+
+
 def _rot_z(angle: float) -> Array:
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -58,7 +79,7 @@ def _rot_z(angle: float) -> Array:
 class _DrivenShell:
     """World state of one shell a hand holds: position of its reference point, its rotation."""
 
-    def __init__(self, shell: Shell, spec: ShellInputSpec) -> None:
+    def __init__(self, shell: Shell, spec: HandInput) -> None:
         self.shell = shell
         u = np.asarray(spec.direction, dtype=np.float64)
         self.u_d = u / np.linalg.norm(u)
@@ -81,7 +102,7 @@ class ShellHand:
     robot
         The robot.
     inputs
-        One entry per driven shell (eq. 30 parameters and ``u_d``).
+        One :class:`HandInput` per driven shell (eq. 30 parameters and ``u_d``).
 
     Notes
     -----
@@ -89,7 +110,7 @@ class ShellHand:
     The instance has its own ``pin.Data``.
     """
 
-    def __init__(self, robot: Robot, inputs: Sequence[ShellInputSpec]) -> None:
+    def __init__(self, robot: Robot, inputs: Sequence[HandInput]) -> None:
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
