@@ -1,17 +1,15 @@
-"""Shared fixtures: the paper's robot and the URDF test robot."""
+"""Shared fixtures (helpers to import are in tests/helpers.py)."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.helpers import CONFIGS, scenario_writer
 
 import shellguide as sg
-
-ROOT = Path(__file__).resolve().parent.parent
-CONFIGS = ROOT / "configs"
-DATA = Path(__file__).resolve().parent / "data"
 
 
 @pytest.fixture(scope="session")
@@ -22,3 +20,9 @@ def paper_robot() -> sg.Robot:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def write_scenario(tmp_path: Path) -> Callable[..., Path]:
+    """Write a scenario mapping (default: ``tests.helpers.scenario_dict()``) to ``tmp_path``."""
+    return scenario_writer(tmp_path)

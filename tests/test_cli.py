@@ -12,18 +12,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.sim.conftest import ROOT, read_numeric_csv, scenario_dict, scenario_writer
+from tests.helpers import ROOT, read_numeric_csv, scenario_dict
 
 from shellguide.cli import main
 from shellguide.scenario import load_scenario
 from shellguide.sim.runner import run_method
 
 SHELLGUIDE = [sys.executable, "-m", "shellguide.cli"]
-
-
-@pytest.fixture
-def write_scenario(tmp_path: Path):  # type: ignore[no-untyped-def]
-    return scenario_writer(tmp_path)
 
 
 def _fails_with(capsys, argv: list[str], *needles: str) -> str:

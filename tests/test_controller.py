@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import yaml
+from tests.helpers import CONFIGS, DATA
 
 import shellguide as sg
-
-from .conftest import CONFIGS, DATA
 
 Q0 = np.array([0.3, 1.2, -0.4, 0.7, 0.2])
 

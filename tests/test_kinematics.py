@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.helpers import DATA
 
 import shellguide as sg
 from shellguide.dh import dh_forward
-
-from .conftest import DATA
 
 
 def _shell_pose(robot: sg.Robot, q: np.ndarray, shell: sg.Shell) -> pin.SE3:

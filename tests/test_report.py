@@ -10,17 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.sim.conftest import read_numeric_csv, scenario_dict, scenario_writer
+from tests.helpers import read_numeric_csv, scenario_dict
 
 from shellguide.io import atomic_write_text, remove_stale_staging, staged_directory
 from shellguide.report import format_table, timeseries_csv, write_results
 from shellguide.scenario import load_scenario
 from shellguide.sim.runner import compare
-
-
-@pytest.fixture
-def write_scenario(tmp_path: Path):  # type: ignore[no-untyped-def]
-    return scenario_writer(tmp_path)
 
 
 def test_atomic_write_replaces_whole_file(tmp_path: Path) -> None:

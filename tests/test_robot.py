@@ -7,10 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from tests.helpers import CONFIGS, DATA
 
 import shellguide as sg
-
-from .conftest import CONFIGS, DATA
 
 
 def _paper_dict() -> dict:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.sim.conftest import SCENARIOS, scenario_dict, scenario_writer
+from tests.helpers import SCENARIOS, scenario_dict, scenario_writer
 
 from shellguide.errors import ConfigError
 from shellguide.scenario import load_scenario
@@ -16,11 +16,6 @@ def test_shipped_scenarios_load(path: Path) -> None:
     sc = load_scenario(path)
     assert sc.methods and sc.n_ticks > 0
     assert len(sc.sha256) == 64
-
-
-@pytest.fixture
-def write_scenario(tmp_path: Path):  # type: ignore[no-untyped-def]
-    return scenario_writer(tmp_path)
 
 
 def test_required_scenarios_are_shipped() -> None:
@@ -150,7 +145,7 @@ def test_robot_file_errors_name_the_robot_file(tmp_path: Path, write_scenario) -
 
 
 def test_controller_errors_name_where_the_field_was_set(tmp_path) -> None:
-    from tests.sim.conftest import scenario_dict, scenario_writer
+    from tests.helpers import scenario_dict
 
     from shellguide.errors import ConfigError
     from shellguide.scenario import load_scenario

@@ -33,7 +33,8 @@ from shellguide.kinematics import (
     split_rotation_translation,
 )
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
-from shellguide.robot import Robot, load_robot, robot_from_config
+from shellguide.loading import load_robot, robot_from_config
+from shellguide.robot import Robot
 from shellguide.shells import Shell, reduction_matrix, selection_matrix
 from shellguide.solvers.backends import QPBackend, QPResult, available_backends
 from shellguide.tasks import PostureTask, ShellTask, Task, TaskTerm, TickContext

@@ -42,7 +42,7 @@ def shell_jacobian(
     """
     state = RobotState(robot)
     state.update(q)
-    return state.shell_jacobian(shell, frame).copy()
+    return np.array(state.shell_jacobian(shell, frame), dtype=np.float64)
 
 
 class RobotState:

@@ -1,8 +1,10 @@
-"""Robot model: configuration file to Pinocchio model, link and shell frames, joint limits."""
+"""The robot type: Pinocchio model, link and shell frames, joint limits.
+
+Loading robot files (DH rows or URDF) is :mod:`shellguide.loading`.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -11,12 +13,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.config import RobotFile, ShellSpec, load_yaml, validate_file
-from shellguide.dh import DHParameters, build_dh_model
-from shellguide.errors import ConfigError, UnknownShellError
+from shellguide.dh import DHParameters
+from shellguide.errors import UnknownShellError
 from shellguide.shells import Shell
 
-__all__ = ["Robot", "load_robot", "robot_from_config"]
+__all__ = ["Robot"]
 
 
 @dataclass(eq=False)
@@ -103,283 +104,10 @@ class Robot:
         return self.position_lower is not None
 
 
-def load_robot(path: str | Path) -> Robot:
-    """Load a robot configuration file (YAML with DH rows or a URDF path, limits and shells).
+def __getattr__(name: str) -> Any:
+    """``load_robot`` and ``robot_from_config`` moved to :mod:`shellguide.loading`."""
+    if name in ("load_robot", "robot_from_config"):
+        from shellguide import loading
 
-    Raises
-    ------
-    ConfigError
-        Naming the file, the field and what would be valid.
-    """
-    p = Path(path)
-    data = load_yaml(p)
-    spec = validate_file(RobotFile, data, p)
-    return robot_from_config(spec, file=p)
-
-
-def robot_from_config(spec: RobotFile | dict[str, Any], *, file: str | Path | None = None) -> Robot:
-    """Build a :class:`Robot` from a validated (or raw) configuration."""
-    if not isinstance(spec, RobotFile):
-        spec = validate_file(RobotFile, spec, file)
-    base = Path(file).parent if file is not None else Path.cwd()
-    if spec.dh is not None:
-        return _from_dh(spec, spec.dh, file)
-    assert spec.urdf is not None
-    return _from_urdf(spec, base / spec.urdf, file)
-
-
-def _err(file: str | Path | None, path: Sequence[str | int], msg: str) -> ConfigError:
-    return ConfigError(file, [(path, msg)])
-
-
-def _limit_arrays(
-    spec: RobotFile,
-    joint_names: Sequence[str],
-    file: str | Path | None,
-    urdf_velocity: NDArray[np.float64] | None = None,
-    urdf_lower: NDArray[np.float64] | None = None,
-    urdf_upper: NDArray[np.float64] | None = None,
-) -> tuple[
-    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None
-]:
-    n = len(joint_names)
-    by_name = {j.name: (i, j) for i, j in enumerate(spec.joints)}
-    for name, (i, _) in by_name.items():
-        if name not in joint_names:
-            raise _err(
-                file,
-                ["joints", i, "name"],
-                f"unknown joint {name!r}; joints are {list(joint_names)}",
-            )
-    vel = np.empty(n)
-    acc = np.empty(n)
-    lo = np.full(n, -np.inf) if urdf_lower is None else urdf_lower.copy()
-    hi = np.full(n, np.inf) if urdf_upper is None else urdf_upper.copy()
-    for k, name in enumerate(joint_names):
-        idx, js = by_name.get(name, (None, None))
-        v = js.velocity_limit if js is not None else None
-        if (
-            v is None
-            and urdf_velocity is not None
-            and np.isfinite(urdf_velocity[k])
-            and urdf_velocity[k] > 0
-        ):
-            v = float(urdf_velocity[k])
-        if v is None:
-            v = spec.default_velocity_limit
-        a = js.acceleration_limit if js is not None else None
-        if a is None:
-            a = spec.default_acceleration_limit
-        path: list[str | int] = ["joints", idx] if idx is not None else ["joints"]
-        if v is None:
-            raise _err(
-                file,
-                [*path, "velocity_limit"] if idx is not None else ["default_velocity_limit"],
-                f"joint {name!r} has no velocity limit: give a positive number (rad/s)",
-            )
-        if a is None:
-            raise _err(
-                file,
-                [*path, "acceleration_limit"]
-                if idx is not None
-                else ["default_acceleration_limit"],
-                f"joint {name!r} has no acceleration limit: give a positive number (rad/s^2)",
-            )
-        vel[k], acc[k] = v, a
-        if js is not None and js.position_limit is not None:
-            lo[k], hi[k] = js.position_limit
-    if not (np.isfinite(lo).any() or np.isfinite(hi).any()):
-        return vel, acc, None, None
-    return vel, acc, lo, hi
-
-
-def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None) -> Robot:
-    rows = tuple(DHParameters(r.a, r.b, r.alpha, r.theta_offset) for r in rows_spec)
-    n = len(rows)
-    if spec.joints and len(spec.joints) != n:
-        raise _err(
-            file,
-            ["joints"],
-            f"a DH robot needs one joint entry per DH row: {n} rows, {len(spec.joints)} joints",
-        )
-    joint_names = (
-        [j.name for j in spec.joints] if spec.joints else [f"joint{i + 1}" for i in range(n)]
-    )
-    link_names = [f"link{i + 1}" for i in range(n)]
-    vel, acc, lo, hi = _limit_arrays(spec, joint_names, file)
-    model = build_dh_model(
-        rows, joint_names, link_names, lower=lo, upper=hi, velocity=vel, name=spec.name
-    )
-    default_points = {
-        link_names[i]: np.array([rows[i].a / 2.0, 0.0, rows[i].b / 2.0]) for i in range(n)
-    }
-    return _assemble(
-        spec, model, joint_names, link_names, (vel, acc, lo, hi), default_points, file, dh=rows
-    )
-
-
-def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
-    if not urdf.is_file():
-        raise _err(file, ["urdf"], f"URDF file not found: {urdf}")
-    try:
-        model = pin.buildModelFromUrdf(str(urdf))
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with the parser's text
-        raise _err(file, ["urdf"], f"{urdf} does not parse as URDF: {str(exc).strip()}") from None
-    if model.nq != model.nv or model.njoints < 2:
-        raise _err(
-            file,
-            ["urdf"],
-            f"{urdf}: only serial robots of 1-DOF revolute or prismatic "
-            "joints are supported (continuous and multi-DOF joints are not)",
-        )
-    joint_names = [str(model.names[j]) for j in range(1, model.njoints)]
-    link_names = [str(f.name) for f in model.frames if f.type == pin.FrameType.BODY]
-    urdf_lo = np.asarray(model.lowerPositionLimit, dtype=float).copy()
-    urdf_hi = np.asarray(model.upperPositionLimit, dtype=float).copy()
-    # Pinocchio reports +-max float for joints without limits.
-    urdf_lo[np.abs(urdf_lo) > 1e10] = -np.inf
-    urdf_hi[np.abs(urdf_hi) > 1e10] = np.inf
-    vel, acc, lo, hi = _limit_arrays(
-        spec, joint_names, file, np.asarray(model.velocityLimit, dtype=float), urdf_lo, urdf_hi
-    )
-    default_points: dict[str, NDArray[np.float64]] = {}
-    for link in link_names:
-        frame = model.frames[model.getFrameId(link)]
-        children = [j for j in range(1, model.njoints) if model.parents[j] == frame.parentJoint]
-        if children:
-            tip = frame.placement.actInv(model.jointPlacements[children[0]]).translation
-            default_points[link] = np.asarray(tip, dtype=float) / 2.0
-        else:
-            default_points[link] = np.zeros(3)
-    return _assemble(
-        spec, model, joint_names, link_names, (vel, acc, lo, hi), default_points, file, urdf=urdf
-    )
-
-
-def _assemble(
-    spec: RobotFile,
-    model: pin.Model,
-    joint_names: Sequence[str],
-    link_names: Sequence[str],
-    limits: tuple[Any, Any, Any, Any],
-    default_points: dict[str, NDArray[np.float64]],
-    file: str | Path | None,
-    **kinematics: Any,
-) -> Robot:
-    """Resolve the shells against the model and build the :class:`Robot` (DH or URDF)."""
-    vel, acc, lo, hi = limits
-    shells = _resolve_shells(model, spec.shells, link_names, joint_names, default_points, file)
-    return Robot(
-        spec.name,
-        model,
-        tuple(joint_names),
-        tuple(link_names),
-        vel,
-        acc,
-        lo,
-        hi,
-        shells,
-        source=None if file is None else Path(file),
-        **kinematics,
-    )
-
-
-def _axis_rotation(axis: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation (link to shell frame) whose z column is ``axis``, x as close to link x as can be."""
-    z = axis / np.linalg.norm(axis)
-    ref = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = ref - z * (ref @ z)
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    return np.column_stack([x, y, z])
-
-
-def _resolve_shells(
-    model: pin.Model,
-    specs: Sequence[ShellSpec],
-    link_names: Sequence[str],
-    joint_names: Sequence[str],
-    default_points: dict[str, NDArray[np.float64]],
-    file: str | Path | None,
-) -> dict[str, Shell]:
-    shells: dict[str, Shell] = {}
-    joint_index = {name: k for k, name in enumerate(joint_names)}
-    for i, s in enumerate(specs):
-        if s.link not in link_names:
-            raise _err(
-                file,
-                ["shells", i, "link"],
-                f"unknown link {s.link!r}; valid links are {list(link_names)}",
-            )
-        link_frame = model.frames[model.getFrameId(s.link)]
-        parent_joint = int(link_frame.parentJoint)
-        chain = [int(j) for j in model.supports[parent_joint] if j > 0]
-        chain_v = [int(model.joints[j].idx_v) for j in chain]
-        if s.reacting_joints is None:
-            reacting = chain_v
-        else:
-            reacting = []
-            for k, jn in enumerate(s.reacting_joints):
-                if jn not in joint_index:
-                    raise _err(
-                        file,
-                        ["shells", i, "reacting_joints", k],
-                        f"unknown joint {jn!r}; valid joints are {list(joint_names)}",
-                    )
-                if joint_index[jn] not in chain_v:
-                    raise _err(
-                        file,
-                        ["shells", i, "reacting_joints", k],
-                        f"joint {jn!r} does not move link {s.link!r}; joints that do: "
-                        f"{[joint_names[v] for v in chain_v]}",
-                    )
-                reacting.append(joint_index[jn])
-            if len(set(reacting)) != len(reacting):
-                raise _err(file, ["shells", i, "reacting_joints"], "a joint is listed twice")
-        point = np.asarray(s.point, dtype=float) if s.point is not None else default_points[s.link]
-        axis = np.asarray(s.axis, dtype=float)
-        axis = axis / np.linalg.norm(axis)
-        placement = link_frame.placement * pin.SE3(_axis_rotation(axis), point)
-        frame_name = f"{s.name}_shell"
-        if model.existFrame(frame_name):
-            raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
-        fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
-        direct: int | None
-        if s.direct_rotation_joint is not None:
-            if s.direct_rotation_joint not in joint_index:
-                raise _err(
-                    file,
-                    ["shells", i, "direct_rotation_joint"],
-                    f"unknown joint {s.direct_rotation_joint!r}; "
-                    f"valid joints are {list(joint_names)}",
-                )
-            direct = joint_index[s.direct_rotation_joint]
-            if direct not in chain_v:
-                raise _err(
-                    file,
-                    ["shells", i, "direct_rotation_joint"],
-                    f"joint {s.direct_rotation_joint!r} does not move link {s.link!r}; "
-                    f"joints that do: {[joint_names[v] for v in chain_v]}",
-                )
-        else:
-            direct = int(model.joints[parent_joint].idx_v) if parent_joint > 0 else None
-        shells[s.name] = Shell(
-            name=s.name,
-            link=s.link,
-            frame_id=int(fid),
-            point=point,
-            axis=axis,
-            dofs=tuple(s.dofs),
-            reacting=np.asarray(reacting, dtype=np.intp),
-            gain_translation=s.gain_translation,
-            gain_rotation=s.gain_rotation,
-            range_translation=s.range_translation,
-            range_rotation=s.range_rotation,
-            deadband_translation=s.deadband_translation,
-            deadband_rotation=s.deadband_rotation,
-            hold=s.hold,
-            direct_rotation_joint=direct,
-            weight_translation=s.weight_translation,
-            weight_rotation=s.weight_rotation,
-        )
-    return shells
+        return getattr(loading, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

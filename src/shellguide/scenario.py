@@ -37,7 +37,8 @@ from shellguide.config import (
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
-from shellguide.robot import Robot, robot_from_config
+from shellguide.loading import robot_from_config
+from shellguide.robot import Robot
 
 __all__ = [
     "MethodSpec",
@@ -329,13 +330,9 @@ def _controller_configs(
             raise _problem(file, [*where, *exc.path], str(exc)) from None
         ref = cfg.posture_reference
         if ref is not None and len(ref) != robot.nq:
-            raise _problem(
-                file,
-                [*here, "posture_reference"] if "posture_reference" in over
-                else ["controller", "posture_reference"],
-                f"needs {robot.nq} joint angles (one per joint "
-                f"{list(robot.joint_names)}), got {len(ref)}",
-            )
+            where = here if "posture_reference" in over else ["controller"]
+            msg = f"needs {robot.nq} joint angles (one per joint {list(robot.joint_names)})"
+            raise _problem(file, [*where, "posture_reference"], f"{msg}, got {len(ref)}")
         resolved = {  # a part left out keeps the robot file's weight for that shell
             s: (
                 robot.shell(s).weight_translation if w_t is None else w_t,
@@ -380,7 +377,9 @@ def load_scenario(path: str | Path) -> Scenario:
     valid_shells = list(robot.shells)
     for i, inp in enumerate(spec.inputs):
         if inp.shell not in valid_shells:
-            raise _problem(file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells))
+            raise _problem(
+                file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells)
+            )
     psi_shell = spec.psi.shell if spec.psi.shell is not None else spec.inputs[0].shell
     if psi_shell not in valid_shells:
         raise _problem(file, ["psi", "shell"], unknown_shell_message(psi_shell, valid_shells))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from safety_support import (
+from tests.safety.support import (
     QP_BACKENDS,
     SAFETY,
     assert_command_safe,
@@ -140,7 +140,9 @@ def test_solution_within_tolerance_is_accepted_and_clipped() -> None:
 
 def test_time_budget_overrun_gives_the_flagged_fallback() -> None:
     robot = robot_variant("paper")
-    ctrl = sg.Controller(robot, solver="qp", time_budget=1e-3, backend=FakeBackend("slow", robot.nv))
+    ctrl = sg.Controller(
+        robot, solver="qp", time_budget=1e-3, backend=FakeBackend("slow", robot.nv)
+    )
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert out.info.fallback
     assert "time budget" in (out.info.fallback_reason or "")

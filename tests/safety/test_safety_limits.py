@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from safety_support import (
+from tests.safety.support import (
     SAFETY,
     SOLVER_CASES,
     SOLVER_IDS,

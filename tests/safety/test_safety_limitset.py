@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from safety_support import SAFETY
+from tests.safety.support import SAFETY
 
 from shellguide.limits import AccelerationLimit, LimitSet, PositionLimit, VelocityLimit
 

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from safety_support import robot_variant
+from tests.safety.support import robot_variant
 
 import shellguide as sg
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from tests.sim.conftest import scenario_dict
+from tests.helpers import scenario_dict
 
 from shellguide.sim.sensitivity import VARIANTS, apply_overrides, run_variants, to_markdown
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from tests.sim.conftest import SCENARIOS, scenario_dict
+from tests.helpers import SCENARIOS, scenario_dict
 
 import shellguide as sg
 from shellguide.scenario import load_scenario

@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 import qpsolvers
 import yaml
+from tests.helpers import CONFIGS
 
 import shellguide as sg
-
-from ..conftest import CONFIGS
 
 
 def _unlimited_paper_robot() -> sg.Robot:

@@ -77,7 +77,8 @@ def test_backend_matches_exact_solution_on_saturated_problems(
     reference = reference_for(backend)
     x_prev = None
     for H, g, lower, upper in saturated_problems(rng, n, 40):
-        x, status = solver.solve(H, g, lower, upper, x_prev)
+        result = solver.solve(H, g, lower, upper, x_prev)
+        x, status = result.x, result.status
         assert x is not None, status
         x_ref = reference(H, g, lower, upper)
         active = (x_ref <= lower + 1e-9) | (x_ref >= upper - 1e-9)
@@ -89,12 +90,14 @@ def test_backend_matches_exact_solution_on_saturated_problems(
 @pytest.mark.parametrize("backend", INSTALLED)
 def test_backend_reports_an_empty_box_as_a_failure(backend: str) -> None:
     solver = make_backend(backend, 3)
-    x, status = solver.solve(
+    result = solver.solve(
         np.eye(3), np.zeros(3), np.array([1.0, 0, 0]), np.array([0.0, 1, 1]), None
     )
+    x, status = result.x, result.status
     assert x is None and status
     # ... and recovers on the next, feasible problem.
-    x, status = solver.solve(np.eye(3), -np.ones(3), -np.ones(3) * 0.5, np.ones(3) * 0.5, None)
+    result = solver.solve(np.eye(3), -np.ones(3), -np.ones(3) * 0.5, np.ones(3) * 0.5, None)
+    x, status = result.x, result.status
     assert x is not None, status
     np.testing.assert_allclose(x, [0.5, 0.5, 0.5], atol=TOLERANCE)
 

@@ -28,6 +28,7 @@ __all__ = ["SOLVERS", "ControllerConfig", "is_real"]
 #: Every value ``solver=`` accepts.
 SOLVERS: tuple[str, ...] = ("qp", *sorted(STRATEGIES))
 
+_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback")
 _NEVER_FAILING = sorted(set(STRATEGIES) - {"inverse", "pseudo_inverse"})
 
 
@@ -166,9 +167,8 @@ class ControllerConfig:
                     value = _weights_from_mapping(value)
                 elif key == "posture_reference" and isinstance(value, (list, tuple)):
                     value = tuple(parse_number(v) for v in value)
-                elif isinstance(value, str) and key not in ("solver", "backend", "limiter"):
-                    if key != "fallback":
-                        value = parse_number(value)
+                elif isinstance(value, str) and key not in _TEXT_FIELDS:
+                    value = parse_number(value)
             except FieldError as exc:
                 raise FieldError((key, *exc.path), str(exc)) from None
             except ValueError as exc:
@@ -216,14 +216,11 @@ def is_real(x: object) -> bool:
 
 def _check_choices(cfg: ControllerConfig) -> None:
     if cfg.solver not in SOLVERS:
-        raise FieldError(
-            ("solver",), f"solver must be one of {list(SOLVERS)}, got {cfg.solver!r}"
-        )
+        raise FieldError(("solver",), f"solver must be one of {list(SOLVERS)}, got {cfg.solver!r}")
     if cfg.fallback not in _NEVER_FAILING:
         raise FieldError(
             ("fallback",),
-            f"fallback must be a strategy that never fails: {_NEVER_FAILING}, "
-            f"got {cfg.fallback!r}",
+            f"fallback must be a strategy that never fails: {_NEVER_FAILING}, got {cfg.fallback!r}",
         )
     if cfg.limiter not in LIMITERS:
         raise FieldError(
@@ -256,9 +253,7 @@ def _check_numbers(cfg: ControllerConfig) -> None:
             raise FieldError((name,), f"{name} must be None or a finite number > 0, got {v!r}")
     for name in ("direct_rotations", "split_rotation_translation", "position_limit_return"):
         if not isinstance(getattr(cfg, name), (bool, np.bool_)):
-            raise FieldError(
-                (name,), f"{name} must be True or False, got {getattr(cfg, name)!r}"
-            )
+            raise FieldError((name,), f"{name} must be True or False, got {getattr(cfg, name)!r}")
     ref = cfg.posture_reference
     if ref is not None:
         ok = isinstance(ref, (list, tuple, np.ndarray)) and all(
@@ -279,9 +274,7 @@ def _check_weights(weights: object) -> None:
         )
     for shell, w in weights.items():
         ok = isinstance(w, (tuple, list)) and len(w) == 2
-        if not (
-            ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in w)
-        ):
+        if not (ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in w)):
             raise FieldError(
                 ("weights", shell),
                 f"weights[{shell!r}] must be (translation, rotation), "

@@ -247,6 +247,6 @@ class Controller:
         # command the QP solver accepted is already clipped, this is then exact idempotence.
         np.maximum(out, lower, out=out)
         np.minimum(out, upper, out=out)
-        result = out.copy()
+        result: Array = out.copy()
         self.qdot_prev[:] = result
         return result

@@ -57,9 +57,7 @@ class FallbackChain:
         )
         split = config.split_rotation_translation
         self.primary = (
-            None
-            if config.solver == "qp"
-            else ClosedFormSolver(config.solver, params, split=split)
+            None if config.solver == "qp" else ClosedFormSolver(config.solver, params, split=split)
         )
         self.fallback = ClosedFormSolver(config.fallback, params, split=split)
         self.limiter = config.limiter
@@ -76,9 +74,13 @@ class FallbackChain:
         # ValueError included: a strategy's failure is flagged with its type, never a crash
         # (configuration mistakes are rejected at construction instead).
         except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
-            return Decision(None, solver.name, f"{solver.name}: {type(exc).__name__}: {exc}", "none")
+            return Decision(
+                None, solver.name, f"{solver.name}: {type(exc).__name__}: {exc}", "none"
+            )
         if not np.all(np.isfinite(out)):
-            return Decision(None, solver.name, f"{solver.name} returned a non-finite command", "none")
+            return Decision(
+                None, solver.name, f"{solver.name} returned a non-finite command", "none"
+            )
         qdot, limiter = limit_to_box(out, lower, upper, self.limiter)
         return Decision(qdot, solver.name, None, limiter)
 

@@ -11,4 +11,11 @@ from shellguide.sim.trajectory import HandInput, HarmonicInput, ShellHand
 
 __all__ = [
     "HandInput",
-    "HarmonicInput", "RunResult", "ShellHand", "compare", "psi", "run_method", "summarize"]
+    "HarmonicInput",
+    "RunResult",
+    "ShellHand",
+    "compare",
+    "psi",
+    "run_method",
+    "summarize",
+]

@@ -85,9 +85,7 @@ class QPBackend(ABC):
     name: str
 
     @abstractmethod
-    def solve(
-        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
-    ) -> QPResult:
+    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         """Solve in place of the previous tick's problem (warm start from ``x0`` if given).
 
         A back-end may raise or return garbage: :class:`~shellguide.solvers.qp.QPSolver`
@@ -114,9 +112,7 @@ class DaqpBackend(QPBackend):
         self._A = np.zeros((0, nv))
         self.settings = {"primal_tol": 1e-10, **settings}
 
-    def solve(
-        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
-    ) -> QPResult:
+    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         model = self._model
         if model is None:
             model = self._daqp.Model()
@@ -163,9 +159,7 @@ class ProxqpBackend(QPBackend):
             setattr(self._qp.settings, key, value)
         self._initialised = False
 
-    def solve(
-        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
-    ) -> QPResult:
+    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         qp = self._qp
         if not self._initialised:
             qp.init(H, g, None, None, None, None, None, lb, ub)
@@ -225,9 +219,7 @@ class OsqpBackend(QPBackend):
         )
         self._problem = problem
 
-    def solve(
-        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
-    ) -> QPResult:
+    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         try:
             if self._problem is None:
                 self._setup(H, g, lb, ub)
@@ -265,9 +257,7 @@ class QuadprogBackend(QPBackend):
         self._a = np.zeros(nv)
         self.nv = nv
 
-    def solve(
-        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
-    ) -> QPResult:
+    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         np.negative(g, out=self._a)
         fixed = lb == ub
         if fixed.any():
@@ -325,9 +315,7 @@ class QpsolversBackend(QPBackend):
         self.name = solver
         self.settings = {**_TIGHT.get(solver, {}), **settings}
 
-    def solve(
-        self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None
-    ) -> QPResult:
+    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         problem = self._qpsolvers.Problem(H, g, lb=lb, ub=ub)
         try:
             sol = self._qpsolvers.solve_problem(

@@ -151,9 +151,7 @@ class QPSolver:
             return QPResult(None, reason, None, time.perf_counter() - t0, reason)
         result.status = str(result.status)
         result.reason = (
-            result.status
-            if result.x is None
-            else self._rejection(result.x, lower, upper, out, t0)
+            result.status if result.x is None else self._rejection(result.x, lower, upper, out, t0)
         )
         result.solve_time = time.perf_counter() - t0
         if result.reason is None:

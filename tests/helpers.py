@@ -1,4 +1,4 @@
-"""Helpers for the simulation tests: short scenarios written to tmp_path."""
+"""Helpers shared by the tests (imported as ``tests.helpers``; fixtures live in conftest.py)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[2]
-ROBOT = ROOT / "configs" / "robot_5dof.yaml"
+ROOT = Path(__file__).resolve().parent.parent
+CONFIGS = ROOT / "configs"
+DATA = Path(__file__).resolve().parent / "data"
+ROBOT = CONFIGS / "robot_5dof.yaml"
 SCENARIOS = ROOT / "scenarios"
 
 
@@ -51,9 +52,3 @@ def scenario_writer(directory: Path) -> Callable[..., Path]:
         return path
 
     return write
-
-
-@pytest.fixture
-def write_scenario(tmp_path: Path) -> Callable[..., Path]:
-    """Write a scenario mapping to ``tmp_path`` (see :func:`scenario_writer`)."""
-    return scenario_writer(tmp_path)
