@@ -41,7 +41,7 @@ from shellguide.limits import Limit
 from shellguide.robot import Robot
 from shellguide.solvers.backends import QPBackend
 from shellguide.solvers.qp import QPSolver
-from shellguide.tasks import Task, TermStack, TickContext
+from shellguide.tasks import ShellTask, Task, TermStack, TickContext
 
 __all__ = ["SOLVERS", "Controller"]
 
@@ -123,6 +123,13 @@ class Controller:
             nv, robot.neutral(), self.qdot_prev, jacobians=self.kinematics.jacobians
         )
         self._labels = label_caches(robot, self.terms)
+        # Fast path: shell tasks updated straight from their Jacobian and reading (what
+        # ShellTask.update(ctx) does, without the per-shell lookups); other tasks via update.
+        self._shell_updates = [
+            (task.update_from, self.kinematics.jacobians[name], name)
+            for name, task in self.shell_tasks.items()
+        ]
+        self._other_tasks = [t for t in self.tasks if not isinstance(t, ShellTask)]
 
     def reset(self, qdot: ArrayLike | None = None) -> None:
         """Forget the previous command (acceleration limits are relative to it) and the clock.
@@ -189,11 +196,10 @@ class Controller:
         else:
             assert self.chain.primary is not None
             decision = self.chain.closed_form(self.chain.primary, lower, upper)
-            decision = decision._replace(label=self._solver_label)
         if decision.reason is not None:
             decision = self.chain.recover(decision.reason, lower, upper)
         solve_time = time.perf_counter() - t0
-        qdot = self._clip(decision.qdot, lower, upper)
+        qdot = self._clip(decision.qdot, lower, upper, decision.qdot is self._command)
         info = StepInfo(
             solver=decision.label,
             requested=self._solver_label,
@@ -223,7 +229,10 @@ class Controller:
         the bit mask of the active terms."""
         if q_finite:
             self.kinematics.update(ctx.q)
-            for task in self.tasks:
+            readings = ctx.readings
+            for update_from, jacobian, name in self._shell_updates:
+                update_from(jacobian, readings.get(name))
+            for task in self._other_tasks:
                 task.update(ctx)
         else:
             for task in self.tasks:
@@ -235,18 +244,19 @@ class Controller:
             bit <<= 1
         return mask
 
-    def _clip(self, qdot: Array | None, lower: Array, upper: Array) -> Array:
+    def _clip(self, qdot: Array | None, lower: Array, upper: Array, clipped: bool) -> Array:
         """The command clipped exactly into the box (rest's nearest point for ``None``),
-        recorded as the previous command; a fresh array."""
+        recorded as the previous command; a fresh array. ``clipped``: ``qdot`` is the QP
+        solver's accepted answer, already clipped into ``self._command``."""
         out = self._command
-        if qdot is None:
-            out[:] = 0.0
-        elif qdot is not out:
-            out[:] = qdot
-        # np.clip(out, lower, upper) as two ufuncs (np.clip's overhead dominates here); a
-        # command the QP solver accepted is already clipped, this is then exact idempotence.
-        np.maximum(out, lower, out=out)
-        np.minimum(out, upper, out=out)
+        if not clipped:
+            if qdot is None:
+                out[:] = 0.0
+            else:
+                out[:] = qdot
+            # np.clip(out, lower, upper) as two ufuncs (np.clip's overhead dominates here).
+            np.maximum(out, lower, out=out)
+            np.minimum(out, upper, out=out)
         result: Array = out.copy()
         self.qdot_prev[:] = result
         return result

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from shellguide.control.config import is_real
 from shellguide.diagnostics import Flag
-from shellguide.errors import check_shell
+from shellguide.errors import UnknownShellError, check_shell
 
 if TYPE_CHECKING:
     from shellguide.robot import Robot
@@ -159,8 +159,10 @@ class InputGate:
                 "readings must be a mapping of shell name to reading, "
                 f"got {type(readings).__name__}"
             )
+        shells = self.shells
         for name in readings:
-            check_shell(name, self.shells, "readings")
+            if name not in shells:
+                raise UnknownShellError(name, shells, "readings")
         timeout, clock = self.timeout, self.clock
         fresh: dict[str, float] = {}  # committed only once every reading has been accepted
         for name, shell, shape, t_index, r_index, texts in self._inputs:

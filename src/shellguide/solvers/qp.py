@@ -149,7 +149,8 @@ class QPSolver:
         if not isinstance(result, QPResult):
             reason = f"{self.label} returned {type(result).__name__}, expected a QPResult"
             return QPResult(None, reason, None, time.perf_counter() - t0, reason)
-        result.status = str(result.status)
+        if type(result.status) is not str:
+            result.status = str(result.status)
         result.reason = (
             result.status if result.x is None else self._rejection(result.x, lower, upper, out, t0)
         )
