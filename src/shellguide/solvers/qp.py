@@ -151,12 +151,20 @@ class QPSolver:
             return QPResult(None, reason, None, time.perf_counter() - t0, reason)
         if type(result.status) is not str:
             result.status = str(result.status)
-        result.reason = (
-            result.status if result.x is None else self._rejection(result.x, lower, upper, out, t0)
-        )
-        result.solve_time = time.perf_counter() - t0
+        raw = result.x
+        if raw is None:
+            result.reason = result.status
+        elif not (
+            type(raw) is np.ndarray
+            and raw.dtype == np.float64
+            and raw.shape == out.shape
+            and self.time_budget is None
+            and self._clip_within_tolerance(raw, lower, upper, out)
+        ):  # the usual answer is accepted above; anything else gets the general checks
+            result.reason = self._rejection(raw, lower, upper, out, t0)
         if result.reason is None:
             result.x = out
+        result.solve_time = time.perf_counter() - t0
         return result
 
     def _rejection(
