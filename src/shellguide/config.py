@@ -136,7 +136,7 @@ class ShellSpec(_Strict):
     name: str
     link: str
     point: Vector3 | None = None
-    axis: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    axis: Vector3 | None = None
     dofs: list[DofName] = Field(default_factory=lambda: list(_DEFAULT_DOFS), min_length=1)
     reacting_joints: list[str] | None = Field(default=None, min_length=1)
     gain_translation: PositiveNumber = 50.0
@@ -159,8 +159,8 @@ class ShellSpec(_Strict):
 
     @field_validator("axis")
     @classmethod
-    def _nonzero(cls, v: list[float]) -> list[float]:
-        if math.fsum(c * c for c in v) < 1e-12:
+    def _nonzero(cls, v: list[float] | None) -> list[float] | None:
+        if v is not None and math.fsum(c * c for c in v) < 1e-12:
             raise ValueError(f"must be a non-zero vector, got {v}")
         return v
 
@@ -171,12 +171,16 @@ class RobotFile(_Strict):
     Exactly one of ``dh`` (Table 1 rows) and ``urdf`` (a path, relative to the YAML file) is
     given. ``joints`` gives limits: for DH robots one entry per row, in order; for URDF robots
     any subset, by name, overriding the URDF (which has no acceleration limits, hence
-    ``default_acceleration_limit``).
+    ``default_acceleration_limit``). A URDF that is a tree (an arm with fingers) is made a
+    serial chain with ``tip_link`` (the chain from the root to that link is the robot) and/or
+    ``locked_joints`` (``{joint: value}``, held at that angle or position).
     """
 
     name: str = "robot"
     dh: list[DHRow] | None = Field(default=None, min_length=1)
     urdf: str | None = None
+    tip_link: str | None = None
+    locked_joints: dict[str, FiniteNumber] = Field(default_factory=dict)
     joints: list[JointSpec] = Field(default_factory=list)
     default_velocity_limit: PositiveNumber | None = None
     default_acceleration_limit: PositiveNumber | None = None
@@ -186,6 +190,8 @@ class RobotFile(_Strict):
     def _one_kinematics(self) -> RobotFile:
         if (self.dh is None) == (self.urdf is None):
             raise ValueError("give exactly one of 'dh' (a list of DH rows) and 'urdf' (a path)")
+        if self.dh is not None and (self.tip_link is not None or self.locked_joints):
+            raise ValueError("tip_link and locked_joints apply to URDF robots only (not 'dh')")
         names = [j.name for j in self.joints]
         dup = {n for n in names if names.count(n) > 1}
         if dup:

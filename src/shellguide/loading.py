@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,14 @@ from shellguide.dh import DHParameters, build_dh_model
 from shellguide.errors import ConfigError
 from shellguide.robot import Robot
 from shellguide.shells import Shell
+from shellguide.urdf import (
+    LinkGeometry,
+    ShellAxisWarning,
+    body_chain,
+    link_geometry,
+    parse_urdf,
+    serial_chain_model,
+)
 
 __all__ = ["load_robot", "robot_from_config"]
 
@@ -126,49 +135,35 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
     model = build_dh_model(
         rows, joint_names, link_names, lower=lo, upper=hi, velocity=vel, name=spec.name
     )
-    default_points = {
-        link_names[i]: np.array([rows[i].a / 2.0, 0.0, rows[i].b / 2.0]) for i in range(n)
+    z = np.array([0.0, 0.0, 1.0])
+    defaults = {
+        link_names[i]: LinkGeometry(np.array([rows[i].a / 2.0, 0.0, rows[i].b / 2.0]), z)
+        for i in range(n)
     }
     return _assemble(
-        spec, model, joint_names, link_names, (vel, acc, lo, hi), default_points, file, dh=rows
+        spec, model, joint_names, link_names, (vel, acc, lo, hi), defaults, file, dh=rows
     )
 
 
 def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
-    if not urdf.is_file():
-        raise _err(file, ["urdf"], f"URDF file not found: {urdf}")
-    try:
-        model = pin.buildModelFromUrdf(str(urdf))
-    except Exception as exc:  # Pinocchio raises ValueError/RuntimeError with the parser's text
-        raise _err(file, ["urdf"], f"{urdf} does not parse as URDF: {str(exc).strip()}") from None
-    if model.nq != model.nv or model.njoints < 2:
-        raise _err(
-            file,
-            ["urdf"],
-            f"{urdf}: only serial robots of 1-DOF revolute or prismatic "
-            "joints are supported (continuous and multi-DOF joints are not)",
-        )
+    tree = parse_urdf(urdf, file)
+    model = serial_chain_model(tree, spec.tip_link, spec.locked_joints, file)
     joint_names = [str(model.names[j]) for j in range(1, model.njoints)]
-    link_names = [str(f.name) for f in model.frames if f.type == pin.FrameType.BODY]
+    if spec.tip_link is not None:
+        link_names = body_chain(model, spec.tip_link)
+    else:
+        link_names = [str(f.name) for f in model.frames if f.type == pin.FrameType.BODY]
     urdf_lo = np.asarray(model.lowerPositionLimit, dtype=float).copy()
     urdf_hi = np.asarray(model.upperPositionLimit, dtype=float).copy()
-    # Pinocchio reports +-max float for joints without limits.
+    # Pinocchio reports +-max float for joints without limits (continuous joints too).
     urdf_lo[np.abs(urdf_lo) > 1e10] = -np.inf
     urdf_hi[np.abs(urdf_hi) > 1e10] = np.inf
     vel, acc, lo, hi = _limit_arrays(
         spec, joint_names, file, np.asarray(model.velocityLimit, dtype=float), urdf_lo, urdf_hi
     )
-    default_points: dict[str, NDArray[np.float64]] = {}
-    for link in link_names:
-        frame = model.frames[model.getFrameId(link)]
-        children = [j for j in range(1, model.njoints) if model.parents[j] == frame.parentJoint]
-        if children:
-            tip = frame.placement.actInv(model.jointPlacements[children[0]]).translation
-            default_points[link] = np.asarray(tip, dtype=float) / 2.0
-        else:
-            default_points[link] = np.zeros(3)
+    defaults = {link: link_geometry(model, link) for link in link_names}
     return _assemble(
-        spec, model, joint_names, link_names, (vel, acc, lo, hi), default_points, file, urdf=urdf
+        spec, model, joint_names, link_names, (vel, acc, lo, hi), defaults, file, urdf=urdf
     )
 
 
@@ -178,13 +173,13 @@ def _assemble(
     joint_names: Sequence[str],
     link_names: Sequence[str],
     limits: tuple[Any, Any, Any, Any],
-    default_points: dict[str, NDArray[np.float64]],
+    defaults: dict[str, LinkGeometry],
     file: str | Path | None,
     **kinematics: Any,
 ) -> Robot:
     """Resolve the shells against the model and build the :class:`Robot` (DH or URDF)."""
     vel, acc, lo, hi = limits
-    shells = _resolve_shells(model, spec.shells, link_names, joint_names, default_points, file)
+    shells = _resolve_shells(model, spec.shells, link_names, joint_names, defaults, file)
     return Robot(
         spec.name,
         model,
@@ -215,7 +210,7 @@ def _resolve_shells(
     specs: Sequence[ShellSpec],
     link_names: Sequence[str],
     joint_names: Sequence[str],
-    default_points: dict[str, NDArray[np.float64]],
+    defaults: dict[str, LinkGeometry],
     file: str | Path | None,
 ) -> dict[str, Shell]:
     shells: dict[str, Shell] = {}
@@ -252,8 +247,17 @@ def _resolve_shells(
                 reacting.append(joint_index[jn])
             if len(set(reacting)) != len(reacting):
                 raise _err(file, ["shells", i, "reacting_joints"], "a joint is listed twice")
-        point = np.asarray(s.point, dtype=float) if s.point is not None else default_points[s.link]
-        axis = np.asarray(s.axis, dtype=float)
+        default = defaults[s.link]
+        point = np.asarray(s.point, dtype=float) if s.point is not None else default.point
+        if s.axis is not None:
+            axis = np.asarray(s.axis, dtype=float)
+        else:
+            axis = default.axis
+            if default.note is not None:
+                where = f"{file}: " if file is not None else ""
+                warnings.warn(
+                    f"{where}shells[{i}] ({s.name}): {default.note}", ShellAxisWarning, stacklevel=4
+                )
         axis = axis / np.linalg.norm(axis)
         placement = link_frame.placement * pin.SE3(_axis_rotation(axis), point)
         frame_name = f"{s.name}_shell"
