@@ -9,6 +9,7 @@ field. Every field is documented in docs/api.md.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
@@ -48,8 +49,9 @@ class ControllerConfig:
     damping
         ``lambda^2``: damping of eqs. 9/19/29 and the QP's regularisation (paper: 0.1).
     weights
-        Per-shell QP weights ``{shell: (translation, rotation)}`` overriding the robot file
-        (``None`` for a part keeps the robot file's weight).
+        Per-shell QP weights ``{shell: (translation, rotation)}`` or, as in scenario files,
+        ``{shell: {"translation": w_t, "rotation": w_r}}``, overriding the robot file
+        (``None`` or a part left out keeps the robot file's weight).
     direct_rotations
         Map each shell's rotation reading to its aligned joint (eq. 28).
     direct_rotation_gain
@@ -110,6 +112,13 @@ class ControllerConfig:
     bound_tolerance: float = 1e-6
 
     def __post_init__(self) -> None:
+        if isinstance(self.weights, Mapping) and any(
+            isinstance(w, Mapping) for w in self.weights.values()
+        ):  # {shell: {translation, rotation}} as in a scenario file
+            try:
+                object.__setattr__(self, "weights", _weights_from_mapping(self.weights))
+            except FieldError as exc:
+                raise FieldError(("weights", *exc.path), str(exc)) from None
         _check_choices(self)
         _check_numbers(self)
         _check_weights(self.weights)
@@ -178,6 +187,20 @@ class ControllerConfig:
         from dataclasses import replace
 
         return replace(base, **values)
+
+
+_dataclass_init = ControllerConfig.__init__
+
+
+@functools.wraps(_dataclass_init)
+def _checked_init(self: ControllerConfig, *args: Any, **kwargs: Any) -> None:
+    """The dataclass ``__init__``, with an unknown keyword a :class:`FieldError` listing the
+    valid fields (the same message as ``Controller(**fields)`` and scenario files)."""
+    ControllerConfig.check_keys(kwargs)
+    _dataclass_init(self, *args, **kwargs)
+
+
+ControllerConfig.__init__ = _checked_init  # type: ignore[method-assign]
 
 
 def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, Any]]:

@@ -23,7 +23,9 @@ class ShellTask(Task):
     The reading (shell displacement from neutral, shell frame) becomes a desired link twist
     ``t = gain * reading``. A part whose reading norm is within its deadband makes no demand
     (the term is inactive), unless the shell is configured as a hold task, in which case it asks
-    the link to stay still along that part.
+    the link to stay still along that part. A hold shell holds whether its reading is zero,
+    ``None`` or left out of the readings (a non-finite or stale reading, which the gate turns
+    into ``None``, holds too: holding still is the conservative answer).
 
     Parameters
     ----------
@@ -86,6 +88,7 @@ class ShellTask(Task):
         self._t_index = tuple(int(i) for i in shell.translation_index)
         self._r_index = tuple(int(i) for i in shell.rotation_index)
         self.terms = (self.rotation, self.translation)
+        self._zeros = [0.0] * shell.n_dofs
 
     def deactivate(self) -> None:
         """Make no demand this tick (no reading, or a reading that could not be used)."""
@@ -103,8 +106,12 @@ class ShellTask(Task):
         (an array, or a list of Python floats as the controller hands it over)."""
         s = self.shell
         if reading is None:
-            self.deactivate()
-            return
+            if not s.hold:
+                self.deactivate()
+                return
+            # A hold shell holds whatever way "not pushed" is spelled: absent, None or zeros.
+            reading = self._zeros
+        
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
         values = reading if isinstance(reading, list) else reading.tolist()
         if self._t_index:
