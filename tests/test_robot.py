@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from tests.helpers import CONFIGS, DATA
+from tests.helpers import CONFIGS, DATA, ROBOT
 
 import shellguide as sg
 
@@ -144,3 +144,32 @@ def test_more_config_errors(tmp_path) -> None:
     data["joints"][0]["velocity_limit"] = "10**10**10"
     err = _error(tmp_path, data)
     assert err.problems[0][0] == "joints[0].velocity_limit"
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        (
+            lambda d: d.update(colour="red"),
+            "unknown key 'colour'; valid keys here are ['name', 'dh', 'urdf',",
+        ),
+        (
+            lambda d: d["shells"][0].update(gian_translation=1.0),
+            "shells[0].gian_translation: unknown key 'gian_translation'; valid keys here are "
+            "['name', 'link', 'point'",
+        ),
+        (lambda d: d["shells"][0].update(point=[0.1, 0.2]), "expected exactly 3 values"),
+        (
+            lambda d: d["joints"][0].update(position_limit=[-1.0]),
+            "expected exactly 2 values [lower, upper], got 1",
+        ),
+    ],
+)
+def test_robot_file_messages_say_what_is_valid(tmp_path, change, expected) -> None:  # type: ignore[no-untyped-def]
+    data = yaml.safe_load(ROBOT.read_text())
+    change(data)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(sg.ConfigError) as err:
+        sg.load_robot(path)
+    assert expected in str(err.value)

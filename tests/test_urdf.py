@@ -177,3 +177,34 @@ def test_tip_link_is_for_urdf_robots_only(tmp_path: Path) -> None:
     path.write_text(yaml.safe_dump({"dh": [{"a": 1.0}], "tip_link": "link1"}))
     with pytest.raises(ConfigError, match="URDF robots only"):
         sg.load_robot(path)
+
+
+def test_urdfdom_reason_is_in_the_one_line_message(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    urdf = tmp_path / "nolimits.urdf"
+    urdf.write_text(
+        '<robot name="r"><link name="a"/><link name="b"/><joint name="elbow" type="revolute">'
+        '<parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>'
+    )
+    robot = tmp_path / "r.yaml"
+    robot.write_text(yaml.safe_dump({"urdf": str(urdf), "default_acceleration_limit": 1.0}))
+    with pytest.raises(ConfigError) as err:
+        sg.load_robot(robot)
+    msg = str(err.value)
+    assert "Joint [elbow]" in msg and "does not specify limits" in msg and "\n" not in msg
+    assert capfd.readouterr().err == ""  # urdfdom's stderr was captured, not leaked
+
+
+@pytest.mark.parametrize(
+    ("target", "match"), [("/dev/zero", "not a regular file"), (".", "is a directory")]
+)
+def test_urdf_that_is_not_a_file_is_not_called_missing(
+    tmp_path: Path, target: str, match: str
+) -> None:
+    robot = tmp_path / "r.yaml"
+    where = str(tmp_path) if target == "." else target
+    robot.write_text(yaml.safe_dump({"urdf": where, "default_acceleration_limit": 1.0}))
+    with pytest.raises(ConfigError, match=match) as err:
+        sg.load_robot(robot)
+    assert "not found" not in str(err.value)

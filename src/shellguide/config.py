@@ -13,7 +13,8 @@ from __future__ import annotations
 import ast
 import math
 import operator
-from collections.abc import Callable, Mapping
+import typing
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Literal, TypeVar
 
@@ -37,6 +38,7 @@ __all__ = [
     "ShellSpec",
     "load_yaml",
     "parse_number",
+    "valid_keys",
     "validate_file",
 ]
 
@@ -85,8 +87,19 @@ PositiveNumber = Annotated[float, BeforeValidator(parse_number), Field(gt=0, all
 NonNegativeNumber = Annotated[
     float, BeforeValidator(parse_number), Field(ge=0, allow_inf_nan=False)
 ]
-Vector3 = Annotated[list[FiniteNumber], Field(min_length=3, max_length=3)]
-Interval = Annotated[list[FiniteNumber], Field(min_length=2, max_length=2)]
+
+
+def _exactly(n: int, what: str) -> Callable[[Any], Any]:
+    def check(value: Any) -> Any:
+        if isinstance(value, (list, tuple)) and len(value) != n:
+            raise ValueError(f"expected exactly {n} values {what}, got {len(value)}")
+        return value
+
+    return check
+
+
+Vector3 = Annotated[list[FiniteNumber], BeforeValidator(_exactly(3, "[x, y, z]"))]
+Interval = Annotated[list[FiniteNumber], BeforeValidator(_exactly(2, "[lower, upper]"))]
 
 DofName = Literal["tx", "ty", "tz", "rx", "ry", "rz"]
 _DEFAULT_DOFS: tuple[DofName, ...] = ("tx", "ty", "rz")
@@ -226,10 +239,36 @@ def load_yaml(path: str | Path) -> Any:
 M = TypeVar("M", bound=BaseModel)
 
 
-def _describe(err: Mapping[str, Any]) -> str:
+def _submodel(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model inside ``Model | None``, ``list[Model]`` or ``dict[str, Model]``."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _submodel(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def valid_keys(model: type[BaseModel], loc: Sequence[str | int]) -> list[str]:
+    """Valid keys of the mapping that holds the last element of ``loc`` inside ``model``."""
+    current: type[BaseModel] | None = model
+    for part in loc[:-1]:
+        if current is None:
+            return []
+        if isinstance(part, str) and part in current.model_fields:
+            current = _submodel(current.model_fields[part].annotation)
+        # list indices and dict keys stay on the element model
+    return [] if current is None else list(current.model_fields)
+
+
+def _describe(err: Mapping[str, Any], model: type[BaseModel], loc: Sequence[str | int]) -> str:
     kind = err.get("type", "")
     msg = str(err.get("msg", "invalid"))
     if kind == "extra_forbidden":
+        keys = valid_keys(model, loc) if loc else []
+        if keys:
+            return f"unknown key {loc[-1]!r}; valid keys here are {keys}"
         return "unknown key (check the spelling; see docs/configuration.md for valid keys)"
     if kind == "missing":
         return "required field is missing"
@@ -265,5 +304,5 @@ def validate_file(model: type[M], data: Any, file: str | Path | None) -> M:
             loc = [
                 p for p in loc if not (isinstance(p, str) and ("[" in p or p in ("float", "str")))
             ]
-            problems.append((loc, _describe(err)))
+            problems.append((loc, _describe(err, model, loc)))
         raise ConfigError(file, problems) from None

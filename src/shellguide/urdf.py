@@ -97,7 +97,9 @@ def _useful(lines: Sequence[str]) -> str:
     for line in lines:
         for code in ("\x1b[31m", "\x1b[0m", "\x1b[33m", "\x1b[1m"):
             line = line.replace(code, "")
-        line = line.strip()
+        line = " ".join(line.split())
+        for prefix in ("Error:", "error:"):
+            line = line.removeprefix(prefix).strip()
         if line and not line.lower().startswith("failed to build tree"):
             cleaned.append(line)
     return cleaned[0] if cleaned else ""
