@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.helpers import SCENARIOS, scenario_dict, scenario_writer
+from tests.helpers import ROBOT, SCENARIOS, scenario_dict, scenario_writer
 
+import shellguide as sg
 from shellguide.errors import ConfigError
 from shellguide.scenario import load_scenario
 
@@ -145,8 +146,6 @@ def test_robot_file_errors_name_the_robot_file(tmp_path: Path, write_scenario) -
 
 
 def test_controller_errors_name_where_the_field_was_set(tmp_path) -> None:
-    from tests.helpers import scenario_dict
-
     from shellguide.errors import ConfigError
     from shellguide.scenario import load_scenario
 
@@ -164,3 +163,16 @@ def test_controller_errors_name_where_the_field_was_set(tmp_path) -> None:
     with pytest.raises(ConfigError) as exc:
         load_scenario(write(data))  # dls and others have no posture term
     assert exc.value.problems[0][0] == "controller.posture_weight"
+
+
+def test_initial_q_outside_limits_names_the_joint(write_scenario, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    import yaml
+
+    data = yaml.safe_load(ROBOT.read_text())
+    data["joints"][3]["position_limit"] = [0.0, 1.0]
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(yaml.safe_dump(data))
+    with pytest.raises(sg.ConfigError) as err:
+        load_scenario(write_scenario(scenario_dict(robot=str(robot))))
+    msg = str(err.value)
+    assert "initial_q" in msg and "joint4 = 1.5708 not in [0, 1]" in msg and "joint2" not in msg

@@ -97,10 +97,8 @@ def test_continuous_joints_are_angles_without_position_limits(tmp_path: Path) ->
     # The same pose as Pinocchio's own (cos, sin) model at the same angles.
     raw = pin.buildModelFromUrdf(str(URDF / "kinova.urdf"))
     q = np.array([2.5, 2.9, 1.0, -3.0, 2.0, 0.7])
-    q_raw = np.concatenate(
-        [[np.cos(q[0]), np.sin(q[0])], q[1:3], [np.cos(q[3]), np.sin(q[3])], q[4:5]]
-        + [[np.cos(q[5]), np.sin(q[5])]]
-    )
+    c, s = np.cos(q), np.sin(q)
+    q_raw = np.array([c[0], s[0], q[1], q[2], c[3], s[3], q[4], c[5], s[5]])
     data = raw.createData()
     pin.framesForwardKinematics(raw, data, q_raw)
     ee = data.oMf[raw.getFrameId("j2s6s200_end_effector")]

@@ -60,6 +60,7 @@ TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("rms_psi_deg", "RMS psi", "{:.2f}"),
     ("max_psi_first_stroke_deg", "max psi 1st stroke", "{:.2f}"),
     ("max_psi_moving_deg", "max psi moving", "{:.2f}"),
+    ("max_psi_rotation_deg", "max psi rot", "{:.2f}"),
     ("max_deflection_m", "max defl [mm]", "mm"),
     ("clamps", "clamps", "{:d}"),
     ("limit_active_share", "limit ticks", "{:.1%}"),

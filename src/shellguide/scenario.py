@@ -14,10 +14,9 @@ what would be valid.
 from __future__ import annotations
 
 import hashlib
-import math
-import typing
+import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -33,10 +32,12 @@ from shellguide.config import (
     Vector3,
     _Strict,
     load_yaml,
+    valid_keys,
     validate_file,
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.input_spec import ShellInputSpec, read_recordings
 from shellguide.loading import robot_from_config
 from shellguide.robot import Robot
 
@@ -48,6 +49,7 @@ __all__ = [
     "ShellInputSpec",
     "ShellOverride",
     "load_scenario",
+    "scenario_from_mapping",
 ]
 
 
@@ -64,40 +66,6 @@ class ShellOverride(_Strict):
     hold: bool | None = None
     weight_translation: NonNegativeNumber | None = None
     weight_rotation: NonNegativeNumber | None = None
-
-
-class ShellInputSpec(_Strict):
-    """A person moving one shell (eq. 30): ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
-
-    ``direction`` is ``u_d`` in the shell frame (the link frame moved to the shell point, z
-    along the link axis); it must lie in the plane perpendicular to the axis. The optional
-    rotation input turns the shell about the link axis by ``R sin(2 pi f_r (t - start))``.
-    ``stiffness_*`` (N/m, N m/rad) only turn the deflection into a reported spring force.
-    """
-
-    shell: str
-    direction: Vector3
-    amplitude: NonNegativeNumber
-    frequency: NonNegativeNumber
-    start: NonNegativeNumber = 0.0
-    rotation_amplitude: NonNegativeNumber = 0.0
-    rotation_frequency: NonNegativeNumber | None = None
-    stiffness_translation: NonNegativeNumber | None = None
-    stiffness_rotation: NonNegativeNumber | None = None
-    hold_rotation: bool = False
-
-    @model_validator(mode="after")
-    def _in_plane(self) -> ShellInputSpec:
-        x, y, z = self.direction
-        norm = math.sqrt(x * x + y * y + z * z)
-        if norm < 1e-12:
-            raise ValueError("direction must be a non-zero vector [x, y, z] in the shell frame")
-        if abs(z) > 1e-9 * norm:
-            raise ValueError(
-                f"direction must be perpendicular to the link axis (the shell frame's z): "
-                f"its z component must be 0, got {list(self.direction)}"
-            )
-        return self
 
 
 class MethodSpec(_Strict):
@@ -151,10 +119,6 @@ class ScenarioFile(_Strict):
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"method names must be unique, repeated: {dup}")
-        shells = [i.shell for i in self.inputs]
-        dup = sorted({n for n in shells if shells.count(n) > 1})
-        if dup:
-            raise ValueError(f"each shell may have one input entry, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
                 f"duration ({self.duration} s) must be at least one tick dt ({self.dt} s)"
@@ -183,7 +147,10 @@ class Scenario:
     psi_shell
         The shell whose psi is reported.
     sha256
-        Hash of the scenario file's bytes followed by the robot file's (and its URDF's).
+        Hash of the scenario file's bytes followed by the robot file's (and its URDF's and
+        recorded inputs').
+    recordings
+        The columns of each recorded input's CSV file, by input index.
     """
 
     spec: ScenarioFile
@@ -194,6 +161,7 @@ class Scenario:
     configs: dict[str, ControllerConfig]
     psi_shell: str
     sha256: str
+    recordings: Mapping[int, Mapping[str, NDArray[np.float64]]] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -204,6 +172,11 @@ class Scenario:
     def n_ticks(self) -> int:
         """Number of control ticks, ``round(duration / dt)``."""
         return max(1, round(self.spec.duration / self.spec.dt))
+
+    @property
+    def driven_shells(self) -> list[str]:
+        """The shells with at least one input, in file order."""
+        return list(dict.fromkeys(i.shell for i in self.spec.inputs))
 
     @property
     def methods(self) -> list[str]:
@@ -217,29 +190,6 @@ class Scenario:
         return self.configs[name]
 
 
-def _submodel(annotation: Any) -> type[_Strict] | None:
-    """The pydantic model inside ``Model | None``, ``list[Model]`` or ``dict[str, Model]``."""
-    if isinstance(annotation, type) and issubclass(annotation, _Strict):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _submodel(arg)
-        if found is not None:
-            return found
-    return None
-
-
-def _valid_keys(loc: Sequence[str | int]) -> list[str]:
-    """Valid keys of the mapping that holds the last element of ``loc``."""
-    model: type[_Strict] | None = ScenarioFile
-    for part in loc[:-1]:
-        if model is None:
-            return []
-        if isinstance(part, str) and part in model.model_fields:
-            model = _submodel(model.model_fields[part].annotation)
-        # list indices and dict keys stay on the element model
-    return [] if model is None else list(model.model_fields)
-
-
 def _validate(data: Any, file: Path) -> ScenarioFile:
     """:func:`validate_file`, with unknown keys reported with the valid ones."""
     try:
@@ -248,7 +198,7 @@ def _validate(data: Any, file: Path) -> ScenarioFile:
         problems: list[tuple[Sequence[str | int], str]] = []
         for loc, msg in exc.locations:
             if msg.startswith("unknown key") and loc:
-                keys = _valid_keys(loc)
+                keys = valid_keys(ScenarioFile, loc)
                 msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
             problems.append((loc, msg))
         raise ConfigError(file, problems) from None
@@ -353,7 +303,38 @@ def load_scenario(path: str | Path) -> Scenario:
         Naming the file (the scenario or the robot file), the field path and what is valid.
     """
     file = Path(path)
-    spec = _validate(load_yaml(file), file)
+    return scenario_from_mapping(load_yaml(file), file, source=file.read_bytes())
+
+
+def scenario_from_mapping(
+    data: Any,
+    file: str | Path,
+    *,
+    robots: dict[Any, Robot] | None = None,
+    source: bytes | None = None,
+) -> Scenario:
+    """Validate a scenario given as a mapping (e.g. a file's contents with ``--set`` overrides
+    applied, :mod:`shellguide.overrides`).
+
+    Parameters
+    ----------
+    data
+        The raw mapping, as :func:`shellguide.config.load_yaml` returns it.
+    file
+        Where the scenario lives: relative paths (``robot``, recorded inputs) are resolved
+        against it and errors name it.
+    robots
+        Accepted for the sweep runner's robot memo (unused here).
+    source
+        The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_scenario`.
+    """
+    file = Path(file)
+    spec = _validate(data, file)
     robot, robot_file = _load_robot(spec, file)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
@@ -363,36 +344,49 @@ def load_scenario(path: str | Path) -> Scenario:
             f"{list(robot.joint_names)}), got {len(spec.initial_q)}",
         )
     q0 = np.asarray(spec.initial_q, dtype=np.float64)
-    if (
-        robot.position_lower is not None
-        and robot.position_upper is not None
-        and (np.any(q0 < robot.position_lower) or np.any(q0 > robot.position_upper))
-    ):
-        raise _problem(
-            file,
-            ["initial_q"],
-            "outside the robot's joint position limits "
-            f"[{robot.position_lower.tolist()}, {robot.position_upper.tolist()}]",
-        )
+    _check_initial_q(q0, robot, file)
     valid_shells = list(robot.shells)
     for i, inp in enumerate(spec.inputs):
         if inp.shell not in valid_shells:
             raise _problem(
                 file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells)
             )
-    psi_shell = spec.psi.shell if spec.psi.shell is not None else spec.inputs[0].shell
+    recordings = read_recordings(spec.inputs, file)
+    driven = list(dict.fromkeys(i.shell for i in spec.inputs))
+    psi_shell = spec.psi.shell if spec.psi.shell is not None else driven[0]
     if psi_shell not in valid_shells:
         raise _problem(file, ["psi", "shell"], unknown_shell_message(psi_shell, valid_shells))
-    if psi_shell not in [i.shell for i in spec.inputs]:
+    if psi_shell not in driven:
         raise _problem(
             file,
             ["psi", "shell"],
-            f"shell {psi_shell!r} has no input; psi needs a "
-            f"driven shell: {[i.shell for i in spec.inputs]}",
+            f"shell {psi_shell!r} has no input; psi needs a driven shell: {driven}",
         )
     configs = _controller_configs(spec, robot, file)
-    hashed = file.read_bytes() + robot_file.read_bytes()
+    if source is None:
+        source = json.dumps(data, sort_keys=True, default=str).encode()
+    hashed = source + robot_file.read_bytes()
     if robot.urdf is not None:  # a URDF robot's kinematics live in the URDF file
         hashed += robot.urdf.read_bytes()
+    for i in sorted(recordings):
+        hashed += (file.parent / str(spec.inputs[i].file)).read_bytes()
     digest = hashlib.sha256(hashed).hexdigest()
-    return Scenario(spec, file, robot_file, robot, q0, configs, psi_shell, digest)
+    return Scenario(
+        spec, file, robot_file, robot, q0, configs, psi_shell, digest, recordings=recordings
+    )
+
+
+def _check_initial_q(q0: NDArray[np.float64], robot: Robot, file: Path) -> None:
+    """Every joint of ``initial_q`` inside its position limits (the offending ones named)."""
+    lo, hi = robot.position_lower, robot.position_upper
+    if lo is None or hi is None:
+        return
+    bad = [
+        f"{robot.joint_names[j]} = {q0[j]:.6g} not in [{lo[j]:.6g}, {hi[j]:.6g}]"
+        for j in range(robot.nq)
+        if not lo[j] <= q0[j] <= hi[j]
+    ]
+    if bad:
+        raise _problem(
+            file, ["initial_q"], "outside the robot's joint position limits: " + "; ".join(bad)
+        )

@@ -24,7 +24,7 @@ from shellguide.kinematics import RobotState
 from shellguide.scenario import Scenario
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.metrics import summarize
-from shellguide.sim.trajectory import HandInput, ShellHand
+from shellguide.sim.trajectory import ShellHand, hand_inputs
 
 __all__ = ["RunResult", "compare", "run_method"]
 
@@ -52,6 +52,12 @@ class RunResult:
         Speed (m/s) of the psi shell's link point produced by ``qdot``.
     psi_by_shell
         psi (rad) of every driven shell (``psi`` is the psi shell's entry).
+    psi_rotation_by_shell
+        Rotation psi (rad) of every driven shell: the acute angle between the link's angular
+        velocity and the shell axis the hand turns about; NaN on ticks the hand does not
+        turn the shell or the link does not turn.
+    hand_move
+        The hand's world move of the psi shell each tick (m, N x 3): its reversals.
     deflection, rotation
         Per driven shell: translation norm (m) and rotation (rad) of the reading the controller
         saw each tick.
@@ -96,6 +102,8 @@ class RunResult:
     solve_time: Array
     solver: list[str]
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
+    psi_rotation_by_shell: dict[str, Array] = field(default_factory=dict)
+    hand_move: Array = field(default_factory=lambda: np.zeros((0, 3)))
     active_limits: list[str] = field(default_factory=list)
     limit_counts: Counter[str] = field(default_factory=Counter)
     status_counts: Counter[str] = field(default_factory=Counter)
@@ -131,7 +139,7 @@ def run_method(
     dt = float(spec.dt)
     n = scenario.n_ticks
     nq, nv = robot.nq, robot.nv
-    driven = [i.shell for i in spec.inputs]
+    driven = scenario.driven_shells
     psi_shell = robot.shell(scenario.psi_shell)
     driven_shells = [robot.shell(s) for s in driven]
     psi_def = spec.psi.definition
@@ -142,6 +150,8 @@ def run_method(
     qdot_hist = np.empty((n, nv))
     psi_all = {s: np.empty(n) for s in driven}
     psi_hist = psi_all[psi_shell.name]
+    psi_rot = {s: np.empty(n) for s in driven}
+    hand_move = np.zeros((n, 3))
     speed = np.empty(n)
     deflection = {s: np.empty(n) for s in driven}
     rotation = {s: np.empty(n) for s in driven}
@@ -156,7 +166,7 @@ def run_method(
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
 
-    hand = ShellHand(robot, [HandInput(**i.model_dump()) for i in spec.inputs])
+    hand = ShellHand(robot, hand_inputs(spec.inputs, scenario.recordings))
     q = scenario.q0.copy()
     hand.reset(q)
     readings = hand.readings
@@ -184,7 +194,12 @@ def run_method(
             velocity = jac[:3] @ qdot
             if sh is psi_shell:
                 speed[k] = math.sqrt(float(velocity @ velocity))
+                hand_move[k] = direction * push
             psi_all[sh.name][k] = psi_angle(velocity, direction, push, psi_def, min_speed)
+            # rotation: the link's angular velocity against the axis the hand turns about
+            axis = state.frame_pose(sh.frame_id).rotation[:, 2]
+            turn = hand.hand_turn(sh.name)
+            psi_rot[sh.name][k] = psi_angle(jac[3:] @ qdot, axis, turn, "line", min_speed)
         frames = hand.snapshot_frames()
         q = np.asarray(pin.integrate(model, q, qdot * dt))
         hand.project(frames, q)  # eq. 33: back onto the mechanism's feasible set
@@ -221,6 +236,8 @@ def run_method(
         solve_time,
         solvers,
         psi_by_shell=psi_all,
+        psi_rotation_by_shell=psi_rot,
+        hand_move=hand_move,
         active_limits=active_names,
         wall_time=wall,
     )
@@ -243,6 +260,10 @@ def run_method(
     result.summary["mean_psi_by_shell_deg"] = {
         s: float(v.mean()) if v.size else None for s, v in by_shell.items()
     }
+    rot = np.degrees(psi_rot[psi_shell.name])
+    rot = rot[np.isfinite(rot)]
+    result.summary["max_psi_rotation_deg"] = float(rot.max()) if rot.size else None
+    result.summary["mean_psi_rotation_deg"] = float(rot.mean()) if rot.size else None
     for key, value in result.summary.items():
         if isinstance(value, float) and not math.isfinite(value):
             result.summary[key] = None  # JSON has no NaN: undefined statistics are null
@@ -252,7 +273,8 @@ def run_method(
 def _first_stroke(scenario: Scenario, t: Array) -> NDArray[np.bool_] | None:
     """Ticks of the psi shell's first stroke, ``start < t <= start + 1 / (4 f)``."""
     for inp in scenario.spec.inputs:
-        if inp.shell == scenario.psi_shell and inp.frequency > 0:
+        harmonic = inp.type == "harmonic" and inp.amplitude and inp.frequency
+        if inp.shell == scenario.psi_shell and harmonic and inp.frequency:
             end = inp.start + 0.25 / inp.frequency
             return (t > inp.start) & (t <= end + 1e-12)
     return None

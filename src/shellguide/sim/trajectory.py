@@ -19,8 +19,9 @@ A shell without an input is not held: its springs keep it at neutral, reading ze
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -28,8 +29,9 @@ from numpy.typing import NDArray
 
 from shellguide.robot import Robot
 from shellguide.shells import Shell
+from shellguide.sim.inputs import LinePath, harmonic
 
-__all__ = ["HandInput", "HarmonicInput", "ShellHand"]
+__all__ = ["HandInput", "HarmonicInput", "ShellHand", "hand_inputs"]
 
 Array = NDArray[np.float64]
 
@@ -53,22 +55,57 @@ class HarmonicInput:
 class HandInput:
     """A person moving one shell (eq. 30): ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
 
-    The same fields as a scenario's ``inputs`` entry (docs/scenarios.md):
-    ``HandInput(**spec.model_dump())`` converts one. ``direction`` is ``u_d`` in the shell
-    frame (perpendicular to the link axis); the optional rotation turns the shell about the
-    axis by ``R sin(2 pi f_r (t - start))``; stiffnesses only turn deflections into forces.
+    The harmonic fields are those of a scenario's classic ``inputs`` entry; ``path`` (a
+    :class:`~shellguide.sim.inputs.LinePath`: ramp, step, recording, world direction...)
+    replaces them when given (:func:`hand_inputs` builds them from a scenario). ``direction``
+    is ``u_d`` in the shell frame (perpendicular to the link axis); the optional rotation
+    turns the shell about the axis by ``R sin(2 pi f_r (t - start))``; stiffnesses only turn
+    deflections into forces. Several inputs on one shell add up.
     """
 
     shell: str
-    direction: Sequence[float]
-    amplitude: float
-    frequency: float
+    direction: Sequence[float] = (1.0, 0.0, 0.0)
+    amplitude: float = 0.0
+    frequency: float = 0.0
     start: float = 0.0
     rotation_amplitude: float = 0.0
     rotation_frequency: float | None = None
     stiffness_translation: float | None = None
     stiffness_rotation: float | None = None
     hold_rotation: bool = False
+    path: LinePath | None = None
+
+    def line_path(self) -> LinePath:
+        """This input as a :class:`~shellguide.sim.inputs.LinePath`."""
+        if self.path is not None:
+            return self.path
+        u = np.asarray(self.direction, dtype=np.float64)
+        f_r = self.frequency if self.rotation_frequency is None else self.rotation_frequency
+        rot = harmonic(self.rotation_amplitude, f_r, self.start)
+        return LinePath(
+            u / np.linalg.norm(u),
+            harmonic(self.amplitude, self.frequency, self.start),
+            rot,
+            "shell",
+            self.hold_rotation or self.rotation_amplitude > 0,
+        )
+
+
+def hand_inputs(spec_inputs: Sequence[Any], recordings: Mapping[int, Any]) -> list[HandInput]:
+    """:class:`HandInput` values for a scenario's ``inputs`` (and its recorded columns)."""
+    out = []
+    for i, inp in enumerate(spec_inputs):
+        path = LinePath.from_fields(inp, recordings.get(i))
+        out.append(
+            HandInput(
+                inp.shell,
+                stiffness_translation=inp.stiffness_translation,
+                stiffness_rotation=inp.stiffness_rotation,
+                hold_rotation=inp.hold_rotation,
+                path=path,
+            )
+        )
+    return out
 
 
 def _rot_z(angle: float) -> Array:
@@ -79,19 +116,22 @@ def _rot_z(angle: float) -> Array:
 class _DrivenShell:
     """World state of one shell a hand holds: position of its reference point, its rotation."""
 
-    def __init__(self, shell: Shell, spec: HandInput) -> None:
+    def __init__(self, shell: Shell, specs: Sequence[HandInput]) -> None:
         self.shell = shell
-        u = np.asarray(spec.direction, dtype=np.float64)
-        self.u_d = u / np.linalg.norm(u)
-        self.translation = HarmonicInput(spec.amplitude, spec.frequency, spec.start)
-        freq_r = spec.frequency if spec.rotation_frequency is None else spec.rotation_frequency
-        self.rotation = HarmonicInput(spec.rotation_amplitude, freq_r, spec.start)
-        self.has_rotation = spec.rotation_amplitude > 0 and "rz" in shell.dofs
-        self.hold_rotation = spec.hold_rotation and "rz" in shell.dofs
-        self.stiffness_translation = spec.stiffness_translation
-        self.stiffness_rotation = spec.stiffness_rotation
+        self.paths = [spec.line_path() for spec in specs]
+        self.has_rotation = any(p.rotates for p in self.paths) and "rz" in shell.dofs
+        self.hold_rotation = any(s.hold_rotation for s in specs) and "rz" in shell.dofs
+        self.stiffness_translation = next(
+            (s.stiffness_translation for s in specs if s.stiffness_translation is not None), None
+        )
+        self.stiffness_rotation = next(
+            (s.stiffness_rotation for s in specs if s.stiffness_rotation is not None), None
+        )
         self.position = np.zeros(3)
         self.angle = 0.0  # rotation of the shell about the link axis, relative to the link
+        self.last_step = 0.0  # the one path's signed step (single-path shells)
+        self.last_delta = np.zeros(3)  # the hand's world move this tick (all paths)
+        self.last_turn = 0.0  # the hand's turn about the axis this tick (rad)
 
 
 class ShellHand:
@@ -114,13 +154,15 @@ class ShellHand:
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
-        self.driven = [_DrivenShell(robot.shell(i.shell), i) for i in inputs]
+        by_shell: dict[str, list[HandInput]] = {}
+        for i in inputs:
+            by_shell.setdefault(i.shell, []).append(i)
+        self.driven = [_DrivenShell(robot.shell(name), specs) for name, specs in by_shell.items()]
         self.readings: dict[str, Array] = {
             name: np.zeros(s.n_dofs) for name, s in robot.shells.items()
         }
         #: Clamps at ``p_max`` (translation) or at the rotation range, per shell, since reset.
         self.clamps: dict[str, int] = {d.shell.name: 0 for d in self.driven}
-        self._last_push = {d.shell.name: 0.0 for d in self.driven}
 
     # ------------------------------------------------------------------ frames
     def update(self, q: Array) -> None:
@@ -138,33 +180,66 @@ class ShellHand:
         for d in self.driven:
             d.position[:] = self.frame(d.shell).translation
             d.angle = 0.0
+            d.last_step = 0.0
+            d.last_delta[:] = 0.0
             self.clamps[d.shell.name] = 0
-            self._last_push[d.shell.name] = 0.0
         for r in self.readings.values():
             r[:] = 0.0
 
     def push(self, t_prev: float, t: float) -> None:
         """The hand moves each shell by ``d(t) - d(t_prev)`` along ``Q_l u_d`` (eqs. 32-33).
 
-        Call after :meth:`update` at the current configuration. Readings are then refreshed
+        Shell-frame paths move along the current shell axes ``Q_l``, world-frame paths along
+        their fixed world direction; several paths on one shell add up. Call after
+        :meth:`update` at the current configuration. Readings are then refreshed
         (:meth:`sense`).
         """
         for d in self.driven:
-            pose = self.frame(d.shell)
-            step = d.translation(t) - d.translation(t_prev)
-            self._last_push[d.shell.name] = step
-            d.position += step * (pose.rotation @ d.u_d)
+            rotation = self.frame(d.shell).rotation
+            delta = d.last_delta
+            delta[:] = 0.0
+            turn = 0.0
+            for p in d.paths:
+                step = p.displacement(t) - p.displacement(t_prev)
+                d.last_step = step
+                if step:
+                    delta += step * (rotation @ p.direction if p.frame == "shell" else p.direction)
+                turn += p.rotation(t) - p.rotation(t_prev)
+            d.position += delta
+            d.last_turn = turn
             if d.has_rotation:
-                d.angle += d.rotation(t) - d.rotation(t_prev)
+                d.angle += turn
         self.sense()
 
     def hand_direction(self, shell: str) -> tuple[Array, float]:
-        """World direction ``Q_l u_d`` of the last push of ``shell`` and its signed length."""
+        """World direction of the hand's last move of ``shell`` and its signed length.
+
+        One path: ``Q_l u_d`` (or its world direction) and the signed step along it, as in
+        the paper; several: the direction of their summed move and its length.
+        """
         for d in self.driven:
             if d.shell.name == shell:
-                return self.frame(d.shell).rotation @ d.u_d, self._last_push[shell]
+                if len(d.paths) == 1:
+                    p = d.paths[0]
+                    u = (
+                        self.frame(d.shell).rotation @ p.direction
+                        if p.frame == "shell"
+                        else p.direction
+                    )
+                    return u, d.last_step
+                length = float(np.linalg.norm(d.last_delta))
+                if length == 0.0:
+                    return np.zeros(3), 0.0
+                return d.last_delta / length, length
         driven = [d.shell.name for d in self.driven]
         raise ValueError(f"shell {shell!r} has no input; driven shells: {driven}")
+
+    def hand_turn(self, shell: str) -> float:
+        """How far (rad) the hand turned ``shell`` about its axis in the last :meth:`push`."""
+        for d in self.driven:
+            if d.shell.name == shell:
+                return d.last_turn if d.has_rotation else 0.0
+        return 0.0
 
     def sense(self) -> None:
         """Clamp every driven shell to its range, then write its reading (shell frame)."""
