@@ -1,9 +1,16 @@
-"""Command line: ``shellguide run | compare | reproduce``.
+"""Command line: ``shellguide run | compare | reproduce | validate``.
 
-* ``shellguide run SCENARIO --out DIR [--method NAME]``: one method (default: the first).
-* ``shellguide compare SCENARIO... --out DIR``: every method each scenario lists, same input.
-* ``shellguide reproduce --out DIR``: the paper's three trajectories (Table 3) with damped
-  least squares, the Jacobian transpose, the variably damped SVD and the QP.
+* ``shellguide run SCENARIO [--out DIR] [--method NAME] [--set KEY=VALUE]...``: one method
+  (default: the first).
+* ``shellguide compare SCENARIO... [--method NAME]... [--set KEY=VALUE]...``: every method
+  each scenario lists (or the ``--method`` ones), same input.
+* ``shellguide reproduce``: the paper's three trajectories (Table 3) with damped least
+  squares, the Jacobian transpose, the variably damped SVD and the QP.
+* ``shellguide validate FILE...``: check scenario and robot files without running anything.
+
+``--out`` defaults to ``results``: each scenario's results go to ``<out>/<scenario name>``.
+``--set inputs.0.amplitude=0.05`` overrides any scenario field before validation
+(:mod:`shellguide.overrides`), reported under the same path as a value in the file.
 
 Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
 file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
@@ -17,10 +24,17 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from shellguide.errors import ConfigError
 
+if TYPE_CHECKING:
+    from shellguide.scenario import Scenario
+
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
+
+#: Where results go without ``--out``.
+DEFAULT_OUT = Path("results")
 
 #: The scenario files ``reproduce`` runs (Table 3), in the repository's ``scenarios/``.
 PAPER_SCENARIOS = ("paper_trajectory1.yaml", "paper_trajectory2.yaml", "paper_trajectory3.yaml")
@@ -37,7 +51,13 @@ def _default_scenarios_dir() -> Path:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--out", required=True, type=Path, help="output directory")
+    common.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output directory; each scenario's results go to <out>/<scenario name> "
+        f"(default: {DEFAULT_OUT}/)",
+    )
     common.add_argument(
         "--force",
         action="store_true",
@@ -56,11 +76,39 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.add_argument("--version", action="version", version=f"shellguide {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", parents=[common], help="run one method of a scenario")
-    run.add_argument("scenario", type=Path)
+    overrides = argparse.ArgumentParser(add_help=False)
+    overrides.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario field before validation, e.g. controller.damping=0.05 or "
+        "inputs.0.amplitude=0.05 (value read as YAML; repeatable)",
+    )
+    run = sub.add_parser("run", parents=[common, overrides], help="run one method of a scenario")
+    run.add_argument("scenario", type=Path, help="scenario file (YAML, docs/scenarios.md)")
     run.add_argument("--method", help="method name (default: the scenario's first method)")
-    cmp_ = sub.add_parser("compare", parents=[common], help="compare every method of scenarios")
-    cmp_.add_argument("scenarios", type=Path, nargs="+")
+    cmp_ = sub.add_parser(
+        "compare", parents=[common, overrides], help="compare the methods of scenarios"
+    )
+    cmp_.add_argument(
+        "scenarios", type=Path, nargs="+", help="scenario files (YAML, docs/scenarios.md)"
+    )
+    cmp_.add_argument(
+        "--method",
+        dest="methods",
+        action="append",
+        metavar="NAME",
+        help="run only this method (repeatable; default: every method of each scenario)",
+    )
+    val = sub.add_parser(
+        "validate",
+        parents=[overrides],
+        help="check scenario and robot files without running (exit 2 if any is invalid)",
+    )
+    val.add_argument("files", type=Path, nargs="+", help="scenario or robot files (YAML) to check")
+    val.add_argument("--debug", action="store_true", help="show tracebacks")
     rep = sub.add_parser(
         "reproduce",
         parents=[common],
@@ -91,6 +139,21 @@ def _prepare_out(out: Path, force: bool) -> None:
     out.mkdir(parents=True, exist_ok=True)
 
 
+def _prepare_default_out(out: Path, names: Sequence[str], force: bool) -> None:
+    """``results/``: shared by every scenario, so only each scenario's own directory counts."""
+    from shellguide.io import is_nonempty_dir
+
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{out}: exists and is not a directory; pass --out DIR")
+    taken = [str(out / n) for n in names if is_nonempty_dir(out / n)]
+    if taken and not force:
+        raise UsageError(
+            f"{taken[0]}: previous results are there; pass --force to replace them "
+            "(or --out DIR for another place)"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+
+
 #: Runs shorter than this many ticks get no progress bar.
 LONG_RUN_TICKS = 5000
 
@@ -111,26 +174,54 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
     )
 
 
-def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
+def _load(path: Path, assignments: Sequence[str]) -> Scenario:
+    """A scenario file with the ``--set`` overrides applied before validation."""
+    from shellguide.config import load_yaml
+    from shellguide.overrides import OverrideError, apply_overrides, parse_assignment
+    from shellguide.scenario import load_scenario, scenario_from_mapping
+
+    if not assignments:
+        return load_scenario(path)
+    try:
+        pairs = [parse_assignment(a) for a in assignments]
+    except OverrideError as exc:
+        raise UsageError(f"--set {exc}") from None
+    data = load_yaml(path)
+    if not isinstance(data, dict):
+        return load_scenario(path)  # the loader's own message for a non-mapping file
+    try:
+        changed = apply_overrides(data, pairs)
+    except OverrideError as exc:
+        raise UsageError(f"--set {exc}") from None
+    source = path.read_bytes() + repr(pairs).encode()
+    return scenario_from_mapping(changed, path, source=source)
+
+
+def _run_scenarios(
+    paths: Sequence[Path], args: argparse.Namespace, methods: Sequence[str] | None
+) -> int:
     from shellguide.report import format_table, write_results
-    from shellguide.scenario import load_scenario
     from shellguide.sim.runner import RunResult, run_method
 
-    scenarios = [load_scenario(p) for p in paths]  # every file checked before any work
+    overrides = getattr(args, "overrides", [])
+    scenarios = [_load(p, overrides) for p in paths]  # every file checked before any work
     names = [s.name for s in scenarios]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}
+    flag = "--method"
     for s in scenarios:
-        if method is not None and method not in s.methods:
-            raise UsageError(f"--method {method!r}: scenario {s.file} has methods {s.methods}")
-        methods_of[s.name] = (
-            [method]
-            if method is not None
-            else (s.methods if args.command != "run" else s.methods[:1])
-        )
-    _prepare_out(args.out, args.force)
+        unknown = [m for m in methods or () if m not in s.methods]
+        if unknown:
+            raise UsageError(f"{flag} {unknown[0]!r}: scenario {s.file} has methods {s.methods}")
+        chosen = list(dict.fromkeys(methods)) if methods else s.methods
+        methods_of[s.name] = chosen if args.command != "run" else chosen[:1]
+    if args.out is None:
+        args.out = DEFAULT_OUT
+        _prepare_default_out(args.out, [s.name for s in scenarios], args.force)
+    else:
+        _prepare_out(args.out, args.force)
     t0 = time.perf_counter()
     for s in scenarios:
         results: dict[str, RunResult] = {}
@@ -152,11 +243,38 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
     return 0
 
 
+def _validate(args: argparse.Namespace) -> int:
+    """Check every file (scenario or robot file, told apart by their keys); exit 2 if any
+    is invalid, each problem reported as the runs would."""
+    from shellguide.config import load_yaml
+    from shellguide.loading import load_robot
+
+    bad = 0
+    for path in args.files:
+        try:
+            data = load_yaml(path)
+            if isinstance(data, dict) and ("dh" in data or "urdf" in data):
+                robot = load_robot(path)
+                shells = list(robot.shells)
+                print(f"ok: {path}: robot {robot.name!r}, {robot.nv} joints, shells {shells}")
+            else:
+                s = _load(path, args.overrides)
+                print(f"ok: {path}: scenario {s.name!r}, {s.n_ticks} ticks, methods {s.methods}")
+        except (ConfigError, UsageError) as exc:
+            if args.debug:
+                raise
+            bad += 1
+            print(f"shellguide: invalid: {exc}", file=sys.stderr)
+    return 2 if bad else 0
+
+
 def _dispatch(args: argparse.Namespace) -> int:
     if args.command == "run":
-        return _run_scenarios([args.scenario], args, args.method)
+        return _run_scenarios([args.scenario], args, [args.method] if args.method else None)
     if args.command == "compare":
-        return _run_scenarios(args.scenarios, args, None)
+        return _run_scenarios(args.scenarios, args, args.methods)
+    if args.command == "validate":
+        return _validate(args)
     base = args.scenarios_dir or _default_scenarios_dir()
     paths = [base / name for name in PAPER_SCENARIOS]
     missing = [str(p) for p in paths if not p.is_file()]
