@@ -142,6 +142,8 @@ def test_compare_writes_what_it_promises(capsys, write_scenario, tmp_path) -> No
         "metadata.json",
         "psi.png",
         "joint_velocities.png",
+        "joint_accelerations.png",
+        "deflection.png",
         *(f"timeseries_{m}.csv" for m in methods),
     }
     summary = json.loads((where / "summary.json").read_text())

@@ -48,6 +48,15 @@ def _default_scenarios_dir() -> Path:
     return Path(__file__).resolve().parents[2] / "scenarios"
 
 
+def _formats(text: str) -> tuple[str, ...]:
+    from shellguide.plots import parse_formats
+
+    try:
+        return parse_formats(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
     common = argparse.ArgumentParser(add_help=False)
@@ -63,7 +72,22 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="write into a non-empty --out (each scenario's results are replaced)",
     )
-    common.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    common.add_argument("--no-plots", action="store_true", help="skip the figures")
+    common.add_argument(
+        "--format",
+        dest="formats",
+        type=_formats,
+        default=("png",),
+        metavar="LIST",
+        help="figure formats, comma-separated among png, svg, pdf (default: png)",
+    )
+    common.add_argument(
+        "--figure-width",
+        type=float,
+        default=7.16,
+        metavar="INCHES",
+        help="figure width: 7.16 (default) spans a two-column page, 3.5 fits one column",
+    )
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
 
@@ -222,6 +246,11 @@ def _run_scenarios(
         _prepare_default_out(args.out, [s.name for s in scenarios], args.force)
     else:
         _prepare_out(args.out, args.force)
+    from shellguide.plots import PlotStyle
+
+    if not 1.0 <= args.figure_width <= 20.0:
+        raise UsageError(f"--figure-width {args.figure_width}: give inches in [1, 20]")
+    style = PlotStyle(width=args.figure_width)
     t0 = time.perf_counter()
     for s in scenarios:
         results: dict[str, RunResult] = {}
@@ -236,7 +265,9 @@ def _run_scenarios(
                     _done[0] = k
 
                 results[m] = run_method(s, m, progress=advance)
-        where = write_results(args.out, s, results, plots=not args.no_plots)
+        where = write_results(
+            args.out, s, results, plots=not args.no_plots, formats=args.formats, style=style
+        )
         print(format_table(s.name, {m: r.summary for m, r in results.items()}))
         print(f"results: {where}\n")
     print(f"wall time: {time.perf_counter() - t0:.1f} s")

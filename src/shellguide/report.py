@@ -6,8 +6,12 @@ Layout of one scenario's directory::
         summary.json                 the table, keyed by method
         metadata.json                package versions, scenario hash, command, time
         timeseries_<method>.csv      one row per tick
-        psi.png                      psi(t) per method (like the paper's Figs. 5-7)
+        psi.png                      psi(t) of each driven shell per method (Figs. 5-7)
         joint_velocities.png         qdot_j(t) per method against +-limit
+        joint_accelerations.png      commanded qddot_j(t) against +-limit
+        deflection.png               each shell's deflection against p_max, clamps marked
+
+(the figures also as ``.svg``/``.pdf`` with ``formats``, :mod:`shellguide.plots`)
 
 The directory is built under a hidden staging name and swapped in at the end
 (:func:`shellguide.io.staged_directory`), every file written atomically.
@@ -28,7 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from shellguide.io import atomic_write_bytes, atomic_write_text, staged_directory
+from shellguide.io import atomic_write_text, staged_directory
+from shellguide.plots import PlotStyle, write_plots
 from shellguide.scenario import Scenario
 from shellguide.sim.runner import RunResult
 
@@ -161,67 +166,6 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
     return "\n".join([header, *rows]) + "\n"
 
 
-def _plot_psi(scenario: Scenario, results: Mapping[str, RunResult], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.0, 3.2), dpi=100)
-    for name, r in results.items():
-        ax.plot(r.t, np.degrees(r.psi), lw=1.0, label=r.summary.get("label", name))
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\psi$ [deg]")
-    ax.set_title(
-        f"{scenario.name}: psi of shell {scenario.psi_shell} "
-        f"({scenario.spec.psi.definition} definition)",
-        fontsize=10,
-    )
-    ax.set_xlim(0.0, float(scenario.spec.duration))
-    ax.set_ylim(bottom=0.0)
-    ax.grid(True, lw=0.3)
-    ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
-
-
-def _plot_velocities(scenario: Scenario, results: Mapping[str, RunResult], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    robot = scenario.robot
-    moving = [
-        j
-        for j in range(robot.nv)
-        if any(np.max(np.abs(r.qdot[:, j])) > 1e-9 for r in results.values())
-    ]
-    moving = moving or [0]
-    fig, axes = plt.subplots(
-        len(moving), 1, figsize=(7.0, 1.7 * len(moving) + 0.6), dpi=100, sharex=True, squeeze=False
-    )
-    for ax, j in zip(axes[:, 0], moving, strict=True):
-        for name, r in results.items():
-            ax.plot(r.t, r.qdot[:, j], lw=0.9, label=r.summary.get("label", name))
-        lim = float(robot.velocity_limit[j])
-        ax.axhline(lim, color="k", ls="--", lw=0.7)
-        ax.axhline(-lim, color="k", ls="--", lw=0.7)
-        ax.set_ylabel(f"{robot.joint_names[j]}\n[rad/s]", fontsize=8)
-        ax.grid(True, lw=0.3)
-    axes[0, 0].set_title(f"{scenario.name}: joint velocities (dashed: limits)")
-    axes[0, 0].legend(fontsize=7, loc="upper right")
-    axes[-1, 0].set_xlabel("t [s]")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
-
-
 def _json_default(value: Any) -> Any:
     if isinstance(value, (np.floating, np.integer)):
         return value.item()
@@ -235,9 +179,12 @@ def write_results(
     *,
     plots: bool = True,
     command: Sequence[str] | None = None,
+    formats: Sequence[str] = ("png",),
+    style: PlotStyle | None = None,
 ) -> Path:
     """Write one scenario's results under ``out_dir/<scenario name>`` (all or nothing).
 
+    ``formats`` and ``style``: the figures' file formats and size (:mod:`shellguide.plots`).
     Returns the scenario's result directory.
     """
     final = Path(out_dir) / scenario.name
@@ -246,8 +193,7 @@ def write_results(
         for name, r in results.items():
             atomic_write_text(stage / f"timeseries_{name}.csv", timeseries_csv(scenario, r))
         if plots:
-            _plot_psi(scenario, results, stage / "psi.png")
-            _plot_velocities(scenario, results, stage / "joint_velocities.png")
+            write_plots(stage, scenario, results, formats, style)
         atomic_write_text(
             stage / "metadata.json",
             json.dumps(metadata(scenario, command), indent=2, default=_json_default),

@@ -56,8 +56,9 @@ class RunResult:
         Rotation psi (rad) of every driven shell: the acute angle between the link's angular
         velocity and the shell axis the hand turns about; NaN on ticks the hand does not
         turn the shell or the link does not turn.
-    hand_move
-        The hand's world move of the psi shell each tick (m, N x 3): its reversals.
+    hand_move, hand_move_by_shell
+        The hand's world move of the psi shell (of every driven shell) each tick (m, N x 3):
+        where it reverses.
     deflection, rotation
         Per driven shell: translation norm (m) and rotation (rad) of the reading the controller
         saw each tick.
@@ -104,6 +105,7 @@ class RunResult:
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
     psi_rotation_by_shell: dict[str, Array] = field(default_factory=dict)
     hand_move: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    hand_move_by_shell: dict[str, Array] = field(default_factory=dict)
     active_limits: list[str] = field(default_factory=list)
     limit_counts: Counter[str] = field(default_factory=Counter)
     status_counts: Counter[str] = field(default_factory=Counter)
@@ -151,7 +153,7 @@ def run_method(
     psi_all = {s: np.empty(n) for s in driven}
     psi_hist = psi_all[psi_shell.name]
     psi_rot = {s: np.empty(n) for s in driven}
-    hand_move = np.zeros((n, 3))
+    hand_moves = {s: np.zeros((n, 3)) for s in driven}
     speed = np.empty(n)
     deflection = {s: np.empty(n) for s in driven}
     rotation = {s: np.empty(n) for s in driven}
@@ -194,7 +196,7 @@ def run_method(
             velocity = jac[:3] @ qdot
             if sh is psi_shell:
                 speed[k] = math.sqrt(float(velocity @ velocity))
-                hand_move[k] = direction * push
+            hand_moves[sh.name][k] = direction * push
             psi_all[sh.name][k] = psi_angle(velocity, direction, push, psi_def, min_speed)
             # rotation: the link's angular velocity against the axis the hand turns about
             axis = state.frame_pose(sh.frame_id).rotation[:, 2]
@@ -237,7 +239,8 @@ def run_method(
         solvers,
         psi_by_shell=psi_all,
         psi_rotation_by_shell=psi_rot,
-        hand_move=hand_move,
+        hand_move=hand_moves[psi_shell.name],
+        hand_move_by_shell=hand_moves,
         active_limits=active_names,
         wall_time=wall,
     )

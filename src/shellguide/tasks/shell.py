@@ -111,7 +111,7 @@ class ShellTask(Task):
                 return
             # A hold shell holds whatever way "not pushed" is spelled: absent, None or zeros.
             reading = self._zeros
-        
+
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
         values = reading if isinstance(reading, list) else reading.tolist()
         if self._t_index:

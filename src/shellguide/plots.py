@@ -1,0 +1,375 @@
+"""Figures of a comparison, sized for a two-column paper (and readable on a screen).
+
+One figure per question, each written in every requested format (``png``, ``svg``, ``pdf``):
+
+* ``psi``: psi(t) of every driven shell (one panel each, like the paper's Figs. 5-7), the
+  hand's reversal instants (dotted vertical lines) and the stretches where psi is undefined
+  (grey: the hand does not move the shell or, lighter, the link point is too slow for a
+  method);
+* ``joint_velocities``: qdot_j(t) against +-v_max (rad/s, m/s for prismatic joints);
+* ``joint_accelerations``: (qdot_k - qdot_{k-1}) / dt against +-a_max, the limit that binds
+  most of the time on the paper's trajectory 3;
+* ``deflection``: per driven shell, the deflection |p| (mm) against the range p_max, with the
+  ticks where the mechanism clamps marked.
+
+Every method has its own colour, line style and marker (markers every few ticks), so curves
+that coincide stay distinguishable in print; the legend sits above the panels, outside the
+data. :class:`PlotStyle` holds the size (3.5 in column or 7.16 in page width) and the dpi.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from shellguide import io as sg_io
+
+if TYPE_CHECKING:
+    from shellguide.robot import Robot
+    from shellguide.scenario import Scenario
+    from shellguide.sim.runner import RunResult
+
+__all__ = ["FORMATS", "PlotStyle", "parse_formats", "reversal_times", "write_plots"]
+
+#: Formats :func:`write_plots` can write.
+FORMATS = ("png", "svg", "pdf")
+
+#: (colour, line style, marker) per method, in order; colour-blind safe (Okabe-Ito).
+_STYLES: tuple[tuple[str, Any, str], ...] = (
+    ("#0072B2", "-", "o"),
+    ("#D55E00", "--", "s"),
+    ("#009E73", "-.", "^"),
+    ("#CC79A7", ":", "D"),
+    ("#E69F00", (0, (5, 1, 1, 1)), "v"),
+    ("#56B4E9", (0, (1, 1)), "P"),
+    ("#000000", (0, (3, 1, 1, 1, 1, 1)), "X"),
+)
+
+
+@dataclass(frozen=True)
+class PlotStyle:
+    """Size and resolution of the figures.
+
+    ``width`` (inches): 3.5 is one column of a two-column paper (IEEE, Elsevier), 7.16 the
+    full page; ``panel_height`` per panel; ``dpi`` for raster formats; ``font_size`` (pt).
+    """
+
+    width: float = 7.16
+    panel_height: float = 1.45
+    dpi: int = 300
+    font_size: float = 7.0
+    markers: int = 12  # markers per curve
+
+
+def parse_formats(text: str) -> tuple[str, ...]:
+    """``"png,svg"`` to ``("png", "svg")``; ``ValueError`` naming the valid formats."""
+    formats = tuple(dict.fromkeys(f.strip().lower() for f in text.split(",") if f.strip()))
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise ValueError(f"unknown format {bad[0] if bad else text!r}; valid: {list(FORMATS)}")
+    return formats
+
+
+def reversal_times(t: NDArray[np.float64], move: NDArray[np.float64]) -> list[float]:
+    """Times where the hand's motion reverses: consecutive moves pointing apart.
+
+    ``move`` is the hand's world move each tick (N x 3, :attr:`RunResult.hand_move`); ticks
+    without a move are skipped, so a reversal across a pause is still found.
+    """
+    moving = np.flatnonzero(np.linalg.norm(move, axis=1) > 0)
+    if moving.size < 2:
+        return []
+    a, b = move[moving[:-1]], move[moving[1:]]
+    flips = np.einsum("ij,ij->i", a, b) < 0
+    return [float(t[k]) for k in moving[1:][flips]]
+
+
+def _spans(mask: NDArray[np.bool_], t: NDArray[np.float64], dt: float) -> list[tuple[float, float]]:
+    """Time intervals where ``mask`` holds (tick k covers ``(t_k - dt, t_k]``)."""
+    if not mask.any():
+        return []
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [(float(t[s] - dt), float(t[e])) for s, e in zip(starts, ends, strict=True)]
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _figure(style: PlotStyle, panels: int) -> tuple[Any, Any]:
+    plt = _pyplot()
+    plt.rcParams.update(
+        {
+            "font.size": style.font_size,
+            "axes.titlesize": style.font_size,
+            "axes.labelsize": style.font_size,
+            "legend.fontsize": style.font_size - 0.5,
+            "xtick.labelsize": style.font_size - 0.5,
+            "ytick.labelsize": style.font_size - 0.5,
+            "lines.linewidth": 0.9,
+            "lines.markersize": 3.0,
+            "svg.fonttype": "none",
+            "pdf.fonttype": 42,
+        }
+    )
+    fig, axes = plt.subplots(
+        panels, 1, figsize=(style.width, style.panel_height * panels), sharex=True, squeeze=False
+    )
+    return fig, axes[:, 0]
+
+
+def _curves(
+    ax: Any,
+    results: Mapping[str, RunResult],
+    series: Sequence[NDArray[np.float64]],
+    style: PlotStyle,
+) -> None:
+    """One curve per method (``series`` in the order of ``results``)."""
+    for i, (r, y) in enumerate(zip(results.values(), series, strict=True)):
+        colour, line, marker = _STYLES[i % len(_STYLES)]
+        every = max(1, len(y) // style.markers)
+        ax.plot(
+            r.t,
+            y,
+            color=colour,
+            ls=line,
+            marker=marker,
+            markevery=(every * i // max(1, len(results)), every),  # staggered markers
+            mfc="none",
+            label=str(r.summary.get("label", r.method)),
+        )
+
+
+def _columns(labels: Sequence[str], style: PlotStyle) -> int:
+    """The most legend columns whose widest row fits the figure (estimated text widths)."""
+    entry = [0.45 + 0.55 * len(label) * style.font_size / 72.0 for label in labels]
+    for ncol in range(len(labels), 1, -1):
+        widths = [max(entry[c::ncol]) for c in range(ncol)]  # column widths, row-major fill
+        if sum(widths) <= 0.95 * style.width:
+            return ncol
+    return 1
+
+
+def _legend(fig: Any, axes: Any, style: PlotStyle) -> None:
+    """One legend above the panels (outside the data), the figure sized around it.
+
+    Fixed margins in inches instead of a layout engine: the same figure in every format, and
+    no extra drawing passes.
+    """
+    seen: dict[str, Any] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, handle)
+    labels = list(seen)
+    ncol = _columns(labels, style)
+    rows = -(-len(labels) // ncol)
+    line = 1.45 * style.font_size / 72.0  # one legend row (in)
+    top, bottom, left, right, gap = 0.08 + rows * line, 0.4, 0.62, 0.1, 0.12
+    height = len(axes) * style.panel_height + (len(axes) - 1) * gap + top + bottom
+    fig.set_size_inches(style.width, height)
+    fig.subplots_adjust(
+        left=left / style.width,
+        right=1.0 - right / style.width,
+        bottom=bottom / height,
+        top=1.0 - top / height,
+        hspace=gap / style.panel_height,
+    )
+    fig.legend(
+        [seen[label] for label in labels],
+        labels,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 1.0),
+        ncol=ncol,
+        frameon=False,
+        handlelength=3.0,
+        borderaxespad=0.2,
+    )
+
+
+def _save(fig: Any, base: Path, formats: Sequence[str], style: PlotStyle) -> list[Path]:
+    plt = _pyplot()
+    written = []
+    for fmt in formats:
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=style.dpi, metadata=_metadata(fmt))
+        path = base.with_suffix(f".{fmt}")
+        sg_io.atomic_write_bytes(path, buf.getvalue())  # via the module: one place to hook
+        written.append(path)
+    plt.close(fig)
+    return written
+
+
+def _metadata(fmt: str) -> dict[str, Any]:
+    """No creation dates in vector files: the same run writes the same bytes."""
+    if fmt == "pdf":
+        return {"CreationDate": None, "Creator": "shellguide"}
+    if fmt == "svg":
+        return {"Date": None, "Creator": "shellguide"}
+    return {"Software": "shellguide"}
+
+
+def _unit(robot: Robot, j: int) -> str:
+    """``m`` for a prismatic joint, ``rad`` otherwise."""
+    kind = robot.model.joints[j + 1].shortname()
+    return "m" if kind.startswith("JointModelP") else "rad"
+
+
+def _marks(ax: Any, t: NDArray[np.float64], reversals: Sequence[float]) -> None:
+    for k, tr in enumerate(reversals):
+        ax.axvline(tr, color="0.35", ls=":", lw=0.6, label="hand reverses" if k == 0 else None)
+
+
+def plot_psi(
+    scenario: Scenario, results: Mapping[str, RunResult], base: Path, style: PlotStyle,
+    formats: Sequence[str],
+) -> list[Path]:  # fmt: skip
+    """psi(t) per driven shell, reversals and undefined stretches marked."""
+    first = next(iter(results.values()))
+    shells = list(first.psi_by_shell) or [scenario.psi_shell]
+    fig, axes = _figure(style, len(shells))
+    dt = float(scenario.spec.dt)
+    for ax, shell in zip(axes, shells, strict=True):
+        move = first.hand_move_by_shell.get(shell, first.hand_move)
+        reversals = reversal_times(first.t, move) if move.size else []
+        psis = [np.degrees(r.psi_by_shell.get(shell, r.psi)) for r in results.values()]
+        undefined = np.array([np.isnan(p) for p in psis])
+        every = np.asarray(undefined.all(axis=0), dtype=bool)
+        some = np.asarray(undefined.any(axis=0), dtype=bool) & ~every
+        for k, (a, b) in enumerate(_spans(every, first.t, dt)):
+            ax.axvspan(
+                a, b, color="0.85", lw=0, label="psi undefined (all methods)" if k == 0 else None
+            )
+        for k, (a, b) in enumerate(_spans(some, first.t, dt)):
+            ax.axvspan(
+                a, b, color="0.94", lw=0, label="psi undefined (some methods)" if k == 0 else None
+            )
+        _curves(ax, results, psis, style)
+        _marks(ax, first.t, reversals)
+        ax.set_ylabel(f"$\\psi$ {shell} [deg]")
+        ax.set_ylim(bottom=0.0)
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlim(0.0, float(scenario.spec.duration))
+    _legend(fig, axes, style)
+    return _save(fig, base, formats, style)
+
+
+def _moving_joints(robot: Robot, results: Mapping[str, RunResult]) -> list[int]:
+    peak = np.max([np.max(np.abs(r.qdot), axis=0) for r in results.values()], axis=0)
+    return [int(j) for j in np.flatnonzero(peak > 1e-9)] or [0]
+
+
+def plot_velocities(
+    scenario: Scenario, results: Mapping[str, RunResult], base: Path, style: PlotStyle,
+    formats: Sequence[str],
+) -> list[Path]:  # fmt: skip
+    """qdot_j(t) of the joints that move, against their limits (dashed)."""
+    robot = scenario.robot
+    joints = _moving_joints(robot, results)
+    fig, axes = _figure(style, len(joints))
+    for ax, j in zip(axes, joints, strict=True):
+        _curves(ax, results, [r.qdot[:, j] for r in results.values()], style)
+        lim = float(robot.velocity_limit[j])
+        for sign in (1, -1):
+            ax.axhline(sign * lim, color="k", ls="--", lw=0.6, label="limit" if sign > 0 else None)
+        ax.set_ylabel(f"{robot.joint_names[j]}\n[{_unit(robot, j)}/s]")
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlim(0.0, float(scenario.spec.duration))
+    _legend(fig, axes, style)
+    return _save(fig, base, formats, style)
+
+
+def accelerations(result: RunResult, dt: float) -> NDArray[np.float64]:
+    """Commanded joint accelerations ``(qdot_k - qdot_{k-1}) / dt`` (the robot starts at rest)."""
+    qdot = result.qdot
+    return np.diff(np.vstack([np.zeros((1, qdot.shape[1])), qdot]), axis=0) / dt
+
+
+def plot_accelerations(
+    scenario: Scenario, results: Mapping[str, RunResult], base: Path, style: PlotStyle,
+    formats: Sequence[str],
+) -> list[Path]:  # fmt: skip
+    """Commanded accelerations of the joints that move, against +-a_max (dashed)."""
+    robot = scenario.robot
+    dt = float(scenario.spec.dt)
+    joints = _moving_joints(robot, results)
+    fig, axes = _figure(style, len(joints))
+    acc = {name: accelerations(r, dt) for name, r in results.items()}
+    for ax, j in zip(axes, joints, strict=True):
+        _curves(ax, results, [a[:, j] for a in acc.values()], style)
+        lim = float(robot.acceleration_limit[j])
+        for sign in (1, -1):
+            ax.axhline(sign * lim, color="k", ls="--", lw=0.6, label="limit" if sign > 0 else None)
+        ax.set_ylim(-1.25 * lim, 1.25 * lim)
+        ax.set_ylabel(f"{robot.joint_names[j]}\n[{_unit(robot, j)}/s$^2$]")
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlim(0.0, float(scenario.spec.duration))
+    _legend(fig, axes, style)
+    return _save(fig, base, formats, style)
+
+
+def plot_deflection(
+    scenario: Scenario, results: Mapping[str, RunResult], base: Path, style: PlotStyle,
+    formats: Sequence[str],
+) -> list[Path]:  # fmt: skip
+    """Per driven shell: deflection |p| (mm) against p_max, clamp ticks marked (x)."""
+    first = next(iter(results.values()))
+    shells = list(first.deflection)
+    fig, axes = _figure(style, len(shells))
+    for ax, shell in zip(axes, shells, strict=True):
+        _curves(ax, results, [1000.0 * r.deflection[shell] for r in results.values()], style)
+        p_max = 1000.0 * scenario.robot.shell(shell).range_translation
+        ax.axhline(p_max, color="k", ls="--", lw=0.6, label="range $p_{max}$")
+        dt = float(scenario.spec.dt)
+        for i, r in enumerate(results.values()):  # one strip per method above p_max
+            spans = [(a, b - a) for a, b in _spans(r.clamps[shell] > 0, r.t, dt)]
+            if spans:
+                colour = _STYLES[i % len(_STYLES)][0]
+                y = (p_max * (1.03 + 0.035 * i), p_max * 0.025)
+                label = "clamped at $p_{max}$ (strip per method)" if i == 0 else None
+                ax.broken_barh(spans, y, color=colour, lw=0, label=label)
+        ax.set_ylabel(f"{shell} |p| [mm]")
+        ax.set_ylim(0.0, p_max * (1.1 + 0.03 * len(results)))
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[-1].set_xlim(0.0, float(scenario.spec.duration))
+    _legend(fig, axes, style)
+    return _save(fig, base, formats, style)
+
+
+#: The figures :func:`write_plots` writes, by file stem.
+PLOTS = {
+    "psi": plot_psi,
+    "joint_velocities": plot_velocities,
+    "joint_accelerations": plot_accelerations,
+    "deflection": plot_deflection,
+}
+
+
+def write_plots(
+    directory: Path,
+    scenario: Scenario,
+    results: Mapping[str, RunResult],
+    formats: Sequence[str] = ("png",),
+    style: PlotStyle | None = None,
+) -> list[Path]:
+    """Every figure of :data:`PLOTS` in ``directory``, in each format; the files written."""
+    style = style or PlotStyle()
+    written: list[Path] = []
+    for stem, plot in PLOTS.items():
+        written += plot(scenario, results, directory / stem, style, formats)
+    return written
