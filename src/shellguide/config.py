@@ -149,6 +149,12 @@ class ShellSpec(_Strict):
     direct_rotation_joint: str | None = None
     weight_translation: NonNegativeNumber = 1.0
     weight_rotation: NonNegativeNumber = 1.0
+    # The passive mechanism, used by the physics simulation (shellguide.physics, docs/physics.md).
+    stiffness_translation: PositiveNumber = 300.0  # N/m per slide
+    stiffness_rotation: PositiveNumber = 1.5  # N m/rad
+    damping_translation: NonNegativeNumber = 3.0  # N s/m
+    damping_rotation: NonNegativeNumber = 0.01  # N m s/rad
+    mass: PositiveNumber = 0.25  # kg, the moving sleeve
 
     @field_validator("dofs")
     @classmethod

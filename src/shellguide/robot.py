@@ -381,5 +381,10 @@ def _resolve_shells(
             direct_rotation_joint=direct,
             weight_translation=s.weight_translation,
             weight_rotation=s.weight_rotation,
+            stiffness_translation=s.stiffness_translation,
+            stiffness_rotation=s.stiffness_rotation,
+            damping_translation=s.damping_translation,
+            damping_rotation=s.damping_rotation,
+            mass=s.mass,
         )
     return shells

@@ -38,6 +38,7 @@ from shellguide.config import (
 )
 from shellguide.controller import SOLVERS, ControllerConfig
 from shellguide.errors import ConfigError
+from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot, robot_from_config
 
 __all__ = [
@@ -65,6 +66,11 @@ class ShellOverride(_Strict):
     hold: bool | None = None
     weight_translation: NonNegativeNumber | None = None
     weight_rotation: NonNegativeNumber | None = None
+    stiffness_translation: PositiveNumber | None = None
+    stiffness_rotation: PositiveNumber | None = None
+    damping_translation: NonNegativeNumber | None = None
+    damping_rotation: NonNegativeNumber | None = None
+    mass: PositiveNumber | None = None
 
 
 class ShellInputSpec(_Strict):
@@ -198,6 +204,9 @@ class ScenarioFile(_Strict):
     controller: ControllerSpec = Field(default_factory=ControllerSpec)
     methods: list[MethodSpec] = Field(min_length=1)
     psi: PsiSpec = Field(default_factory=PsiSpec)
+    # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
+    simulation: Literal["kinematic", "physics"] = "kinematic"
+    physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:

@@ -90,6 +90,9 @@ class Shell:
         Velocity index of the joint aligned with the shell's rotation axis (eq. 28), if any.
     weight_translation, weight_rotation
         Default QP weights of the two parts of the shell task.
+    stiffness_translation, stiffness_rotation, damping_translation, damping_rotation, mass
+        The passive mechanism (N/m, N m/rad, N s/m, N m s/rad, kg): used only by the physics
+        simulation (:mod:`shellguide.physics`).
     """
 
     name: str
@@ -109,6 +112,11 @@ class Shell:
     direct_rotation_joint: int | None
     weight_translation: float = 1.0
     weight_rotation: float = 1.0
+    stiffness_translation: float = 300.0
+    stiffness_rotation: float = 1.5
+    damping_translation: float = 3.0
+    damping_rotation: float = 0.01
+    mass: float = 0.25
     #: Indices into the reading of its translational / rotational components.
     translation_index: NDArray[np.intp] = field(init=False)
     rotation_index: NDArray[np.intp] = field(init=False)

@@ -1,0 +1,17 @@
+"""The person, the shell springs and the robot in one MuJoCo simulation (docs/physics.md).
+
+* :mod:`shellguide.physics.config`: the scenario's ``physics:`` block (no MuJoCo needed);
+* :mod:`shellguide.physics.model`: the MJCF of :mod:`shellguide.export` plus each shell's
+  passive mechanism (springs, dampers, stops), velocity servos and the hand's mocap bodies;
+* :mod:`shellguide.physics.hand`: the hand impedance between a mocap body and its shell;
+* :mod:`shellguide.physics.runner`: the control loop (physics at a finer step than control);
+* :mod:`shellguide.physics.metrics`: interaction force, work, time at the stops, energy;
+* :mod:`shellguide.physics.render`: offscreen pictures (EGL or OSMesa);
+* :mod:`shellguide.physics.dispatch`: ``simulation: kinematic | physics`` for the CLI.
+
+Importing this package does not import MuJoCo; the modules that need it do.
+"""
+
+from shellguide.physics.config import PhysicsSpec
+
+__all__ = ["PhysicsSpec"]

@@ -1,0 +1,118 @@
+"""Summary of a physics run: the kinematic table's row plus force, work, stops and energy.
+
+Added keys (summary.json):
+
+* ``hand_force_mean_n``, ``hand_force_rms_n``, ``hand_force_max_n``: magnitude of the force
+  the person's hands exert on the shells (summed over hands), over the run;
+  ``hand_force_*_by_shell_n`` per hand; ``hand_torque_max_nm``;
+* ``person_work_j``: work the person does (the hands' reference motion against the force),
+  ``person_positive_work_j`` its positive part (the effort: energy put in);
+* ``stop_time_share``: share of the run the most-stopped shell spent at a mechanical stop,
+  ``stop_time_share_by_shell``;
+* ``max_psi_measured_deg`` / ``mean_psi_measured_deg``: psi of the link velocity the servos
+  actually produced (``max_psi_deg`` stays the commanded one, as in the kinematic run);
+* ``servo_tracking_rms``: RMS of ``qdot_measured - qdot_commanded`` (rad/s);
+* ``energy_*_j``: the energy ledger (:mod:`.energy`);
+* ``diverged``: why the run stopped early, or null.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from shellguide.sim.metrics import summarize
+
+if TYPE_CHECKING:
+    from shellguide.physics.runner import PhysicsRunResult
+    from shellguide.scenario import Scenario
+    from shellguide.sim.runner import RunResult
+
+__all__ = ["kinematic_summary", "physics_summary"]
+
+
+def _first_stroke(scenario: Scenario, t: np.ndarray[Any, Any]) -> np.ndarray[Any, Any] | None:
+    for inp in scenario.spec.inputs:
+        if inp.shell == scenario.psi_shell and inp.frequency > 0:
+            end = inp.start + 0.25 / inp.frequency
+            return (t > inp.start) & (t <= end + 1e-12)  # type: ignore[no-any-return]
+    return None
+
+
+def kinematic_summary(
+    scenario: Scenario,
+    result: RunResult,
+    limit_counts: Counter[str],
+    status_counts: Counter[str],
+) -> dict[str, Any]:
+    """The row every run has (:func:`shellguide.sim.metrics.summarize`), for a physics run."""
+    out = summarize(
+        {
+            "psi": result.psi,
+            "speed": result.speed,
+            "solve_time": result.solve_time,
+            "qdot": result.qdot,
+            "deflection": result.deflection,
+            "rotation": result.rotation,
+            "spring_force": result.spring_force,
+            "clamps_total": {s: int(c.sum()) for s, c in result.clamps.items()},
+            "limit_active": result.limit_active,
+            "limit_counts": limit_counts,
+            "fallback": result.fallback,
+            "solver_counts": Counter(result.solver),
+            "status_counts": status_counts,
+        },
+        scenario.robot.velocity_limit,
+        float(scenario.spec.psi.moving_fraction),
+        _first_stroke(scenario, result.t),
+    )
+    cfg = scenario.method(result.method)
+    label = next((m.label for m in scenario.spec.methods if m.name == result.method), None)
+    out["label"] = label or result.method
+    out["solver"] = cfg.solver
+    out["wall_time_s"] = result.wall_time
+    out["psi_definition"] = scenario.spec.psi.definition
+    out["psi_shell"] = scenario.psi_shell
+    return out
+
+
+def _stats(x: np.ndarray[Any, Any]) -> tuple[float, float, float]:
+    ok = x[np.isfinite(x)]
+    if ok.size == 0:
+        return math.nan, math.nan, math.nan
+    return float(ok.mean()), float(np.sqrt(np.mean(ok * ok))), float(ok.max())
+
+
+def physics_summary(scenario: Scenario, result: PhysicsRunResult) -> dict[str, Any]:
+    """The physics entries of the summary (see the module docstring)."""
+    total = np.sum([v for v in result.hand_force.values()], axis=0)
+    mean, rms, peak = _stats(np.asarray(total, dtype=np.float64))
+    dt = float(scenario.spec.dt)
+    psi_m = np.degrees(result.psi_measured)
+    ok = psi_m[np.isfinite(psi_m)]
+    stop = {s: float(np.mean(v)) if v.size else 0.0 for s, v in result.stop_share.items()}
+    torque = [float(np.max(v)) for v in result.hand_torque.values() if v.size]
+    track = result.qvel - result.qdot
+    out: dict[str, Any] = {
+        "simulation": "physics",
+        "hand_force_mean_n": mean,
+        "hand_force_rms_n": rms,
+        "hand_force_max_n": peak,
+        "hand_force_mean_by_shell_n": {s: _stats(v)[0] for s, v in result.hand_force.items()},
+        "hand_force_max_by_shell_n": {s: _stats(v)[2] for s, v in result.hand_force.items()},
+        "hand_torque_max_nm": max(torque) if torque else 0.0,
+        "person_work_j": result.energy.person,
+        "person_positive_work_j": float(np.sum(np.maximum(result.person_power, 0.0)) * dt),
+        "stop_time_share": max(stop.values()) if stop else 0.0,
+        "stop_time_share_by_shell": stop,
+        "max_psi_measured_deg": float(ok.max()) if ok.size else math.nan,
+        "mean_psi_measured_deg": float(ok.mean()) if ok.size else math.nan,
+        "servo_tracking_rms": float(np.sqrt(np.mean(track * track))) if track.size else 0.0,
+        "physics_timestep_s": float(scenario.spec.physics.timestep),
+        "diverged": result.diverged,
+    }
+    out.update(result.energy.summary())
+    return out

@@ -1,0 +1,332 @@
+"""The physics control loop: MuJoCo at ``physics.timestep``, the controller every ``dt``.
+
+Each control tick (``dt``, the scenario's):
+
+1. the encoders read every shell's passive joints (``physics.encoders``: noise, quantisation)
+   and the joint encoders read ``q``;
+2. ``Controller.step(q, readings, dt)`` (any strategy of the task API, unchanged) gives
+   ``qdot``, which becomes the velocity servos' set-point for the whole tick;
+3. MuJoCo advances ``dt / timestep`` steps; before each, every hand's reference moves along
+   its path and its spring-damper wrench is applied to its sleeve (:mod:`.hand`).
+
+A NaN in MuJoCo's state, MuJoCo's bad-acceleration warning or a joint faster than
+``physics.divergence_speed`` stops the run: the result keeps the ticks before, and its summary
+says ``diverged`` with the reason (a comparison keeps the other methods' results).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from shellguide.controller import Controller
+from shellguide.paths import HandPath, HarmonicPath, world_path
+from shellguide.physics.energy import EnergyLedger
+from shellguide.physics.hand import Hand
+from shellguide.physics.metrics import kinematic_summary, physics_summary
+from shellguide.physics.model import PhysicsModel, build_model
+from shellguide.physics.validate import check_physics
+from shellguide.scenario import Scenario
+from shellguide.sim.metrics import psi as psi_angle
+from shellguide.sim.runner import RunResult
+
+__all__ = ["PhysicsRunResult", "run_physics"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class PhysicsRunResult(RunResult):
+    """A :class:`~shellguide.sim.runner.RunResult` plus the physics series.
+
+    Extra attributes (per tick unless said): ``qvel`` measured joint velocities; ``psi_measured``
+    psi of the measured link velocity; ``hand_force`` per driven shell, the mean magnitude of
+    the hand's force over the tick (N); ``hand_torque`` (N m); ``person_power`` (W, all
+    hands); ``stop_share`` per shell, the share of the tick's physics steps with the shell at
+    a stop; ``energy`` the run's ledger; ``frames`` (tick, qpos, mocap pos, mocap quat)
+    snapshots for rendering; ``diverged`` the reason a run stopped early, else ``None``.
+    """
+
+    qvel: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    psi_measured: Array = field(default_factory=lambda: np.zeros(0))
+    hand_force: dict[str, Array] = field(default_factory=dict)
+    hand_torque: dict[str, Array] = field(default_factory=dict)
+    person_power: Array = field(default_factory=lambda: np.zeros(0))
+    stop_share: dict[str, Array] = field(default_factory=dict)
+    energy: EnergyLedger = field(default_factory=EnergyLedger)
+    frames: list[tuple[int, Array, Array, Array]] = field(default_factory=list)
+    physics_model: PhysicsModel | None = None
+    diverged: str | None = None
+
+
+def _paths(scenario: Scenario, pm: PhysicsModel, data: mujoco.MjData) -> dict[str, HandPath]:
+    spec = scenario.spec
+    out: dict[str, HandPath] = {}
+    for inp in spec.inputs:
+        out[inp.shell] = HarmonicPath(
+            inp.direction,
+            inp.amplitude,
+            inp.frequency,
+            inp.start,
+            inp.rotation_amplitude,
+            inp.rotation_frequency,
+            inp.hold_rotation,
+        )
+    for shell, p in spec.physics.paths.items():
+        out[shell] = world_path(p, data.xpos[pm.shells[shell].body].copy())
+    return out
+
+
+def _read(value: float, noise: float, step: float, rng: np.random.Generator) -> float:
+    if noise > 0.0:
+        value += noise * float(rng.standard_normal())
+    if step > 0.0:
+        value = step * round(value / step)
+    return value
+
+
+def run_physics(
+    scenario: Scenario,
+    method: str,
+    *,
+    controller: Controller | None = None,
+    progress: Callable[[int], None] | None = None,
+    frames: int | None = None,
+) -> PhysicsRunResult:
+    """Simulate the scenario with one method in MuJoCo.
+
+    Parameters
+    ----------
+    scenario
+        A loaded scenario; its ``physics`` block configures the model.
+    method
+        One of ``scenario.methods``.
+    controller
+        Reuse this controller (it is reset); default: build one from the method's config.
+    progress
+        Called with the number of ticks done, every 100 ticks and at the end.
+    frames
+        Number of snapshots to keep for rendering (default: ``physics.render.frames``).
+    """
+    check_physics(scenario)
+    spec, phys = scenario.spec, scenario.spec.physics
+    robot = scenario.robot
+    cfg = scenario.method(method)
+    ctrl = controller if controller is not None else Controller(robot, config=cfg)
+    ctrl.reset()
+    driven = sorted({i.shell for i in spec.inputs} | set(phys.paths), key=list(robot.shells).index)
+    pm = build_model(robot, phys, driven)
+    m = pm.model
+    d = mujoco.MjData(m)
+    d.qpos[pm.qpos] = scenario.q0
+    mujoco.mj_forward(m, d)
+    paths = _paths(scenario, pm, d)
+    hands = [Hand(m, pm.shells[s], pm.hands[s], paths[s], phys.hand) for s in driven]
+    for hand in hands:
+        hand.reset(d)
+    ledger = EnergyLedger()
+    ledger.bind(m, d)
+
+    dt, h = float(spec.dt), float(phys.timestep)
+    n_sub = round(dt / h)
+    n = scenario.n_ticks
+    nq, nv = robot.nq, robot.nv
+    psi_shell = robot.shell(scenario.psi_shell)
+    psi_hand = hands[driven.index(psi_shell.name)]
+    psi_def, min_speed = spec.psi.definition, float(spec.psi.min_speed)
+    enc = phys.encoders
+    rng = np.random.default_rng(enc.seed)
+    mechs = list(pm.shells.values())
+    readings = {s.shell.name: np.zeros(len(s.qpos)) for s in mechs}
+    kv, limit = pm.kv, pm.force_limit
+    implicit = phys.integrator == "implicitfast"
+    pdata = robot.model.createData()
+    n_frames = phys.render.frames if frames is None else frames
+    frame_ticks = (
+        set(np.linspace(0, n - 1, n_frames).round().astype(int).tolist()) if n_frames else set()
+    )
+
+    t: Array = dt * np.arange(1, n + 1, dtype=np.float64)
+    q_hist, qdot_hist, qvel_hist = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
+    psi_hist, psi_meas, speed = np.empty(n), np.empty(n), np.empty(n)
+    deflection = {s: np.empty(n) for s in driven}
+    rotation = {s: np.empty(n) for s in driven}
+    spring = {s: np.empty(n) for s in driven}
+    clamps = {s: np.zeros(n, dtype=np.int64) for s in driven}
+    force = {s: np.zeros(n) for s in driven}
+    torque = {s: np.zeros(n) for s in driven}
+    stop_share = {s.shell.name: np.zeros(n) for s in mechs}
+    power = np.zeros(n)
+    limit_active = np.zeros(n, dtype=bool)
+    n_active = np.zeros(n, dtype=np.int64)
+    fallback = np.zeros(n, dtype=bool)
+    solve_time = np.empty(n)
+    solvers: list[str] = [""] * n
+    active_names: list[str] = [""] * n
+    limit_counts: Counter[str] = Counter()
+    status_counts: Counter[str] = Counter()
+    frames_out: list[tuple[int, Array, Array, Array]] = []
+    qfrc_hand = np.zeros(m.nv)
+    servo_force = np.zeros(nv)
+    bad_acc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+    diverged: str | None = None
+    done = n
+    wall0 = time.perf_counter()
+    for k in range(n):
+        q = d.qpos[pm.qpos].copy()
+        for mech in mechs:
+            r = readings[mech.shell.name]
+            for i, adr in enumerate(mech.qpos):
+                tr = bool(mech.translation[i])
+                r[i] = _read(
+                    float(d.qpos[adr]),
+                    enc.noise_translation if tr else enc.noise_rotation,
+                    enc.resolution_translation if tr else enc.resolution_rotation,
+                    rng,
+                )
+        q_hist[k] = q
+        for s in driven:
+            mech = pm.shells[s]
+            x = d.qpos[mech.qpos]
+            lin = float(np.linalg.norm(x[mech.translation]))
+            deflection[s][k] = lin
+            rot = x[~mech.translation]
+            rotation[s][k] = float(rot[0]) if rot.size else 0.0
+            spring[s][k] = mech.shell.stiffness_translation * lin
+        out = ctrl.step(q, readings, dt)
+        qdot = out.qdot
+        info = out.info
+        qdot_hist[k] = qdot
+        d.ctrl[:] = qdot
+        start = psi_hand.position.copy()
+        for _ in range(n_sub):
+            mujoco.mj_step1(m, d)
+            qfrc_hand[:] = 0.0
+            for j, hand in enumerate(hands):
+                hand.advance(d, d.time + h)
+                hand.apply(d, qfrc_hand)
+                force[driven[j]][k] += float(np.linalg.norm(hand.force))
+                torque[driven[j]][k] += float(np.linalg.norm(hand.torque))
+                p = hand.power()
+                power[k] += p
+                ledger.person += h * p
+                ledger.arm_damped += h * hand.dissipation()
+            d.qfrc_applied[:] = qfrc_hand
+            for mech in mechs:
+                if np.any(np.abs(d.qpos[mech.qpos]) >= mech.range):
+                    stop_share[mech.shell.name][k] += 1.0
+            mujoco.mj_step2(m, d)
+            v = d.qvel
+            if implicit:
+                servo_force[:] = kv * (qdot - v[pm.dof])
+                sat = np.abs(d.actuator_force) >= limit * (1.0 - 1e-12)
+                servo_force[sat] = d.actuator_force[sat]
+            else:
+                servo_force[:] = d.actuator_force
+            ledger.step(h, v, qfrc_hand, servo_force, pm.dof, d.qfrc_constraint)
+        power[k] /= n_sub
+        for s in driven:
+            force[s][k] /= n_sub
+            torque[s][k] /= n_sub
+            clamps[s][k] = int(stop_share[s][k])
+        for s in stop_share:
+            stop_share[s][k] /= n_sub
+        qvel_hist[k] = d.qvel[pm.dof]
+        pin.computeJointJacobians(robot.model, pdata, q)
+        jac = pin.getFrameJacobian(robot.model, pdata, psi_shell.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        motion = psi_hand.position - start
+        push = float(np.linalg.norm(motion))
+        direction = motion / push if push > 0 else motion
+        vel = jac[:3] @ qdot
+        speed[k] = float(np.linalg.norm(vel))
+        psi_hist[k] = psi_angle(vel, direction, push, psi_def, min_speed)
+        psi_meas[k] = psi_angle(jac[:3] @ qvel_hist[k], direction, push, psi_def, min_speed)
+        limit_active[k] = bool(info.active_limits)
+        n_active[k] = len(info.active_limits)
+        limit_counts.update(info.active_limits)
+        if info.active_limits:
+            active_names[k] = ";".join(info.active_limits)
+        status_counts[info.status] += 1
+        fallback[k] = info.fallback
+        solve_time[k] = info.solve_time
+        solvers[k] = info.solver
+        if k in frame_ticks:
+            frames_out.append((k, d.qpos.copy(), d.mocap_pos.copy(), d.mocap_quat.copy()))
+        diverged = _divergence(d, bad_acc, float(phys.divergence_speed), t[k])
+        if diverged is not None:
+            done = k + 1
+            break
+        if progress is not None and ((k + 1) % 100 == 0 or k + 1 == n):
+            progress(k + 1)
+    wall = time.perf_counter() - wall0
+    if diverged is None:
+        ledger.finish(m, d, sum(hand.stored(d) for hand in hands))
+    if progress is not None and done < n:
+        progress(n)
+
+    cut = slice(0, done)
+    result = PhysicsRunResult(
+        method=method,
+        t=t[cut],
+        q=q_hist[cut],
+        q_final=d.qpos[pm.qpos].copy(),
+        qdot=qdot_hist[cut],
+        psi=psi_hist[cut],
+        speed=speed[cut],
+        deflection={s: v[cut] for s, v in deflection.items()},
+        rotation={s: v[cut] for s, v in rotation.items()},
+        spring_force={s: v[cut] for s, v in spring.items()},
+        clamps={s: v[cut] for s, v in clamps.items()},
+        limit_active=limit_active[cut],
+        n_active_limits=n_active[cut],
+        fallback=fallback[cut],
+        solve_time=solve_time[cut],
+        solver=solvers[:done],
+        psi_by_shell={psi_shell.name: psi_hist[cut]},
+        active_limits=active_names[:done],
+        wall_time=wall,
+        qvel=qvel_hist[cut],
+        psi_measured=psi_meas[cut],
+        hand_force={s: v[cut] for s, v in force.items()},
+        hand_torque={s: v[cut] for s, v in torque.items()},
+        person_power=power[cut],
+        stop_share={s: v[cut] for s, v in stop_share.items()},
+        energy=ledger,
+        frames=frames_out,
+        physics_model=pm,
+        diverged=diverged,
+    )
+    result.summary = kinematic_summary(scenario, result, limit_counts, status_counts)
+    result.summary.update(physics_summary(scenario, result))
+    _json_safe(result.summary)
+    return result
+
+
+def _divergence(d: mujoco.MjData, bad_acc: int, max_speed: float, t: float) -> str | None:
+    """Why the state is no longer usable, or ``None``."""
+    if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        return f"NaN in MuJoCo's state at t = {t:.4f} s"
+    if d.warning[bad_acc].number > 0:
+        return f"MuJoCo reported an unstable acceleration (mjWARN_BADQACC) at t = {t:.4f} s"
+    fastest = float(np.max(np.abs(d.qvel)))
+    if fastest > max_speed:
+        return (
+            f"a joint reached {fastest:.3g} (rad/s or m/s) > divergence_speed {max_speed:g} "
+            f"at t = {t:.4f} s"
+        )
+    return None
+
+
+def _json_safe(summary: dict[str, Any]) -> None:
+    for key, value in summary.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            summary[key] = None  # JSON has no NaN
