@@ -46,6 +46,19 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
+    common.add_argument(
+        "--physics",
+        action="store_true",
+        help="simulate in MuJoCo (springs, hand impedance, servos; docs/physics.md) "
+        "whatever the scenario's 'simulation' field says",
+    )
+    common.add_argument(
+        "--render",
+        type=int,
+        default=None,
+        metavar="N",
+        help="physics runs: N offscreen frames per method (frames_<method>.png)",
+    )
 
     parser = argparse.ArgumentParser(
         prog="shellguide",
@@ -112,11 +125,16 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 
 
 def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
+    from shellguide.physics import dispatch
     from shellguide.report import format_table, write_results
     from shellguide.scenario import load_scenario
-    from shellguide.sim.runner import RunResult, run_method
+    from shellguide.sim.runner import RunResult
 
+    if args.render is not None and args.render < 0:
+        raise UsageError(f"--render {args.render}: the number of frames must be >= 0")
     scenarios = [load_scenario(p) for p in paths]  # every file checked before any work
+    for s in scenarios:
+        dispatch.check(s, args.physics)
     names = [s.name for s in scenarios]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -144,9 +162,19 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
                     _bar.update(k - _done[0])
                     _done[0] = k
 
-                results[m] = run_method(s, m, progress=advance)
-        where = write_results(args.out, s, results, plots=not args.no_plots)
-        print(format_table(s.name, {m: r.summary for m, r in results.items()}))
+                results[m] = dispatch.simulate(
+                    s, m, physics=args.physics, progress=advance, frames=args.render
+                )
+        messages = dispatch.notes(s, results)
+        extra = dispatch.extra_files(s, results, plots=not args.no_plots, messages=messages)
+        where = write_results(args.out, s, results, plots=not args.no_plots, extra_files=extra)
+        summaries = {m: r.summary for m, r in results.items()}
+        print(format_table(s.name, summaries))
+        forces = dispatch.format_force_table(s.name, summaries)
+        if forces:
+            print(forces)
+        for line in messages:
+            print(line)
         print(f"results: {where}\n")
     print(f"wall time: {time.perf_counter() - t0:.1f} s")
     return 0

@@ -21,7 +21,7 @@ import json
 import math
 import platform
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
@@ -143,6 +143,7 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
             (f"spring_force_{s}", result.spring_force[s]),
             (f"clamps_{s}", result.clamps[s]),
         ]
+    cols += list(result.extra.items())
     cols += [
         ("n_active_limits", result.n_active_limits),
         ("fallback", result.fallback.astype(int)),
@@ -234,10 +235,12 @@ def write_results(
     *,
     plots: bool = True,
     command: Sequence[str] | None = None,
+    extra_files: Callable[[Path], None] | None = None,
 ) -> Path:
     """Write one scenario's results under ``out_dir/<scenario name>`` (all or nothing).
 
-    Returns the scenario's result directory.
+    ``extra_files(stage)`` may add files to the staged directory (the physics simulation's
+    force plots and pictures). Returns the scenario's result directory.
     """
     final = Path(out_dir) / scenario.name
     summaries = {name: r.summary for name, r in results.items()}
@@ -247,6 +250,8 @@ def write_results(
         if plots:
             _plot_psi(scenario, results, stage / "psi.png")
             _plot_velocities(scenario, results, stage / "joint_velocities.png")
+        if extra_files is not None:
+            extra_files(stage)
         atomic_write_text(
             stage / "metadata.json",
             json.dumps(metadata(scenario, command), indent=2, default=_json_default),

@@ -5,8 +5,10 @@ Added keys (summary.json):
 * ``hand_force_mean_n``, ``hand_force_rms_n``, ``hand_force_max_n``: magnitude of the force
   the person's hands exert on the shells (summed over hands), over the run;
   ``hand_force_*_by_shell_n`` per hand; ``hand_torque_max_nm``;
-* ``person_work_j``: work the person does (the hands' reference motion against the force),
-  ``person_positive_work_j`` its positive part (the effort: energy put in);
+* ``person_work_j``: work the person does on the robot, at the contact (the hands' force
+  times the shells' velocity), ``person_positive_work_j`` its positive part (energy put in;
+  the negative part is energy the robot gives back to the hand). ``energy_person_j`` also
+  counts what the person's own arm damper dissipates;
 * ``stop_time_share``: share of the run the most-stopped shell spent at a mechanical stop,
   ``stop_time_share_by_shell``;
 * ``max_psi_measured_deg`` / ``mean_psi_measured_deg``: psi of the link velocity the servos
@@ -104,7 +106,7 @@ def physics_summary(scenario: Scenario, result: PhysicsRunResult) -> dict[str, A
         "hand_force_mean_by_shell_n": {s: _stats(v)[0] for s, v in result.hand_force.items()},
         "hand_force_max_by_shell_n": {s: _stats(v)[2] for s, v in result.hand_force.items()},
         "hand_torque_max_nm": max(torque) if torque else 0.0,
-        "person_work_j": result.energy.person,
+        "person_work_j": result.energy.hand,
         "person_positive_work_j": float(np.sum(np.maximum(result.person_power, 0.0)) * dt),
         "stop_time_share": max(stop.values()) if stop else 0.0,
         "stop_time_share_by_shell": stop,

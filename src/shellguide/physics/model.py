@@ -40,8 +40,6 @@ __all__ = ["SLEEVE_LENGTH", "SLEEVE_RADIUS", "PhysicsModel", "ShellMechanism", "
 SLEEVE_RADIUS = 0.05
 SLEEVE_LENGTH = 0.12
 _LINK_RADIUS = 0.03
-#: Stops: MuJoCo's limit constraint with a time constant of a few physics steps (stiff).
-_STOP_TIMECONST_STEPS = 4.0
 _AXES = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
 
 
@@ -56,7 +54,11 @@ class ShellMechanism:
     qpos, dof
         Addresses of its passive joints in ``qpos`` / ``qvel``, in the shell's DOF order.
     stiffness, range
-        Spring constant and stop of each passive joint (same order).
+        Spring constant and stop of each passive joint (same order; a slide's range is the
+        shell's ``range_translation``, which bounds the norm of the translation).
+    inertia
+        Per passive joint, the sleeve's mass (slide, kg) or moment of inertia about the joint
+        (hinge, kg m^2): the stops' stiffness is scaled with it.
     translation
         Per passive joint: whether it is a slide (m) rather than a hinge (rad).
     body
@@ -71,6 +73,7 @@ class ShellMechanism:
     stiffness: NDArray[np.float64]
     range: NDArray[np.float64]
     translation: NDArray[np.bool_]
+    inertia: NDArray[np.float64]
     body: int
     site: int
 
@@ -118,11 +121,16 @@ def _f(values: NDArray[np.float64] | list[float] | tuple[float, ...]) -> str:
     return " ".join(repr(float(v)) for v in np.asarray(values, dtype=np.float64).ravel())
 
 
-def _sleeve(parent: ET.Element, site: ET.Element, shell: Shell, timestep: float) -> None:
+def _sleeve_inertia(shell: Shell) -> tuple[float, float, float]:
+    """Mass (kg) and moments of inertia across and about the axis (kg m^2) of a thin tube."""
+    m, r, length = shell.mass, SLEEVE_RADIUS, SLEEVE_LENGTH
+    return m, m * r * r / 2.0 + m * length * length / 12.0, m * r * r
+
+
+def _sleeve(parent: ET.Element, site: ET.Element, shell: Shell) -> None:
     """The sleeve body, its passive joints (springs, dampers, stops), inertia and picture."""
     body = ET.SubElement(parent, "body", name=f"{shell.name}_sleeve", pos=site.get("pos", "0 0 0"))
     body.set("quat", site.get("quat", "1 0 0 0"))
-    stop = f"{_STOP_TIMECONST_STEPS * timestep!r} 1"
     for dof in shell.dofs:
         translation = dof.startswith("t")
         ET.SubElement(
@@ -135,16 +143,8 @@ def _sleeve(parent: ET.Element, site: ET.Element, shell: Shell, timestep: float)
                 shell.stiffness_translation if translation else shell.stiffness_rotation
             ),
             damping=repr(shell.damping_translation if translation else shell.damping_rotation),
-            range=_f(
-                np.array([-1.0, 1.0])
-                * (shell.range_translation if translation else shell.range_rotation)
-            ),
-            limited="true",
-            solreflimit=stop,
         )
-    m, r, length = shell.mass, SLEEVE_RADIUS, SLEEVE_LENGTH
-    i_axis = m * r * r
-    i_side = m * r * r / 2.0 + m * length * length / 12.0
+    m, i_side, i_axis = _sleeve_inertia(shell)
     ET.SubElement(
         body, "inertial", pos="0 0 0", mass=repr(m), diaginertia=_f([i_side, i_side, i_axis])
     )
@@ -207,7 +207,7 @@ def build_mjcf(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> str:
     parents = {c: p for p in root.iter() for c in p}
     for shell in robot.shells.values():
         site = next(s for s in world.iter("site") if s.get("name") == f"{shell.name}_shell")
-        _sleeve(parents[site], site, shell, float(spec.timestep))
+        _sleeve(parents[site], site, shell)
     for name in driven:
         hand = ET.SubElement(world, "body", name=f"hand_{name}", mocap="true")
         ET.SubElement(
@@ -264,8 +264,16 @@ def build_model(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> PhysicsMo
             qpos=np.array([j.qposadr[0] for j in joints], dtype=np.intp),
             dof=np.array([j.dofadr[0] for j in joints], dtype=np.intp),
             stiffness=np.array([float(model.jnt_stiffness[j.id]) for j in joints]),
-            range=np.array([float(model.jnt_range[j.id][1]) for j in joints]),
+            range=np.array(
+                [shell.range_translation if t else shell.range_rotation for t in translation]
+            ),
             translation=translation,
+            inertia=np.array(
+                [
+                    _sleeve_inertia(shell)[0 if t else (2 if d == "rz" else 1)]
+                    for t, d in zip(translation, shell.dofs, strict=True)
+                ]
+            ),
             body=int(model.body(f"{shell.name}_sleeve").id),
             site=int(model.site(f"{shell.name}_shell").id),
         )

@@ -34,6 +34,7 @@ from shellguide.physics.energy import EnergyLedger
 from shellguide.physics.hand import Hand
 from shellguide.physics.metrics import kinematic_summary, physics_summary
 from shellguide.physics.model import PhysicsModel, build_model
+from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
 from shellguide.scenario import Scenario
 from shellguide.sim.metrics import psi as psi_angle
@@ -48,12 +49,14 @@ Array = NDArray[np.float64]
 class PhysicsRunResult(RunResult):
     """A :class:`~shellguide.sim.runner.RunResult` plus the physics series.
 
-    Extra attributes (per tick unless said): ``qvel`` measured joint velocities; ``psi_measured``
-    psi of the measured link velocity; ``hand_force`` per driven shell, the mean magnitude of
-    the hand's force over the tick (N); ``hand_torque`` (N m); ``person_power`` (W, all
-    hands); ``stop_share`` per shell, the share of the tick's physics steps with the shell at
-    a stop; ``energy`` the run's ledger; ``frames`` (tick, qpos, mocap pos, mocap quat)
-    snapshots for rendering; ``diverged`` the reason a run stopped early, else ``None``.
+    Extra attributes (per tick unless said): ``qvel`` measured joint velocities;
+    ``psi_measured`` psi of the measured link velocity; ``hand_force`` per driven shell, the
+    mean magnitude of the hand's force over the tick (N); ``hand_torque`` (N m);
+    ``person_power`` the power the hands deliver to the shells at the contact (W, all hands,
+    mean over the tick); ``stop_share`` per shell, the share of the tick's physics steps with
+    the shell at a stop; ``energy`` the run's ledger; ``frames`` (tick, qpos, mocap pos,
+    mocap quat) snapshots for rendering; ``physics_model`` the model; ``diverged`` the reason
+    a run stopped early, else ``None``.
     """
 
     qvel: Array = field(default_factory=lambda: np.zeros((0, 0)))
@@ -176,6 +179,9 @@ def run_physics(
     status_counts: Counter[str] = Counter()
     frames_out: list[tuple[int, Array, Array, Array]] = []
     qfrc_hand = np.zeros(m.nv)
+    qfrc_stop = np.zeros(m.nv)
+    v_prev, dv = np.zeros(m.nv), np.zeros(m.nv)
+    stops = {s.shell.name: ShellStops(s, h) for s in mechs}
     servo_force = np.zeros(nv)
     bad_acc = int(mujoco.mjtWarning.mjWARN_BADQACC)
     diverged: str | None = None
@@ -216,14 +222,14 @@ def run_physics(
                 hand.apply(d, qfrc_hand)
                 force[driven[j]][k] += float(np.linalg.norm(hand.force))
                 torque[driven[j]][k] += float(np.linalg.norm(hand.torque))
-                p = hand.power()
-                power[k] += p
-                ledger.person += h * p
+                ledger.person += h * hand.power()
                 ledger.arm_damped += h * hand.dissipation()
-            d.qfrc_applied[:] = qfrc_hand
-            for mech in mechs:
-                if np.any(np.abs(d.qpos[mech.qpos]) >= mech.range):
-                    stop_share[mech.shell.name][k] += 1.0
+            qfrc_stop[:] = 0.0
+            for name, stop in stops.items():
+                if stop.apply(d.qpos, d.qvel, qfrc_stop):
+                    stop_share[name][k] += 1.0
+            np.add(qfrc_hand, qfrc_stop, out=d.qfrc_applied)
+            v_prev[:] = d.qvel
             mujoco.mj_step2(m, d)
             v = d.qvel
             if implicit:
@@ -232,7 +238,12 @@ def run_physics(
                 servo_force[sat] = d.actuator_force[sat]
             else:
                 servo_force[:] = d.actuator_force
-            ledger.step(h, v, qfrc_hand, servo_force, pm.dof, d.qfrc_constraint)
+            ledger.step(h, v, qfrc_hand, qfrc_stop, servo_force, pm.dof, d.qfrc_constraint)
+            power[k] += float(qfrc_hand @ v)
+            np.subtract(v, v_prev, out=dv)
+            ledger.integrator_loss(
+                m, d, dv, h, sum(st.discrete_term(v, h) for st in stops.values())
+            )
         power[k] /= n_sub
         for s in driven:
             force[s][k] /= n_sub
@@ -305,10 +316,24 @@ def run_physics(
         physics_model=pm,
         diverged=diverged,
     )
+    result.extra = _columns(robot.joint_names, result)
     result.summary = kinematic_summary(scenario, result, limit_counts, status_counts)
     result.summary.update(physics_summary(scenario, result))
     _json_safe(result.summary)
     return result
+
+
+def _columns(joints: tuple[str, ...] | list[str], r: PhysicsRunResult) -> dict[str, Array]:
+    """The physics series as CSV columns."""
+    cols: dict[str, Array] = {f"qvel_{j}": r.qvel[:, i] for i, j in enumerate(joints)}
+    cols["psi_measured_deg"] = np.degrees(r.psi_measured)
+    for s in r.hand_force:
+        cols[f"hand_force_{s}"] = r.hand_force[s]
+        cols[f"hand_torque_{s}"] = r.hand_torque[s]
+    cols["person_power"] = r.person_power
+    for s, v in r.stop_share.items():
+        cols[f"stop_share_{s}"] = v
+    return cols
 
 
 def _divergence(d: mujoco.MjData, bad_acc: int, max_speed: float, t: float) -> str | None:

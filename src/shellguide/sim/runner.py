@@ -74,6 +74,9 @@ class RunResult:
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
         Wall-clock seconds of the simulation loop.
+    extra
+        Further per-tick series (e.g. the physics simulation's forces), written as CSV columns
+        in this order.
     """
 
     method: str
@@ -96,6 +99,7 @@ class RunResult:
     active_limits: list[str] = field(default_factory=list)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
+    extra: dict[str, Array] = field(default_factory=dict)
 
 
 def run_method(
