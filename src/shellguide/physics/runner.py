@@ -181,6 +181,7 @@ def run_physics(
     qfrc_hand = np.zeros(m.nv)
     qfrc_stop = np.zeros(m.nv)
     v_prev, dv = np.zeros(m.nv), np.zeros(m.nv)
+    motion = np.zeros(3)
     stops = {s.shell.name: ShellStops(s, h) for s in mechs}
     servo_force = np.zeros(nv)
     bad_acc = int(mujoco.mjtWarning.mjWARN_BADQACC)
@@ -213,7 +214,7 @@ def run_physics(
         info = out.info
         qdot_hist[k] = qdot
         d.ctrl[:] = qdot
-        start = psi_hand.position.copy()
+        motion[:] = 0.0  # the psi hand's own path motion over the tick (no projections)
         for _ in range(n_sub):
             mujoco.mj_step1(m, d)
             qfrc_hand[:] = 0.0
@@ -223,6 +224,8 @@ def run_physics(
                 force[driven[j]][k] += float(np.linalg.norm(hand.force))
                 torque[driven[j]][k] += float(np.linalg.norm(hand.torque))
                 ledger.person += h * hand.power()
+                if hand is psi_hand:
+                    motion += h * hand.velocity
                 ledger.arm_damped += h * hand.dissipation()
             qfrc_stop[:] = 0.0
             for name, stop in stops.items():
@@ -254,7 +257,6 @@ def run_physics(
         qvel_hist[k] = d.qvel[pm.dof]
         pin.computeJointJacobians(robot.model, pdata, q)
         jac = pin.getFrameJacobian(robot.model, pdata, psi_shell.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        motion = psi_hand.position - start
         push = float(np.linalg.norm(motion))
         direction = motion / push if push > 0 else motion
         vel = jac[:3] @ qdot
