@@ -9,8 +9,15 @@
 * :mod:`shellguide.physics.render`: offscreen pictures (EGL or OSMesa);
 * :mod:`shellguide.physics.dispatch`: ``simulation: kinematic | physics`` for the CLI.
 
-Importing this package does not import MuJoCo; the modules that need it do.
+Importing this package does not import MuJoCo; the modules that need it do. Without a display
+(no ``DISPLAY``) and without ``MUJOCO_GL`` set, it sets ``MUJOCO_GL=egl`` so that MuJoCo,
+imported later, renders offscreen (docs/physics.md); an explicit ``MUJOCO_GL`` always wins.
 """
+
+import os as _os
+
+if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
+    _os.environ["MUJOCO_GL"] = "egl"
 
 from shellguide.physics.config import PhysicsSpec
 
