@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test bench lint soak clean
+.PHONY: install demo test bench lint soak clean physics physics-bench physics-figure
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,22 @@ test: $(STAMP)
 BENCH_ARGS ?=
 bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
+
+# The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 4 methods.
+physics: $(STAMP)
+	$(VENV)/bin/shellguide reproduce --physics --out results/physics --force
+
+physics-bench: $(STAMP)
+	$(PY) -m benchmarks.physics --json results/bench_physics.json
+
+# Offscreen rendering needs an OpenGL back-end: EGL from Debian (installed by name if missing).
+EGL_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
+physics-figure: $(STAMP)
+	@ldconfig -p | grep -q 'libEGL_mesa.so' || (apt-get update && apt-get install -y $(EGL_PACKAGES))
+	MUJOCO_GL=egl $(VENV)/bin/shellguide run scenarios/paper_trajectory1.yaml --physics --method qp \
+		--render 4 --out results/physics-figure --force
+	cp results/physics-figure/paper_trajectory1/frames_qp.png docs/figures/physics_trajectory1_frames.png
+	cp results/physics-figure/paper_trajectory1/force_qp.png docs/figures/physics_trajectory1_force_qp.png
 
 # The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
 soak: $(STAMP)

@@ -72,7 +72,7 @@ class RenderSpec(_Strict):
     frames: NonNegativeInt = 0
     width: int = Field(default=480, ge=16, le=4096)
     height: int = Field(default=360, ge=16, le=4096)
-    distance: PositiveNumber = 2.2
+    distance: PositiveNumber = 1.5
     azimuth: float = 135.0
     elevation: float = -20.0
 

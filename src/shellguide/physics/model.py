@@ -155,7 +155,7 @@ def _sleeve(parent: ET.Element, site: ET.Element, shell: Shell) -> None:
         size=_f([SLEEVE_RADIUS, SLEEVE_LENGTH / 2.0]),
         contype="0",
         conaffinity="0",
-        rgba="0.95 0.55 0.1 0.6",
+        rgba="0.95 0.55 0.1 0.45",
     )
     ET.SubElement(body, "site", name=f"{shell.name}_grip", size="0.008")
 
@@ -214,10 +214,10 @@ def build_mjcf(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> str:
             hand,
             "geom",
             type="sphere",
-            size="0.035",
+            size="0.025",
             contype="0",
             conaffinity="0",
-            rgba="0.9 0.75 0.6 0.9",
+            rgba="0.85 0.15 0.15 1",
         )
     world.insert(0, ET.Element("light", pos="0 -1 3", dir="0 0.3 -1", diffuse="0.8 0.8 0.8"))
     world.insert(

@@ -36,6 +36,7 @@ from shellguide.physics.metrics import kinematic_summary, physics_summary
 from shellguide.physics.model import PhysicsModel, build_model
 from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
+from shellguide.robot import Robot
 from shellguide.scenario import Scenario
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.runner import RunResult
@@ -54,7 +55,8 @@ class PhysicsRunResult(RunResult):
     mean magnitude of the hand's force over the tick (N); ``hand_torque`` (N m);
     ``person_power`` the power the hands deliver to the shells at the contact (W, all hands,
     mean over the tick); ``stop_share`` per shell, the share of the tick's physics steps with
-    the shell at a stop; ``energy`` the run's ledger; ``frames`` (tick, qpos, mocap pos,
+    the shell at a stop; ``readings`` per shell (driven or not), the encoder readings the
+    controller got (ticks x DOFs); ``energy`` the run's ledger; ``frames`` (tick, qpos, mocap pos,
     mocap quat) snapshots for rendering; ``physics_model`` the model; ``diverged`` the reason
     a run stopped early, else ``None``.
     """
@@ -65,6 +67,7 @@ class PhysicsRunResult(RunResult):
     hand_torque: dict[str, Array] = field(default_factory=dict)
     person_power: Array = field(default_factory=lambda: np.zeros(0))
     stop_share: dict[str, Array] = field(default_factory=dict)
+    readings: dict[str, Array] = field(default_factory=dict)
     energy: EnergyLedger = field(default_factory=EnergyLedger)
     frames: list[tuple[int, Array, Array, Array]] = field(default_factory=list)
     physics_model: PhysicsModel | None = None
@@ -168,6 +171,7 @@ def run_physics(
     force = {s: np.zeros(n) for s in driven}
     torque = {s: np.zeros(n) for s in driven}
     stop_share = {s.shell.name: np.zeros(n) for s in mechs}
+    read_hist = {s.shell.name: np.zeros((n, len(s.qpos))) for s in mechs}
     power = np.zeros(n)
     limit_active = np.zeros(n, dtype=bool)
     n_active = np.zeros(n, dtype=np.int64)
@@ -201,6 +205,8 @@ def run_physics(
                     rng,
                 )
         q_hist[k] = q
+        for name, r in readings.items():
+            read_hist[name][k] = r
         for s in driven:
             mech = pm.shells[s]
             x = d.qpos[mech.qpos]
@@ -313,21 +319,25 @@ def run_physics(
         hand_torque={s: v[cut] for s, v in torque.items()},
         person_power=power[cut],
         stop_share={s: v[cut] for s, v in stop_share.items()},
+        readings={s: v[cut] for s, v in read_hist.items()},
         energy=ledger,
         frames=frames_out,
         physics_model=pm,
         diverged=diverged,
     )
-    result.extra = _columns(robot.joint_names, result)
+    result.extra = _columns(robot, result)
     result.summary = kinematic_summary(scenario, result, limit_counts, status_counts)
     result.summary.update(physics_summary(scenario, result))
     _json_safe(result.summary)
     return result
 
 
-def _columns(joints: tuple[str, ...] | list[str], r: PhysicsRunResult) -> dict[str, Array]:
+def _columns(robot: Robot, r: PhysicsRunResult) -> dict[str, Array]:
     """The physics series as CSV columns."""
-    cols: dict[str, Array] = {f"qvel_{j}": r.qvel[:, i] for i, j in enumerate(joints)}
+    cols: dict[str, Array] = {f"qvel_{j}": r.qvel[:, i] for i, j in enumerate(robot.joint_names)}
+    for s, v in r.readings.items():
+        for i, dof in enumerate(robot.shell(s).dofs):
+            cols[f"reading_{s}_{dof}"] = v[:, i]
     cols["psi_measured_deg"] = np.degrees(r.psi_measured)
     for s in r.hand_force:
         cols[f"hand_force_{s}"] = r.hand_force[s]
