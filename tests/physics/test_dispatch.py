@@ -6,10 +6,9 @@ import json
 from pathlib import Path
 
 import numpy as np
+from tests.physics.helpers import physics_dict, write
 
 from shellguide.cli import main
-
-from .conftest import physics_dict, write
 
 
 def _header(path: Path) -> list[str]:

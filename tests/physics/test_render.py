@@ -9,11 +9,10 @@ from pathlib import Path
 
 import mujoco
 import pytest
+from tests.physics.helpers import physics_dict, scenario, write
 
 from shellguide.cli import main
 from shellguide.physics.runner import run_physics
-
-from .conftest import physics_dict, scenario, write
 
 
 def test_cli_renders_frames_in_a_fresh_process(tmp_path: Path) -> None:

@@ -19,12 +19,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.physics.helpers import scenario
 
 import shellguide as sg
 from shellguide.physics.runner import PhysicsRunResult, run_physics
 from shellguide.sim.runner import run_method
-
-from .conftest import scenario
 
 STIFF = {
     "timestep": 1e-4,

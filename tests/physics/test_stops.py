@@ -7,11 +7,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from tests.physics.helpers import scenario
 
 from shellguide.physics.model import build_model
 from shellguide.physics.stops import ShellStops
-
-from .conftest import scenario
 
 
 def _push(tmp_path: Path, local_force: np.ndarray, torque: float) -> tuple[np.ndarray, float]:

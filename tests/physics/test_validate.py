@@ -7,10 +7,9 @@ from typing import Any
 
 import pytest
 import yaml
+from tests.physics.helpers import ROBOT, physics_dict, write
 
 from shellguide.cli import main
-
-from .conftest import ROBOT, physics_dict, write
 
 
 def _fails_with(capsys, tmp_path: Path, data: dict[str, Any], *needles: str) -> str:

@@ -51,22 +51,9 @@ def kinematic_summary(
     status_counts: Counter[str],
 ) -> dict[str, Any]:
     """The row every run has (:func:`shellguide.sim.metrics.summarize`), for a physics run."""
+    result.limit_counts, result.status_counts = limit_counts, status_counts
     out = summarize(
-        {
-            "psi": result.psi,
-            "speed": result.speed,
-            "solve_time": result.solve_time,
-            "qdot": result.qdot,
-            "deflection": result.deflection,
-            "rotation": result.rotation,
-            "spring_force": result.spring_force,
-            "clamps_total": {s: int(c.sum()) for s, c in result.clamps.items()},
-            "limit_active": result.limit_active,
-            "limit_counts": limit_counts,
-            "fallback": result.fallback,
-            "solver_counts": Counter(result.solver),
-            "status_counts": status_counts,
-        },
+        result,
         scenario.robot.velocity_limit,
         float(scenario.spec.psi.moving_fraction),
         _first_stroke(scenario, result.t),

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.controller import Controller
+from shellguide.control import Controller
 from shellguide.paths import HandPath, HarmonicPath, world_path
 from shellguide.physics.energy import EnergyLedger
 from shellguide.physics.hand import Hand

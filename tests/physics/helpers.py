@@ -1,4 +1,4 @@
-"""Helpers for the physics tests: short paper-trajectory scenarios written to tmp_path."""
+"""Helpers of the physics tests (imported as ``tests.physics.helpers``): short physics scenarios."""
 
 from __future__ import annotations
 
@@ -6,11 +6,11 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from tests.helpers import ROBOT
 
 from shellguide.scenario import Scenario, load_scenario
 
-ROOT = Path(__file__).resolve().parents[2]
-ROBOT = ROOT / "configs" / "robot_5dof.yaml"
+__all__ = ["ROBOT", "physics_dict", "scenario", "write"]
 
 
 def physics_dict(**changes: Any) -> dict[str, Any]:
