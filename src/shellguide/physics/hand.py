@@ -72,7 +72,7 @@ class Hand:
         self.force = np.zeros(3)
         self.torque = np.zeros(3)
         self._last = PathSample(np.zeros(3), np.zeros(3))
-        self._vel6 = np.zeros(6)
+        self._vel6 = np.zeros(6)  # MuJoCo's order [angular; linear], read only here
         self._dv = np.zeros(3)
 
     def reset(self, data: mujoco.MjData) -> None:
