@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.helpers import DATA
 from tests.physics.helpers import scenario
 
 import shellguide as sg
@@ -162,3 +163,20 @@ def test_diverging_simulation_stops_with_a_message(tmp_path: Path) -> None:
     assert 0 < r.t.size < 200
     assert r.summary["diverged"] == r.diverged
     assert all(not (isinstance(v, float) and not math.isfinite(v)) for v in r.summary.values())
+
+
+def test_a_urdf_robot_runs_in_physics(tmp_path: Path) -> None:
+    """Any serial robot the exporter takes: the 7-DOF URDF test arm, pushed on its forearm."""
+    sc = scenario(
+        tmp_path,
+        robot=str(DATA / "robot_iiwa7.yaml"),
+        initial_q=[0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0],
+        duration=0.1,
+        inputs=[{"shell": "forearm", "direction": [1, 0, 0], "amplitude": 0.05, "frequency": 1}],
+        psi={"shell": "forearm"},
+    )
+    r = run_physics(sc, "qp")
+    assert r.diverged is None and r.qvel.shape == (100, 7)
+    assert np.max(np.abs(r.qvel)) > 1e-3  # it follows the push
+    assert set(r.readings) == {"upper_arm", "forearm"}
+    _energy_ok(r, 0.01)
