@@ -65,6 +65,13 @@ def kinematic_summary(
     out["wall_time_s"] = result.wall_time
     out["psi_definition"] = scenario.spec.psi.definition
     out["psi_shell"] = scenario.psi_shell
+    by_shell = {s: np.degrees(v[np.isfinite(v)]) for s, v in result.psi_by_shell.items()}
+    out["max_psi_by_shell_deg"] = {
+        s: float(v.max()) if v.size else None for s, v in by_shell.items()
+    }
+    out["mean_psi_by_shell_deg"] = {
+        s: float(v.mean()) if v.size else None for s, v in by_shell.items()
+    }
     return out
 
 

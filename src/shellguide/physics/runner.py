@@ -147,7 +147,8 @@ def run_physics(
     n = scenario.n_ticks
     nq, nv = robot.nq, robot.nv
     psi_shell = robot.shell(scenario.psi_shell)
-    psi_hand = hands[driven.index(psi_shell.name)]
+    psi_index = driven.index(psi_shell.name)
+    driven_shells = [robot.shell(s) for s in driven]
     psi_def, min_speed = spec.psi.definition, float(spec.psi.min_speed)
     enc = phys.encoders
     rng = np.random.default_rng(enc.seed)
@@ -163,7 +164,8 @@ def run_physics(
 
     t: Array = dt * np.arange(1, n + 1, dtype=np.float64)
     q_hist, qdot_hist, qvel_hist = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
-    psi_hist, psi_meas, speed = np.empty(n), np.empty(n), np.empty(n)
+    psi_all = {s: np.empty(n) for s in driven}
+    psi_hist, psi_meas, speed = psi_all[psi_shell.name], np.empty(n), np.empty(n)
     deflection = {s: np.empty(n) for s in driven}
     rotation = {s: np.empty(n) for s in driven}
     spring = {s: np.empty(n) for s in driven}
@@ -185,7 +187,7 @@ def run_physics(
     qfrc_hand = np.zeros(m.nv)
     qfrc_stop = np.zeros(m.nv)
     v_prev, dv = np.zeros(m.nv), np.zeros(m.nv)
-    motion = np.zeros(3)
+    motion = np.zeros((len(hands), 3))
     stops = {s.shell.name: ShellStops(s, h) for s in mechs}
     servo_force = np.zeros(nv)
     bad_acc = int(mujoco.mjtWarning.mjWARN_BADQACC)
@@ -220,7 +222,7 @@ def run_physics(
         info = out.info
         qdot_hist[k] = qdot
         d.ctrl[:] = qdot
-        motion[:] = 0.0  # the psi hand's own path motion over the tick (no projections)
+        motion[:] = 0.0  # each hand's own path motion over the tick (no projections)
         for _ in range(n_sub):
             mujoco.mj_step1(m, d)
             qfrc_hand[:] = 0.0
@@ -230,8 +232,7 @@ def run_physics(
                 force[driven[j]][k] += float(np.linalg.norm(hand.force))
                 torque[driven[j]][k] += float(np.linalg.norm(hand.torque))
                 ledger.person += h * hand.power()
-                if hand is psi_hand:
-                    motion += h * hand.velocity
+                motion[j] += h * hand.velocity
                 ledger.arm_damped += h * hand.dissipation()
             qfrc_stop[:] = 0.0
             for name, stop in stops.items():
@@ -262,13 +263,15 @@ def run_physics(
             stop_share[s][k] /= n_sub
         qvel_hist[k] = d.qvel[pm.dof]
         pin.computeJointJacobians(robot.model, pdata, q)
-        jac = pin.getFrameJacobian(robot.model, pdata, psi_shell.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        push = float(np.linalg.norm(motion))
-        direction = motion / push if push > 0 else motion
-        vel = jac[:3] @ qdot
-        speed[k] = float(np.linalg.norm(vel))
-        psi_hist[k] = psi_angle(vel, direction, push, psi_def, min_speed)
-        psi_meas[k] = psi_angle(jac[:3] @ qvel_hist[k], direction, push, psi_def, min_speed)
+        for j, sh in enumerate(driven_shells):
+            jac = pin.getFrameJacobian(robot.model, pdata, sh.frame_id, pin.LOCAL_WORLD_ALIGNED)
+            push = float(np.linalg.norm(motion[j]))
+            direction = motion[j] / push if push > 0 else motion[j]
+            vel = jac[:3] @ qdot
+            psi_all[sh.name][k] = psi_angle(vel, direction, push, psi_def, min_speed)
+            if j == psi_index:
+                speed[k] = float(np.linalg.norm(vel))
+                psi_meas[k] = psi_angle(jac[:3] @ qvel_hist[k], direction, push, psi_def, min_speed)
         limit_active[k] = bool(info.active_limits)
         n_active[k] = len(info.active_limits)
         limit_counts.update(info.active_limits)
@@ -310,7 +313,7 @@ def run_physics(
         fallback=fallback[cut],
         solve_time=solve_time[cut],
         solver=solvers[:done],
-        psi_by_shell={psi_shell.name: psi_hist[cut]},
+        psi_by_shell={s: v[cut] for s, v in psi_all.items()},
         active_limits=active_names[:done],
         wall_time=wall,
         qvel=qvel_hist[cut],
