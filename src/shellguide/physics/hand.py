@@ -122,6 +122,7 @@ class Hand:
         if self.slides:
             axis = data.site_xmat[self.mech.site].reshape(3, 3)[:, 2]
             self.position -= axis * float(axis @ (self.position - p_s))
+            data.mocap_pos[self.mocap] = self.position
             self._dv -= axis * float(axis @ self._dv)
         self.force[:] = self.k * (self.position - p_s) + self.d * self._dv
         if self.rotates:
