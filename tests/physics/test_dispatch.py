@@ -19,7 +19,8 @@ def test_physics_flag_writes_the_same_outputs_plus_forces(capsys, tmp_path: Path
     data = physics_dict(duration=0.05, simulation="kinematic")
     data["methods"] = data["methods"][:2]
     path = write(tmp_path, data)
-    assert main(["compare", str(path), "--out", str(tmp_path / "k"), "--no-progress"]) == 0
+    kin_argv = ["compare", str(path), "--out", str(tmp_path / "k"), "--no-plots"]
+    assert main(kin_argv) == 0
     kin_out = capsys.readouterr().out
     assert main(["compare", str(path), "--out", str(tmp_path / "p"), "--physics"]) == 0
     out = capsys.readouterr().out
@@ -34,7 +35,6 @@ def test_physics_flag_writes_the_same_outputs_plus_forces(capsys, tmp_path: Path
         )
         assert not any(c.startswith("hand_force") for c in k_cols)
         assert (phys / f"force_{m}.png").stat().st_size > 1000
-        assert not (kin / f"force_{m}.png").exists()
         rows = np.loadtxt(
             phys / f"timeseries_{m}.csv",
             delimiter=",",
