@@ -180,3 +180,14 @@ def test_a_urdf_robot_runs_in_physics(tmp_path: Path) -> None:
     assert np.max(np.abs(r.qvel)) > 1e-3  # it follows the push
     assert set(r.readings) == {"upper_arm", "forearm"}
     _energy_ok(r, 0.01)
+
+
+def test_a_controller_built_by_hand_is_used(tmp_path: Path) -> None:
+    sc = scenario(tmp_path, duration=0.03)
+    own = sg.Controller(sc.robot, config=sc.method("dls"))
+    a = run_physics(sc, "dls", controller=own)
+    b = run_physics(sc, "dls")
+    assert np.array_equal(a.qdot, b.qdot)
+    slow = sg.Controller(sc.robot, solver="dls", damping=10.0)  # heavier damping: slower link
+    c = run_physics(sc, "dls", controller=slow)
+    assert np.max(np.abs(c.qdot)) < np.max(np.abs(b.qdot))
