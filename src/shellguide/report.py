@@ -25,7 +25,7 @@ import json
 import math
 import platform
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
@@ -149,6 +149,7 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
             (f"spring_force_{s}", result.spring_force[s]),
             (f"clamps_{s}", result.clamps[s]),
         ]
+    cols += list(result.extra.items())
     cols += [
         ("n_active_limits", result.n_active_limits),
         ("fallback", result.fallback.astype(int)),
@@ -179,13 +180,15 @@ def write_results(
     *,
     plots: bool = True,
     command: Sequence[str] | None = None,
+    extra_files: Callable[[Path], None] | None = None,
     formats: Sequence[str] = ("png",),
     style: PlotStyle | None = None,
 ) -> Path:
     """Write one scenario's results under ``out_dir/<scenario name>`` (all or nothing).
 
-    ``formats`` and ``style``: the figures' file formats and size (:mod:`shellguide.plots`).
-    Returns the scenario's result directory.
+    ``extra_files(stage)`` may add files to the staged directory (the physics simulation's
+    force plots and pictures). ``formats`` and ``style``: the figures' file formats and size
+    (:mod:`shellguide.plots`). Returns the scenario's result directory.
     """
     final = Path(out_dir) / scenario.name
     summaries = {name: r.summary for name, r in results.items()}
@@ -194,6 +197,8 @@ def write_results(
             atomic_write_text(stage / f"timeseries_{name}.csv", timeseries_csv(scenario, r))
         if plots:
             write_plots(stage, scenario, results, formats, style)
+        if extra_files is not None:
+            extra_files(stage)
         atomic_write_text(
             stage / "metadata.json",
             json.dumps(metadata(scenario, command), indent=2, default=_json_default),

@@ -39,6 +39,7 @@ from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.input_spec import ShellInputSpec, read_recordings
 from shellguide.loading import robot_from_config
+from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot
 
 __all__ = [
@@ -66,6 +67,11 @@ class ShellOverride(_Strict):
     hold: bool | None = None
     weight_translation: NonNegativeNumber | None = None
     weight_rotation: NonNegativeNumber | None = None
+    stiffness_translation: PositiveNumber | None = None
+    stiffness_rotation: PositiveNumber | None = None
+    damping_translation: NonNegativeNumber | None = None
+    damping_rotation: NonNegativeNumber | None = None
+    mass: PositiveNumber | None = None
 
 
 class MethodSpec(_Strict):
@@ -112,6 +118,9 @@ class ScenarioFile(_Strict):
     controller: dict[str, Any] = Field(default_factory=dict)
     methods: list[MethodSpec] = Field(min_length=1)
     psi: PsiSpec = Field(default_factory=PsiSpec)
+    # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
+    simulation: Literal["kinematic", "physics"] = "kinematic"
+    physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
