@@ -1,11 +1,13 @@
 # Each target creates .venv and installs on first use what that target needs (fresh machine
 # friendly): `make demo` the package alone, `make test` the package and its test extra,
-# `make install`/`lint`/`bench` everything (dev and bench extras). Measured times: README.
+# `make physics` the physics extra (MuJoCo), `make install`/`lint`/`bench` everything (dev and
+# bench extras). Measured times: README.
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 DEMO_STAMP := $(VENV)/.installed-demo
 TEST_STAMP := $(VENV)/.installed-test
+PHYSICS_STAMP := $(VENV)/.installed-physics
 DEV_STAMP := $(VENV)/.installed-dev
 
 .PHONY: install demo test bench lint soak clean physics physics-bench physics-figure
@@ -22,9 +24,13 @@ $(TEST_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $@ $(DEMO_STAMP)
 
+$(PHYSICS_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e ".[physics]"
+	touch $@ $(DEMO_STAMP)
+
 $(DEV_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e ".[dev,bench]"
-	touch $@ $(TEST_STAMP) $(DEMO_STAMP)
+	touch $@ $(TEST_STAMP) $(PHYSICS_STAMP) $(DEMO_STAMP)
 
 install: $(DEV_STAMP)
 
@@ -42,15 +48,15 @@ bench: $(DEV_STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
 
 # The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 4 methods.
-physics: $(STAMP)
+physics: $(PHYSICS_STAMP)
 	$(VENV)/bin/shellguide reproduce --physics --out results/physics --force
 
-physics-bench: $(STAMP)
+physics-bench: $(DEV_STAMP)
 	$(PY) -m benchmarks.physics --json results/bench_physics.json
 
 # Offscreen rendering needs an OpenGL back-end: EGL from Debian (installed by name if missing).
 EGL_PACKAGES := libegl1 libegl-mesa0 libgl1-mesa-dri
-physics-figure: $(STAMP)
+physics-figure: $(PHYSICS_STAMP)
 	@ldconfig -p | grep -q 'libEGL_mesa.so' || (apt-get update && apt-get install -y $(EGL_PACKAGES))
 	MUJOCO_GL=egl $(VENV)/bin/shellguide run scenarios/paper_trajectory1.yaml --physics --method qp \
 		--render 4 --out results/physics-figure --force

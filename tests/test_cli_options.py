@@ -108,3 +108,16 @@ def test_positional_arguments_have_help() -> None:
             if not action.option_strings:
                 assert action.help, f"{name} {action.dest} has no help"
         assert "--out" not in sp.format_usage() or "[--out OUT]" in sp.format_usage()
+
+
+def test_kinematic_runs_need_no_mujoco(write_scenario, tmp_path: Path, monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    """`make demo` installs no MuJoCo (issue 11, item 11): run and compare must not need it."""
+    import sys
+
+    for name in [m for m in sys.modules if m == "mujoco" or m.startswith("shellguide.physics.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco now fails
+    path = write_scenario()
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 0
+    assert main(["run", str(path), "--out", str(tmp_path / "p"), "--physics"]) == 2
+    assert "shellguide[physics]" in capsys.readouterr().err

@@ -9,6 +9,7 @@ as before; nothing here imports MuJoCo until a physics run is asked for.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -53,7 +54,15 @@ def uses_physics(scenario: Scenario, force: bool = False) -> bool:
 def check(scenario: Scenario, force: bool = False) -> None:
     """Validate the physics block of a scenario that will run in MuJoCo (ConfigError)."""
     if uses_physics(scenario, force):
+        import importlib.util
+
         from shellguide.physics.validate import check_physics
+
+        if importlib.util.find_spec("mujoco") is None:
+            from shellguide.errors import ConfigError
+
+            msg = "physics runs need MuJoCo: pip install 'shellguide[physics]' (or make physics)"
+            raise ConfigError(scenario.file, [(["simulation"], msg)])
 
         check_physics(scenario)
 
@@ -83,6 +92,8 @@ def extra_files(
 
     Rendering problems are appended to ``messages`` (one line) instead of raising.
     """
+    if "shellguide.physics.runner" not in sys.modules:
+        return None  # no physics run happened (and MuJoCo, maybe not installed, stays unloaded)
     from shellguide.physics.runner import PhysicsRunResult
 
     physics = {m: r for m, r in results.items() if isinstance(r, PhysicsRunResult)}
