@@ -4,7 +4,7 @@ A path names one value inside nested mappings and lists: ``controller.damping``,
 ``shells.link3.gain_translation``, ``inputs.0.amplitude`` (or ``inputs[0].amplitude``).
 Overrides are applied to the mapping *before* it is validated, so the file's own schema
 judges the result and reports any bad value under the same path (e.g.
-``controller.damping: Input should be greater than or equal to 0``).
+``controller.damping: damping must be a finite number >= 0, got -1``).
 
 Used by ``shellguide sweep`` (every axis of a sweep file is an override) and meant for
 ``shellguide run --set key=value``::

@@ -280,8 +280,8 @@ def run_method(
 def _first_stroke(scenario: Scenario, t: Array) -> NDArray[np.bool_] | None:
     """Ticks of the psi shell's first stroke, ``start < t <= start + 1 / (4 f)``."""
     for inp in scenario.spec.inputs:
-        harmonic = inp.type == "harmonic" and inp.amplitude and inp.frequency
-        if inp.shell == scenario.psi_shell and harmonic and inp.frequency:
+        harmonic = inp.type == "harmonic" and bool(inp.amplitude) and bool(inp.frequency)
+        if inp.shell == scenario.psi_shell and harmonic and inp.frequency is not None:
             end = inp.start + 0.25 / inp.frequency
             return (t > inp.start) & (t <= end + 1e-12)
     return None
