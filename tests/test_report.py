@@ -73,6 +73,12 @@ def test_files_agree_with_the_library(tmp_path: Path, write_scenario) -> None:
         assert rows.shape[0] == sc.n_ticks
         header = (where / f"timeseries_{name}.csv").read_text().splitlines()[0].split(",")
         assert np.allclose(rows[:, header.index("qdot_joint2")], r.qdot[:, 1], rtol=1e-8)
+        seen = rows[:, [header.index(f"reading_link3_{d}") for d in ("tx", "ty", "rz")]]
+        assert np.allclose(seen, r.readings["link3"], rtol=1e-8, atol=1e-15)
+        # The translation part of the reading is the deflection column.
+        deflection = rows[:, header.index("deflection_link3")]
+        assert np.allclose(np.hypot(seen[:, 0], seen[:, 1]), deflection, rtol=1e-6)
+        assert np.max(deflection) > 0.0
     meta = json.loads((where / "metadata.json").read_text())
     assert meta["scenario_sha256"] == sc.sha256
     assert meta["versions"]["numpy"] == np.__version__

@@ -123,7 +123,9 @@ def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[s
 def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
     """One row per tick: time, q, qdot, psi, speed, per-shell deflection/force/clamps, limits.
 
-    The last two columns are text: the solver that produced the command and the active
+    Per driven shell, ``reading_<shell>_<dof>`` are the reading the controller saw (shell
+    frame, the shell's DOF order); they come after the per-shell deflection columns and were
+    added for ``shellguide view`` (older directories lack them). The last two columns are text: the solver that produced the command and the active
     bounds (``joint2:acceleration_upper;...``, empty when none).
     """
     robot = scenario.robot
@@ -143,6 +145,9 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
             (f"spring_force_{s}", result.spring_force[s]),
             (f"clamps_{s}", result.clamps[s]),
         ]
+    for s, seen in result.readings.items():
+        dofs = robot.shell(s).dofs
+        cols += [(f"reading_{s}_{dof}", seen[:, i]) for i, dof in enumerate(dofs)]
     cols += [
         ("n_active_limits", result.n_active_limits),
         ("fallback", result.fallback.astype(int)),

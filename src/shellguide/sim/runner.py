@@ -70,6 +70,9 @@ class RunResult:
         Per tick, what produced the command (``StepInfo.solver``).
     active_limits
         Per tick, the active bounds (``StepInfo.active_limits``) joined by ``;``.
+    readings
+        Per driven shell: the reading the controller saw each tick (N x the shell's DOFs, in
+        its DOF order, shell frame); what ``shellguide view`` draws the push from.
     summary
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
@@ -94,6 +97,7 @@ class RunResult:
     solver: list[str]
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
     active_limits: list[str] = field(default_factory=list)
+    readings: dict[str, Array] = field(default_factory=dict)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
 
@@ -142,6 +146,7 @@ def run_method(
     rotation = {s: np.empty(n) for s in driven}
     force = {s: np.empty(n) for s in driven}
     clamps = {s: np.zeros(n, dtype=np.int64) for s in driven}
+    seen = {s.name: np.empty((n, s.n_dofs)) for s in driven_shells}
     limit_active = np.zeros(n, dtype=bool)
     n_active = np.zeros(n, dtype=np.int64)
     fallback = np.zeros(n, dtype=bool)
@@ -167,6 +172,7 @@ def run_method(
             lin, ang = hand.deflection(s)
             deflection[s][k], rotation[s][k] = lin, ang
             force[s][k] = hand.spring_force(s)[0]
+            seen[s][k] = readings[s]
         out = ctrl.step(q, readings, dt)
         qdot = out.qdot
         info = out.info
@@ -216,6 +222,7 @@ def run_method(
         solvers,
         psi_by_shell=psi_all,
         active_limits=active_names,
+        readings=seen,
         wall_time=wall,
     )
     result.summary = summarize(
