@@ -1,0 +1,165 @@
+"""``shellguide view``: the sub-command, registered on the main parser by :func:`register`.
+
+* ``shellguide view RESULT_DIR``: replay a run or comparison in a local web page.
+* ``shellguide view --live ROBOT.yaml`` (or a scenario file): drag a shell, the controller
+  follows at its rate.
+
+The page is served on 127.0.0.1 (this machine only) unless ``--host`` says otherwise. The
+command runs until interrupted (Ctrl-C, exit 0). Bad input: one line on stderr, exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from shellguide.errors import ConfigError
+from shellguide.view.errors import ViewError
+from shellguide.view.server import DEFAULT_HOST, DEFAULT_PORT
+
+__all__ = ["parse_q", "register", "run_view"]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``view`` sub-command; its handler is ``args.handler`` (returns the exit code)."""
+    p = subparsers.add_parser(
+        "view",
+        help="3-D replay of a result directory in a local web page, or --live guidance",
+        description="Replay RESULT_DIR (written by run/compare/reproduce) in 3-D, or with "
+        "--live drag a shell of a robot (or scenario) file and watch the controller follow.",
+    )
+    p.add_argument("path", type=Path, help="result directory, or with --live a robot/scenario file")
+    p.add_argument("--live", action="store_true", help="live guidance instead of a replay")
+    p.add_argument("--robot", type=Path, help="robot file to draw (default: metadata.json's)")
+    p.add_argument(
+        "--host",
+        default=DEFAULT_HOST,
+        help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 exposes the "
+        "page, unauthenticated, to the network: see docs/view.md)",
+    )
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, help="TCP port (0: any free one)")
+    p.add_argument("--skeleton", action="store_true", help="simple link geometry, no URDF visuals")
+    p.add_argument("--solver", help="--live: initial strategy (default: the config's)")
+    p.add_argument("--rate", type=float, default=1000.0, help="--live: controller rate, Hz")
+    p.add_argument("--page-rate", type=float, default=50.0, help="--live: page updates, Hz")
+    p.add_argument("--q0", help="--live: initial configuration, e.g. '0 pi 0 pi/2 0'")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    p.set_defaults(handler=run_view)
+
+
+_NUMBER = re.compile(r"^[0-9eE+\-*/(). pi]+$")
+
+
+def parse_q(text: str, nq: int) -> list[float]:
+    """``'0 pi 0 pi/2 0'`` (spaces or commas) to floats; ``ViewError`` unless ``nq`` finite."""
+    from shellguide.config import parse_number
+
+    parts = [p for p in re.split(r"[,\s]+", text.strip()) if p]
+    values: list[float] = []
+    for p in parts:
+        try:
+            v = float(parse_number(p)) if _NUMBER.match(p) else float("nan")
+        except (TypeError, ValueError):
+            v = float("nan")
+        if not v == v or v in (float("inf"), float("-inf")):
+            raise ViewError(f"--q0: {p!r} is not a finite number or pi expression (e.g. pi/2)")
+        values.append(v)
+    if len(values) != nq:
+        raise ViewError(f"--q0: the robot has {nq} joints, got {len(values)} values")
+    return values
+
+
+def _serve(server: Any, app: Any, url: str, host: str) -> int:
+    from shellguide.view.server import exposure_warning
+
+    warning = exposure_warning(host)
+    if warning:
+        print(warning, file=sys.stderr)
+    print(f"shellguide view: {url}  (Ctrl-C to stop)", flush=True)
+    try:
+        while True:
+            time.sleep(3600.0)
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        app.close()
+        server.stop()
+
+
+def _live_inputs(args: argparse.Namespace) -> tuple[Any, Any, Any]:
+    """Robot, initial q and controller config from a robot file or a scenario file."""
+    import numpy as np
+
+    from shellguide.config import load_yaml
+    from shellguide.robot import load_robot
+
+    path: Path = args.path
+    if not path.is_file():
+        raise ViewError(f"{path}: no such file (--live takes a robot or scenario YAML file)")
+    data = load_yaml(path)
+    if isinstance(data, dict) and "robot" in data and "initial_q" in data:
+        from shellguide.scenario import load_scenario
+
+        sc = load_scenario(path)
+        robot, q0, config = sc.robot, sc.q0, sc.method(sc.methods[0])
+    else:
+        robot, q0, config = load_robot(path), None, None
+    if args.q0 is not None:
+        q0 = np.array(parse_q(args.q0, robot.nq))
+    return robot, q0, config
+
+
+def _check(args: argparse.Namespace) -> None:
+    if not (args.rate > 0 and args.rate <= 10000):
+        raise ViewError(f"--rate {args.rate}: give a controller rate in (0, 10000] Hz")
+    if not (args.page_rate > 0 and args.page_rate <= 240):
+        raise ViewError(f"--page-rate {args.page_rate}: give a page rate in (0, 240] Hz")
+    if args.live and args.robot is not None:
+        raise ViewError("--robot is for replays; with --live the file given is the robot")
+    if args.solver is not None:
+        from shellguide.controller import SOLVERS
+
+        if args.solver not in SOLVERS:
+            raise ViewError(f"--solver {args.solver!r}: valid strategies are {list(SOLVERS)}")
+
+
+def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> tuple[Any, Any]:
+    """Load the inputs, then start the server and the app (inputs fail before the server)."""
+    _check(args)
+    if args.live:
+        from shellguide.view.live import LiveApp
+
+        robot, q0, config = _live_inputs(args)
+        server = server_factory(args.host, args.port)
+        app = LiveApp(
+            server, robot, q0=q0, config=config, solver=args.solver, rate=args.rate,
+            page_hz=args.page_rate, skeleton=args.skeleton,
+        )
+        app.start()
+        return server, app
+    from shellguide.view.data import load_replay
+    from shellguide.view.replay import ReplayApp
+
+    replay = load_replay(args.path, args.robot)
+    server = server_factory(args.host, args.port)
+    return server, ReplayApp(server, replay, skeleton=args.skeleton)
+
+
+def run_view(args: argparse.Namespace) -> int:
+    """Handler of ``shellguide view``: serve until interrupted; 2 on bad input."""
+    from shellguide.view.server import server_url, start_server
+
+    try:
+        server, app = build_app(args, start_server)
+    except (ViewError, ConfigError) as exc:
+        if args.debug:
+            raise
+        text = " ".join(str(exc).split())
+        print(f"shellguide view: error: {text}", file=sys.stderr)
+        return 2
+    return _serve(server, app, server_url(server), args.host)

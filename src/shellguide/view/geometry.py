@@ -1,0 +1,191 @@
+"""What to draw of a robot, in each joint's frame: link segments, joint axes, URDF visuals.
+
+A DH robot (or a URDF without visuals) is drawn as a skeleton: from each joint's origin a
+segment along the joint axis to the level of the next joint, then one across to it (for DH
+rows that is exactly ``Tz(b)`` then ``Tx(a)``, Table 1), and a short thick cylinder on the
+joint axis. A URDF with ``<visual>`` elements is drawn from them (meshes loaded with
+trimesh; boxes, cylinders, spheres and capsules made from their parameters).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from shellguide.robot import Robot
+
+__all__ = ["CAMERA_FOV", "JointDrawing", "RobotDrawing", "Visual", "robot_drawing", "rotation_to_wxyz"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class Visual:
+    """A mesh fixed in a joint frame: vertices (m, in the joint frame), faces, colour."""
+
+    vertices: Array
+    faces: NDArray[np.int32]
+    color: tuple[int, int, int]
+
+
+@dataclass
+class JointDrawing:
+    """What moves with one joint: segments (start, end) in its frame, its axis, visuals."""
+
+    joint_id: int
+    axis: Array
+    prismatic: bool
+    segments: list[tuple[Array, Array]] = field(default_factory=list)
+    visuals: list[Visual] = field(default_factory=list)
+
+
+@dataclass
+class RobotDrawing:
+    """A robot's drawing: per joint parts, a link radius, the reach (for layout and arrows)."""
+
+    joints: list[JointDrawing]
+    radius: float
+    reach: float
+    from_visuals: bool
+
+
+def rotation_to_wxyz(R: Array) -> tuple[float, float, float, float]:
+    """Unit quaternion (w, x, y, z) of a rotation matrix (viser's convention)."""
+    quat = pin.Quaternion(np.asarray(R, dtype=np.float64))
+    quat.normalize()
+    return (float(quat.w), float(quat.x), float(quat.y), float(quat.z))
+
+
+def _axis_of(joint: Any) -> tuple[Array, bool]:
+    """Unit axis of a 1-DOF joint in its own frame and whether it is prismatic."""
+    short = str(joint.shortname())
+    prismatic = "Prismatic" in short or short.startswith("JointModelP")
+    for letter, axis in (("X", (1.0, 0.0, 0.0)), ("Y", (0.0, 1.0, 0.0)), ("Z", (0.0, 0.0, 1.0))):
+        if short.endswith(letter) and "Unaligned" not in short:
+            return np.array(axis), prismatic
+    if hasattr(joint, "axis"):
+        a = np.asarray(joint.axis, dtype=np.float64).reshape(3)
+        return a / max(float(np.linalg.norm(a)), 1e-12), prismatic
+    return np.array([0.0, 0.0, 1.0]), prismatic
+
+
+def _ends(model: pin.Model, joint_id: int) -> list[Array]:
+    """Where the link of ``joint_id`` ends: each child joint's origin, or the flange frame."""
+    ends = [
+        np.asarray(model.jointPlacements[c].translation, dtype=np.float64)
+        for c in range(1, model.njoints)
+        if model.parents[c] == joint_id
+    ]
+    if not ends:
+        for f in model.frames:
+            if f.parentJoint == joint_id and f.name == "flange":
+                ends.append(np.asarray(f.placement.translation, dtype=np.float64))
+    return ends
+
+
+def _skeleton_segments(end: Array, axis: Array) -> list[tuple[Array, Array]]:
+    along = axis * float(end @ axis)
+    points = [np.zeros(3), along, end]
+    segments = []
+    for a, b in zip(points[:-1], points[1:], strict=True):
+        if float(np.linalg.norm(b - a)) > 1e-6:
+            segments.append((a, b))
+    return segments
+
+
+def _primitive(geometry: Any) -> Any:
+    import trimesh
+
+    kind = type(geometry).__name__
+    if kind == "Box":
+        return trimesh.creation.box(extents=2.0 * np.asarray(geometry.halfSide))
+    if kind == "Cylinder":
+        return trimesh.creation.cylinder(geometry.radius, 2.0 * geometry.halfLength, sections=24)
+    if kind == "Sphere":
+        return trimesh.creation.icosphere(subdivisions=2, radius=geometry.radius)
+    if kind == "Capsule":
+        return trimesh.creation.capsule(2.0 * geometry.halfLength, geometry.radius)
+    return None
+
+
+def _urdf_visuals(robot: Robot) -> dict[int, list[Visual]] | None:
+    """Visuals by joint id from the robot's URDF, or None if it has none or they fail."""
+    if robot.urdf is None:
+        return None
+    import trimesh
+
+    urdf = Path(robot.urdf)
+    try:
+        geom = pin.buildGeomFromUrdf(
+            robot.model, str(urdf), pin.GeometryType.VISUAL, package_dirs=[str(urdf.parent)]
+        )
+    except Exception as exc:  # mesh files not found, bad package:// paths...
+        warnings.warn(f"{urdf}: visuals not loaded ({exc}); drawing a skeleton", stacklevel=2)
+        return None
+    out: dict[int, list[Visual]] = {}
+    for obj in geom.geometryObjects:
+        mesh = None
+        if obj.meshPath and Path(obj.meshPath).is_file():
+            try:
+                mesh = trimesh.load(obj.meshPath, force="mesh")
+            except Exception as exc:
+                warnings.warn(f"{obj.meshPath}: not loaded ({exc})", stacklevel=2)
+            if mesh is not None:
+                mesh.apply_scale(np.asarray(obj.meshScale, dtype=np.float64))
+        else:
+            mesh = _primitive(obj.geometry)
+        if mesh is None or len(mesh.faces) == 0:
+            continue
+        placement = obj.placement
+        vertices = np.asarray(mesh.vertices, dtype=np.float64) @ placement.rotation.T
+        vertices += placement.translation
+        rgba = np.asarray(obj.meshColor, dtype=np.float64)
+        color = tuple(int(255 * min(max(c, 0.0), 1.0)) for c in rgba[:3])
+        if all(c >= 250 for c in color) or not np.any(rgba[:3] >= 0):
+            color = (180, 180, 190)
+        out.setdefault(int(obj.parentJoint), []).append(
+            Visual(vertices, np.asarray(mesh.faces, dtype=np.int32), color)  # type: ignore[arg-type]
+        )
+    return out or None
+
+
+def robot_drawing(robot: Robot, *, skeleton: bool = False) -> RobotDrawing:
+    """What to draw for ``robot``: URDF visuals where it has them (unless ``skeleton``)."""
+    model = robot.model
+    visuals = None if skeleton else _urdf_visuals(robot)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    origins = [np.asarray(data.oMi[j].translation) for j in range(model.njoints)]
+    reach = 0.0
+    joints: list[JointDrawing] = []
+    for j in range(1, model.njoints):
+        axis, prismatic = _axis_of(model.joints[j])
+        jd = JointDrawing(j, axis, prismatic)
+        for end in _ends(model, j):
+            jd.segments += _skeleton_segments(end, axis)
+            reach += float(np.linalg.norm(end))
+        if visuals is not None:
+            jd.visuals = visuals.get(j, [])
+        joints.append(jd)
+    reach = max(reach, max(float(np.linalg.norm(o)) for o in origins), 0.1)
+    radius = min(max(0.025 * reach, 0.008), 0.05)
+    return RobotDrawing(joints, radius, reach, visuals is not None)
+
+
+#: Vertical field of view of the page's camera (rad).
+CAMERA_FOV = math.radians(50.0)
+
+
+def look_direction(reach: float) -> tuple[Array, Array]:
+    """A default camera: position and look-at point framing a robot of this reach."""
+    look_at = np.array([0.0, 0.0, 0.35 * reach])
+    d = 1.9 * reach
+    position = look_at + d * np.array([math.cos(0.6), -math.sin(0.6), 0.45])
+    return position, look_at
