@@ -134,11 +134,19 @@ class Browser:
         self.close()
 
     # ------------------------------------------------------------------ protocol
-    def send(self, method: str, timeout: float = 30.0, **params: Any) -> dict[str, Any]:
-        """Call a DevTools method and return its result (events meanwhile are recorded)."""
+    def send(
+        self, method: str, timeout: float = 30.0, session: str | None = None, **params: Any
+    ) -> dict[str, Any]:
+        """Call a DevTools method and return its result (events meanwhile are recorded).
+
+        ``session`` addresses an attached target (a worker) instead of the page.
+        """
         self._id += 1
         mid = self._id
-        self._ws.send(json.dumps({"id": mid, "method": method, "params": params}))
+        msg: dict[str, Any] = {"id": mid, "method": method, "params": params}
+        if session is not None:
+            msg["sessionId"] = session
+        self._ws.send(json.dumps(msg))
         end = time.monotonic() + timeout
         while True:
             left = end - time.monotonic()
@@ -150,8 +158,7 @@ class Browser:
                     raise BrowserError(f"{method}: {msg['error'].get('message')}")
                 result: dict[str, Any] = msg.get("result", {})
                 return result
-            if msg.get("method") in self.record:
-                self.events.append((time.perf_counter(), msg))
+            self._on_event(msg)
 
     def pump(self, seconds: float) -> None:
         """Receive (and record) events for ``seconds``."""
@@ -161,8 +168,7 @@ class Browser:
                 msg = json.loads(self._ws.recv(timeout=left))
             except TimeoutError:
                 return
-            if msg.get("method") in self.record:
-                self.events.append((time.perf_counter(), msg))
+            self._on_event(msg)
 
     def navigate(self, url: str, timeout: float = 30.0) -> None:
         """Open ``url``; returns at the page's load event (not when the 3-D scene is drawn)."""
@@ -175,6 +181,35 @@ class Browser:
             if time.monotonic() > end:
                 raise BrowserError(f"{url}: no load event within {timeout:.0f} s")
             self.pump(0.05)
+
+    def watch_websocket_frames(self) -> None:
+        """Record ``Network.webSocketFrameReceived`` of the page and of its workers (viser's
+        web socket lives in a worker). Call before :meth:`navigate`."""
+        self.record |= {"Network.webSocketFrameReceived", "Target.attachedToTarget"}
+        self.send("Network.enable")
+        self.send(
+            "Target.setAutoAttach", autoAttach=True, waitForDebuggerOnStart=True, flatten=True
+        )
+
+    def _on_event(self, msg: dict[str, Any]) -> None:
+        if msg.get("method") == "Target.attachedToTarget":
+            session = msg["params"]["sessionId"]
+            for method in ("Network.enable", "Runtime.runIfWaitingForDebugger"):
+                self._ws.send(
+                    json.dumps({"id": -1, "method": method, "params": {}, "sessionId": session})
+                )
+        if msg.get("method") in self.record:
+            self.events.append((time.perf_counter(), msg))
+
+    def frame_times(self, since: float = 0.0) -> NDArray[np.float64]:
+        """Arrival times (perf_counter) of recorded web-socket frames after ``since``."""
+        return np.array(
+            [
+                t
+                for t, m in self.events
+                if m.get("method") == "Network.webSocketFrameReceived" and t >= since
+            ]
+        )
 
     def evaluate(self, expression: str) -> Any:
         """Value of a JavaScript expression in the page (awaited if it is a promise)."""

@@ -1,0 +1,64 @@
+"""The fixed-rate loop: deadlines that do not drift, skipping when far behind, errors kept."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import pytest
+
+from shellguide.view.loop import FixedRateLoop
+
+
+def test_ticks_follow_the_deadlines_and_restore_the_switch_interval() -> None:
+    before = sys.getswitchinterval()
+    calls: list[float] = []
+    loop = FixedRateLoop(lambda: calls.append(time.perf_counter()), 0.002, window=500)
+    loop.start()
+    assert sys.getswitchinterval() <= 0.0002 + 1e-12
+    time.sleep(0.3)
+    loop.stop()
+    assert sys.getswitchinterval() == before
+    assert not loop.running
+    n = len(calls)
+    assert n == loop.ticks
+    # Deadlines are absolute: over the run the count is the elapsed time / period, whatever
+    # the sleep overshoot (a loop that slept a period after each tick would fall behind).
+    elapsed = calls[-1] - calls[0]
+    assert n - 1 <= elapsed / 0.002 + 1.5
+    assert n - 1 >= 0.5 * elapsed / 0.002  # generous: a shared machine
+    st = loop.stats()
+    assert st.ticks == n and st.rate_hz > 0 and st.tick_p99_us >= st.tick_p50_us >= 0
+
+
+def test_far_behind_skips_instead_of_bursting() -> None:
+    slow = {"first": True}
+
+    def tick() -> None:
+        if slow["first"]:
+            slow["first"] = False
+            time.sleep(0.1)  # 100 periods of 1 ms lost at once
+
+    loop = FixedRateLoop(tick, 0.001, max_lag=0.02)
+    loop.start()
+    time.sleep(0.2)
+    loop.stop()
+    assert loop.skipped >= 50
+    assert loop.stats().skipped == loop.skipped
+
+
+def test_an_exception_stops_the_loop_and_is_kept() -> None:
+    def tick() -> None:
+        raise RuntimeError("boom")
+
+    loop = FixedRateLoop(tick, 0.001)
+    loop.start()
+    time.sleep(0.05)
+    assert not loop.running
+    assert isinstance(loop.error, RuntimeError)
+    loop.stop()
+
+
+def test_period_must_be_positive() -> None:
+    with pytest.raises(ValueError, match="period must be > 0"):
+        FixedRateLoop(lambda: None, 0.0)
