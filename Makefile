@@ -4,12 +4,12 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test bench lint soak clean
+.PHONY: install demo test test-browser browser bench bench-view lint soak clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[dev,bench]"
+	$(PY) -m pip install --quiet -e ".[dev,bench,view]"
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -17,8 +17,22 @@ install: $(STAMP)
 demo: $(STAMP)
 	$(VENV)/bin/shellguide reproduce --out results/reproduce --force
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(PY) -m pytest -q
+
+# Debian's chromium for the browser test (tests/view/test_browser.py, docs/view.md): installed
+# when missing, as root with apt-get (CI); elsewhere a notice, and the test says it is skipped.
+browser:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "make: installing Debian's chromium for the browser test"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else \
+	    echo "make: no chromium, and no root apt-get to install it: the browser test will be skipped"; \
+	  fi; }
+
+test-browser: $(STAMP) browser
+	$(PY) -m pytest -q tests/view/test_browser.py
 
 # Tick benchmark (not part of `make test`): table on stdout, JSON in results/. OpenBLAS's
 # OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE (set on some processors here) slow a current numpy: they
@@ -26,6 +40,10 @@ test: $(STAMP)
 BENCH_ARGS ?=
 bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
+
+# First frame of a replay and live-mode rates, measured in headless chromium (docs/view.md).
+bench-view: $(STAMP) browser
+	$(PY) -m benchmarks.view --json results/bench_view.json $(BENCH_ARGS)
 
 # The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
 soak: $(STAMP)

@@ -74,10 +74,12 @@ def test_methods_hide_and_spread_side_by_side(app: ReplayApp) -> None:
     app.shown["dls"].value = False
     assert not app.methods["dls"].view.root.visible
     app.layout.value = "side by side"
-    ys = [ms.view.root.position[1] for m, ms in app.methods.items() if m != "dls"]
-    assert len(set(np.round(ys, 6))) == 3 and abs(sum(ys)) < 1e-9
+    spots = np.array([ms.view.root.position for m, ms in app.methods.items() if m != "dls"])
+    gaps = np.linalg.norm(np.diff(spots, axis=0), axis=1)
+    assert np.allclose(gaps, 1.2 * app.drawing.reach) and np.allclose(spots.mean(axis=0), 0.0)
+    assert app.camera[0][2] > 0  # the camera was moved back to frame them all
     app.layout.value = "overlay"
-    assert all(ms.view.root.position[1] == 0.0 for ms in app.methods.values())
+    assert all(np.allclose(ms.view.root.position, 0.0) for ms in app.methods.values())
 
 
 def test_play_advances_and_stops_at_the_end(app: ReplayApp) -> None:

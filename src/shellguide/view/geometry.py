@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from shellguide.robot import Robot
 
-__all__ = ["CAMERA_FOV", "JointDrawing", "RobotDrawing", "Visual", "robot_drawing", "rotation_to_wxyz"]
+__all__ = ["CAMERA_FOV", "SCREEN_RIGHT", "JointDrawing", "RobotDrawing", "Visual", "robot_drawing", "rotation_to_wxyz"]
 
 Array = NDArray[np.float64]
 
@@ -183,9 +183,19 @@ def robot_drawing(robot: Robot, *, skeleton: bool = False) -> RobotDrawing:
 CAMERA_FOV = math.radians(50.0)
 
 
-def look_direction(reach: float) -> tuple[Array, Array]:
-    """A default camera: position and look-at point framing a robot of this reach."""
+#: Azimuth of the default camera (rad) and the screen's right-hand direction it gives.
+_AZIMUTH = 0.6
+SCREEN_RIGHT = np.array([math.sin(_AZIMUTH), math.cos(_AZIMUTH), 0.0])
+
+
+def look_direction(reach: float, width: float = 0.0) -> tuple[Array, Array]:
+    """A default camera: position and look-at point framing a robot of this reach.
+
+    ``width`` is the extent of the scene along :data:`SCREEN_RIGHT` (robots side by side).
+    The view is shifted so that the scene sits left of centre, clear of the control panel.
+    """
     look_at = np.array([0.0, 0.0, 0.35 * reach])
-    d = 1.9 * reach
-    position = look_at + d * np.array([math.cos(0.6), -math.sin(0.6), 0.45])
-    return position, look_at
+    d = max(1.9 * reach, (width + reach) / 0.9)
+    position = look_at + d * np.array([math.cos(_AZIMUTH), -math.sin(_AZIMUTH), 0.45])
+    shift = 0.15 * d * SCREEN_RIGHT
+    return position + shift, look_at + shift

@@ -19,7 +19,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.view.data import Replay, RunData
-from shellguide.view.geometry import CAMERA_FOV, RobotDrawing, look_direction, robot_drawing
+from shellguide.view.geometry import CAMERA_FOV, SCREEN_RIGHT, RobotDrawing, look_direction, robot_drawing
 from shellguide.view.plots import ReplayPlots
 from shellguide.view.scene import Arrow, RobotView, setup_scene, psi_color
 
@@ -154,18 +154,19 @@ class ReplayApp:
 
     # ------------------------------------------------------------------ layout
     def set_layout(self, layout: str) -> None:
-        """``overlay`` (every robot at the origin) or ``side by side`` (spread along y)."""
-        spacing = 1.6 * self.drawing.reach
+        """``overlay`` (every robot at the origin) or ``side by side`` (across the screen)."""
+        spacing = 1.2 * self.drawing.reach
         visible = [m for m in self.methods if self.shown[m].value]
         n = len(visible)
+        side = layout == "side by side"
         with self._lock:
             for m, ms in self.methods.items():
                 i = visible.index(m) if m in visible else 0
-                y = (i - (n - 1) / 2.0) * spacing if layout == "side by side" else 0.0
-                ms.view.root.position = (0.0, float(y), 0.0)
-                ms.label.visible = layout == "side by side" and m in visible
-        width = spacing * max(n - 1, 0) if layout == "side by side" else 0.0
-        position, look_at = look_direction(self.drawing.reach + 0.45 * width)
+                offset = (i - (n - 1) / 2.0) * spacing * SCREEN_RIGHT if side else np.zeros(3)
+                ms.view.root.position = tuple(float(x) for x in offset)
+                ms.label.visible = side and m in visible
+        width = spacing * max(n - 1, 0) if side else 0.0
+        position, look_at = look_direction(self.drawing.reach, width)
         self.camera = (position, look_at)
         self.server.initial_camera.fov = CAMERA_FOV
         self.server.initial_camera.position = tuple(position)

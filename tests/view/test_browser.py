@@ -1,0 +1,146 @@
+"""The pages in a real headless Chromium: the robot is drawn, the slider and a gizmo drive it.
+
+Skipped only where no Chromium can be found (``make test`` installs Debian's ``chromium``
+when it is missing). WebGL runs on SwiftShader, so frames are slow (seconds under load):
+every wait polls with a generous timeout, never a fixed sleep that assumes a speed.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import shellguide as sg
+from shellguide.view.browser import Browser, find_chromium
+
+pytest.importorskip("viser", reason="the view extra (viser) is not installed")
+if find_chromium() is None:
+    pytest.skip(
+        "no chromium executable (make test installs it: apt-get install chromium)",
+        allow_module_level=True,
+    )
+
+from shellguide.view.data import load_replay  # noqa: E402
+from shellguide.view.geometry import CAMERA_FOV  # noqa: E402
+from shellguide.view.live import LiveApp  # noqa: E402
+from shellguide.view.probe import coloured_mask, drawn_fraction, project, robot_points  # noqa: E402
+from shellguide.view.replay import ReplayApp  # noqa: E402
+from shellguide.view.server import server_url, start_server  # noqa: E402
+
+W, H = 1200, 800
+#: The control panel covers the right of the page.
+PANEL_X = W - 430
+SLIDER_JS = """(() => {
+  const thumb = document.querySelector('[role=slider]');
+  const track = thumb.closest('.mantine-Slider-root').getBoundingClientRect();
+  const t = thumb.getBoundingClientRect();
+  return [track.left, track.width, t.left + t.width / 2, t.top + t.height / 2];
+})()"""
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    with Browser(W, H) as b:
+        yield b
+
+
+def _until(cond: Callable[[], bool], timeout: float, what: str) -> None:
+    end = time.monotonic() + timeout
+    while not cond():
+        if time.monotonic() > end:
+            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
+        time.sleep(0.05)
+
+
+def _pixels(app: ReplayApp | LiveApp, robot: sg.Robot, q: np.ndarray) -> np.ndarray:
+    position, look_at = app.camera
+    return project(robot_points(robot, q), position, look_at, CAMERA_FOV, W, H)
+
+
+def _wait_drawn(browser: Browser, pixels: np.ndarray, timeout: float = 45.0) -> np.ndarray:
+    end = time.monotonic() + timeout
+    while True:
+        img = browser.screenshot()
+        if drawn_fraction(img, pixels, exclude_x_from=PANEL_X) >= 0.8:
+            return img
+        if time.monotonic() > end:
+            frac = drawn_fraction(img, pixels, exclude_x_from=PANEL_X)
+            raise AssertionError(f"robot not drawn after {timeout:.0f} s ({frac:.0%} of points)")
+
+
+def test_replay_draws_the_robot_and_the_slider_moves_it(
+    browser: Browser, result_dir: Path, tmp_path: Path
+) -> None:
+    server = start_server("127.0.0.1", 0)
+    app = ReplayApp(server, load_replay(result_dir))
+    try:
+        run = app.methods["qp"].run
+        at_start = _pixels(app, app.robot, run.q[0])
+        assert np.all(at_start[:, 0] < PANEL_X), "camera should frame the robot left of the panel"
+        browser.navigate(server_url(server))
+        first = _wait_drawn(browser, at_start)
+        (tmp_path / "replay.png").write_bytes(browser.screenshot_png())
+        # Not vacuous: the same points moved to an empty part of the floor are background.
+        empty = at_start + np.array([-380.0, 130.0])
+        assert drawn_fraction(first, empty) < 0.3
+
+        left, width, x0, y0 = browser.evaluate(SLIDER_JS)
+        target = left + 0.75 * width
+        browser.drag([(x0 + (target - x0) * s / 12, y0) for s in range(13)])
+        _until(lambda: float(app.slider.value) > 0.2, 10.0, "the slider value at the server")
+        t = float(app.slider.value)
+        assert t == pytest.approx(0.75 * app.replay.duration, abs=0.06)
+        later = _pixels(app, app.robot, run.q[run.index(t)])
+        assert np.max(np.linalg.norm(later - at_start, axis=1)) > 10.0  # a visible change
+        moved = _wait_drawn(browser, later)
+        changed = np.any(first[:, :PANEL_X] != moved[:, :PANEL_X], axis=2)
+        robot_area = coloured_mask(first)[:, :PANEL_X] | coloured_mask(moved)[:, :PANEL_X]
+        assert changed[robot_area].mean() > 0.2, "the drawn robot did not change"
+    finally:
+        app.close()
+        server.stop()
+
+
+def test_live_gizmo_drag_moves_the_robot(browser: Browser, paper_robot: sg.Robot) -> None:
+    q0 = np.array([0.0, np.pi, 0.0, np.pi / 2, 0.0])
+    server = start_server("127.0.0.1", 0)
+    app = LiveApp(server, paper_robot, q0=q0, solver="qp")
+    app.start()
+    try:
+        browser.navigate(server_url(server))
+        _wait_drawn(browser, _pixels(app, paper_robot, q0))
+        pose = app.view.shell_pose("link3")
+        scale = float(app.gizmos["link3"].scale)
+        position, look_at = app.camera
+        seen = np.zeros(3)
+        # Grab the gizmo's in-plane (xy) handle near its centre and pull it across the screen.
+        for f in (0.25, 0.15, 0.35):
+            grab = pose.translation + f * scale * (pose.rotation[:, 0] + pose.rotation[:, 1])
+            start = project(grab[None, :], position, look_at, CAMERA_FOV, W, H)[0]
+            browser.mouse("mouseMoved", *start, buttons=0)
+            browser.mouse("mousePressed", *start)
+            for k in range(1, 9):
+                browser.mouse("mouseMoved", start[0] - 5 * k, start[1] + 3 * k)
+                time.sleep(0.02)
+            try:
+                _until(lambda: bool(np.any(app.readings["link3"] != 0)), 3.0, "a reading")
+                seen = app.readings["link3"].copy()
+                _until(lambda: not np.allclose(app.q, q0, atol=1e-3), 5.0, "the robot to move")
+            except AssertionError:
+                continue
+            finally:
+                browser.mouse("mouseReleased", start[0] - 40, start[1] + 24)
+            break
+        assert np.hypot(seen[0], seen[1]) > 1e-3, "dragging the gizmo gave no reading"
+        assert not np.allclose(app.q, q0, atol=1e-3)
+        # Let go: the shell springs back, the command goes to rest.
+        _until(lambda: bool(np.all(app.readings["link3"] == 0)), 5.0, "the release")
+        _until(lambda: float(np.linalg.norm(app.qdot)) < 1e-6, 5.0, "the robot to stop")
+        assert app.loop.error is None
+    finally:
+        app.close()
+        server.stop()
