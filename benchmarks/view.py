@@ -79,8 +79,9 @@ def first_frame(b: Browser, result: Path, repeats: int) -> dict[str, Any]:
     rp = load_replay(result)
     reach = robot_drawing(rp.robot).reach
     position, look_at = look_direction(reach)
-    pixels = project(robot_points(rp.robot, rp.runs["qp"].q[0]), position, look_at,
-                     CAMERA_FOV, W, H)
+    pixels = project(
+        robot_points(rp.robot, rp.runs["qp"].q[0]), position, look_at, CAMERA_FOV, W, H
+    )
     ready, frame, box = [], [], []
     load_before = _load()
     for _ in range(repeats):
@@ -88,7 +89,8 @@ def first_frame(b: Browser, result: Path, repeats: int) -> dict[str, Any]:
         t0 = time.perf_counter()
         proc = subprocess.Popen(
             [sys.executable, "-m", "shellguide.cli", "view", str(result), "--port", str(port)],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
         )
         try:
             _wait_http(f"http://127.0.0.1:{port}/", 60.0)
@@ -133,6 +135,7 @@ def live(b: Browser, seconds: float) -> dict[str, Any]:
     alone_ctrl = sg.Controller(robot, solver="qp")
     state = {"q": Q0.copy()}
     reading = {"link3": np.array([0.01, 0.0, 0.0])}
+
     def tick() -> None:
         out = alone_ctrl.step(state["q"], reading, 1e-3)
         state["q"] = np.asarray(pin.integrate(robot.model, state["q"], out.qdot * 1e-3))
@@ -146,8 +149,9 @@ def live(b: Browser, seconds: float) -> dict[str, Any]:
 
     server = start_server("127.0.0.1", 0)
     app = LiveApp(server, robot, q0=Q0, solver="qp", page_hz=50.0)
-    app.loop = FixedRateLoop(app._tick, app.dt, window=int(1000 * seconds),
-                             name="shellguide-controller")
+    app.loop = FixedRateLoop(
+        app._tick, app.dt, window=int(1000 * seconds), name="shellguide-controller"
+    )
     app.start()
     try:
         b.watch_websocket_frames()
@@ -207,8 +211,9 @@ def figure(b: Browser, result: Path, out: Path) -> None:
             if time.monotonic() > end:
                 print("figure: the replay was not drawn within 90 s", file=sys.stderr)
                 break
-        b.evaluate("document.querySelectorAll('.mantine-Notification-closeButton')"
-                   ".forEach(e => e.click())")
+        b.evaluate(
+            "document.querySelectorAll('.mantine-Notification-closeButton').forEach(e => e.click())"
+        )
         time.sleep(1.5)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_bytes(b.screenshot_png())
@@ -241,21 +246,28 @@ def main(argv: list[str] | None = None) -> int:
 def report(out: dict[str, Any], path: Path | None) -> None:
     """Print the summary; write the JSON."""
     ff, lv = out["first_frame"], out["live"]
-    print(f"replay first frame (2 s, 4 methods): command->listening "
-          f"{np.median(ff['command_to_listening_s']):.2f} s, page->frame "
-          f"{ff['median_page_to_first_frame_s']:.2f} s (empty viser page "
-          f"{np.median(ff['baseline_box_page_to_first_frame_s']):.2f} s, ratio "
-          f"{ff['median_ratio_to_box_page']:.2f}), total {ff['median_command_to_first_frame_s']:.2f}"
-          f" s; load {ff['load_before']} -> {ff['load_after']}")
+    print(
+        f"replay first frame (2 s, 4 methods): command->listening "
+        f"{np.median(ff['command_to_listening_s']):.2f} s, page->frame "
+        f"{ff['median_page_to_first_frame_s']:.2f} s (empty viser page "
+        f"{np.median(ff['baseline_box_page_to_first_frame_s']):.2f} s, ratio "
+        f"{ff['median_ratio_to_box_page']:.2f}), total {ff['median_command_to_first_frame_s']:.2f}"
+        f" s; load {ff['load_before']} -> {ff['load_after']}"
+    )
     cs, al = lv["controller_stats"], lv["baseline_controller_alone"]
-    print(f"live drag (held: {lv['drag_held']}): controller {lv['controller_ticks_per_s']:.1f} "
-          f"ticks/s, late p50/p99/max {cs['lateness_p50_us']:.0f}/{cs['lateness_p99_us']:.0f}/"
-          f"{cs['lateness_max_us']:.0f} us, skipped {cs['skipped']}; page sent "
-          f"{lv['page_frames_sent_per_s']:.1f}/s, browser received "
-          f"{lv['browser_ws_frames_per_s']:.1f} ws frames/s (gap p50/p99/max "
-          + "/".join(f"{g:.0f}" for g in lv["browser_frame_gap_ms_p50_p99_max"]) + " ms)")
-    print(f"  baseline, controller alone: {al['rate_hz']:.1f} ticks/s, late p99 "
-          f"{al['lateness_p99_us']:.0f} us; load {lv['load_before']} -> {lv['load_after']}")
+    print(
+        f"live drag (held: {lv['drag_held']}): controller {lv['controller_ticks_per_s']:.1f} "
+        f"ticks/s, late p50/p99/max {cs['lateness_p50_us']:.0f}/{cs['lateness_p99_us']:.0f}/"
+        f"{cs['lateness_max_us']:.0f} us, skipped {cs['skipped']}; page sent "
+        f"{lv['page_frames_sent_per_s']:.1f}/s, browser received "
+        f"{lv['browser_ws_frames_per_s']:.1f} ws frames/s (gap p50/p99/max "
+        + "/".join(f"{g:.0f}" for g in lv["browser_frame_gap_ms_p50_p99_max"])
+        + " ms)"
+    )
+    print(
+        f"  baseline, controller alone: {al['rate_hz']:.1f} ticks/s, late p99 "
+        f"{al['lateness_p99_us']:.0f} us; load {lv['load_before']} -> {lv['load_after']}"
+    )
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(out, indent=2, default=float))

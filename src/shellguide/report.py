@@ -125,8 +125,9 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
 
     Per driven shell, ``reading_<shell>_<dof>`` are the reading the controller saw (shell
     frame, the shell's DOF order); they come after the per-shell deflection columns and were
-    added for ``shellguide view`` (older directories lack them). The last two columns are text: the solver that produced the command and the active
-    bounds (``joint2:acceleration_upper;...``, empty when none).
+    added for ``shellguide view`` (older directories lack them). The last two columns are
+    text: the solver that produced the command and the active bounds
+    (``joint2:acceleration_upper;...``, empty when none).
     """
     robot = scenario.robot
     cols: list[tuple[str, np.ndarray[Any, Any]]] = [("t", result.t)]

@@ -24,12 +24,12 @@ if find_chromium() is None:
         allow_module_level=True,
     )
 
-from shellguide.view.data import load_replay  # noqa: E402
-from shellguide.view.geometry import CAMERA_FOV  # noqa: E402
-from shellguide.view.live import LiveApp  # noqa: E402
-from shellguide.view.probe import coloured_mask, drawn_fraction, project, robot_points  # noqa: E402
-from shellguide.view.replay import ReplayApp  # noqa: E402
-from shellguide.view.server import server_url, start_server  # noqa: E402
+from shellguide.view.data import load_replay
+from shellguide.view.geometry import CAMERA_FOV
+from shellguide.view.live import LiveApp
+from shellguide.view.probe import coloured_mask, drawn_fraction, project, robot_points
+from shellguide.view.replay import ReplayApp
+from shellguide.view.server import server_url, start_server
 
 W, H = 1200, 800
 #: The control panel covers the right of the page.

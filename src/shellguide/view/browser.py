@@ -9,6 +9,7 @@ on SwiftShader (software), so no display or GPU is needed.
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import json
 import os
@@ -258,10 +259,8 @@ class Browser:
         """Stop Chromium and remove its profile."""
         ws = getattr(self, "_ws", None)
         if ws is not None:
-            try:
+            with contextlib.suppress(Exception):  # already gone
                 ws.close()
-            except Exception:  # already gone
-                pass
         if self._proc.poll() is None:
             self._proc.terminate()
             try:

@@ -137,8 +137,14 @@ def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> t
         robot, q0, config = _live_inputs(args)
         server = server_factory(args.host, args.port)
         app = LiveApp(
-            server, robot, q0=q0, config=config, solver=args.solver, rate=args.rate,
-            page_hz=args.page_rate, skeleton=args.skeleton,
+            server,
+            robot,
+            q0=q0,
+            config=config,
+            solver=args.solver,
+            rate=args.rate,
+            page_hz=args.page_rate,
+            skeleton=args.skeleton,
         )
         app.start()
         return server, app

@@ -9,6 +9,7 @@ trimesh; boxes, cylinders, spheres and capsules made from their parameters).
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -21,7 +22,15 @@ from numpy.typing import NDArray
 
 from shellguide.robot import Robot
 
-__all__ = ["CAMERA_FOV", "SCREEN_RIGHT", "JointDrawing", "RobotDrawing", "Visual", "robot_drawing", "rotation_to_wxyz"]
+__all__ = [
+    "CAMERA_FOV",
+    "SCREEN_RIGHT",
+    "JointDrawing",
+    "RobotDrawing",
+    "Visual",
+    "robot_drawing",
+    "rotation_to_wxyz",
+]
 
 Array = NDArray[np.float64]
 
@@ -94,7 +103,7 @@ def _skeleton_segments(end: Array, axis: Array) -> list[tuple[Array, Array]]:
     along = axis * float(end @ axis)
     points = [np.zeros(3), along, end]
     segments = []
-    for a, b in zip(points[:-1], points[1:], strict=True):
+    for a, b in itertools.pairwise(points):
         if float(np.linalg.norm(b - a)) > 1e-6:
             segments.append((a, b))
     return segments
@@ -131,7 +140,7 @@ def _urdf_visuals(robot: Robot) -> dict[int, list[Visual]] | None:
         return None
     out: dict[int, list[Visual]] = {}
     for obj in geom.geometryObjects:
-        mesh = None
+        mesh: Any = None
         if obj.meshPath and Path(obj.meshPath).is_file():
             try:
                 mesh = trimesh.load(obj.meshPath, force="mesh")
@@ -147,11 +156,12 @@ def _urdf_visuals(robot: Robot) -> dict[int, list[Visual]] | None:
         vertices = np.asarray(mesh.vertices, dtype=np.float64) @ placement.rotation.T
         vertices += placement.translation
         rgba = np.asarray(obj.meshColor, dtype=np.float64)
-        color = tuple(int(255 * min(max(c, 0.0), 1.0)) for c in rgba[:3])
+        r, g, b = (int(255 * min(max(float(c), 0.0), 1.0)) for c in rgba[:3])
+        color = (r, g, b)
         if all(c >= 250 for c in color) or not np.any(rgba[:3] >= 0):
             color = (180, 180, 190)
         out.setdefault(int(obj.parentJoint), []).append(
-            Visual(vertices, np.asarray(mesh.faces, dtype=np.int32), color)  # type: ignore[arg-type]
+            Visual(vertices, np.asarray(mesh.faces, dtype=np.int32), color)
         )
     return out or None
 

@@ -86,8 +86,9 @@ class LiveApp:
         setup_scene(scene, reach)
         self.view = RobotView(scene, "/robot", robot, self.drawing, (228, 120, 30))
         r = self.drawing.radius
-        self.velocity = {s: Arrow(scene, f"/robot/velocity_{s}", (40, 190, 40), 0.6 * r)
-                         for s in robot.shells}
+        self.velocity = {
+            s: Arrow(scene, f"/robot/velocity_{s}", (40, 190, 40), 0.6 * r) for s in robot.shells
+        }
         self.gizmos = {s: self._gizmo(scene, s) for s in robot.shells}
         self.velocity_scale = VELOCITY_SCALE
         position, look_at = look_direction(reach)
@@ -99,8 +100,9 @@ class LiveApp:
         self.view.set_pose(self.q, self.readings)
         self.loop = FixedRateLoop(self._tick, self.dt, name="shellguide-controller")
         self._stop = threading.Event()
-        self._page = threading.Thread(target=self._page_loop, args=(page_hz,), daemon=True,
-                                      name="shellguide-page")
+        self._page = threading.Thread(
+            target=self._page_loop, args=(page_hz,), daemon=True, name="shellguide-page"
+        )
 
     # ------------------------------------------------------------------ setup
     def _gizmo(self, scene: Any, name: str) -> Any:
@@ -220,7 +222,9 @@ class LiveApp:
             model, data = self.robot.model, self.view.data
             for s, arrow in self.velocity.items():
                 shell = self.robot.shells[s]
-                J = pin.computeFrameJacobian(model, data, q, shell.frame_id, pin.LOCAL_WORLD_ALIGNED)
+                J = pin.computeFrameJacobian(
+                    model, data, q, shell.frame_id, pin.LOCAL_WORLD_ALIGNED
+                )
                 p = self.view.shell_pose(s).translation
                 arrow.set(p, self.velocity_scale * (J[:3] @ qdot))
         self.page_frames += 1

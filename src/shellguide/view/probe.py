@@ -8,6 +8,7 @@ light grey grid) lies within a few pixels of its projection.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -50,7 +51,7 @@ def robot_points(robot: Robot, q: Array, offset: Sequence[float] = (0.0, 0.0, 0.
     pin.forwardKinematics(robot.model, data, np.asarray(q, dtype=np.float64))
     origins = [np.asarray(data.oMi[j].translation) for j in range(1, robot.model.njoints)]
     pts = list(origins)
-    pts += [0.5 * (a + b) for a, b in zip(origins[:-1], origins[1:], strict=True)]
+    pts += [0.5 * (a + b) for a, b in itertools.pairwise(origins)]
     return np.asarray(pts) + np.asarray(offset, dtype=np.float64)
 
 
@@ -76,7 +77,7 @@ def drawn_fraction(
     h, w = mask.shape
     hits = total = 0
     for x, y in pixels:
-        xi, yi = int(round(x)), int(round(y))
+        xi, yi = round(float(x)), round(float(y))
         if not (0 <= xi < w and 0 <= yi < h):
             continue
         if exclude_x_from is not None and xi >= exclude_x_from:

@@ -19,9 +19,15 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.view.data import Replay, RunData
-from shellguide.view.geometry import CAMERA_FOV, SCREEN_RIGHT, RobotDrawing, look_direction, robot_drawing
+from shellguide.view.geometry import (
+    CAMERA_FOV,
+    SCREEN_RIGHT,
+    RobotDrawing,
+    look_direction,
+    robot_drawing,
+)
 from shellguide.view.plots import ReplayPlots
-from shellguide.view.scene import Arrow, RobotView, setup_scene, psi_color
+from shellguide.view.scene import Arrow, RobotView, psi_color, setup_scene
 
 __all__ = ["PALETTE", "SPEEDS", "ReplayApp"]
 
@@ -56,7 +62,9 @@ class _MethodScene:
         self.view = RobotView(scene, f"/{run.method}", replay.robot, drawing, color)
         r = drawing.radius
         base = f"/{run.method}"
-        self.push = {s: Arrow(scene, f"{base}/push_{s}", _PUSH_COLOR, 0.6 * r) for s in run.readings}
+        self.push = {
+            s: Arrow(scene, f"{base}/push_{s}", _PUSH_COLOR, 0.6 * r) for s in run.readings
+        }
         self.velocity = {
             s: Arrow(scene, f"{base}/velocity_{s}", (40, 190, 40), 0.6 * r) for s in replay.driven
         }
@@ -87,7 +95,9 @@ class ReplayApp:
         self._build_gui()
         self.set_layout("overlay")
         self.render(float(self.slider.value))
-        self._player = threading.Thread(target=self._play_loop, name="shellguide-replay", daemon=True)
+        self._player = threading.Thread(
+            target=self._play_loop, name="shellguide-replay", daemon=True
+        )
         self._player.start()
 
     # ------------------------------------------------------------------ setup
@@ -95,8 +105,12 @@ class ReplayApp:
         """Display scales: the largest push and speed of the replay drawn 0.25 reach long."""
         reach = self.drawing.reach
         defl = max(
-            (float(np.max(np.hypot(v[:, 0], v[:, 1]))) for r in self.replay.runs.values()
-             for v in r.readings.values() if v.shape[1] >= 2),
+            (
+                float(np.max(np.hypot(v[:, 0], v[:, 1])))
+                for r in self.replay.runs.values()
+                for v in r.readings.values()
+                if v.shape[1] >= 2
+            ),
             default=0.0,
         )
         speed = 0.0
@@ -105,7 +119,9 @@ class ReplayApp:
             for k in np.linspace(0, run.n_ticks - 1, min(run.n_ticks, 150)).astype(int):
                 for s in self.replay.driven:
                     fid = self.robot.shells[s].frame_id
-                    J = pin.computeFrameJacobian(model, data, run.q[k], fid, pin.LOCAL_WORLD_ALIGNED)
+                    J = pin.computeFrameJacobian(
+                        model, data, run.q[k], fid, pin.LOCAL_WORLD_ALIGNED
+                    )
                     speed = max(speed, float(np.linalg.norm(J[:3] @ run.qdot[k])))
         push_scale = 0.25 * reach / defl if defl > 1e-9 else 1.0
         velocity_scale = 0.3 * reach / speed if speed > 1e-9 else 1.0
@@ -117,13 +133,18 @@ class ReplayApp:
         gui.configure_theme(control_width="large", show_share_button=False)
         gui.add_markdown(f"**{rp.scenario}** ({len(rp.runs)} methods, {rp.duration:.2f} s)")
         self.slider = gui.add_slider(
-            "time [s]", min=0.0, max=float(rp.duration), step=float(rp.dt),
+            "time [s]",
+            min=0.0,
+            max=float(rp.duration),
+            step=float(rp.dt),
             initial_value=float(next(iter(rp.runs.values())).t[0]),
         )
         self.play = gui.add_button("Play")
         self.speed = gui.add_dropdown("speed", SPEEDS, initial_value="1x")
         self.loop = gui.add_checkbox("loop", initial_value=False)
-        self.layout = gui.add_dropdown("layout", ("overlay", "side by side"), initial_value="overlay")
+        self.layout = gui.add_dropdown(
+            "layout", ("overlay", "side by side"), initial_value="overlay"
+        )
         with gui.add_folder("methods"):
             self.shown = {
                 m: gui.add_checkbox(f"{m}", initial_value=True, hint=run.label)
@@ -132,8 +153,14 @@ class ReplayApp:
         self.readout = gui.add_markdown("")
         self.legend = gui.add_html(self._legend_html())
         with gui.add_folder("plots"):
-            self.plots = ReplayPlots(gui, rp.runs, self.colors, self.robot.joint_names,
-                                     self.robot.velocity_limit, rp.duration)
+            self.plots = ReplayPlots(
+                gui,
+                rp.runs,
+                self.colors,
+                self.robot.joint_names,
+                self.robot.velocity_limit,
+                rp.duration,
+            )
         self.slider.on_update(lambda _e: self.render(float(self.slider.value)))
         self.play.on_click(lambda _e: self.toggle_play())
         self.layout.on_update(lambda _e: self.set_layout(str(self.layout.value)))
@@ -200,11 +227,16 @@ class ReplayApp:
                     pose = ms.view.shell_pose(s)
                     R, p = pose.rotation, pose.translation
                     ms.jac[:] = pin.computeFrameJacobian(
-                        model, ms.view.data, run.q[k], self.robot.shells[s].frame_id,
+                        model,
+                        ms.view.data,
+                        run.q[k],
+                        self.robot.shells[s].frame_id,
                         pin.LOCAL_WORLD_ALIGNED,
                     )
                     v = ms.jac[:3] @ run.qdot[k]
-                    psi = run.psi_by_shell.get(s, run.psi_deg if s == self.replay.psi_shell else None)
+                    psi = run.psi_by_shell.get(
+                        s, run.psi_deg if s == self.replay.psi_shell else None
+                    )
                     psi_k = float(psi[k]) if psi is not None else float("nan")
                     ms.velocity[s].set(p, self.velocity_scale * v, psi_color(psi_k))
                     if s in ms.push:
@@ -228,7 +260,7 @@ class ReplayApp:
     @property
     def playing(self) -> bool:
         """Whether playback runs."""
-        return self.play.label == "Pause"
+        return bool(self.play.label == "Pause")
 
     def _play_loop(self) -> None:
         last = time.perf_counter()
