@@ -31,7 +31,7 @@ from shellguide.view.probe import coloured_mask, drawn_fraction, project, robot_
 from shellguide.view.replay import ReplayApp
 from shellguide.view.server import server_url, start_server
 
-W, H = 1200, 800
+W, H = 1000, 660
 #: The control panel covers the right of the page.
 PANEL_X = W - 430
 SLIDER_JS = """(() => {
