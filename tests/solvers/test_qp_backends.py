@@ -77,7 +77,8 @@ def test_backend_matches_exact_solution_on_saturated_problems(
     reference = reference_for(backend)
     x_prev = None
     for H, g, lower, upper in saturated_problems(rng, n, 40):
-        x, status = solver.solve(H, g, lower, upper, x_prev)
+        result = solver.solve(H, g, lower, upper, x_prev)
+        x, status = result.x, result.status
         assert x is not None, status
         x_ref = reference(H, g, lower, upper)
         active = (x_ref <= lower + 1e-9) | (x_ref >= upper - 1e-9)
@@ -89,12 +90,14 @@ def test_backend_matches_exact_solution_on_saturated_problems(
 @pytest.mark.parametrize("backend", INSTALLED)
 def test_backend_reports_an_empty_box_as_a_failure(backend: str) -> None:
     solver = make_backend(backend, 3)
-    x, status = solver.solve(
+    result = solver.solve(
         np.eye(3), np.zeros(3), np.array([1.0, 0, 0]), np.array([0.0, 1, 1]), None
     )
+    x, status = result.x, result.status
     assert x is None and status
     # ... and recovers on the next, feasible problem.
-    x, status = solver.solve(np.eye(3), -np.ones(3), -np.ones(3) * 0.5, np.ones(3) * 0.5, None)
+    result = solver.solve(np.eye(3), -np.ones(3), -np.ones(3) * 0.5, np.ones(3) * 0.5, None)
+    x, status = result.x, result.status
     assert x is not None, status
     np.testing.assert_allclose(x, [0.5, 0.5, 0.5], atol=TOLERANCE)
 
@@ -153,9 +156,11 @@ def test_stacked_build_equals_the_per_term_sum(rng: np.random.Generator) -> None
             term.active = (trial + k) % 3 != 0
         solver.build(stack)
         H_stack, g_stack = solver.H.copy(), solver.g.copy()
-        solver.build(list(terms))
-        np.testing.assert_allclose(H_stack, solver.H, atol=1e-12)
-        np.testing.assert_allclose(g_stack, solver.g, atol=1e-12)
+        H_ref, g_ref = 0.1 * np.eye(nv), np.zeros(nv)
+        for term in terms:
+            term.compute_qp_objective(H_ref, g_ref)
+        np.testing.assert_allclose(H_stack, H_ref, atol=1e-12)
+        np.testing.assert_allclose(g_stack, g_ref, atol=1e-12)
         assert np.array_equal(H_stack, H_stack.T)
 
 

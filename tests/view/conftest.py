@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.sim.conftest import scenario_dict, scenario_writer
+from tests.helpers import scenario_dict, scenario_writer
 
 from shellguide.report import write_results
 from shellguide.scenario import load_scenario

@@ -95,8 +95,8 @@ def _live_inputs(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     """Robot, initial q and controller config from a robot file or a scenario file."""
     import numpy as np
 
+    from shellguide import load_robot
     from shellguide.config import load_yaml
-    from shellguide.robot import load_robot
 
     path: Path = args.path
     if not path.is_file():
@@ -122,7 +122,7 @@ def _check(args: argparse.Namespace) -> None:
     if args.live and args.robot is not None:
         raise ViewError("--robot is for replays; with --live the file given is the robot")
     if args.solver is not None:
-        from shellguide.controller import SOLVERS
+        from shellguide import SOLVERS
 
         if args.solver not in SOLVERS:
             raise ViewError(f"--solver {args.solver!r}: valid strategies are {list(SOLVERS)}")

@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+import shellguide as sg
 from shellguide.errors import ConfigError
-from shellguide.robot import Robot, load_robot
+from shellguide.robot import Robot
 from shellguide.view.errors import ViewError
 
 __all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_replay"]
@@ -200,7 +201,7 @@ def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Repla
         raise ViewError(f"{directory / 'summary.json'}: lists no method")
     robot_path = _robot_path(meta, meta_file, None if robot_file is None else Path(robot_file))
     try:
-        robot = load_robot(robot_path)
+        robot = sg.load_robot(robot_path)
     except ConfigError as exc:
         first = str(exc).splitlines()[0]
         raise ViewError(f"{robot_path}: not a valid robot file ({first})") from None

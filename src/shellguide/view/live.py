@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.controller import SOLVERS, Controller, ControllerConfig
+from shellguide import SOLVERS, Controller, ControllerConfig
 from shellguide.robot import Robot
 from shellguide.view.geometry import CAMERA_FOV, look_direction, robot_drawing
 from shellguide.view.loop import FixedRateLoop
