@@ -103,3 +103,21 @@ def test_solver_switch_keeps_the_acceleration_limit(paper_robot: sg.Robot) -> No
         assert np.linalg.norm(live.qdot - before) > 1e-3  # and it does converge elsewhere
     finally:
         server.stop()
+
+
+def test_a_urdf_robot_follows_too() -> None:
+    from tests.helpers import ROOT
+
+    robot = sg.load_robot(ROOT / "tests" / "data" / "robot_iiwa7.yaml")
+    server = start_server("127.0.0.1", 0)
+    try:
+        q0 = np.array([0.0, 0.5, 0.0, -1.0, 0.0, 0.8, 0.0])
+        live = LiveApp(server, robot, q0=q0)  # not started: ticks by hand
+        live.set_reading("upper_arm", np.array([0.02, 0.0, 0.0]), np.array([1.0, 0, 0, 0]))
+        for _ in range(100):
+            live._tick()
+        assert np.linalg.norm(live.q - q0) > 1e-3 and np.all(np.isfinite(live.q))
+        live.draw()
+        assert live.page_frames == 1
+    finally:
+        server.stop()

@@ -64,9 +64,8 @@ class ReplayPlots:
         first = next(iter(runs.values()))
         # One time grid for every method (they share dt and duration in a comparison).
         self.n = min(r.n_ticks for r in runs.values())
-        self.idx = downsample(
-            self.n, np.nanmax(np.stack([r.psi_deg[: self.n] for r in runs.values()]), axis=0)
-        )
+        psi = np.nan_to_num(np.stack([r.psi_deg[: self.n] for r in runs.values()]), nan=0.0)
+        self.idx = downsample(self.n, psi.max(axis=0))
         self.x = first.t[self.idx]
         self.joint = 0
         psi_max = max(float(np.nanmax(np.r_[r.psi_deg, 0.0])) for r in runs.values())
