@@ -44,6 +44,7 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--port", type=int, default=DEFAULT_PORT, help="TCP port (0: any free one)")
     p.add_argument("--skeleton", action="store_true", help="simple link geometry, no URDF visuals")
+    p.add_argument("--shadows", action="store_true", help="cast shadows (slow without a GPU)")
     p.add_argument("--solver", help="--live: initial strategy (default: the config's)")
     p.add_argument("--rate", type=float, default=1000.0, help="--live: controller rate, Hz")
     p.add_argument("--page-rate", type=float, default=50.0, help="--live: page updates, Hz")
@@ -145,6 +146,7 @@ def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> t
             rate=args.rate,
             page_hz=args.page_rate,
             skeleton=args.skeleton,
+            shadows=args.shadows,
         )
         app.start()
         return server, app
@@ -153,7 +155,7 @@ def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> t
 
     replay = load_replay(args.path, args.robot)
     server = server_factory(args.host, args.port)
-    return server, ReplayApp(server, replay, skeleton=args.skeleton)
+    return server, ReplayApp(server, replay, skeleton=args.skeleton, shadows=args.shadows)
 
 
 def run_view(args: argparse.Namespace) -> int:

@@ -52,6 +52,8 @@ class LiveApp:
         Controller rate (Hz); ``dt = 1 / rate``.
     page_hz
         Page updates per second.
+    skeleton, shadows
+        Simple link geometry instead of URDF visuals; cast shadows.
     """
 
     def __init__(
@@ -65,6 +67,7 @@ class LiveApp:
         rate: float = 1000.0,
         page_hz: float = 50.0,
         skeleton: bool = False,
+        shadows: bool = False,
     ) -> None:
         self.server = server
         self.robot = robot
@@ -83,7 +86,7 @@ class LiveApp:
         self.drawing = robot_drawing(robot, skeleton=skeleton)
         scene = server.scene
         reach = self.drawing.reach
-        setup_scene(scene, reach)
+        setup_scene(scene, reach, shadows=shadows)
         self.view = RobotView(scene, "/robot", robot, self.drawing, (228, 120, 30))
         r = self.drawing.radius
         self.velocity = {

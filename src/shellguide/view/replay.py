@@ -75,7 +75,9 @@ class _MethodScene:
 class ReplayApp:
     """The replay page's state and callbacks, on a running ``viser.ViserServer``."""
 
-    def __init__(self, server: Any, replay: Replay, *, skeleton: bool = False) -> None:
+    def __init__(
+        self, server: Any, replay: Replay, *, skeleton: bool = False, shadows: bool = False
+    ) -> None:
         self.server = server
         self.replay = replay
         self.robot = replay.robot
@@ -86,7 +88,7 @@ class ReplayApp:
         self._plot_due = True
         self.frames = 0
         scene = server.scene
-        setup_scene(scene, self.drawing.reach)
+        setup_scene(scene, self.drawing.reach, shadows=shadows)
         self.methods = {
             m: _MethodScene(scene, replay, run, self.drawing, self.colors[m])
             for m, run in replay.runs.items()

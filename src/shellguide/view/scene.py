@@ -49,15 +49,18 @@ def psi_color(psi_deg: float) -> RGB:
     return (230, int(190 - 300 * (s - 0.5)), 40)
 
 
-def setup_scene(scene: Any, reach: float) -> None:
-    """+z up, a floor grid, and plain lights.
+def setup_scene(scene: Any, reach: float, *, shadows: bool = False) -> None:
+    """+z up, a floor grid, and plain lights; shadows only if asked.
 
     The image-based environment light (viser's default) is turned off: it looks slightly
     richer, but a browser without a GPU (software WebGL) spends about 3 s preparing it before
-    the first frame; a hemisphere and the default directional lights shade as well.
+    the first frame; a hemisphere and the default directional lights shade as well. Shadows
+    are off by default for the same reason (they made the first frame of a 4-method replay
+    about 1.8 times slower in software WebGL: docs/view.md).
     """
     scene.set_up_direction("+z")
     scene.configure_environment_map(None)
+    scene.configure_default_lights(enabled=True, cast_shadow=shadows)
     scene.add_light_hemisphere(
         "/light_sky", sky_color=(255, 255, 255), ground_color=(120, 120, 130), intensity=2.2
     )
