@@ -128,7 +128,7 @@ def first_frame(b: Browser, result: Path, repeats: int) -> dict[str, Any]:
     }
 
 
-def live(b: Browser, seconds: float) -> dict[str, Any]:
+def live(b: Browser, seconds: float, realtime: bool = False) -> dict[str, Any]:
     """Controller and page rates while a gizmo is held displaced in the browser."""
     robot = sg.load_robot(ROOT / "configs" / "robot_5dof.yaml")
     # Baseline: the controller loop alone, same robot and solver, no page, no browser.
@@ -150,7 +150,11 @@ def live(b: Browser, seconds: float) -> dict[str, Any]:
     server = start_server("127.0.0.1", 0)
     app = LiveApp(server, robot, q0=Q0, solver="qp", page_hz=50.0)
     app.loop = FixedRateLoop(
-        app._tick, app.dt, window=int(1000 * seconds), name="shellguide-controller"
+        app._tick,
+        app.dt,
+        window=int(1000 * seconds),
+        name="shellguide-controller",
+        realtime=realtime,
     )
     app.start()
     try:
@@ -182,6 +186,7 @@ def live(b: Browser, seconds: float) -> dict[str, Any]:
         app.close()
         server.stop()
     return {
+        "realtime": app.loop.realtime_active,
         "drag_held": held,
         "joint_motion_norm_rad": moved,
         "window_s": t1 - t0,
@@ -222,6 +227,22 @@ def figure(b: Browser, result: Path, out: Path) -> None:
         server.stop()
 
 
+def _print_live(key: str, lv: dict[str, Any]) -> None:
+    cs, al = lv["controller_stats"], lv["baseline_controller_alone"]
+    gaps = "/".join(f"{g:.0f}" for g in lv["browser_frame_gap_ms_p50_p99_max"])
+    print(
+        f"{key} drag (held: {lv['drag_held']}, SCHED_FIFO: {lv['realtime']}): controller "
+        f"{lv['controller_ticks_per_s']:.1f} ticks/s, late p50/p99/max "
+        f"{cs['lateness_p50_us']:.0f}/{cs['lateness_p99_us']:.0f}/{cs['lateness_max_us']:.0f} us, "
+        f"skipped {cs['skipped']}; page sent {lv['page_frames_sent_per_s']:.1f}/s, browser "
+        f"received {lv['browser_ws_frames_per_s']:.1f} ws frames/s (gap p50/p99/max {gaps} ms)"
+    )
+    print(
+        f"  baseline, controller alone: {al['rate_hz']:.1f} ticks/s, late p99 "
+        f"{al['lateness_p99_us']:.0f} us; load {lv['load_before']} -> {lv['load_after']}"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run both measurements; print a summary, write JSON."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -229,6 +250,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=3, help="first-frame repetitions")
     ap.add_argument("--seconds", type=float, default=5.0, help="live measurement window")
     ap.add_argument("--figure", type=Path, help="write the docs screenshot here")
+    ap.add_argument("--realtime", action="store_true", help="also live with SCHED_FIFO")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         sc = load_scenario(ROOT / "scenarios" / "paper_trajectory2.yaml")
@@ -237,6 +259,8 @@ def main(argv: list[str] | None = None) -> int:
             out: dict[str, Any] = {"cpus": os.cpu_count()}
             out["first_frame"] = first_frame(b, result, args.repeats)
             out["live"] = live(b, args.seconds)
+            if args.realtime:
+                out["live_realtime"] = live(b, args.seconds, realtime=True)
             report(out, args.json)
             if args.figure is not None:
                 figure(b, result, args.figure)
@@ -245,7 +269,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def report(out: dict[str, Any], path: Path | None) -> None:
     """Print the summary; write the JSON."""
-    ff, lv = out["first_frame"], out["live"]
+    ff = out["first_frame"]
     print(
         f"replay first frame (2 s, 4 methods): command->listening "
         f"{np.median(ff['command_to_listening_s']):.2f} s, page->frame "
@@ -254,20 +278,9 @@ def report(out: dict[str, Any], path: Path | None) -> None:
         f"{ff['median_ratio_to_box_page']:.2f}), total {ff['median_command_to_first_frame_s']:.2f}"
         f" s; load {ff['load_before']} -> {ff['load_after']}"
     )
-    cs, al = lv["controller_stats"], lv["baseline_controller_alone"]
-    print(
-        f"live drag (held: {lv['drag_held']}): controller {lv['controller_ticks_per_s']:.1f} "
-        f"ticks/s, late p50/p99/max {cs['lateness_p50_us']:.0f}/{cs['lateness_p99_us']:.0f}/"
-        f"{cs['lateness_max_us']:.0f} us, skipped {cs['skipped']}; page sent "
-        f"{lv['page_frames_sent_per_s']:.1f}/s, browser received "
-        f"{lv['browser_ws_frames_per_s']:.1f} ws frames/s (gap p50/p99/max "
-        + "/".join(f"{g:.0f}" for g in lv["browser_frame_gap_ms_p50_p99_max"])
-        + " ms)"
-    )
-    print(
-        f"  baseline, controller alone: {al['rate_hz']:.1f} ticks/s, late p99 "
-        f"{al['lateness_p99_us']:.0f} us; load {lv['load_before']} -> {lv['load_after']}"
-    )
+    for key in ("live", "live_realtime"):
+        if key in out:
+            _print_live(key, out[key])
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(out, indent=2, default=float))

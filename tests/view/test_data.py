@@ -40,9 +40,7 @@ def test_parent_out_directory_with_one_scenario(result_dir: Path) -> None:
     assert load_replay(result_dir.parent).directory == result_dir
 
 
-def test_out_directory_with_several_scenarios_names_them(
-    result_dir: Path, tmp_path: Path
-) -> None:
+def test_out_directory_with_several_scenarios_names_them(result_dir: Path, tmp_path: Path) -> None:
     for name in ("a", "b"):
         shutil.copytree(result_dir, tmp_path / name)
     with pytest.raises(ViewError, match=r"holds several scenario results \['a', 'b'\]"):

@@ -62,3 +62,19 @@ def test_an_exception_stops_the_loop_and_is_kept() -> None:
 def test_period_must_be_positive() -> None:
     with pytest.raises(ValueError, match="period must be > 0"):
         FixedRateLoop(lambda: None, 0.0)
+
+
+def test_realtime_is_granted_or_explained() -> None:
+    import os
+
+    seen: list[int] = []
+    loop = FixedRateLoop(lambda: seen.append(os.sched_getscheduler(0)), 0.001, realtime=True)
+    loop.start()
+    time.sleep(0.05)
+    loop.stop()
+    assert seen
+    if loop.realtime_active:  # root or CAP_SYS_NICE (CI runs as root)
+        assert set(seen) == {os.SCHED_FIFO}
+    else:
+        assert loop.realtime_error and "SCHED_FIFO" in loop.realtime_error
+        assert os.SCHED_FIFO not in seen

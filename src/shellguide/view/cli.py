@@ -48,6 +48,11 @@ def register(subparsers: Any) -> None:
     p.add_argument("--solver", help="--live: initial strategy (default: the config's)")
     p.add_argument("--rate", type=float, default=1000.0, help="--live: controller rate, Hz")
     p.add_argument("--page-rate", type=float, default=50.0, help="--live: page updates, Hz")
+    p.add_argument(
+        "--realtime",
+        action="store_true",
+        help="--live: run the controller thread under SCHED_FIFO (root or CAP_SYS_NICE)",
+    )
     p.add_argument("--q0", help="--live: initial configuration, e.g. '0 pi 0 pi/2 0'")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     p.set_defaults(handler=run_view)
@@ -147,6 +152,7 @@ def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> t
             page_hz=args.page_rate,
             skeleton=args.skeleton,
             shadows=args.shadows,
+            realtime=args.realtime,
         )
         app.start()
         return server, app
@@ -170,4 +176,9 @@ def run_view(args: argparse.Namespace) -> int:
         text = " ".join(str(exc).split())
         print(f"shellguide view: error: {text}", file=sys.stderr)
         return 2
+    loop = getattr(app, "loop", None)
+    if loop is not None and loop.realtime:
+        time.sleep(0.05)  # the thread asks for the policy as it starts
+        if loop.realtime_error:
+            print(f"shellguide view: note: {loop.realtime_error}", file=sys.stderr)
     return _serve(server, app, server_url(server), args.host)

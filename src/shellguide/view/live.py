@@ -54,6 +54,8 @@ class LiveApp:
         Page updates per second.
     skeleton, shadows
         Simple link geometry instead of URDF visuals; cast shadows.
+    realtime
+        Run the controller thread under ``SCHED_FIFO`` (:class:`FixedRateLoop`).
     """
 
     def __init__(
@@ -68,6 +70,7 @@ class LiveApp:
         page_hz: float = 50.0,
         skeleton: bool = False,
         shadows: bool = False,
+        realtime: bool = False,
     ) -> None:
         self.server = server
         self.robot = robot
@@ -101,7 +104,9 @@ class LiveApp:
         server.initial_camera.look_at = tuple(look_at)
         self._build_gui()
         self.view.set_pose(self.q, self.readings)
-        self.loop = FixedRateLoop(self._tick, self.dt, name="shellguide-controller")
+        self.loop = FixedRateLoop(
+            self._tick, self.dt, name="shellguide-controller", realtime=realtime
+        )
         self._stop = threading.Event()
         self._page = threading.Thread(
             target=self._page_loop, args=(page_hz,), daemon=True, name="shellguide-page"
@@ -236,6 +241,8 @@ class LiveApp:
         """Controller rate and timing, the solver that produced the last command."""
         st = self.loop.stats()
         err = f"  \n**controller stopped: {self.loop.error!r}**" if self.loop.error else ""
+        if self.loop.realtime:
+            err += "  \nreal-time: " + (self.loop.realtime_error or "SCHED_FIFO")
         return (
             f"controller {st.rate_hz:.0f} Hz (target {1.0 / self.dt:.0f}), step p99 "
             f"{st.tick_p99_us:.0f} us, late p99 {st.lateness_p99_us:.0f} us, skipped "

@@ -6,10 +6,15 @@ the later deadlines, so the long-run rate is exact as long as a tick takes less 
 period on average. When the loop falls more than ``max_lag`` behind (the process was
 stopped, the machine overloaded) it skips the missed deadlines and counts them, rather than
 running a burst of ticks.
+
+With ``realtime=True`` the loop's thread asks Linux for the ``SCHED_FIFO`` real-time policy
+(what a robot's control loop uses; needs root or ``CAP_SYS_NICE``): it then preempts ordinary
+processes when its deadline comes. Without the permission it runs as before and says why.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -19,7 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FixedRateLoop", "LoopStats"]
+__all__ = ["REALTIME_PRIORITY", "FixedRateLoop", "LoopStats"]
+
+#: SCHED_FIFO priority of a real-time loop (1..99; low: above ordinary processes only).
+REALTIME_PRIORITY = 10
 
 
 @dataclass(frozen=True)
@@ -63,6 +71,8 @@ class FixedRateLoop:
         How far behind the loop may fall before it skips deadlines (s).
     window
         Ticks over which :meth:`stats` reports.
+    realtime
+        Ask for the ``SCHED_FIFO`` policy (priority ``REALTIME_PRIORITY``) for the thread.
     """
 
     def __init__(
@@ -73,6 +83,7 @@ class FixedRateLoop:
         max_lag: float = 0.05,
         window: int = 2000,
         name: str = "shellguide-loop",
+        realtime: bool = False,
     ) -> None:
         if not period > 0:
             raise ValueError(f"period must be > 0 s, got {period!r}")
@@ -85,6 +96,10 @@ class FixedRateLoop:
         self.ticks = 0
         self.skipped = 0
         self.error: BaseException | None = None
+        self.realtime = realtime
+        #: Whether the thread got the real-time policy; why not, if it was asked for.
+        self.realtime_active = False
+        self.realtime_error: str | None = None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._switch = sys.getswitchinterval()
@@ -107,7 +122,17 @@ class FixedRateLoop:
         """Whether the thread runs."""
         return self._thread.is_alive()
 
+    def _become_realtime(self) -> None:
+        try:
+            param = os.sched_param(REALTIME_PRIORITY)
+            os.sched_setscheduler(0, os.SCHED_FIFO, param)  # 0: this thread (Linux)
+            self.realtime_active = True
+        except (AttributeError, OSError) as exc:  # no such call, or not permitted
+            self.realtime_error = f"SCHED_FIFO not available: {exc}"
+
     def _run(self) -> None:
+        if self.realtime:
+            self._become_realtime()
         clock = time.perf_counter
         t0 = clock()
         k = 0
