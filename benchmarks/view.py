@@ -141,7 +141,7 @@ def live(b: Browser, seconds: float, realtime: bool = False) -> dict[str, Any]:
         state["q"] = np.asarray(pin.integrate(robot.model, state["q"], out.qdot * 1e-3))
 
     load_before = _load()
-    loop = FixedRateLoop(tick, 1e-3, window=int(1000 * seconds))
+    loop = FixedRateLoop(tick, 1e-3, window=int(1000 * seconds), realtime=realtime)
     loop.start()
     time.sleep(seconds)
     alone = loop.stats()

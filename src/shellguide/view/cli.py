@@ -176,9 +176,8 @@ def run_view(args: argparse.Namespace) -> int:
         text = " ".join(str(exc).split())
         print(f"shellguide view: error: {text}", file=sys.stderr)
         return 2
-    loop = getattr(app, "loop", None)
-    if loop is not None and loop.realtime:
-        time.sleep(0.05)  # the thread asks for the policy as it starts
-        if loop.realtime_error:
-            print(f"shellguide view: note: {loop.realtime_error}", file=sys.stderr)
+    if args.live and args.realtime:
+        time.sleep(0.05)  # the controller thread asks for the policy as it starts
+        if app.loop.realtime_error:
+            print(f"shellguide view: note: {app.loop.realtime_error}", file=sys.stderr)
     return _serve(server, app, server_url(server), args.host)

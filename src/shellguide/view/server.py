@@ -77,5 +77,8 @@ def start_server(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT) -> Any:
 
 
 def server_url(server: Any) -> str:
-    """The page's address."""
-    return f"http://{server.get_host()}:{server.get_port()}"
+    """The page's address on this machine (a wildcard host is opened through loopback)."""
+    host = server.get_host()
+    if host in ("0.0.0.0", "::", ""):
+        host = "127.0.0.1"
+    return f"http://{host}:{server.get_port()}"
