@@ -39,7 +39,7 @@ def _serve_then_interrupt(args: list[str]) -> tuple[str, str, int]:
         with urllib.request.urlopen(url, timeout=10) as page:
             html = page.read().decode()
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=20)
+        _out, err = proc.communicate(timeout=20)
         return html, err, proc.returncode
     finally:
         if proc.poll() is None:

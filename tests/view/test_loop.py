@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import threading
 import time
 
 import pytest
@@ -68,13 +69,17 @@ def test_realtime_is_granted_or_explained() -> None:
     import os
 
     seen: list[int] = []
+    main = threading.get_native_id()
     loop = FixedRateLoop(lambda: seen.append(os.sched_getscheduler(0)), 0.001, realtime=True)
     loop.start()
     time.sleep(0.05)
+    sibling = os.sched_getscheduler(main)
     loop.stop()
     assert seen
     if loop.realtime_active:  # root or CAP_SYS_NICE (CI runs as root)
         assert set(seen) == {os.SCHED_FIFO}
+        assert sibling == os.SCHED_FIFO  # this (main) thread too, at the lower priority
+        assert os.sched_getscheduler(main) == os.SCHED_OTHER  # and back after stop()
     else:
         assert loop.realtime_error and "SCHED_FIFO" in loop.realtime_error
         assert os.SCHED_FIFO not in seen

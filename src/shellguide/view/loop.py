@@ -9,11 +9,15 @@ running a burst of ticks.
 
 With ``realtime=True`` the loop's thread asks Linux for the ``SCHED_FIFO`` real-time policy
 (what a robot's control loop uses; needs root or ``CAP_SYS_NICE``): it then preempts ordinary
-processes when its deadline comes. Without the permission it runs as before and says why.
+processes when its deadline comes. The process's other threads (the web server's, the page
+updater) get the policy too, at a lower priority: the loop needs the interpreter lock they may
+hold, and an ordinary-priority holder waiting behind other processes for a CPU would delay it
+(priority inversion). Without the permission it runs as before and says why.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import threading
@@ -24,10 +28,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["REALTIME_PRIORITY", "FixedRateLoop", "LoopStats"]
+__all__ = ["REALTIME_PRIORITY", "SIBLING_PRIORITY", "FixedRateLoop", "LoopStats"]
 
 #: SCHED_FIFO priority of a real-time loop (1..99; low: above ordinary processes only).
 REALTIME_PRIORITY = 10
+#: SCHED_FIFO priority given to the process's other threads while a real-time loop runs.
+SIBLING_PRIORITY = 5
 
 
 @dataclass(frozen=True)
@@ -115,6 +121,7 @@ class FixedRateLoop:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=2.0)
+        self._restore_siblings()
         sys.setswitchinterval(self._switch)
 
     @property
@@ -129,6 +136,24 @@ class FixedRateLoop:
             self.realtime_active = True
         except (AttributeError, OSError) as exc:  # no such call, or not permitted
             self.realtime_error = f"SCHED_FIFO not available: {exc}"
+            return
+        self._siblings = []
+        me = threading.get_native_id()
+        for t in threading.enumerate():
+            tid = t.native_id
+            if tid is None or tid == me:
+                continue
+            try:
+                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(SIBLING_PRIORITY))
+                self._siblings.append(tid)
+            except OSError:  # a thread that just ended
+                pass
+
+    def _restore_siblings(self) -> None:
+        for tid in getattr(self, "_siblings", []):
+            with contextlib.suppress(OSError):
+                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+        self._siblings = []
 
     def _run(self) -> None:
         if self.realtime:
