@@ -80,6 +80,9 @@ class RunResult:
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
         Wall-clock seconds of the simulation loop.
+    extra
+        Further per-tick series (e.g. the physics simulation's forces), written as CSV columns
+        in this order.
     """
 
     method: str
@@ -105,6 +108,7 @@ class RunResult:
     status_counts: Counter[str] = field(default_factory=Counter)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
+    extra: dict[str, Array] = field(default_factory=dict)
 
 
 def run_method(
