@@ -4,9 +4,9 @@ Each limit turns the state into a box ``lower <= qdot <= upper``:
 
 * :class:`AccelerationLimit`: ``|qdot - qdot_prev| <= a_max dt`` (Table 2);
 * :class:`VelocityLimit`: ``|qdot| <= v_max`` (Table 2);
-* :class:`PositionLimit`: ``q + qdot dt`` stays inside ``[q_min, q_max]`` and the joint can
-  still brake before the limit: ``qdot <= sqrt(2 a_max (q_max - q))`` in continuous time, its
-  exact sampled-time form in :class:`PositionLimit` (and symmetrically).
+* :class:`PositionLimit`: ``q + qdot dt`` stays inside ``[q_min, q_max]`` and, after the
+  tick, the distance left covers the continuous stopping distance ``qdot^2 / (2 a_max)``, so
+  the joint can brake before the limit whatever the later ticks' dt (and symmetrically).
 
 :class:`LimitSet` intersects them **in priority order** (acceleration, then velocity, then
 position). The acceleration box always contains a command the drive can execute; where a later
@@ -113,8 +113,8 @@ class PositionLimit(Limit):
     q_min, q_max
         Bounds (``-inf``/``inf`` where a joint has none).
     a_max
-        Acceleration limits, for the braking bound (``|qdot| <= sqrt(2 a_max d)`` in continuous
-        time, where ``d`` is the distance to the limit; see :meth:`_braking_speed`).
+        Acceleration limits, for the braking bound (``v dt + v^2 / (2 a_max) <= d``, where
+        ``d`` is the distance to the limit; see :meth:`_braking_speed`).
     gain
         Fraction in (0, 1] of the remaining distance that one tick may cover (as mink's
         ``ConfigurationLimit``); 1 reaches the limit in one tick. Where keeping to it would
@@ -148,18 +148,21 @@ class PositionLimit(Limit):
         self.return_inside = return_inside
 
     def _braking_speed(self, d: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
-        """Largest speed ``v >= 0`` from which braking at ``a_max`` per tick stops within ``d``.
+        """Largest speed ``v >= 0`` this tick such that the distance left after the tick still
+        covers the continuous stopping distance: ``d - v dt >= v^2 / (2 a_max)``.
 
-        Sampled at ``dt``, the speeds ``v, v - a dt, ...`` cover at most
-        ``v^2 / (2a) + v dt / 2 + a dt^2 / 8`` (this tick included), which is at least
-        ``v dt``; that is ``d`` for ``v = sqrt(2 a d) - a dt / 2``. The continuous
-        ``sqrt(2 a d)`` is too fast by about ``a dt / 2`` and lets a joint overshoot.
-        Braking from this speed at ``a_max`` keeps satisfying the bound tick after tick.
+        That is ``v = sqrt((a dt)^2 + 2 a d) - a dt``, computed as ``hypot(a dt, sqrt(2 a d))
+        - a dt`` (no overflow of ``(a dt)^2``; an infinite ``d`` gives ``inf``). The set
+        ``{(d, v): d >= v^2 / (2a)}`` is invariant under braking at ``a_max`` for **any** later
+        dt: from ``v``, braking for ``dt'`` gives ``v' = v - a dt'`` and covers
+        ``v' dt' + v'^2 / (2a) = v^2 / (2a) - a dt'^2 / 2`` at most, so the next tick's bound
+        admits ``v'`` whatever ``dt'`` is (a late tick of 50 ms in a 1 ms loop included). The
+        sampled-time bound ``sqrt(2 a d) - a dt / 2`` used before assumed every later tick had
+        this tick's dt; a single late tick then made the joint cross its limit (issue 9).
         """
-        return np.asarray(
-            np.maximum(np.sqrt(2.0 * self.a_max * d) - 0.5 * self.a_max * dt, 0.0),
-            dtype=np.float64,
-        )
+        a_dt = self.a_max * dt
+        v = np.hypot(a_dt, np.sqrt(2.0 * self.a_max * d)) - a_dt
+        return np.asarray(np.fmax(v, 0.0), dtype=np.float64)  # inf - inf (dt ~ 1e300): 0
 
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
