@@ -24,6 +24,31 @@ class ShellguideError(Exception):
     """Base class of shellguide's own exceptions."""
 
 
+class ConcurrentStepError(ShellguideError, RuntimeError):
+    """A :class:`~shellguide.control.Controller` was used from two threads at once.
+
+    One controller keeps per-tick state (its buffers, the previous command, the back-end's
+    workspace): use one controller per thread, or serialise the calls yourself.
+    """
+
+
+#: Longest offending value an error message repeats (longer ones are cut in the middle).
+MAX_VALUE_CHARS = 80
+
+
+def short_repr(value: object, limit: int = MAX_VALUE_CHARS) -> str:
+    """``repr(value)`` cut to about ``limit`` characters (``'[1, 2, ... (100000 chars)]'``),
+    never raising (an unprintable value or an int over Python's digit limit is described)."""
+    try:
+        text = repr(value)
+    except Exception as exc:  # a __repr__ that raises, int beyond sys.get_int_max_str_digits
+        return f"<{type(value).__name__}: unprintable ({type(exc).__name__})>"
+    if len(text) <= limit:
+        return text
+    half = max(limit // 2 - 10, 8)
+    return f"{text[:half]} ... {text[-half:]} ({len(text)} chars)"
+
+
 def format_field_path(path: Iterable[str | int]) -> str:
     """Render a field path such as ``("shells", 0, "gain")`` as ``shells[0].gain``."""
     out = ""

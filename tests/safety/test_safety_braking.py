@@ -20,6 +20,7 @@ from tests.safety.support import (
 )
 
 import shellguide as sg
+from shellguide.control.gate import FUTURE_TOLERANCE
 
 DT = 1e-3
 Q0 = np.array([0.2, math.pi / 2, 0.1, 0.3, 0.2])
@@ -146,8 +147,9 @@ def test_stale_reading_makes_no_demand(
     timeout: float, lag_factor: float, now: float, stale_shell: str
 ) -> None:
     """80 examples: a reading whose stamp lags ``now`` by more than the timeout acts exactly
-    as if it were left out (flagged ``reading_stale``); within the timeout (or stamped in the
-    future) it counts like a fresh one."""
+    as if it were left out (flagged ``reading_stale``), and so does one stamped more than
+    ``FUTURE_TOLERANCE`` ahead of ``now`` (flagged ``reading_future``); within the timeout (or
+    up to the tolerance ahead) it counts like a fresh one."""
     robot = robot_variant("paper")
     lag = lag_factor * timeout
     cases = [
@@ -162,6 +164,9 @@ def test_stale_reading_makes_no_demand(
     stale_out, without, fresh = outs
     if lag > timeout:
         assert f"reading_stale:{stale_shell}" in stale_out.info.flags
+        np.testing.assert_array_equal(stale_out.qdot, without.qdot)
+    elif -lag > FUTURE_TOLERANCE:
+        assert f"reading_future:{stale_shell}" in stale_out.info.flags
         np.testing.assert_array_equal(stale_out.qdot, without.qdot)
     else:
         assert f"reading_stale:{stale_shell}" not in stale_out.info.flags

@@ -1,4 +1,4 @@
-"""Position limits hold whatever the later ticks' dt: late ticks, random dt sequences (issue 9.1)."""
+"""Position limits hold whatever the later dt: late ticks, random dt sequences (issue 9.1)."""
 
 from __future__ import annotations
 

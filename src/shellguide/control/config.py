@@ -16,14 +16,14 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from shellguide.errors import FieldError
+from shellguide.errors import FieldError, short_repr
 from shellguide.solvers.closed_form import STRATEGIES
 from shellguide.solvers.limiting import LIMITERS
 
 if TYPE_CHECKING:
     from shellguide.solvers.backends import QPBackend
 
-__all__ = ["SOLVERS", "ControllerConfig", "is_real"]
+__all__ = ["SOLVERS", "ControllerConfig", "is_finite_real", "is_real", "real_float"]
 
 #: Every value ``solver=`` accepts.
 SOLVERS: tuple[str, ...] = ("qp", *sorted(STRATEGIES))
@@ -208,10 +208,32 @@ def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, Any]]:
     return out
 
 
+_NOT_REAL = (bool, np.bool_, np.timedelta64, np.datetime64)
+
+
+def real_float(x: object) -> float | None:
+    """``x`` as a Python float if it is a real number (Python or NumPy int or float), else
+    ``None``: a bool, string, complex, ``np.timedelta64`` (a NumPy integer subclass) or an
+    integer too large for a float (``10**400``) is not one."""
+    if type(x) is float:  # the usual case first
+        return x
+    if isinstance(x, _NOT_REAL) or not isinstance(x, (int, float, np.integer, np.floating)):
+        return None
+    try:
+        return float(x)
+    except (OverflowError, TypeError, ValueError):
+        return None
+
+
 def is_real(x: object) -> bool:
-    """A real number (Python or NumPy), not a bool, string or complex."""
-    real = isinstance(x, (int, float, np.integer, np.floating))
-    return real and not isinstance(x, (bool, np.bool_))
+    """A real number (Python or NumPy) representable as a float: see :func:`real_float`."""
+    return real_float(x) is not None
+
+
+def is_finite_real(x: object) -> bool:
+    """A finite real number (:func:`real_float`); never raises."""
+    v = real_float(x)
+    return v is not None and math.isfinite(v)
 
 
 def _check_choices(cfg: ControllerConfig) -> None:
@@ -236,33 +258,34 @@ def _check_choices(cfg: ControllerConfig) -> None:
 def _check_numbers(cfg: ControllerConfig) -> None:
     for name in ("damping", "svd_tolerance", "posture_weight", "bound_tolerance"):
         v = getattr(cfg, name)
-        if not (is_real(v) and math.isfinite(v) and v >= 0):
-            raise FieldError((name,), f"{name} must be a finite number >= 0, got {v!r}")
+        if not (is_finite_real(v) and v >= 0):
+            raise FieldError((name,), f"{name} must be a finite number >= 0, got {short_repr(v)}")
     for name in ("sigma0", "gamma_max", "posture_gain"):
         v = getattr(cfg, name)
-        if not (is_real(v) and math.isfinite(v) and v > 0):
-            raise FieldError((name,), f"{name} must be a finite number > 0, got {v!r}")
+        if not (is_finite_real(v) and v > 0):
+            raise FieldError((name,), f"{name} must be a finite number > 0, got {short_repr(v)}")
     v = cfg.position_limit_gain
-    if not (is_real(v) and 0.0 < v <= 1.0):
+    if not (is_finite_real(v) and 0.0 < v <= 1.0):
         raise FieldError(
-            ("position_limit_gain",), f"position_limit_gain must be a number in (0, 1], got {v!r}"
+            ("position_limit_gain",),
+            f"position_limit_gain must be a number in (0, 1], got {short_repr(v)}",
         )
     for name in ("time_budget", "input_timeout", "direct_rotation_gain"):
         v = getattr(cfg, name)
-        if v is not None and not (is_real(v) and math.isfinite(v) and v > 0):
-            raise FieldError((name,), f"{name} must be None or a finite number > 0, got {v!r}")
+        if v is not None and not (is_finite_real(v) and v > 0):
+            raise FieldError(
+                (name,), f"{name} must be None or a finite number > 0, got {short_repr(v)}"
+            )
     for name in ("direct_rotations", "split_rotation_translation", "position_limit_return"):
         if not isinstance(getattr(cfg, name), (bool, np.bool_)):
             raise FieldError((name,), f"{name} must be True or False, got {getattr(cfg, name)!r}")
     ref = cfg.posture_reference
     if ref is not None:
-        ok = isinstance(ref, (list, tuple, np.ndarray)) and all(
-            is_real(x) and math.isfinite(x) for x in ref
-        )
+        ok = isinstance(ref, (list, tuple, np.ndarray)) and all(is_finite_real(x) for x in ref)
         if not ok:
             raise FieldError(
                 ("posture_reference",),
-                f"posture_reference must be a list of finite joint angles, got {ref!r}",
+                f"posture_reference must be a list of finite joint angles, got {short_repr(ref)}",
             )
 
 
@@ -274,7 +297,7 @@ def _check_weights(weights: object) -> None:
         )
     for shell, w in weights.items():
         ok = isinstance(w, (tuple, list)) and len(w) == 2
-        if not (ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in w)):
+        if not (ok and all(x is None or (is_finite_real(x) and x >= 0) for x in w)):
             raise FieldError(
                 ("weights", shell),
                 f"weights[{shell!r}] must be (translation, rotation), "

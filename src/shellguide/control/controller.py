@@ -22,6 +22,7 @@ Whatever the inputs, the command returned is finite and inside the box of
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -32,10 +33,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
-from shellguide.control.gate import InputGate
+from shellguide.control.gate import InputGate, real_array
 from shellguide.control.result import StepInfo, StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches
 from shellguide.diagnostics import Flag
+from shellguide.errors import ConcurrentStepError, short_repr
 from shellguide.kinematics import ShellKinematics
 from shellguide.limits import Limit
 from shellguide.robot import Robot
@@ -130,20 +132,38 @@ class Controller:
             for name, task in self.shell_tasks.items()
         ]
         self._other_tasks = [t for t in self.tasks if not isinstance(t, ShellTask)]
+        # One tick at a time: a second thread entering step/reset is refused, not serialised
+        # (its caller holds a command that would be computed from a moving state).
+        self._busy = threading.Lock()
+
+    def _enter(self, what: str) -> None:
+        if not self._busy.acquire(blocking=False):
+            raise ConcurrentStepError(
+                f"Controller.{what} called while another thread is inside step() or reset() "
+                "of the same controller; use one Controller per thread (or serialise the "
+                "calls with your own lock)"
+            )
 
     def reset(self, qdot: ArrayLike | None = None) -> None:
         """Forget the previous command (acceleration limits are relative to it) and the clock.
 
-        ``qdot`` is the joint velocity the robot has now (default: at rest).
+        ``qdot`` is the joint velocity the robot has now (default: at rest): ``nv`` finite real
+        numbers (no booleans, strings or complex numbers), else a ``ValueError`` naming it.
         """
-        if qdot is None:
-            self.qdot_prev[:] = 0.0
-        else:
-            arr = np.asarray(qdot, dtype=np.float64)
-            if arr.shape != (self.nv,) or not np.all(np.isfinite(arr)):
-                raise ValueError(f"qdot must be a finite array of shape ({self.nv},), got {arr!r}")
-            self.qdot_prev[:] = arr
-        self.gate.reset()
+        arr = None
+        if qdot is not None:
+            arr = real_array(qdot)
+            if arr is None or arr.shape != (self.nv,) or not np.all(np.isfinite(arr)):
+                raise ValueError(
+                    f"qdot must be {self.nv} finite real numbers (shape ({self.nv},)), "
+                    f"got {short_repr(qdot)}"
+                )
+        self._enter("reset")
+        try:
+            self.qdot_prev[:] = 0.0 if arr is None else arr
+            self.gate.reset()
+        finally:
+            self._busy.release()
 
     def step(
         self,
@@ -178,11 +198,29 @@ class Controller:
             ``now`` not finite, malformed ``stamps``: programming errors; they leave the
             previous command and the clock unchanged. Numerical trouble never raises: see the
             fallback chain in the module docstring and docs/safety.md.
+        ConcurrentStepError
+            (a ``RuntimeError``) when another thread is inside ``step`` or ``reset`` of this
+            controller (docs/safety.md, "Threads").
         """
+        self._enter("step")
+        try:
+            return self._tick(q, readings, dt, now, stamps)
+        finally:
+            self._busy.release()
+
+    def _tick(
+        self,
+        q: ArrayLike,
+        readings: Mapping[str, ArrayLike | None] | None,
+        dt: float,
+        now: float | None,
+        stamps: Mapping[str, float] | None,
+    ) -> StepResult:
+        """:meth:`step` inside the controller's lock."""
         flags: list[Flag] = []
         ctx = self.context
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
-        lower, upper = self._limit_box(ctx.q, dt, flags)
+        lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
         mask = self._update_tasks(ctx, q_finite)
         t0 = time.perf_counter()
         status, iterations = "solved", None

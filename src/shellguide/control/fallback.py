@@ -36,6 +36,15 @@ class Decision(NamedTuple):
     limiter: str
 
 
+def _describe(exc: BaseException) -> str:
+    """``"<Type>: <message>"``, cut and never raising."""
+    try:
+        text = str(exc)
+    except Exception:
+        text = "<unprintable>"
+    return f"{type(exc).__name__}: {text[:200]}"
+
+
 class FallbackChain:
     """Closed-form solves of the task groups, limited to the box, and the fallback to rest.
 
@@ -71,17 +80,16 @@ class FallbackChain:
         try:
             with np.errstate(all="ignore"):
                 solver.solve(self.groups, out)
-        # ValueError included: a strategy's failure is flagged with its type, never a crash
-        # (configuration mistakes are rejected at construction instead).
-        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
-            return Decision(
-                None, solver.name, f"{solver.name}: {type(exc).__name__}: {exc}", "none"
-            )
-        if not np.all(np.isfinite(out)):
-            return Decision(
-                None, solver.name, f"{solver.name} returned a non-finite command", "none"
-            )
-        qdot, limiter = limit_to_box(out, lower, upper, self.limiter)
+            if not np.all(np.isfinite(out)):
+                return Decision(
+                    None, solver.name, f"{solver.name} returned a non-finite command", "none"
+                )
+            qdot, limiter = limit_to_box(out, lower, upper, self.limiter)
+        # Any Exception (LinAlgError, ArithmeticError, but also a RuntimeError, TypeError or
+        # MemoryError of a strategy or a user task's terms): a reason, never a crash; the
+        # chain then ends in rest (configuration mistakes are rejected at construction).
+        except Exception as exc:
+            return Decision(None, solver.name, f"{solver.name}: {_describe(exc)}", "none")
         return Decision(qdot, solver.name, None, limiter)
 
     def recover(self, reason: str, lower: Array, upper: Array) -> Decision:

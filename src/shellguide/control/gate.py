@@ -16,19 +16,30 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide.control.config import is_real
+from shellguide.control.config import real_float
 from shellguide.diagnostics import Flag
-from shellguide.errors import UnknownShellError, check_shell
+from shellguide.errors import UnknownShellError, check_shell, short_repr
 
 if TYPE_CHECKING:
     from shellguide.robot import Robot
     from shellguide.tasks import TickContext
 
-__all__ = ["InputGate", "real_array"]
+__all__ = ["FUTURE_TOLERANCE", "InputGate", "real_array"]
 
 Array = NDArray[np.float64]
 
-_READING_FLAGS = ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")
+_READING_FLAGS = (
+    "no_reading",
+    "reading_nonfinite",
+    "reading_stale",
+    "reading_future",
+    "reading_clamped",
+)
+
+#: How far (s) a stamp may be ahead of the controller's clock and still count (as taken now).
+#: A stamp further ahead (a sensor clock ahead, nanoseconds for seconds, a clock that restarted
+#: at ``reset()``) is flagged ``reading_future`` and the reading makes no demand.
+FUTURE_TOLERANCE = 1e-3
 INPUT_TIMEOUT = Flag("input_timeout")
 Q_NONFINITE = Flag("q_nonfinite")
 
@@ -85,17 +96,19 @@ class InputGate:
         flags: list[Flag],
     ) -> bool:
         """Check and clean the inputs into ``ctx`` (``q``, ``dt``, ``time``, ``readings``,
-        ``input_timeout``) and ``flags``; whether ``q`` is finite.
+        ``input_timeout``) and ``flags``; whether ``q`` is finite. ``ctx.dt`` is ``dt`` as a
+        Python float (a float32 or float16 ``dt`` would otherwise reach the limits).
 
         Raises
         ------
         ValueError
             On a programming error (see the module docstring); the clock is then unchanged.
         """
-        q_arr = self._check_q_dt(q, dt)
-        stamp_values = self._check_clock(now, stamps)
+        q_arr, dt = self._check_q_dt(q, dt)
+        now_value = self._check_now(now)
+        stamp_values = None if stamps is None else self._check_stamps(stamps)
         previous = self.clock
-        self.clock = self.clock + dt if now is None else float(now)
+        self.clock = self.clock + dt if now_value is None else now_value
         try:
             timed_out = self._sanitise(readings, stamp_values, ctx.readings, flags)
         except ValueError:
@@ -111,26 +124,32 @@ class InputGate:
             flags.append(Q_NONFINITE)
         return q_finite
 
-    def _check_q_dt(self, q: ArrayLike, dt: float) -> Array:
+    def _check_q_dt(self, q: ArrayLike, dt: float) -> tuple[Array, float]:
         nq = self.robot.nq
         q_arr = real_array(q)
         if q_arr is None:
-            raise ValueError(f"q must be an array of {nq} real numbers, got {q!r}")
+            raise ValueError(f"q must be an array of {nq} real numbers, got {short_repr(q)}")
         if q_arr.shape != (nq,):
             raise ValueError(f"q must have shape ({nq},), got shape {q_arr.shape}")
-        if isinstance(dt, bool) or not isinstance(dt, (int, float, np.floating, np.integer)):
-            raise ValueError(f"dt must be a number of seconds > 0, got {dt!r}")
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be a finite number of seconds > 0, got {dt!r}")
-        return q_arr
+        value = real_float(dt)
+        if value is None:
+            raise ValueError(f"dt must be a number of seconds > 0, got {short_repr(dt)}")
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"dt must be a finite number of seconds > 0, got {short_repr(dt)}")
+        return q_arr, value
 
-    def _check_clock(
-        self, now: float | None, stamps: Mapping[str, float] | None
-    ) -> dict[str, float] | None:
-        if now is not None and not (is_real(now) and math.isfinite(now)):
-            raise ValueError(f"now must be a finite number of seconds or None, got {now!r}")
-        if stamps is None:
+    @staticmethod
+    def _check_now(now: float | None) -> float | None:
+        if now is None:
             return None
+        value = real_float(now)
+        if value is None or not math.isfinite(value):
+            raise ValueError(
+                f"now must be a finite number of seconds or None, got {short_repr(now)}"
+            )
+        return value
+
+    def _check_stamps(self, stamps: Mapping[str, float]) -> dict[str, float]:
         if not isinstance(stamps, Mapping):
             raise ValueError(
                 f"stamps must be a mapping of shell name to time (s), got {type(stamps).__name__}"
@@ -138,9 +157,12 @@ class InputGate:
         out: dict[str, float] = {}
         for name, stamp in stamps.items():
             check_shell(name, self.shells, "stamps")
-            if not is_real(stamp):
-                raise ValueError(f"stamps[{name!r}] must be a time in seconds, got {stamp!r}")
-            out[name] = float(stamp)  # a non-finite stamp makes the reading stale
+            value = real_float(stamp)
+            if value is None:
+                raise ValueError(
+                    f"stamps[{name!r}] must be a time in seconds (a float), got {short_repr(stamp)}"
+                )
+            out[name] = value  # a non-finite stamp makes the reading stale
         return out
 
     def _sanitise(
@@ -174,8 +196,8 @@ class InputGate:
             r = real_array(value, copy=True)
             if r is None:
                 raise ValueError(
-                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, "
-                    f"got {value!r}"
+                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)} "
+                    f"(real: no booleans, strings or complex), got {short_repr(value)}"
                 )
             if r.shape != shape:
                 raise ValueError(
@@ -189,12 +211,16 @@ class InputGate:
                 flags.append(texts["reading_nonfinite"])
                 continue
             if timeout is not None:
-                stamp = clock if stamps is None or name not in stamps else float(stamps[name])
+                stamp = clock if stamps is None or name not in stamps else stamps[name]
                 if not math.isfinite(stamp) or clock - stamp > timeout:
                     store[name] = None
                     flags.append(texts["reading_stale"])
                     continue
-                fresh[name] = stamp
+                if stamp > clock + FUTURE_TOLERANCE:
+                    store[name] = None
+                    flags.append(texts["reading_future"])
+                    continue
+                fresh[name] = min(stamp, clock)  # never fresher than now
             clamped = False
             if t_index:
                 # math.hypot: no overflow for readings near 1e300
@@ -215,19 +241,33 @@ class InputGate:
                 flags.append(texts["reading_clamped"])
                 values = r.tolist()
             store[name] = values
-        self.last_fresh.update(fresh)
+        last_fresh = self.last_fresh
+        last_fresh.update(fresh)
         if timeout is not None and all(v is None for v in store.values()):
-            newest = max(self.last_fresh.values(), default=-math.inf)
+            # A clock set back (``now`` decreasing) leaves stamps ahead of it: they do not
+            # count, or the timeout would wait for the clock to catch up with them.
+            newest = max((t for t in last_fresh.values() if t <= clock), default=-math.inf)
             return clock - newest > timeout
         return False
 
 
+_BOOLEANS = (bool, np.bool_)
+
+
 def real_array(value: object, copy: bool = False) -> Array | None:
-    """``value`` as a float64 array if it holds only real numbers (no strings, booleans,
-    complex numbers or objects), else ``None``."""
+    """``value`` as a float64 array if it holds only real numbers, else ``None``.
+
+    Strings, complex numbers, objects and **any** boolean element are refused (NumPy turns
+    ``[0, True, 0]`` into the integers ``[0, 1, 0]``: a boolean in a list would read as 1 m
+    or 1 rad); so are integers too large for a float (an object array).
+    """
+    if isinstance(value, (list, tuple)):
+        for v in value:
+            if isinstance(v, _BOOLEANS):
+                return None
     try:
         arr = np.asarray(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         return None
     if arr.dtype.kind not in "iuf":
         return None

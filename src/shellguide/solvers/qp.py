@@ -108,6 +108,11 @@ class QPSolver:
         self._weighted_target = np.zeros(0)
         self._slack = np.zeros(nv)
         self._slack_upper = np.zeros(nv)
+        # What the back-end receives: copies of the box and of x0, so that a back-end writing
+        # into its arguments cannot widen the box the answer is then checked and clipped to.
+        self._lb = np.zeros(nv)
+        self._ub = np.zeros(nv)
+        self._x0 = np.zeros(nv)
 
     def build(self, stack: TermStack) -> None:
         """Assemble ``H = sum w J^T J + lambda^2 I`` and ``g = -sum w J^T t`` in place.
@@ -140,17 +145,34 @@ class QPSolver:
         """
         t0 = time.perf_counter()
         self.build(stack)
+        lb, ub = self._lb, self._ub
+        np.copyto(lb, lower)
+        np.copyto(ub, upper)
+        if x0 is not None:
+            np.copyto(self._x0, x0)
+            x0 = self._x0
         try:
             with np.errstate(all="ignore"):
-                result = self.backend.solve(self.H, self.g, lower, upper, x0)
+                result = self.backend.solve(self.H, self.g, lb, ub, x0)
+            if not isinstance(result, QPResult):
+                reason = f"{self.label} returned {type(result).__name__}, expected a QPResult"
+                return QPResult(None, reason, None, time.perf_counter() - t0, reason)
+            return self._accept(result, lower, upper, out, t0)
         except Exception as exc:  # a back-end failure is a status, never a crash
-            reason = f"{self.label} raised {type(exc).__name__}: {exc}"
+            reason = f"{self.label} raised {type(exc).__name__}: {_message(exc)}"
             return QPResult(None, reason, None, time.perf_counter() - t0, reason)
-        if not isinstance(result, QPResult):
-            reason = f"{self.label} returned {type(result).__name__}, expected a QPResult"
-            return QPResult(None, reason, None, time.perf_counter() - t0, reason)
+
+    def _accept(
+        self, result: QPResult, lower: Array, upper: Array, out: Array, t0: float
+    ) -> QPResult:
+        """Accept or reject the back-end's ``result`` (see :meth:`solve`). Anything raised
+        here (a status whose ``str`` raises, a solution whose ``__array__`` raises) is a
+        rejected answer too: :meth:`solve` catches it."""
         if type(result.status) is not str:
-            result.status = str(result.status)
+            try:
+                result.status = str(result.status)
+            except Exception as exc:
+                result.status = f"unprintable status ({type(exc).__name__})"
         raw = result.x
         if raw is None:
             result.reason = result.status
@@ -213,11 +235,21 @@ class QPSolver:
         return bool(below.max() <= tol)  # NaN compares false
 
 
+def _message(exc: BaseException) -> str:
+    """``str(exc)``, cut and never raising."""
+    try:
+        text = str(exc)
+    except Exception:
+        return "<unprintable>"
+    return text if len(text) <= 200 else text[:200] + " ..."
+
+
 def _real_array(value: object) -> Array | None:
-    """``value`` as a float64 array if it holds only real numbers, else ``None``."""
+    """``value`` as a float64 array if it holds only real numbers, else ``None`` (also when
+    converting it raises anything at all)."""
     try:
         arr = np.asarray(value)
-    except (TypeError, ValueError):
+    except Exception:
         return None
     if arr.dtype.kind not in "iuf":
         return None
