@@ -46,6 +46,13 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
+    common.add_argument(
+        "--max-ticks",
+        type=int,
+        default=None,
+        metavar="N",
+        help="refuse scenarios of more than N control ticks (duration / dt; default 1000000)",
+    )
 
     parser = argparse.ArgumentParser(
         prog="shellguide",
@@ -77,18 +84,38 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _prepare_out(out: Path, force: bool) -> None:
-    from shellguide.io import is_nonempty_dir, remove_stale_staging
+    """Check ``--out`` before anything runs: a writable directory (created if missing),
+    without results unless ``--force``; leftovers of a killed run are removed."""
+    import shutil
+    import tempfile
 
+    from shellguide.io import STAGING_MARK, is_nonempty_dir, remove_stale_staging
+
+    if out.is_symlink() and not out.exists():
+        raise UsageError(f"--out {out}: is a symbolic link to nothing ({os.readlink(out)})")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a directory")
-    if is_nonempty_dir(out):
-        if not force:
+    try:
+        remove_stale_staging(out)
+        if is_nonempty_dir(out) and not force:
             raise UsageError(
                 f"--out {out}: directory is not empty; pass --force to replace the "
                 "results in it (or choose another directory)"
             )
-        remove_stale_staging(out)
-    out.mkdir(parents=True, exist_ok=True)
+        out.mkdir(parents=True, exist_ok=True)
+        probe = Path(tempfile.mkdtemp(prefix=f"{STAGING_MARK}probe-", dir=out))
+        try:
+            (probe / "probe").write_bytes(b"\0" * 4096)
+        finally:
+            shutil.rmtree(probe, ignore_errors=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot write results there ({_os_reason(exc)})") from None
+
+
+def _os_reason(exc: OSError) -> str:
+    """The short reason of an ``OSError`` (``Permission denied``, ``Read-only file system``)."""
+    where = f": {exc.filename}" if exc.filename else ""
+    return f"{exc.strerror}{where}" if exc.strerror else str(exc)
 
 
 #: Runs shorter than this many ticks get no progress bar.
@@ -112,14 +139,15 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 
 
 def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
+    from shellguide.guards import MAX_TICKS, repeated
     from shellguide.report import format_table, write_results
     from shellguide.scenario import load_scenario
     from shellguide.sim.runner import RunResult, run_method
 
-    scenarios = [load_scenario(p) for p in paths]  # every file checked before any work
-    names = [s.name for s in scenarios]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
+    max_ticks = MAX_TICKS if args.max_ticks is None else args.max_ticks
+    # every file (and --out) checked before any work
+    scenarios = [load_scenario(p, max_ticks=max_ticks) for p in paths]
+    if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}
     for s in scenarios:
@@ -185,6 +213,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except OSError as exc:  # e.g. the file system filled up while the results were written
+        if args.debug:
+            raise
+        print(f"shellguide: error: cannot write results ({_os_reason(exc)})", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
         return 130

@@ -28,7 +28,14 @@ from pydantic import (
     model_validator,
 )
 
-from shellguide.errors import ConfigError
+from shellguide.errors import ConfigError, short_repr
+from shellguide.guards import (
+    MAX_EXPRESSION_CHARS,
+    MAX_NESTING,
+    max_file_bytes,
+    repeated,
+    too_deep,
+)
 
 __all__ = [
     "DHRow",
@@ -69,12 +76,28 @@ def parse_number(value: Any) -> Any:
     if isinstance(value, bool):
         raise ValueError("expected a number, got a boolean")
     if isinstance(value, str):
-        try:
-            tree = ast.parse(value.strip(), mode="eval")
-            result = _eval_node(tree.body)
-        except (SyntaxError, ValueError, ZeroDivisionError, OverflowError, TypeError) as exc:
+        text = value.strip()
+        if len(text) > MAX_EXPRESSION_CHARS:
             raise ValueError(
-                f"expected a number or an expression such as 'pi/2', got {value!r} ({exc})"
+                f"expected a number or an expression such as 'pi/2' of at most "
+                f"{MAX_EXPRESSION_CHARS} characters, got {short_repr(value)}"
+            )
+        try:
+            tree = ast.parse(text, mode="eval")
+            result = _eval_node(tree.body)
+        except (
+            SyntaxError,
+            ValueError,
+            ZeroDivisionError,
+            OverflowError,
+            TypeError,
+            RecursionError,
+            MemoryError,
+        ) as exc:
+            detail = "nested too deeply" if isinstance(exc, (RecursionError, MemoryError)) else exc
+            raise ValueError(
+                f"expected a number or an expression such as 'pi/2', got {short_repr(value)} "
+                f"({detail})"
             ) from None
         return result
     return value
@@ -187,11 +210,11 @@ class RobotFile(_Strict):
         if (self.dh is None) == (self.urdf is None):
             raise ValueError("give exactly one of 'dh' (a list of DH rows) and 'urdf' (a path)")
         names = [j.name for j in self.joints]
-        dup = {n for n in names if names.count(n) > 1}
+        dup = set(repeated(names))
         if dup:
             raise ValueError(f"joint names must be unique, repeated: {sorted(dup)}")
         shell_names = [s.name for s in self.shells]
-        dup = {n for n in shell_names if shell_names.count(n) > 1}
+        dup = set(repeated(shell_names))
         if dup:
             raise ValueError(f"shell names must be unique, repeated: {sorted(dup)}")
         return self
@@ -204,17 +227,38 @@ def load_yaml(path: str | Path) -> Any:
         raise ConfigError(p, [((), "file not found")])
     if not p.is_file():
         raise ConfigError(p, [((), "is not a regular file")])
+    limit = max_file_bytes()
     try:
+        size = p.stat().st_size
+        if size > limit:
+            raise ConfigError(
+                p,
+                [
+                    (
+                        (),
+                        f"file is {size} bytes, more than the {limit} bytes a robot or scenario "
+                        "file may have (set SHELLGUIDE_MAX_FILE_BYTES to raise the limit)",
+                    )
+                ],
+            )
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(p, [((), f"cannot be read ({exc})")]) from None
     try:
-        return yaml.safe_load(text)
+        data = yaml.safe_load(text)
+    except (RecursionError, MemoryError):
+        data = None
+        deep = True
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise ConfigError(p, [((), f"malformed YAML{where}: {problem}")]) from None
+    else:
+        deep = too_deep(data)
+    if deep:
+        raise ConfigError(p, [((), f"lists or mappings nested deeper than {MAX_NESTING} levels")])
+    return data
 
 
 M = TypeVar("M", bound=BaseModel)
@@ -237,7 +281,7 @@ def _describe(err: Mapping[str, Any]) -> str:
         return msg.removeprefix("Value error, ")
     given = err.get("input")
     if given is not None and not isinstance(given, (dict, list)):
-        return f"{msg} (got {given!r})"
+        return f"{msg} (got {short_repr(given)})"
     return msg
 
 

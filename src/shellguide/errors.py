@@ -49,6 +49,18 @@ def short_repr(value: object, limit: int = MAX_VALUE_CHARS) -> str:
     return f"{text[:half]} ... {text[-half:]} ({len(text)} chars)"
 
 
+#: Longest problem message a :class:`ConfigError` line shows (an offending value of 100 kB
+#: would otherwise be repeated whole).
+MAX_MESSAGE_CHARS = 500
+
+
+def _cut(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
+    if len(text) <= limit:
+        return text
+    half = limit // 2 - 20
+    return f"{text[:half]} ... {text[-half:]} ({len(text)} chars)"
+
+
 def format_field_path(path: Iterable[str | int]) -> str:
     """Render a field path such as ``("shells", 0, "gain")`` as ``shells[0].gain``."""
     out = ""
@@ -79,7 +91,7 @@ class ConfigError(ShellguideError, ValueError):
         self.locations = [(tuple(p), msg) for p, msg in problems]
         self.problems = [(format_field_path(p), msg) for p, msg in problems]
         where = self.file if self.file is not None else "<config>"
-        lines = [f"{where}: {field}: {msg}" for field, msg in self.problems]
+        lines = [f"{where}: {field}: {_cut(msg)}" for field, msg in self.problems]
         super().__init__("\n".join(lines))
 
 

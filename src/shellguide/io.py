@@ -76,9 +76,10 @@ def atomic_write_text(path: str | Path, text: str) -> None:
 
 
 def is_nonempty_dir(path: str | Path) -> bool:
-    """Whether ``path`` is a directory with at least one entry."""
+    """Whether ``path`` is a directory with at least one entry that is not a staging leftover
+    of a killed run (those carry :data:`STAGING_MARK` and hold no results)."""
     p = Path(path)
-    return p.is_dir() and any(p.iterdir())
+    return p.is_dir() and any(not e.name.startswith(STAGING_MARK) for e in p.iterdir())
 
 
 def remove_stale_staging(parent: str | Path) -> list[Path]:
@@ -88,9 +89,15 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
     if not p.is_dir():
         return removed
     for entry in p.iterdir():
-        if entry.name.startswith(STAGING_MARK) and entry.is_dir():
+        if not entry.name.startswith(STAGING_MARK):
+            continue
+        if entry.is_symlink():  # a retired result symlink: remove the link, not its target
+            entry.unlink(missing_ok=True)
+        elif entry.is_dir():
             shutil.rmtree(entry, ignore_errors=True)
-            removed.append(entry)
+        else:
+            continue
+        removed.append(entry)
     return removed
 
 
@@ -115,7 +122,7 @@ def staged_directory(final: str | Path) -> Iterator[Path]:
         raise
     _fsync_dir(staging)
     retired: Path | None = None
-    if target.exists():
+    if target.exists() or target.is_symlink():
         retired = Path(
             tempfile.mkdtemp(prefix=f"{STAGING_MARK}{target.name}.old-", dir=target.parent)
         )
@@ -124,4 +131,7 @@ def staged_directory(final: str | Path) -> Iterator[Path]:
     os.replace(staging, target)
     _fsync_dir(target.parent)
     if retired is not None:
-        shutil.rmtree(retired, ignore_errors=True)
+        if retired.is_symlink():  # a result name that was a symlink: drop the link only
+            retired.unlink(missing_ok=True)
+        else:
+            shutil.rmtree(retired, ignore_errors=True)

@@ -37,6 +37,7 @@ from shellguide.config import (
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.guards import MAX_TICKS, repeated, ticks_problem
 from shellguide.loading import robot_from_config
 from shellguide.robot import Robot
 
@@ -147,13 +148,9 @@ class ScenarioFile(_Strict):
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
-        names = [m.name for m in self.methods]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
+        if dup := repeated([m.name for m in self.methods]):
             raise ValueError(f"method names must be unique, repeated: {dup}")
-        shells = [i.shell for i in self.inputs]
-        dup = sorted({n for n in shells if shells.count(n) > 1})
-        if dup:
+        if dup := repeated([i.shell for i in self.inputs]):
             raise ValueError(f"each shell may have one input entry, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
@@ -344,8 +341,8 @@ def _controller_configs(
     return configs
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file and the robot it names.
+def load_scenario(path: str | Path, *, max_ticks: int = MAX_TICKS) -> Scenario:
+    """Load and validate a scenario file (at most ``max_ticks`` ticks) and its robot.
 
     Raises
     ------
@@ -354,6 +351,9 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     file = Path(path)
     spec = _validate(load_yaml(file), file)
+    too_long = ticks_problem(spec.duration, spec.dt, max_ticks)
+    if too_long:
+        raise _problem(file, ["duration"], too_long)
     robot, robot_file = _load_robot(spec, file)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
