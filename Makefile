@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test bench lint soak clean
+.PHONY: install demo test test-long bench lint soak clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,7 +27,13 @@ BENCH_ARGS ?=
 bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
 
-# The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
+# Every property test at its long-run example count and a one-minute soak (make test runs
+# shorter counts and a 20 s soak; docs/safety.md). SHELLGUIDE_HYPOTHESIS=explore: random
+# examples with hypothesis's database instead of the fixed CI ones.
+test-long: $(STAMP)
+	SHELLGUIDE_LONG=1 SHELLGUIDE_SOAK_TICKS=60000 $(PY) -m pytest -q tests/safety
+
+# The full ten-minute (600,000-tick) closed-loop run; make test runs 20 simulated seconds.
 soak: $(STAMP)
 	SHELLGUIDE_SOAK_TICKS=600000 $(PY) -m pytest -q tests/safety/test_safety_soak.py
 

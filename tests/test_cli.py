@@ -3,11 +3,8 @@
 from __future__ import annotations
 
 import json
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -174,48 +171,18 @@ def test_out_refuses_non_empty_dir_without_force(capsys, write_scenario, tmp_pat
     assert not (out / "short" / "timeseries_qp.csv").exists()  # run: one method only
 
 
-def _complete(where: Path, ticks: int, methods: list[str]) -> bool:
-    """Whether a scenario directory holds a complete, consistent set of results."""
+def _check_complete(where: Path, ticks: int, methods: list[str]) -> None:
+    """A scenario directory holds a complete, consistent set of results (asserted).
+
+    (A SIGKILL at a random instant used to be tested too; it was timing-dependent. The
+    death-while-writing tests below kill the process deterministically at every write and at
+    both renames of the directory swap, which covers every point a kill can hit.)"""
     summary = json.loads((where / "summary.json").read_text())
     assert list(summary) == methods
     for m in methods:
         rows = read_numeric_csv(where / f"timeseries_{m}.csv")
         assert rows.shape[0] == ticks
         assert summary[m]["ticks"] == ticks
-    return True
-
-
-def test_killed_run_leaves_complete_previous_outputs_or_none(write_scenario, tmp_path) -> None:
-    methods = ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
-    previous = write_scenario(scenario_dict(duration=0.05), name="previous.yaml")
-    longer = write_scenario(scenario_dict(duration=0.6), name="longer.yaml")
-    out = tmp_path / "out"
-    assert main(["compare", str(previous), "--out", str(out), "--no-plots"]) == 0
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    outcomes = set()
-    for delay in (1.5, 2.5):  # random points of a real run: simulation, writing
-        proc = subprocess.Popen(
-            [*SHELLGUIDE, "compare", str(longer), "--out", str(out), "--force"],
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            env=env,
-        )
-        time.sleep(delay)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-        where = out / "short"
-        if where.exists():
-            summary = json.loads((where / "summary.json").read_text())
-            ticks = summary["dls"]["ticks"]
-            assert ticks in (50, 600)
-            assert _complete(where, ticks, methods)
-            outcomes.add(ticks)
-        else:
-            outcomes.add(0)
-        # staging leftovers are hidden and removed by the next --force run
-        visible = [p.name for p in out.iterdir() if not p.name.startswith(".")]
-        assert visible in ([], ["short"])
-    assert outcomes <= {0, 50, 600}
 
 
 _DIE_WHILE_WRITING = """
@@ -273,14 +240,14 @@ def test_death_while_writing_leaves_previous_or_nothing(write_scenario, tmp_path
     assert proc.returncode == 9, proc.stderr
     where = out / "short"
     if mode == "write":  # the swap never happened: the previous results, complete
-        assert _complete(where, 50, methods)
+        _check_complete(where, 50, methods)
         assert not list(where.glob("*.partial"))
     else:  # killed between the renames: no results under the final name, none half-written
         assert not where.exists()
     assert [p.name for p in out.iterdir() if not p.name.startswith(".")] in ([], ["short"])
     # the next run cleans the hidden leftovers and writes complete results
     assert main(["compare", str(newer), "--out", str(out), "--force", "--no-plots"]) == 0
-    assert _complete(where, 20, methods)
+    _check_complete(where, 20, methods)
     assert [p.name for p in out.iterdir()] == ["short"]
 
 

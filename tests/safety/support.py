@@ -1,7 +1,15 @@
 """Shared robots, hypothesis strategies and the command checks of the safety tests.
 
-Every property test states its own ``max_examples``; all use :data:`SAFETY` (derandomized,
-no deadline, no example database) so that CI sees the same examples on every run.
+Every property test states its own ``max_examples`` (:func:`examples`: a CI count and a
+long-run count); all use :data:`SAFETY`, the hypothesis profile chosen by the environment
+variable ``SHELLGUIDE_HYPOTHESIS`` (docs/safety.md, "Running the tests"):
+
+* ``ci`` (default): derandomized, no example database, no deadline: CI sees the same examples
+  on every run;
+* ``explore``: random examples, a new set each run, with hypothesis's example database in
+  ``.hypothesis/`` (a failure found once is replayed first next time).
+
+``SHELLGUIDE_LONG=1`` (``make test-long``) runs every property test at its long-run count.
 """
 
 from __future__ import annotations
@@ -9,6 +17,7 @@ from __future__ import annotations
 import copy
 import functools
 import math
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -16,6 +25,7 @@ from typing import Any
 import numpy as np
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
+from hypothesis.database import DirectoryBasedExampleDatabase
 from numpy.typing import NDArray
 
 import shellguide as sg
@@ -28,13 +38,33 @@ PAPER_FILE = ROOT / "configs" / "robot_5dof.yaml"
 IIWA_FILE = ROOT / "tests" / "data" / "robot_iiwa7.yaml"
 ROBOT_FILES = {"paper": PAPER_FILE, "iiwa": IIWA_FILE}
 
-#: Reproducible hypothesis settings; tests add ``max_examples``.
-SAFETY = settings(
-    derandomize=True,
-    deadline=None,
-    database=None,
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+_HEALTH = [HealthCheck.too_slow, HealthCheck.data_too_large]
+settings.register_profile(
+    "ci", derandomize=True, deadline=None, database=None, suppress_health_check=_HEALTH
 )
+settings.register_profile(
+    "explore",
+    derandomize=False,
+    deadline=None,
+    database=DirectoryBasedExampleDatabase(str(ROOT / ".hypothesis" / "examples")),
+    suppress_health_check=_HEALTH,
+)
+#: The profile in use: ``SHELLGUIDE_HYPOTHESIS`` (``ci`` or ``explore``).
+PROFILE = os.environ.get("SHELLGUIDE_HYPOTHESIS", "ci")
+if PROFILE not in ("ci", "explore"):
+    raise ValueError(f"SHELLGUIDE_HYPOTHESIS must be 'ci' or 'explore', got {PROFILE!r}")
+
+#: The safety tests' hypothesis settings (the profile); tests add ``max_examples``.
+SAFETY = settings.get_profile(PROFILE)
+
+#: Whether the long-run counts apply (``SHELLGUIDE_LONG=1``, ``make test-long``).
+LONG = os.environ.get("SHELLGUIDE_LONG", "") == "1"
+
+
+def examples(ci: int, long: int) -> int:
+    """``max_examples``: ``ci`` in ``make test``, ``long`` under ``SHELLGUIDE_LONG=1``."""
+    return long if LONG else ci
+
 
 #: Tolerance of every bound check (rad/s).
 TOL = 1e-9

@@ -13,6 +13,7 @@ from tests.safety.support import (
     assert_command_safe,
     configurations,
     dts,
+    examples,
     make_controller,
     position_limits_of,
     previous_commands,
@@ -26,13 +27,14 @@ import shellguide as sg
 
 
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
-@settings(SAFETY, max_examples=150)
+@settings(SAFETY, max_examples=examples(60, 150))
 @given(data=st.data())
 def test_one_tick_is_finite_and_inside_the_limits(
     solver: str, backend: str, data: st.DataObject
 ) -> None:
-    """150 examples per solver (12 solvers: 1,800): random robot/limits, pose (a third exactly
-    singular), readings (absent, beyond range, NaN/inf, 1e300), dt and previous command."""
+    """60 examples per solver (12 solvers: 720; 150 each in ``make test-long``): random
+    robot/limits, pose (a third exactly singular), readings (absent, beyond range, NaN/inf,
+    1e300), dt and previous command."""
     robot = data.draw(robots(), label="robot")
     q = data.draw(configurations(robot), label="q")
     readings = data.draw(readings_for(robot), label="readings")
@@ -50,12 +52,12 @@ def test_one_tick_is_finite_and_inside_the_limits(
 
 
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)
-@settings(SAFETY, max_examples=25)
+@settings(SAFETY, max_examples=examples(10, 25))
 @given(data=st.data())
 def test_closed_loop_stays_inside_limits(solver: str, backend: str, data: st.DataObject) -> None:
-    """25 examples per solver (300 runs of 40 ticks): integrate ``q += qdot dt`` under random
-    readings changing every tick; every tick is checked, and with position limits the joints
-    never leave them."""
+    """10 examples per solver (120 runs of 40 ticks; 25 each in ``make test-long``): integrate ``q
+    += qdot dt`` under random readings changing every tick; every tick is checked, and with
+    position limits the joints never leave them."""
     robot = data.draw(robots(), label="robot")
     lo, hi = position_limits_of(robot)
     q = data.draw(configurations(robot), label="q0")
@@ -73,12 +75,12 @@ def test_closed_loop_stays_inside_limits(solver: str, backend: str, data: st.Dat
 
 
 @pytest.mark.parametrize("kind", ["paper", "iiwa"])
-@settings(SAFETY, max_examples=40)
+@settings(SAFETY, max_examples=examples(12, 40))
 @given(data=st.data())
 def test_driven_into_position_limits_never_crosses_them(kind: str, data: st.DataObject) -> None:
-    """40 examples per robot: a constant full-range push drives the robot for 600 ticks into
-    position limits it reaches within a few ticks; no joint may cross a limit, the
-    acceleration limit always holds."""
+    """12 examples per robot (40 in ``make test-long``): a constant full-range push drives the
+    robot for 600 ticks into position limits it reaches within a few ticks; no joint may cross a
+    limit, the acceleration limit always holds."""
     width = data.draw(st.sampled_from([0.05, 0.3, 1.0]), label="half_width")
     base = robot_variant(kind)
     centre = np.zeros(base.nq)

@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from tests.safety.support import SAFETY
+from tests.safety.support import SAFETY, examples
 
 from shellguide.limits import AccelerationLimit, LimitSet, PositionLimit, VelocityLimit
 
@@ -44,7 +44,7 @@ def _limits(a: np.ndarray, v: np.ndarray, lo: np.ndarray, hi: np.ndarray, gain: 
     return LimitSet([AccelerationLimit(a), VelocityLimit(v), PositionLimit(lo, hi, a, gain)])
 
 
-@settings(SAFETY, max_examples=400)
+@settings(SAFETY, max_examples=examples(150, 400))
 @given(
     a=st.lists(positive, min_size=N, max_size=N),
     v=st.lists(positive, min_size=N, max_size=N),
@@ -65,11 +65,11 @@ def test_box_is_never_inverted_and_inside_the_acceleration_box(
     dt: float,
     gain: float,
 ) -> None:
-    """400 examples: limits from 1e-3 to 1e4, position ranges from 1e-9 to 6 rad, q inside,
-    on, just beyond, far beyond (1e300) or unknown (NaN/inf), dt from 1e-300 to 1e300: the
-    box is not inverted (a QP back-end would be handed an infeasible problem: proxqp then ran
-    to its iteration limit, seconds per tick), lies in the acceleration box, and in the
-    velocity box wherever that is reachable."""
+    """150 examples (400 in ``make test-long``): limits from 1e-3 to 1e4, position ranges from 1e-9
+    to 6 rad, q inside, on, just beyond, far beyond (1e300) or unknown (NaN/inf), dt from 1e-300
+    to 1e300: the box is not inverted (a QP back-end would be handed an infeasible problem:
+    proxqp then ran to its iteration limit, seconds per tick), lies in the acceleration box, and
+    in the velocity box wherever that is reachable."""
     a_arr, v_arr = np.array(a), np.array(v)
     lo = np.zeros(N) - 0.5 * np.array(width)
     hi = lo + np.array(width)
@@ -88,7 +88,7 @@ def test_box_is_never_inverted_and_inside_the_acceleration_box(
     assert np.all(np.abs(box.upper[reachable]) <= v_arr[reachable] + 1e-12)
 
 
-@settings(SAFETY, max_examples=150)
+@settings(SAFETY, max_examples=examples(40, 150))
 @given(
     a=positive,
     v=positive,
@@ -102,8 +102,9 @@ def test_box_is_never_inverted_and_inside_the_acceleration_box(
 def test_pushing_against_the_box_never_crosses_a_position_limit(
     a: float, v: float, width: float, start: float, v0: float, dt: float, gain: float, push: str
 ) -> None:
-    """150 examples: a joint starting inside with any velocity its braking bound allows,
-    commanded at the box's edge for 500 ticks (the worst a solver can do), stays inside."""
+    """40 examples (150 in ``make test-long``): a joint starting inside with any velocity its
+    braking bound allows, commanded at the box's edge for 500 ticks (the worst a solver can do),
+    stays inside."""
     lo, hi = np.array([0.0]), np.array([width])
     box = _limits(np.array([a]), np.array([v]), lo, hi, gain)
     q = np.array([start * width])

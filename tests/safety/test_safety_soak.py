@@ -1,8 +1,8 @@
 """Long run: two hands push the paper robot's two shells harmonically, in closed loop, at 1 kHz.
 
-``make test`` runs a simulated minute (60,000 ticks); ``make soak`` runs the full ten minutes
-(600,000 ticks) by setting ``SHELLGUIDE_SOAK_TICKS`` (see docs/safety.md for the timings that
-decided the split).
+``make test`` runs 20 simulated seconds (20,000 ticks, ten periods), ``make test-long`` a
+minute (60,000), ``make soak`` the full ten minutes (600,000 ticks), by setting
+``SHELLGUIDE_SOAK_TICKS`` (see docs/safety.md for the timings that decided the split).
 
 Shell model: the two hands guide the robot along a periodic motion, every joint harmonic
 about ``Q0`` (``q_ref(t) = Q0 + A sin(2 pi f t + phi)``); each hand holds its shell where the
@@ -27,7 +27,7 @@ from tests.safety.support import robot_variant
 
 import shellguide as sg
 
-TICKS = int(os.environ.get("SHELLGUIDE_SOAK_TICKS", "60000"))
+TICKS = int(os.environ.get("SHELLGUIDE_SOAK_TICKS", "20000"))
 DT = 1e-3
 FREQ = 0.5  # Hz: 30 periods a simulated minute
 Q0 = np.array([0.2, 1.2, 0.1, 0.6, 0.3])
