@@ -19,6 +19,7 @@ from shellguide.control import SOLVERS, Controller, ControllerConfig, StepInfo, 
 from shellguide.diagnostics import ActiveBound, Flag
 from shellguide.errors import (
     BackendNotInstalledError,
+    ConcurrentStepError,
     ConfigError,
     FieldError,
     ShellguideError,
@@ -49,6 +50,7 @@ __all__ = [
     "AccelerationLimit",
     "ActiveBound",
     "BackendNotInstalledError",
+    "ConcurrentStepError",
     "ConfigError",
     "Controller",
     "ControllerConfig",

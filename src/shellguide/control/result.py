@@ -39,8 +39,9 @@ class StepInfo:
         Input problems handled this tick, each a :class:`~shellguide.diagnostics.Flag`
         (``kind``, ``subject``) whose text is one of ``reading_nonfinite:<shell>``,
         ``reading_clamped:<shell>``, ``no_reading:<shell>``, ``reading_stale:<shell>``,
-        ``input_timeout``, ``q_nonfinite``, ``<limit>_unreachable:<joint>`` (the previous
-        command is outside today's box: decelerating at the acceleration limit).
+        ``reading_future:<shell>``, ``input_timeout``, ``q_nonfinite``,
+        ``<limit>_unreachable:<joint>`` (the previous command is outside today's box:
+        decelerating at the acceleration limit).
     active_tasks
         Task terms that made a demand.
     solve_time
