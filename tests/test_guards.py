@@ -102,3 +102,10 @@ def test_many_method_names_are_checked_in_linear_time(capsys, tmp_path) -> None:
     names = [Name(f"n{k}") for k in range(2000)] + [Name("n3")]
     assert repeated(names) == ["n3"]
     assert Name.comparisons < 10 * len(names)  # list.count per name: ~4,000,000
+
+
+def test_run_too_large_for_memory_is_one_line(capsys, tmp_path) -> None:
+    """The cap raised far beyond memory (``--max-ticks`` 10**13, 10**12 ticks): the history
+    cannot be allocated; one line, exit 2, instead of a MemoryError traceback."""
+    path = _write(tmp_path, yaml.safe_dump(scenario_dict(duration=1e9, dt=0.001)))
+    _one_line_error(capsys, _run(path, tmp_path, "--max-ticks", str(10**13)), "out of memory")

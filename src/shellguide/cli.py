@@ -213,6 +213,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except MemoryError:  # e.g. --max-ticks raised beyond what the history fits in
+        if args.debug:
+            raise
+        print(
+            "shellguide: error: out of memory for this run (lower the scenario's duration / dt "
+            "or --max-ticks)",
+            file=sys.stderr,
+        )
+        return 2
     except OSError as exc:  # e.g. the file system filled up while the results were written
         if args.debug:
             raise

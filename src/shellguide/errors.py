@@ -51,7 +51,7 @@ def short_repr(value: object, limit: int = MAX_VALUE_CHARS) -> str:
 
 #: Longest problem message a :class:`ConfigError` line shows (an offending value of 100 kB
 #: would otherwise be repeated whole).
-MAX_MESSAGE_CHARS = 500
+MAX_MESSAGE_CHARS = 1000
 
 
 def _cut(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
