@@ -186,7 +186,7 @@ class PositionLimit(Limit):
             np.minimum(step_up, brake_up, out=self.upper)
             np.maximum(step_lo, brake_lo, out=self.lower)
         # Beyond a limit the step back inside can exceed the (conservative) braking bound
-        # towards the opposite limit (a range shorter than a_max dt^2 / 8): the step back
+        # towards the opposite limit (a range of a few a_max dt^2): the step back
         # wins, it cannot reach the opposite limit this tick. The box is never inverted.
         np.minimum(self.lower, self.upper, out=self.lower, where=q > self.q_max)
         np.maximum(self.upper, self.lower, out=self.upper, where=q < self.q_min)
