@@ -39,6 +39,7 @@ from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.guards import MAX_TICKS, repeated, ticks_problem
 from shellguide.loading import robot_from_config
+from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot
 
 __all__ = [
@@ -65,6 +66,11 @@ class ShellOverride(_Strict):
     hold: bool | None = None
     weight_translation: NonNegativeNumber | None = None
     weight_rotation: NonNegativeNumber | None = None
+    stiffness_translation: PositiveNumber | None = None
+    stiffness_rotation: PositiveNumber | None = None
+    damping_translation: NonNegativeNumber | None = None
+    damping_rotation: NonNegativeNumber | None = None
+    mass: PositiveNumber | None = None
 
 
 class ShellInputSpec(_Strict):
@@ -145,6 +151,9 @@ class ScenarioFile(_Strict):
     controller: dict[str, Any] = Field(default_factory=dict)
     methods: list[MethodSpec] = Field(min_length=1)
     psi: PsiSpec = Field(default_factory=PsiSpec)
+    # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
+    simulation: Literal["kinematic", "physics"] = "kinematic"
+    physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
@@ -351,8 +360,7 @@ def load_scenario(path: str | Path, *, max_ticks: int = MAX_TICKS) -> Scenario:
     """
     file = Path(path)
     spec = _validate(load_yaml(file), file)
-    too_long = ticks_problem(spec.duration, spec.dt, max_ticks)
-    if too_long:
+    if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
         raise _problem(file, ["duration"], too_long)
     robot, robot_file = _load_robot(spec, file)
     if len(spec.initial_q) != robot.nq:
