@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test test-browser browser bench bench-view lint soak clean physics physics-bench physics-figure
+.PHONY: install demo test test-long test-browser browser bench bench-view lint soak clean physics physics-bench physics-figure
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -46,6 +46,12 @@ bench: $(STAMP)
 bench-view: $(STAMP) browser
 	$(PY) -m benchmarks.view --json results/bench_view.json $(BENCH_ARGS)
 
+# Every property test at its long-run example count and a one-minute soak (make test runs
+# shorter counts and a 20 s soak; docs/safety.md). SHELLGUIDE_HYPOTHESIS=explore: random
+# examples with hypothesis's database instead of the fixed CI ones.
+test-long: $(STAMP)
+	SHELLGUIDE_LONG=1 SHELLGUIDE_SOAK_TICKS=60000 $(PY) -m pytest -q tests/safety
+
 # The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 4 methods.
 physics: $(STAMP)
 	$(VENV)/bin/shellguide reproduce --physics --out results/physics --force
@@ -62,7 +68,7 @@ physics-figure: $(STAMP)
 	cp results/physics-figure/paper_trajectory1/frames_qp.png docs/figures/physics_trajectory1_frames.png
 	cp results/physics-figure/paper_trajectory1/force_qp.png docs/figures/physics_trajectory1_force_qp.png
 
-# The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
+# The full ten-minute (600,000-tick) closed-loop run; make test runs 20 simulated seconds.
 soak: $(STAMP)
 	SHELLGUIDE_SOAK_TICKS=600000 $(PY) -m pytest -q tests/safety/test_safety_soak.py
 
