@@ -1,7 +1,8 @@
 # Each target creates .venv and installs on first use what that target needs (fresh machine
-# friendly): `make demo` the package alone, `make test` the package and its test extra,
-# `make physics` the physics extra (MuJoCo), `make install`/`lint`/`bench` everything (dev and
-# bench extras). Measured times: README.
+# friendly): `make demo` the package alone, `make test` the package and its test extra
+# (physics and view included: the suite covers them), `make physics` the physics extra
+# (MuJoCo), `make install`/`lint`/`bench` everything (dev, bench and view extras). Measured
+# times: README.
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -10,7 +11,7 @@ TEST_STAMP := $(VENV)/.installed-test
 PHYSICS_STAMP := $(VENV)/.installed-physics
 DEV_STAMP := $(VENV)/.installed-dev
 
-.PHONY: install demo test bench lint soak clean physics physics-bench physics-figure
+.PHONY: install demo test test-long test-browser browser bench bench-view lint soak clean physics physics-bench physics-figure
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -22,14 +23,14 @@ $(DEMO_STAMP): pyproject.toml | $(PY)
 
 $(TEST_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e ".[test]"
-	touch $@ $(DEMO_STAMP)
+	touch $@ $(PHYSICS_STAMP) $(DEMO_STAMP)
 
 $(PHYSICS_STAMP): pyproject.toml | $(PY)
 	$(PY) -m pip install --quiet -e ".[physics]"
 	touch $@ $(DEMO_STAMP)
 
 $(DEV_STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e ".[dev,bench]"
+	$(PY) -m pip install --quiet -e ".[dev,bench,view]"
 	touch $@ $(TEST_STAMP) $(PHYSICS_STAMP) $(DEMO_STAMP)
 
 install: $(DEV_STAMP)
@@ -37,8 +38,23 @@ install: $(DEV_STAMP)
 demo: $(DEMO_STAMP)
 	$(VENV)/bin/shellguide reproduce --out results/reproduce --force
 
-test: $(TEST_STAMP)
+test: $(TEST_STAMP) browser
 	$(PY) -m pytest -q
+
+# Debian's chromium for the browser test (tests/view/test_browser.py, docs/view.md): installed
+# when missing, as root with apt-get (CI); elsewhere a notice, and the test says it is skipped.
+browser:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "make: installing Debian's chromium for the browser test"; \
+	    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } \
+	      || echo "make: apt-get install chromium failed: the browser test will be skipped"; \
+	  else \
+	    echo "make: no chromium, and no root apt-get to install it: the browser test will be skipped"; \
+	  fi; }
+
+test-browser: $(TEST_STAMP) browser
+	$(PY) -m pytest -q tests/view/test_browser.py
 
 # Tick benchmark (not part of `make test`): table on stdout, JSON in results/. OpenBLAS's
 # OPENBLAS_CORETYPE/OPENBLAS_L2_SIZE (set on some processors here) slow a current numpy: they
@@ -46,6 +62,16 @@ test: $(TEST_STAMP)
 BENCH_ARGS ?=
 bench: $(DEV_STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
+
+# First frame of a replay and live-mode rates, measured in headless chromium (docs/view.md).
+bench-view: $(DEV_STAMP) browser
+	$(PY) -m benchmarks.view --json results/bench_view.json $(BENCH_ARGS)
+
+# Every property test at its long-run example count and a one-minute soak (make test runs
+# shorter counts and a 20 s soak; docs/safety.md). SHELLGUIDE_HYPOTHESIS=explore: random
+# examples with hypothesis's database instead of the fixed CI ones.
+test-long: $(TEST_STAMP)
+	SHELLGUIDE_LONG=1 SHELLGUIDE_SOAK_TICKS=60000 $(PY) -m pytest -q tests/safety
 
 # The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 4 methods.
 physics: $(PHYSICS_STAMP)
@@ -63,7 +89,7 @@ physics-figure: $(PHYSICS_STAMP)
 	cp results/physics-figure/paper_trajectory1/frames_qp.png docs/figures/physics_trajectory1_frames.png
 	cp results/physics-figure/paper_trajectory1/force_qp.png docs/figures/physics_trajectory1_force_qp.png
 
-# The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
+# The full ten-minute (600,000-tick) closed-loop run; make test runs 20 simulated seconds.
 soak: $(TEST_STAMP)
 	SHELLGUIDE_SOAK_TICKS=600000 $(PY) -m pytest -q tests/safety/test_safety_soak.py
 

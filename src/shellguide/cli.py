@@ -1,4 +1,4 @@
-"""Command line: ``shellguide run | compare | reproduce | validate``.
+"""Command line: ``shellguide run | compare | reproduce | validate | view``.
 
 * ``shellguide run SCENARIO [--out DIR] [--method NAME] [--set KEY=VALUE]...``: one method
   (default: the first).
@@ -7,6 +7,8 @@
 * ``shellguide reproduce``: the paper's three trajectories (Table 3) with damped least
   squares, the Jacobian transpose, the variably damped SVD and the QP.
 * ``shellguide validate FILE...``: check scenario and robot files without running anything.
+* ``shellguide view RESULT_DIR`` / ``view --live ROBOT.yaml``: 3-D replay or live guidance in
+  a local web page (:mod:`shellguide.view.cli`, docs/view.md).
 
 ``--out`` defaults to ``results``: each scenario's results go to ``<out>/<scenario name>``.
 ``--set inputs.0.amplitude=0.05`` overrides any scenario field before validation
@@ -24,37 +26,25 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from shellguide.cli_scenarios import (
+    DEFAULT_OUT,
+    UsageError,
+    formats_argument,
+    load_with_overrides,
+    prepare_default_out,
+    validate_files,
+)
 from shellguide.errors import ConfigError
 
-if TYPE_CHECKING:
-    from shellguide.scenario import Scenario
-
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
-
-#: Where results go without ``--out``.
-DEFAULT_OUT = Path("results")
 
 #: The scenario files ``reproduce`` runs (Table 3), in the repository's ``scenarios/``.
 PAPER_SCENARIOS = ("paper_trajectory1.yaml", "paper_trajectory2.yaml", "paper_trajectory3.yaml")
 
 
-class UsageError(Exception):
-    """A bad command-line argument (exit status 2)."""
-
-
 def _default_scenarios_dir() -> Path:
     return Path(__file__).resolve().parents[2] / "scenarios"
-
-
-def _formats(text: str) -> tuple[str, ...]:
-    from shellguide.plots import parse_formats
-
-    try:
-        return parse_formats(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument(
         "--format",
         dest="formats",
-        type=_formats,
+        type=formats_argument,
         default=("png",),
         metavar="LIST",
         help="figure formats, comma-separated among png, svg, pdf (default: png)",
@@ -90,6 +80,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
+    common.add_argument(
+        "--max-ticks",
+        type=int,
+        default=None,
+        metavar="N",
+        help="refuse scenarios of more than N control ticks (duration / dt; default 1000000)",
+    )
     common.add_argument(
         "--physics",
         action="store_true",
@@ -158,37 +155,45 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="where the paper_trajectory*.yaml files are (default: the repository's scenarios/)",
     )
+    from shellguide.view.cli import register as register_view
+
+    register_view(sub)  # shellguide view (docs/view.md)
     return parser
 
 
 def _prepare_out(out: Path, force: bool) -> None:
-    from shellguide.io import is_nonempty_dir, remove_stale_staging
+    """Check ``--out`` before anything runs: a writable directory (created if missing),
+    without results unless ``--force``; leftovers of a killed run are removed."""
+    import shutil
+    import tempfile
 
+    from shellguide.io import STAGING_MARK, is_nonempty_dir, remove_stale_staging
+
+    if out.is_symlink() and not out.exists():
+        raise UsageError(f"--out {out}: is a symbolic link to nothing ({os.readlink(out)})")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a directory")
-    if is_nonempty_dir(out):
-        if not force:
+    try:
+        remove_stale_staging(out)
+        if is_nonempty_dir(out) and not force:
             raise UsageError(
                 f"--out {out}: directory is not empty; pass --force to replace the "
                 "results in it (or choose another directory)"
             )
-        remove_stale_staging(out)
-    out.mkdir(parents=True, exist_ok=True)
+        out.mkdir(parents=True, exist_ok=True)
+        probe = Path(tempfile.mkdtemp(prefix=f"{STAGING_MARK}probe-", dir=out))
+        try:
+            (probe / "probe").write_bytes(b"\0" * 4096)
+        finally:
+            shutil.rmtree(probe, ignore_errors=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot write results there ({_os_reason(exc)})") from None
 
 
-def _prepare_default_out(out: Path, names: Sequence[str], force: bool) -> None:
-    """``results/``: shared by every scenario, so only each scenario's own directory counts."""
-    from shellguide.io import is_nonempty_dir
-
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"{out}: exists and is not a directory; pass --out DIR")
-    taken = [str(out / n) for n in names if is_nonempty_dir(out / n)]
-    if taken and not force:
-        raise UsageError(
-            f"{taken[0]}: previous results are there; pass --force to replace them "
-            "(or --out DIR for another place)"
-        )
-    out.mkdir(parents=True, exist_ok=True)
+def _os_reason(exc: OSError) -> str:
+    """The short reason of an ``OSError`` (``Permission denied``, ``Read-only file system``)."""
+    where = f": {exc.filename}" if exc.filename else ""
+    return f"{exc.strerror}{where}" if exc.strerror else str(exc)
 
 
 #: Runs shorter than this many ticks get no progress bar.
@@ -211,32 +216,10 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
     )
 
 
-def _load(path: Path, assignments: Sequence[str]) -> Scenario:
-    """A scenario file with the ``--set`` overrides applied before validation."""
-    from shellguide.config import load_yaml
-    from shellguide.overrides import OverrideError, apply_overrides, parse_assignment
-    from shellguide.scenario import load_scenario, scenario_from_mapping
-
-    if not assignments:
-        return load_scenario(path)
-    try:
-        pairs = [parse_assignment(a) for a in assignments]
-    except OverrideError as exc:
-        raise UsageError(f"--set {exc}") from None
-    data = load_yaml(path)
-    if not isinstance(data, dict):
-        return load_scenario(path)  # the loader's own message for a non-mapping file
-    try:
-        changed = apply_overrides(data, pairs)
-    except OverrideError as exc:
-        raise UsageError(f"--set {exc}") from None
-    source = path.read_bytes() + repr(pairs).encode()
-    return scenario_from_mapping(changed, path, source=source)
-
-
 def _run_scenarios(
     paths: Sequence[Path], args: argparse.Namespace, methods: Sequence[str] | None
 ) -> int:
+    from shellguide.guards import repeated
     from shellguide.physics import dispatch
     from shellguide.report import format_table, write_results
     from shellguide.sim.runner import RunResult
@@ -244,12 +227,11 @@ def _run_scenarios(
     if args.render is not None and args.render < 0:
         raise UsageError(f"--render {args.render}: the number of frames must be >= 0")
     overrides = getattr(args, "overrides", [])
-    scenarios = [_load(p, overrides) for p in paths]  # every file checked before any work
+    # every file (and --out) checked before any work
+    scenarios = [load_with_overrides(p, overrides, args.max_ticks) for p in paths]
     for s in scenarios:
         dispatch.check(s, args.physics)
-    names = [s.name for s in scenarios]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
+    if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}
     flag = "--method"
@@ -261,7 +243,7 @@ def _run_scenarios(
         methods_of[s.name] = chosen if args.command != "run" else chosen[:1]
     if args.out is None:
         args.out = DEFAULT_OUT
-        _prepare_default_out(args.out, [s.name for s in scenarios], args.force)
+        prepare_default_out(args.out, [s.name for s in scenarios], args.force)
     else:
         _prepare_out(args.out, args.force)
     from shellguide.plots import PlotStyle
@@ -308,38 +290,16 @@ def _run_scenarios(
     return 0
 
 
-def _validate(args: argparse.Namespace) -> int:
-    """Check every file (scenario or robot file, told apart by their keys); exit 2 if any
-    is invalid, each problem reported as the runs would."""
-    from shellguide.config import load_yaml
-    from shellguide.loading import load_robot
-
-    bad = 0
-    for path in args.files:
-        try:
-            data = load_yaml(path)
-            if isinstance(data, dict) and ("dh" in data or "urdf" in data):
-                robot = load_robot(path)
-                shells = list(robot.shells)
-                print(f"ok: {path}: robot {robot.name!r}, {robot.nv} joints, shells {shells}")
-            else:
-                s = _load(path, args.overrides)
-                print(f"ok: {path}: scenario {s.name!r}, {s.n_ticks} ticks, methods {s.methods}")
-        except (ConfigError, UsageError) as exc:
-            if args.debug:
-                raise
-            bad += 1
-            print(f"shellguide: invalid: {exc}", file=sys.stderr)
-    return 2 if bad else 0
-
-
 def _dispatch(args: argparse.Namespace) -> int:
+    handler = getattr(args, "handler", None)
+    if handler is not None:  # sub-commands registered by subpackages (view)
+        return int(handler(args))
     if args.command == "run":
         return _run_scenarios([args.scenario], args, [args.method] if args.method else None)
     if args.command == "compare":
         return _run_scenarios(args.scenarios, args, args.methods)
     if args.command == "validate":
-        return _validate(args)
+        return validate_files(args.files, args.overrides, debug=args.debug)
     base = args.scenarios_dir or _default_scenarios_dir()
     paths = [base / name for name in PAPER_SCENARIOS]
     missing = [str(p) for p in paths if not p.is_file()]
@@ -368,6 +328,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except MemoryError:  # e.g. --max-ticks raised beyond what the history fits in
+        if args.debug:
+            raise
+        print(
+            "shellguide: error: out of memory for this run (lower the scenario's duration / dt "
+            "or --max-ticks)",
+            file=sys.stderr,
+        )
+        return 2
+    except OSError as exc:  # e.g. the file system filled up while the results were written
+        if args.debug:
+            raise
+        print(f"shellguide: error: cannot write results ({_os_reason(exc)})", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
         return 130

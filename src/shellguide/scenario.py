@@ -37,6 +37,7 @@ from shellguide.config import (
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.guards import MAX_TICKS, repeated, ticks_problem
 from shellguide.input_spec import ShellInputSpec, read_recordings
 from shellguide.loading import robot_from_config
 from shellguide.physics.config import PhysicsSpec
@@ -124,9 +125,7 @@ class ScenarioFile(_Strict):
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
-        names = [m.name for m in self.methods]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
+        if dup := repeated([m.name for m in self.methods]):
             raise ValueError(f"method names must be unique, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
@@ -303,8 +302,8 @@ def _controller_configs(
     return configs
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file and the robot it names.
+def load_scenario(path: str | Path, *, max_ticks: int = MAX_TICKS) -> Scenario:
+    """Load and validate a scenario file (at most ``max_ticks`` ticks) and its robot.
 
     Raises
     ------
@@ -312,7 +311,9 @@ def load_scenario(path: str | Path) -> Scenario:
         Naming the file (the scenario or the robot file), the field path and what is valid.
     """
     file = Path(path)
-    return scenario_from_mapping(load_yaml(file), file, source=file.read_bytes())
+    return scenario_from_mapping(
+        load_yaml(file), file, source=file.read_bytes(), max_ticks=max_ticks
+    )
 
 
 def scenario_from_mapping(
@@ -321,6 +322,7 @@ def scenario_from_mapping(
     *,
     robots: dict[Any, Robot] | None = None,
     source: bytes | None = None,
+    max_ticks: int = MAX_TICKS,
 ) -> Scenario:
     """Validate a scenario given as a mapping (e.g. a file's contents with ``--set`` overrides
     applied, :mod:`shellguide.overrides`).
@@ -336,6 +338,8 @@ def scenario_from_mapping(
         Accepted for the sweep runner's robot memo (unused here).
     source
         The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
+    max_ticks
+        The most ticks ``duration / dt`` may give (a run must fit in memory).
 
     Raises
     ------
@@ -344,6 +348,8 @@ def scenario_from_mapping(
     """
     file = Path(file)
     spec = _validate(data, file)
+    if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
+        raise _problem(file, ["duration"], too_long)
     robot, robot_file = _load_robot(spec, file)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
@@ -353,7 +359,9 @@ def scenario_from_mapping(
             f"{list(robot.joint_names)}), got {len(spec.initial_q)}",
         )
     q0 = np.asarray(spec.initial_q, dtype=np.float64)
-    _check_initial_q(q0, robot, file)
+    if bad := robot.position_limit_violations(q0):
+        msg = "outside the robot's joint position limits: " + "; ".join(bad)
+        raise _problem(file, ["initial_q"], msg)
     valid_shells = list(robot.shells)
     for i, inp in enumerate(spec.inputs):
         if inp.shell not in valid_shells:
@@ -383,19 +391,3 @@ def scenario_from_mapping(
     return Scenario(
         spec, file, robot_file, robot, q0, configs, psi_shell, digest, recordings=recordings
     )
-
-
-def _check_initial_q(q0: NDArray[np.float64], robot: Robot, file: Path) -> None:
-    """Every joint of ``initial_q`` inside its position limits (the offending ones named)."""
-    lo, hi = robot.position_lower, robot.position_upper
-    if lo is None or hi is None:
-        return
-    bad = [
-        f"{robot.joint_names[j]} = {q0[j]:.6g} not in [{lo[j]:.6g}, {hi[j]:.6g}]"
-        for j in range(robot.nq)
-        if not lo[j] <= q0[j] <= hi[j]
-    ]
-    if bad:
-        raise _problem(
-            file, ["initial_q"], "outside the robot's joint position limits: " + "; ".join(bad)
-        )
