@@ -10,7 +10,6 @@ import pytest
 from tests.helpers import scenario_dict
 
 import shellguide.io as io
-import shellguide.report as report
 import shellguide.sim.runner as runner
 from shellguide.cli import main
 from shellguide.io import STAGING_MARK
@@ -59,8 +58,7 @@ def test_write_failure_after_the_run_is_one_line(capsys, write_scenario, tmp_pat
     def full(path: object, data: bytes) -> None:
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
 
-    monkeypatch.setattr(io, "atomic_write_bytes", full)
-    monkeypatch.setattr(report, "atomic_write_bytes", full)
+    monkeypatch.setattr(io, "atomic_write_bytes", full)  # text files and figures write through it
     argv = ["run", str(write_scenario()), "--out", str(tmp_path / "out"), "--no-plots"]
     _error(capsys, argv, "No space left on device")
     assert not (tmp_path / "out" / "short").exists()
