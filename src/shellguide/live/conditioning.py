@@ -1,0 +1,99 @@
+"""Conditioning around ``Controller.step``: braking, first-order low-pass filters, the box.
+
+Braking (every watchdog uses it): the command is scaled toward zero by one common factor per
+tick, as fast as the acceleration limits allow::
+
+    s = max(0, 1 - min_j(a_max_j dt / |qdot_j|)),    qdot <- s qdot
+
+so every joint changes by at most ``a_max_j dt`` (the joint that limits the deceleration by
+exactly that), no joint speeds up or changes sign, and all joints reach rest on the same tick:
+the robot slows down along the path it was moving on instead of veering (per-joint braking
+would stop the joints one after the other and bend the path). It takes
+``max_j |qdot_j| / a_max_j`` seconds (rounded up to whole ticks).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["LowPass", "brake_step", "braking_time", "clip_to_box"]
+
+Array = NDArray[np.float64]
+
+
+def brake_step(qdot: Array, a_max: Array, dt: float, out: Array) -> bool:
+    """One braking tick from ``qdot`` into ``out``; whether ``out`` is at rest (all zeros).
+
+    Parameters
+    ----------
+    qdot
+        The previous command (rad/s).
+    a_max
+        Acceleration limits (rad/s^2, > 0).
+    dt
+        Tick period (s).
+    out
+        Where the braked command is written (may be ``qdot`` itself).
+    """
+    speed = np.abs(qdot)
+    moving = speed > 0.0
+    if not moving.any():
+        out[:] = 0.0
+        return True
+    ratio = float(np.min(a_max[moving] * dt / speed[moving]))
+    scale = max(0.0, 1.0 - ratio)
+    np.multiply(qdot, scale, out=out)
+    if scale == 0.0:
+        out[:] = 0.0  # no -0.0
+        return True
+    return False
+
+
+def braking_time(qdot: Array, a_max: Array, dt: float) -> float:
+    """Seconds :func:`brake_step` needs from ``qdot`` to rest (whole ticks)."""
+    t = float(np.max(np.abs(qdot) / a_max)) if qdot.size else 0.0
+    return math.ceil(t / dt - 1e-9) * dt
+
+
+def clip_to_box(x: Array, lower: Array, upper: Array) -> None:
+    """Clip ``x`` in place to ``[lower, upper]``."""
+    np.maximum(x, lower, out=x)
+    np.minimum(x, upper, out=x)
+
+
+class LowPass:
+    """First-order low-pass filter ``y_k = y_{k-1} + alpha (x_k - y_{k-1})``.
+
+    ``alpha = 1 - exp(-2 pi f_c dt)`` (the exact discretisation of ``1 / (1 + s / (2 pi f_c))``
+    at a fixed period ``dt``), so the output is a convex combination of the input and the
+    previous output: it never leaves a box that contains both.
+
+    Parameters
+    ----------
+    cutoff
+        Cut-off frequency ``f_c`` (Hz, > 0).
+    dt
+        Filter period (s, > 0).
+    size
+        Length of the filtered vector.
+    """
+
+    def __init__(self, cutoff: float, dt: float, size: int) -> None:
+        if not (cutoff > 0 and math.isfinite(cutoff)):
+            raise ValueError(f"cut-off must be a finite frequency > 0 Hz, got {cutoff!r}")
+        self.cutoff = cutoff
+        self.alpha = 1.0 - math.exp(-2.0 * math.pi * cutoff * dt)
+        self.state = np.zeros(size)
+
+    def reset(self, value: Array | float = 0.0) -> None:
+        """Restart from ``value`` (default: zero)."""
+        self.state[:] = value
+
+    def update(self, x: Array) -> Array:
+        """Filter one sample; returns the filter's state (do not keep the reference)."""
+        y = self.state
+        y += self.alpha * (x - y)
+        return y

@@ -1,0 +1,134 @@
+"""Per-tick CSV log of a live run, in ``shellguide run``'s time-series format.
+
+The columns of ``timeseries_<method>.csv`` (docs/scenarios.md) come first, with the same names
+and meanings, for every shell of the robot: ``t, q_*, qdot_*, psi_deg, link_speed,
+[psi_deg_<shell>...], deflection_<shell>, rotation_<shell>, spring_force_<shell>,
+clamps_<shell>, ..., n_active_limits, fallback, solve_time``. A live run has no known hand
+motion, so ``psi_deg`` and ``link_speed`` are NaN, and no spring stiffness, so
+``spring_force_*`` is NaN; ``clamps_<shell>`` is 1 when the controller clamped the reading to the
+shell's range. The live columns follow (``qdot_measured_*``, ``state_seq``, ``state_age``,
+``lateness``, ``compute_time``, ``braking``, ``flags``, ``singularity_scale_<shell>``), and the
+two text columns stay last: ``solver`` (``brake:<reason>`` on braking ticks) and
+``active_limits``.
+
+Rows are written with one ``write`` system call per flush, whole rows only, every
+``flush_interval`` seconds: a killed process leaves a file that parses up to its last flush.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+from shellguide.robot import Robot
+
+__all__ = ["TickLog", "header"]
+
+
+def header(robot: Robot) -> list[str]:
+    """The column names for ``robot``."""
+    joints = robot.joint_names
+    shells = list(robot.shells)
+    cols = ["t", *(f"q_{j}" for j in joints), *(f"qdot_{j}" for j in joints)]
+    cols += ["psi_deg", "link_speed"]
+    if len(shells) > 1:
+        cols += [f"psi_deg_{s}" for s in shells]
+    for s in shells:
+        cols += [f"deflection_{s}", f"rotation_{s}", f"spring_force_{s}", f"clamps_{s}"]
+    cols += ["n_active_limits", "fallback", "solve_time"]
+    cols += [f"qdot_measured_{j}" for j in joints]
+    cols += ["state_seq", "state_age", "lateness", "compute_time", "braking", "flags"]
+    cols += [f"singularity_scale_{s}" for s in shells]
+    return [*cols, "solver", "active_limits"]
+
+
+class TickLog:
+    """Appends one row per tick; whole rows reach the file every ``flush_interval`` s.
+
+    Parameters
+    ----------
+    path
+        The CSV file (created or truncated).
+    robot
+        The robot (column names).
+    flush_interval
+        Seconds between writes.
+    """
+
+    def __init__(self, path: str | Path, robot: Robot, flush_interval: float) -> None:
+        self.path = Path(path)
+        self.columns = header(robot)
+        self.n_numeric = len(self.columns) - 2
+        self._fmt = ",".join(["%.9g"] * self.n_numeric) + ",%s,%s\n"
+        self._shells = [
+            (name, s.translation_index.tolist(), s.rotation_index.tolist())
+            for name, s in robot.shells.items()
+        ]
+        self._multi = len(self._shells) > 1
+        self._nan_psi = (math.nan,) * (len(self._shells) if self._multi else 0)
+        self.flush_interval = flush_interval
+        self._fd: int | None = os.open(
+            self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666
+        )
+        self._pending: list[str] = [",".join(self.columns) + "\n"]
+        self._last_flush = -math.inf
+        self.rows = 0
+        self.flush(0.0)
+
+    def row(
+        self,
+        t: float,
+        q: tuple[float, ...] | list[float],
+        qdot: list[float],
+        readings: dict[str, tuple[float, ...] | None],
+        clamped: set[str],
+        n_active: int,
+        fallback: bool,
+        solve_time: float,
+        qdot_measured: tuple[float, ...] | list[float],
+        live: tuple[float, float, float, float, int, int],
+        scales: list[float],
+        solver: str,
+        active_limits: str,
+    ) -> None:
+        """Queue one tick's row (formatted now; written at the next flush)."""
+        values: list[float] = [t, *q, *qdot, math.nan, math.nan, *self._nan_psi]
+        for name, ti, ri in self._shells:
+            r = readings.get(name)
+            if r is None:
+                values += [math.nan, math.nan, math.nan, 0.0]
+                continue
+            lin = math.hypot(*[r[i] for i in ti]) if ti else 0.0
+            rot = r[ri[0]] if ri else 0.0
+            values += [lin, rot, math.nan, 1.0 if name in clamped else 0.0]
+        values += [n_active, 1.0 if fallback else 0.0, solve_time, *qdot_measured, *live, *scales]
+        self._pending.append(self._fmt % (*values, solver, active_limits))
+        self.rows += 1
+
+    def maybe_flush(self, now: float) -> None:
+        """Write the queued rows if ``flush_interval`` has passed."""
+        if now - self._last_flush >= self.flush_interval:
+            self.flush(now)
+
+    def flush(self, now: float) -> None:
+        """Write every queued row in one system call."""
+        if self._fd is None:
+            return
+        if self._pending:
+            data = "".join(self._pending).encode()
+            self._pending.clear()
+            view = memoryview(data)
+            while view:
+                n = os.write(self._fd, view)
+                view = view[n:]
+        self._last_flush = now
+
+    def close(self) -> None:
+        """Write what is queued and close the file (safe to call twice)."""
+        if self._fd is None:
+            return
+        self.flush(math.inf)
+        os.fsync(self._fd)
+        os.close(self._fd)
+        self._fd = None

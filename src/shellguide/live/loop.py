@@ -1,0 +1,341 @@
+"""The fixed-rate live loop: read the driver, run ``Controller.step``, send the command.
+
+Each tick ``k`` is scheduled at ``t0 + k / rate``. It polls the driver for the newest fresh
+state, decides whether it may drive (watchdogs, in this order: stop requested, state timeout,
+halt requested by the robot, every reading stale), conditions the readings (low-pass filter,
+singularity scaling), runs the controller, conditions the command (low-pass filter, clipped to
+the controller's box of this tick), and sends it; a command not ready by the deadline is
+replaced by a braking step (``overrun: brake``). Every braking step comes from
+:func:`~shellguide.live.conditioning.brake_step`, and the controller is told the command that
+was really sent, so its acceleration limits stay relative to what the robot got.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import sys
+import time
+from dataclasses import replace
+from typing import Any, TextIO
+
+import numpy as np
+
+from shellguide.controller import Controller, ControllerConfig
+from shellguide.live import protocol as P
+from shellguide.live.conditioning import LowPass, brake_step, clip_to_box
+from shellguide.live.config import LiveSettings
+from shellguide.live.csvlog import TickLog
+from shellguide.live.driver import Array, Driver, RobotState
+from shellguide.live.signals import StopRequest
+from shellguide.live.singularity import SingularityScaler
+from shellguide.live.stats import TickStats
+from shellguide.live.timing import reduce_timer_slack, wait_until
+from shellguide.robot import Robot
+
+__all__ = ["BRAKE_FLAGS", "LiveLoop"]
+
+#: COMMAND flag of each braking reason.
+BRAKE_FLAGS = {
+    "shutdown": P.FLAG_SHUTDOWN,
+    "state_timeout": P.FLAG_STATE_TIMEOUT,
+    "halt": P.FLAG_HALT,
+    "reading_timeout": P.FLAG_STATE_TIMEOUT,
+    "overrun": P.FLAG_OVERRUN,
+}
+
+
+class LiveLoop:
+    """One live run.
+
+    Parameters
+    ----------
+    robot
+        The robot.
+    settings
+        Loop, watchdog and conditioning settings.
+    config
+        Controller configuration (its ``input_timeout`` is replaced by
+        ``settings.reading_timeout``).
+    driver
+        An opened driver.
+    log
+        Optional per-tick CSV log.
+    out
+        Where status lines and watchdog events are written.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        settings: LiveSettings,
+        config: ControllerConfig,
+        driver: Driver,
+        log: TickLog | None = None,
+        out: TextIO | None = None,
+    ) -> None:
+        self.robot = robot
+        self.settings = settings
+        self.ctrl = Controller(robot, config=replace(config, input_timeout=settings.reading_timeout))
+        self.driver = driver
+        self.log = log
+        self.out = out if out is not None else sys.stderr
+        self.period = settings.period
+        self.deadline = settings.deadline_s
+        self.a_max = np.asarray(robot.acceleration_limit, dtype=np.float64)
+        self.shells = list(robot.shells)
+        nv = robot.nv
+        self.cmd: Array = np.zeros(nv)
+        self.sent: Array = np.zeros(nv)
+        self.stats = TickStats()
+        self.events: dict[str, int] = {}
+        self.max_step_ratio = 0.0  # max_j |dqdot_j| / (a_max_j dt) over the run: <= 1
+        self.reading_filters = (
+            None
+            if settings.reading_cutoff is None
+            else {
+                n: LowPass(settings.reading_cutoff, self.period, s.n_dofs)
+                for n, s in robot.shells.items()
+            }
+        )
+        self.command_filter = (
+            None
+            if settings.command_cutoff is None
+            else LowPass(settings.command_cutoff, self.period, nv)
+        )
+        self.scaler = (
+            SingularityScaler(
+                robot,
+                settings.singularity_lower,
+                settings.singularity_hard,
+                settings.singularity_approach_only,
+            )
+            if settings.singularity == "scale"
+            else None
+        )
+        self.last: RobotState | None = None
+        self.reason: str | None = "state_timeout"  # nothing received yet
+        self.end_reason = "duration"
+
+    # ------------------------------------------------------------------ the loop
+    def run(self, duration: float | None, stop: StopRequest) -> dict[str, Any]:
+        """Run until ``duration`` (s, None: until stopped), brake to rest, send the final zero.
+
+        Returns the closing summary.
+        """
+        slack = reduce_timer_slack()
+        gc.collect()
+        gc.freeze()
+        gc_was_enabled = gc.isenabled()
+        gc.disable()  # no collector pause inside a tick; gen-0 runs after status lines
+        period, spin = self.period, self.settings.spin
+        status_every = self.settings.status_interval
+        t0 = time.perf_counter()
+        next_status = t0 + status_every if status_every > 0 else math.inf
+        k = 0
+        stopping = False
+        try:
+            while True:
+                t_sched = t0 + k * period
+                wait_until(t_sched, spin)
+                if not stopping and (
+                    stop.requested or (duration is not None and t_sched - t0 >= duration)
+                ):
+                    stopping = True
+                    self.end_reason = stop.signal or "duration"
+                    if stop.signal is not None:
+                        print(f"live: {stop.signal}: braking to rest", file=self.out, flush=True)
+                at_rest = self._tick(t_sched, t0, stopping, stop.forced)
+                if stopping and at_rest:
+                    break
+                now = time.perf_counter()
+                if now >= next_status:
+                    print(f"live: {self.stats.status(now - t0)}", file=self.out, flush=True)
+                    next_status = now + status_every
+                    gc.collect(0)
+                k += 1
+                behind = time.perf_counter() - (t0 + k * period)
+                if behind >= period:  # woke too late for whole periods: skip, never catch up
+                    skip = int(behind // period)
+                    k += skip
+                    self.stats.skipped += skip
+            self._final(time.perf_counter())
+        finally:
+            if gc_was_enabled:
+                gc.enable()
+            gc.unfreeze()
+        return self.summary(time.perf_counter() - t0, slack)
+
+    def _tick(self, t_sched: float, t0: float, stopping: bool, forced: bool) -> bool:
+        """One tick; whether the command sent is at rest (all zeros)."""
+        now = time.perf_counter()
+        lateness = now - t_sched
+        state = self.driver.poll(now)
+        if state is not None:
+            self.last = state
+        last = self.last
+        reason = self._watchdog(now, last, stopping)
+        readings: dict[str, tuple[float, ...] | None] = {}
+        scales = [1.0] * len(self.shells)
+        result = None
+        if reason is None:
+            assert last is not None
+            stamps = self._readings(now, last, readings)
+            timeout = self.settings.reading_timeout
+            if all(
+                now - stamps[n] > timeout or not all(map(math.isfinite, readings[n] or ()))
+                for n in self.shells
+            ):
+                reason = "reading_timeout"
+            else:
+                if self.scaler is not None:
+                    readings = self.scaler.scale(last.q, readings)
+                    scales = [self.scaler.factors[n] for n in self.shells]
+                result = self.ctrl.step(last.q, readings, self.period, now=now, stamps=stamps)
+                candidate = result.qdot
+                synced = True
+                if self.command_filter is not None:
+                    candidate = self.command_filter.update(candidate).copy()
+                    lower, upper = _box(self.ctrl)
+                    clip_to_box(candidate, lower, upper)
+                    synced = False
+                late = time.perf_counter() - t_sched > self.deadline
+                if late and self.settings.overrun == "brake":
+                    reason = "overrun"
+                    self.stats.overrun_brakes += 1
+                else:
+                    self._set_command(candidate, synced)
+        if reason is not None:
+            if forced:
+                self.cmd[:] = 0.0
+            else:
+                brake_step(self.cmd, self.a_max, self.period, self.cmd)
+            self.ctrl.reset(self.cmd)
+            if self.command_filter is not None:
+                self.command_filter.reset(self.cmd)
+            self.stats.braking_ticks += 1
+        flags = 0 if reason is None else P.FLAG_BRAKING | BRAKE_FLAGS[reason]
+        self._event(reason)
+        ack = 0 if last is None else last.seq
+        if not forced:
+            step = np.max(np.abs(self.cmd - self.sent) / (self.a_max * self.period))
+            self.max_step_ratio = max(self.max_step_ratio, float(step))
+        self.sent[:] = self.cmd
+        self.driver.send(self.cmd, flags, ack, now)
+        t_sent = time.perf_counter()
+        self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
+        if self.log is not None:
+            self._log(now, now - t0, last, readings, result, reason, flags, lateness, t_sent - now, scales)
+            self.log.maybe_flush(t_sent)
+        return not self.cmd.any()
+
+    # ------------------------------------------------------------------ pieces
+    def _watchdog(self, now: float, last: RobotState | None, stopping: bool) -> str | None:
+        if stopping:
+            return "shutdown"
+        if last is None or now - last.received > self.settings.state_timeout:
+            return "state_timeout"
+        if last.halt:
+            return "halt"
+        return None
+
+    def _readings(
+        self, now: float, last: RobotState, out: dict[str, tuple[float, ...] | None]
+    ) -> dict[str, float]:
+        """Fill ``out`` with the (filtered) readings; the stamps on the loop's clock."""
+        stamps: dict[str, float] = {}
+        filters = self.reading_filters
+        timeout = self.settings.reading_timeout
+        since = now - last.received
+        for name in self.shells:
+            stamp = now - (since + last.reading_age[name])
+            stamps[name] = stamp if math.isfinite(stamp) else -math.inf
+            reading = last.readings[name]
+            if filters is not None:
+                fresh = now - stamps[name] <= timeout and all(map(math.isfinite, reading))
+                if fresh:
+                    reading = tuple(filters[name].update(np.asarray(reading)).tolist())
+                else:
+                    filters[name].reset()
+            out[name] = reading
+        return stamps
+
+    def _set_command(self, candidate: Array, synced: bool) -> None:
+        self.cmd[:] = candidate
+        if not synced:
+            self.ctrl.reset(self.cmd)
+
+    def _event(self, reason: str | None) -> None:
+        if reason == self.reason:
+            return
+        if reason is None:
+            print("live: fresh input: driving", file=self.out, flush=True)
+            if self.reading_filters is not None and self.reason != "overrun":
+                for f in self.reading_filters.values():
+                    f.reset()
+        elif reason != "shutdown":
+            print(f"live: {reason}: braking", file=self.out, flush=True)
+        if reason is not None:
+            self.events[reason] = self.events.get(reason, 0) + 1
+        self.reason = reason
+
+    def _final(self, now: float) -> None:
+        """The last command: zero, FINAL; then the log is flushed."""
+        self.cmd[:] = 0.0
+        ack = 0 if self.last is None else self.last.seq
+        self.driver.send(self.cmd, P.FLAG_FINAL | P.FLAG_SHUTDOWN | P.FLAG_BRAKING, ack, now)
+        if self.log is not None:
+            self.log.flush(now)
+
+    def _log(
+        self,
+        t0_now: float,
+        t: float,
+        last: RobotState | None,
+        readings: dict[str, tuple[float, ...] | None],
+        result: Any,
+        reason: str | None,
+        flags: int,
+        lateness: float,
+        compute: float,
+        scales: list[float],
+    ) -> None:
+        assert self.log is not None
+        nq, nv = self.robot.nq, self.robot.nv
+        q = last.q.tolist() if last is not None else [math.nan] * nq
+        measured = last.qdot.tolist() if last is not None else [math.nan] * nv
+        seq = float(last.seq) if last is not None else math.nan
+        age = math.nan if last is None else t0_now - last.received
+        clamped: set[str] = set()
+        n_active, fallback, solve_time, solver, active = 0, False, 0.0, "", ""
+        if result is not None and reason is None:
+            info = result.info
+            clamped = {f.split(":", 1)[1] for f in info.flags if f.startswith("reading_clamped")}
+            n_active, fallback, solve_time = len(info.active_limits), info.fallback, info.solve_time
+            solver, active = info.solver, ";".join(info.active_limits)
+        elif reason is not None:
+            solver = f"brake:{reason}"
+        live = (seq, age, lateness, compute, 1 if reason else 0, flags)
+        self.log.row(
+            t, q, self.cmd.tolist(), readings, clamped, n_active, fallback, solve_time,
+            measured, live, scales, solver, active,
+        )  # fmt: skip
+
+    def summary(self, elapsed: float, slack: bool) -> dict[str, Any]:
+        """The closing summary (also printed by the command)."""
+        return {
+            "driver": self.driver.describe(),
+            "rate_hz": self.settings.rate,
+            "elapsed_s": elapsed,
+            "end": self.end_reason,
+            "timer_slack_1ns": slack,
+            **self.stats.summary(),
+            "watchdog_events": dict(self.events),
+            "max_command_step_ratio": self.max_step_ratio,
+            "driver_counters": dict(self.driver.counters),
+        }
+
+
+def _box(ctrl: Controller) -> tuple[Array, Array]:
+    """The controller's velocity box of its last tick (acceleration, velocity, position)."""
+    return ctrl.limits.lower, ctrl.limits.upper

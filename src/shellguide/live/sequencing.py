@@ -1,0 +1,69 @@
+"""Which decoded STATE messages the loop may act on: sessions and sequence numbers.
+
+Rules (docs/live.md, "Sequence numbers and resynchronisation"):
+
+* within the current session a message is accepted only if its ``seq`` is greater than the
+  last accepted one (a gap counts the missing messages as ``lost``); an equal ``seq`` is a
+  ``duplicate``, a smaller one ``out_of_order``, both dropped;
+* a smaller ``seq`` of the current session is accepted again (a *resync*: the sender was
+  restarted with the same session id) once nothing was accepted for ``resync_after`` seconds
+  (the state timeout: by then the loop has braked);
+* a message of a new session is accepted at once (a resync: the sender restarted and drew a
+  new session id); the previous session is retired, and messages of a retired session are
+  dropped as ``stale_session`` (late datagrams of the old process never take over again).
+"""
+
+from __future__ import annotations
+
+from collections import Counter, deque
+
+__all__ = ["SequenceGate"]
+
+#: How many retired sessions are remembered.
+RETIRED_SESSIONS = 16
+
+
+class SequenceGate:
+    """Decides, message by message, whether a STATE is fresh.
+
+    Parameters
+    ----------
+    resync_after
+        Seconds without an accepted message after which a smaller ``seq`` of the current
+        session is accepted as a restart.
+    counters
+        Where drops and resyncs are counted (shared with the decoder's counters).
+    """
+
+    def __init__(self, resync_after: float, counters: Counter[str]) -> None:
+        self.resync_after = resync_after
+        self.counters = counters
+        self.session: int | None = None
+        self.last_seq = -1
+        self.last_accept = float("-inf")
+        self._retired: deque[int] = deque(maxlen=RETIRED_SESSIONS)
+
+    def accept(self, session: int, seq: int, now: float) -> bool:
+        """Whether the message ``(session, seq)`` received at ``now`` (s) is acted on."""
+        c = self.counters
+        if session == self.session:
+            if seq > self.last_seq:
+                if seq > self.last_seq + 1:
+                    c["lost"] += seq - self.last_seq - 1
+            elif now - self.last_accept > self.resync_after:
+                c["resyncs"] += 1
+            else:
+                c["duplicate" if seq == self.last_seq else "out_of_order"] += 1
+                return False
+        elif session in self._retired:
+            c["stale_session"] += 1
+            return False
+        else:
+            if self.session is not None:
+                self._retired.append(self.session)
+                c["resyncs"] += 1
+            self.session = session
+        self.last_seq = seq
+        self.last_accept = now
+        c["accepted"] += 1
+        return True

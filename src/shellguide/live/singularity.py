@@ -1,0 +1,135 @@
+"""Singularity-proximity scaling of the shell readings (MoveIt Servo's scheme).
+
+For each pushed shell, ``kappa`` is the condition number of its task Jacobian
+``W_i = S_i J_i R_i`` (eq. 23: the shell's DOF rows, its reacting joints' columns). The shell's
+reading is multiplied by::
+
+    s(kappa) = 1                                            kappa <= lower
+             = 1 - (kappa - lower) / (hard - lower)          lower < kappa < hard
+             = 0                                            kappa >= hard
+
+which scales its demanded link twist ``t = gain * reading`` by the same factor before the
+controller sees it, so the controller's hard limits still hold exactly (MoveIt Servo scales the
+Cartesian command before its inverse kinematics in the same way).
+
+With ``approach_only`` (MoveIt Servo's default behaviour) the factor applies in proportion to
+how much the push moves toward the singularity: the joint motion the push asks for,
+``d = W_i^+ t`` (eq. 21's pseudo-inverse), is probed by central differences of ``kappa`` over
+``+-h d/|d|``; with the slope ``D`` (1/rad) the factor becomes ``1 - w (1 - s)``,
+``w = clip(D / (hard - lower), 0, 1)``. A push away from the singularity (``D <= 0``) is not
+slowed, so a person can always lead the robot out. ``w`` is invariant to the sign ambiguity
+of the SVD and continuous in the reading.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from shellguide.kinematics import ShellKinematics, selected_reduced_jacobian
+from shellguide.robot import Robot
+
+__all__ = ["SingularityScaler", "scale_factor"]
+
+Array = NDArray[np.float64]
+
+#: Step of the central difference (rad).
+PROBE_STEP = 1e-3
+
+
+def scale_factor(kappa: float, lower: float, hard: float) -> float:
+    """MoveIt Servo's linear factor between the two thresholds (``kappa`` may be inf)."""
+    if kappa <= lower:
+        return 1.0
+    if not kappa < hard:
+        return 0.0
+    return 1.0 - (kappa - lower) / (hard - lower)
+
+
+class SingularityScaler:
+    """Scales each pushed shell's reading by its singularity factor.
+
+    Parameters
+    ----------
+    robot
+        The robot.
+    lower, hard
+        The two condition-number thresholds.
+    approach_only
+        Scale only in proportion to the push's approach to the singularity.
+    """
+
+    def __init__(self, robot: Robot, lower: float, hard: float, approach_only: bool) -> None:
+        self.robot = robot
+        self.lower, self.hard = lower, hard
+        self.approach_only = approach_only
+        self._kin = ShellKinematics(robot)
+        self._probe = ShellKinematics(robot)
+        self._gains: dict[str, Array] = {}
+        for name, shell in robot.shells.items():
+            self._gains[name] = np.array(
+                [
+                    shell.gain_rotation if d.startswith("r") else shell.gain_translation
+                    for d in shell.dofs
+                ]
+            )
+        #: Last factor and condition number per shell (1.0 / nan when not evaluated).
+        self.factors: dict[str, float] = dict.fromkeys(robot.shells, 1.0)
+        self.kappa: dict[str, float] = dict.fromkeys(robot.shells, math.nan)
+
+    def scale(
+        self, q: Array, readings: Mapping[str, tuple[float, ...] | None]
+    ) -> dict[str, tuple[float, ...] | None]:
+        """The readings with each shell's factor applied (``None`` and zero left alone)."""
+        self._kin.update(q)
+        out: dict[str, tuple[float, ...] | None] = {}
+        for name, reading in readings.items():
+            self.factors[name] = 1.0
+            if reading is None or not any(reading) or not all(map(math.isfinite, reading)):
+                out[name] = reading
+                continue
+            shell = self.robot.shells[name]
+            W = selected_reduced_jacobian(self._kin.jacobians[name], shell)
+            kappa = _condition(W)
+            self.kappa[name] = kappa
+            s = scale_factor(kappa, self.lower, self.hard)
+            if s < 1.0 and self.approach_only:
+                w = self._approach(q, name, W, np.asarray(reading))
+                s = 1.0 - w * (1.0 - s)
+            self.factors[name] = s
+            out[name] = reading if s == 1.0 else tuple(s * r for r in reading)
+        return out
+
+    def _approach(self, q: Array, name: str, W: Array, reading: Array) -> float:
+        """``w`` in [0, 1]: how much the push moves toward the singularity."""
+        shell = self.robot.shells[name]
+        d, *_ = np.linalg.lstsq(W, self._gains[name] * reading, rcond=None)
+        norm = float(np.linalg.norm(d))
+        if not (norm > 0.0 and math.isfinite(norm)):
+            return 1.0  # no usable direction: scale (the conservative choice)
+        v = np.zeros(self.robot.nv)
+        v[shell.reacting] = d * (PROBE_STEP / norm)
+        k_plus = self._kappa_at(pin.integrate(self.robot.model, q, v), name)
+        k_minus = self._kappa_at(pin.integrate(self.robot.model, q, -v), name)
+        slope = (k_plus - k_minus) / (2.0 * PROBE_STEP)
+        if math.isnan(slope):
+            return 1.0
+        return min(1.0, max(0.0, slope / (self.hard - self.lower)))
+
+    def _kappa_at(self, q: Array, name: str) -> float:
+        self._probe.update(np.asarray(q))
+        shell = self.robot.shells[name]
+        return _condition(selected_reduced_jacobian(self._probe.jacobians[name], shell))
+
+
+def _condition(W: Array) -> float:
+    """``sigma_max / sigma_min`` (inf when rank deficient)."""
+    sv = np.linalg.svd(W, compute_uv=False)
+    if sv.size == 0 or not np.all(np.isfinite(sv)):
+        return math.inf
+    smin = float(sv[-1]) if W.shape[0] <= W.shape[1] else float(sv[min(W.shape) - 1])
+    return math.inf if smin <= 0.0 else float(sv[0]) / smin

@@ -1,0 +1,173 @@
+"""``udp://HOST:PORT``: the loop listens for STATE datagrams and answers with COMMANDs.
+
+The robot side is the client: it sends a STATE whenever it has one (typically at its own
+control rate) from a socket of its choice; the loop sends each COMMAND to the address the last
+accepted STATE came from. Port 0 picks a free port (printed at start).
+"""
+
+from __future__ import annotations
+
+import math
+import socket
+from collections import Counter
+from urllib.parse import urlsplit
+
+import numpy as np
+
+from shellguide.live.driver import Array, Driver, RobotState
+from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout
+from shellguide.live.sequencing import SequenceGate
+
+__all__ = ["UdpDriver", "parse_udp_uri"]
+
+#: Datagrams read per poll at most (a flood cannot make one tick arbitrarily long).
+MAX_READS_PER_POLL = 256
+
+
+def parse_udp_uri(uri: str) -> tuple[str, int]:
+    """``udp://HOST:PORT`` to ``(host, port)``; ``ValueError`` saying what is valid."""
+    parts = urlsplit(uri)
+    try:
+        port = parts.port
+    except ValueError:
+        port = None
+    if parts.scheme != "udp" or not parts.hostname or port is None or parts.path not in ("", "/"):
+        raise ValueError(f"{uri!r} is not udp://HOST:PORT (e.g. udp://127.0.0.1:47000)")
+    return parts.hostname, port
+
+
+class UdpDriver(Driver):
+    """The UDP protocol driver (docs/live.md).
+
+    Parameters
+    ----------
+    host, port
+        Address to listen on.
+    layout
+        The robot's message layout.
+    shells
+        Shell names in the robot file's order (the readings' order in a STATE).
+    resync_after
+        See :class:`~shellguide.live.sequencing.SequenceGate`.
+    session
+        This side's session id (sent in every COMMAND).
+    """
+
+    def __init__(
+        self,
+        host: str,
+        port: int,
+        layout: Layout,
+        shells: tuple[str, ...],
+        resync_after: float,
+        session: int = 0,
+    ) -> None:
+        self.host, self.port = host, port
+        self.layout = layout
+        self.counters: Counter[str] = Counter()
+        self.gate = SequenceGate(resync_after, self.counters)
+        self.session = session
+        self._slices: list[tuple[str, int, int, int]] = []
+        start = 0
+        for i, (name, n) in enumerate(zip(shells, layout.shell_dofs, strict=True)):
+            self._slices.append((name, start, start + n, i))
+            start += n
+        self._sock: socket.socket | None = None
+        self._buf = bytearray(65536)
+        self._peer: tuple[str, int] | None = None
+        self._seq = 0
+
+    @property
+    def address(self) -> tuple[str, int]:
+        """The bound ``(host, port)``."""
+        if self._sock is None:
+            return self.host, self.port
+        host, port = self._sock.getsockname()[:2]
+        return str(host), int(port)
+
+    def open(self) -> None:
+        """Bind the socket (non-blocking)."""
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+            sock.bind((self.host, self.port))
+        except OSError as exc:
+            sock.close()
+            raise OSError(f"cannot listen on udp://{self.host}:{self.port}: {exc}") from exc
+        sock.setblocking(False)
+        self._sock = sock
+
+    def describe(self) -> str:
+        host, port = self.address
+        return f"udp://{host}:{port}"
+
+    def poll(self, now: float) -> RobotState | None:
+        """Drain pending datagrams (at most :data:`MAX_READS_PER_POLL`); the newest fresh one."""
+        sock = self._sock
+        if sock is None:
+            return None
+        c = self.counters
+        buf = self._buf
+        best = None
+        best_peer = None
+        layout = self.layout
+        for _ in range(MAX_READS_PER_POLL):
+            try:
+                n, peer = sock.recvfrom_into(buf)
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError:  # e.g. ICMP port unreachable reported on Linux: not a message
+                c["socket_error"] += 1
+                continue
+            c["received"] += 1
+            if n > MAX_DATAGRAM:
+                c["oversized"] += 1
+                continue
+            try:
+                state = layout.decode_state(bytes(buf[:n]))
+            except DecodeError as exc:
+                c[exc.kind] += 1
+                continue
+            if not self.gate.accept(state.session, state.seq, now):
+                continue
+            if best is not None:
+                c["superseded"] += 1
+            best, best_peer = state, peer
+        if best is None:
+            return None
+        self._peer = best_peer
+        readings = {}
+        ages = {}
+        for name, a, b, i in self._slices:
+            readings[name] = best.readings[a:b]
+            age = best.stamp - best.reading_stamps[i]
+            ages[name] = age if math.isfinite(age) else math.inf
+        return RobotState(
+            best.seq,
+            best.session,
+            now,
+            np.array(best.q),
+            np.array(best.qdot),
+            readings,
+            ages,
+            best.halt,
+        )
+
+    def send(self, qdot: Array, flags: int, ack_seq: int, now: float) -> bool:
+        """Send one COMMAND to the last peer; ``False`` if none is known yet."""
+        if self._sock is None or self._peer is None:
+            return False
+        self._seq += 1
+        data = self.layout.encode_command(self.session, self._seq, now, ack_seq, qdot, flags)
+        try:
+            self._sock.sendto(data, self._peer)
+        except OSError:
+            self.counters["send_error"] += 1
+            return False
+        self.counters["sent"] += 1
+        return True
+
+    def close(self) -> None:
+        if self._sock is not None:
+            self._sock.close()
+            self._sock = None
