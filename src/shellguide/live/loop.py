@@ -89,6 +89,7 @@ class LiveLoop:
         self.sent: Array = np.zeros(nv)
         self.stats = TickStats()
         self.events: dict[str, int] = {}
+        self._unreported: dict[str, int] = {}
         self.max_step_ratio = 0.0  # max_j |dqdot_j| / (a_max_j dt) over the run: <= 1
         self.reading_filters = (
             None
@@ -130,11 +131,14 @@ class LiveLoop:
         gc.disable()  # no collector pause inside a tick; gen-0 runs after status lines
         period, spin = self.period, self.settings.spin
         status_every = self.settings.status_interval
-        t0 = time.perf_counter()
-        next_status = t0 + status_every if status_every > 0 else math.inf
-        k = 0
         stopping = False
         try:
+            if not self._wait_for_robot(stop):
+                self.end_reason = stop.signal or "stopped"
+                return self.summary(0.0, slack)
+            t0 = time.perf_counter()
+            next_status = t0 + status_every if status_every > 0 else math.inf
+            k = 0
             while True:
                 t_sched = t0 + k * period
                 wait_until(t_sched, spin)
@@ -151,6 +155,7 @@ class LiveLoop:
                 now = time.perf_counter()
                 if now >= next_status:
                     print(f"live: {self.stats.status(now - t0)}", file=self.out, flush=True)
+                    self._report_events()
                     next_status = now + status_every
                     gc.collect(0)
                 k += 1
@@ -160,11 +165,24 @@ class LiveLoop:
                     k += skip
                     self.stats.skipped += skip
             self._final(time.perf_counter())
+            self._report_events()
         finally:
             if gc_was_enabled:
                 gc.enable()
             gc.unfreeze()
         return self.summary(time.perf_counter() - t0, slack)
+
+    def _wait_for_robot(self, stop: StopRequest) -> bool:
+        """Poll every period until a first fresh state arrives (the run's clock starts
+        then); ``False`` if a stop was requested first."""
+        print(f"live: waiting for the robot on {self.driver.describe()}", file=self.out, flush=True)
+        while not stop.requested:
+            state = self.driver.poll(time.perf_counter())
+            if state is not None:
+                self.last = state
+                return True
+            time.sleep(self.period)
+        return False
 
     def _tick(self, t_sched: float, t0: float, stopping: bool, forced: bool) -> bool:
         """One tick; whether the command sent is at rest (all zeros)."""
@@ -266,18 +284,28 @@ class LiveLoop:
             self.ctrl.reset(self.cmd)
 
     def _event(self, reason: str | None) -> None:
+        """Count watchdog transitions; the first of each kind is printed at once."""
         if reason == self.reason:
             return
         if reason is None:
-            print("live: fresh input: driving", file=self.out, flush=True)
             if self.reading_filters is not None and self.reason != "overrun":
                 for f in self.reading_filters.values():
-                    f.reset()
-        elif reason != "shutdown":
-            print(f"live: {reason}: braking", file=self.out, flush=True)
-        if reason is not None:
-            self.events[reason] = self.events.get(reason, 0) + 1
+                    f.reset()  # resume from zero: the filtered reading ramps up
+        else:
+            count = self.events.get(reason, 0) + 1
+            self.events[reason] = count
+            if count == 1 and reason != "shutdown":
+                print(f"live: {reason}: braking (resumes on fresh input)", file=self.out)
+            else:
+                self._unreported[reason] = self._unreported.get(reason, 0) + 1
         self.reason = reason
+
+    def _report_events(self) -> None:
+        pending = {k: v for k, v in self._unreported.items() if k != "shutdown"}
+        if pending:
+            text = ", ".join(f"{k} x{v}" for k, v in sorted(pending.items()))
+            print(f"live: braking events since the last status line: {text}", file=self.out)
+        self._unreported.clear()
 
     def _final(self, now: float) -> None:
         """The last command: zero, FINAL; then the log is flushed."""

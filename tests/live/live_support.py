@@ -1,0 +1,91 @@
+"""Helpers of the live tests: start ``shellguide live`` and scripted robots as processes."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+ROBOT = ROOT / "configs" / "robot_5dof.yaml"
+CLIENT = Path(__file__).resolve().parent / "robot_client.py"
+#: Test settings: a low rate (the properties do not depend on it), no status lines, no spin.
+RATE = 200.0
+TIMEOUT = 0.05
+
+
+def write_config(path: Path, **live: Any) -> Path:
+    """A live configuration file with the test defaults, ``live`` overriding them."""
+    settings = {
+        "rate": RATE,
+        "state_timeout": TIMEOUT,
+        "reading_timeout": TIMEOUT,
+        "status_interval": 0,
+        "spin": 0,
+        "log_flush": 0.05,
+        **live,
+    }
+    lines = ["live:"] + [f"  {k}: {v}" for k, v in settings.items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def start_live(tmp: Path, *extra: str, **live: Any) -> tuple[subprocess.Popen[str], int]:
+    """``shellguide live`` on udp://127.0.0.1:0; the process and the port it listens on."""
+    cfg = write_config(tmp / "live.yaml", **live)
+    cmd = [
+        sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
+        "--driver", "udp://127.0.0.1:0", "--config", str(cfg),
+        "--log", str(tmp / "live.csv"), "--summary", str(tmp / "summary.json"), *extra,
+    ]  # fmt: skip
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        if "waiting for the robot on udp://" in line:
+            return proc, int(line.rsplit(":", 1)[1])
+    raise AssertionError(f"live did not start: {proc.communicate()}")
+
+
+def run_client(tmp: Path, mode: str, port: int, name: str, *args: str) -> subprocess.Popen[str]:
+    """Start the scripted robot; its result goes to ``tmp/name.json``."""
+    cmd = [
+        sys.executable, str(CLIENT), mode, "--port", str(port),
+        "--out", str(tmp / f"{name}.json"), *args,
+    ]  # fmt: skip
+    return subprocess.Popen(cmd, text=True)
+
+
+def client_result(tmp: Path, name: str) -> dict[str, Any]:
+    """The scripted robot's result file."""
+    return json.loads((tmp / f"{name}.json").read_text())  # type: ignore[no-any-return]
+
+
+def finish(proc: subprocess.Popen[str], timeout: float = 20.0) -> tuple[int, str, str]:
+    """Wait for a process; its exit status, stdout and the rest of its stderr."""
+    out, err = proc.communicate(timeout=timeout)
+    return proc.returncode, out, err
+
+
+def read_log(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    """The CSV log's header and rows (every row must have every column)."""
+    text = path.read_text()
+    assert text.endswith("\n"), "the log ends inside a row"
+    rows = list(csv.reader(text.splitlines()))
+    header = rows[0]
+    for r in rows[1:]:
+        assert len(r) == len(header), f"row of {len(r)} fields, header has {len(header)}"
+    return header, [dict(zip(header, r, strict=True)) for r in rows[1:]]
+
+
+def qdot_of(rows: list[dict[str, str]], joints: list[str]) -> np.ndarray:
+    """The commanded joint velocities of the log rows (N x nv)."""
+    return np.array([[float(r[f"qdot_{j}"]) for j in joints] for r in rows])
