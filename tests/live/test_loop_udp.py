@@ -58,12 +58,16 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
     braking = np.array([r["braking"] == "1" for r in rows])
     t = np.array([float(r["t"]) for r in rows])
     assert np.abs(qdot).max() > 0.2, "the push did not move the robot"
-    # The timeout: driving while the state is fresh, braking from the first tick it is not.
+    # The timeout: no state-timeout braking while the state is fresh (a late tick may brake
+    # for its overrun: this machine is shared), braking from the first tick it is stale.
+    timeout_brake = np.array([r["solver"] == "brake:state_timeout" for r in rows])
     first = int(np.argmax(braking & (age > TIMEOUT)))
-    assert not braking[:first].any(), "braked before the state went stale"
+    assert timeout_brake[first] and not timeout_brake[:first].any()
     assert np.all(age[:first] <= TIMEOUT)
-    assert rows[first]["solver"] == "brake:state_timeout"
-    # Braking: along the same direction, to rest within the braking time (whole ticks).
+    # Detected on the first tick after the state went stale (age grows by one tick's time).
+    assert age[first] <= TIMEOUT + (t[first] - t[first - 1]) + 1e-9
+    # Braking: along the same direction, to rest within the braking time (whole ticks; a tick
+    # the scheduler skipped costs wall time, not braking ticks).
     start = qdot[first - 1]
     ticks = math.ceil(float(np.max(np.abs(start) / (A_MAX * DT))) - 1e-9)
     rest = first + int(np.argmax(~np.any(qdot[first:], axis=1)))
@@ -71,9 +75,11 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
     for row in qdot[first:rest]:
         cos = row @ start / (np.linalg.norm(row) * np.linalg.norm(start))
         assert cos > 1 - 1e-9, "braking changed the direction of motion"
-    # In time: rest by the last fresh state + timeout + braking time (+ one tick of scheduling).
+    # In time: at rest by last fresh state + timeout + braking time + the ticks the scheduler
+    # lost (measured: wall time between the logged ticks beyond one period each).
     last_fresh = t[first] - age[first]
-    assert t[rest] <= last_fresh + TIMEOUT + ticks * DT + 2 * DT + 0.02
+    lost = (t[rest] - t[first]) - (rest - first) * DT
+    assert t[rest] <= last_fresh + TIMEOUT + ticks * DT + DT + lost + 1e-9
     assert not np.any(qdot[rest:]), "moved again without fresh input"
     # The robot's view: it received that same braking to zero, then the final zero.
     robot = client_result(tmp_path, "robot")
