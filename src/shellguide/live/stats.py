@@ -46,6 +46,8 @@ class Histogram:
             return math.nan
         rank = math.ceil(p / 100.0 * self.n)
         i = int(np.searchsorted(np.cumsum(self.counts), max(rank, 1)))
+        if i >= BINS - 1:  # the overflow bin: only the maximum is known exactly
+            return self.max
         return min((i + 1) * RESOLUTION, self.max)
 
     def summary(self) -> dict[str, float | None]:

@@ -1,0 +1,97 @@
+"""The version-1 message layout: round trips, and every kind of bad datagram named."""
+
+from __future__ import annotations
+
+import math
+import struct
+import zlib
+
+import pytest
+
+from shellguide.live import protocol as P
+
+LAYOUT = P.Layout(5, 5, (3, 3))
+Q = [0.1, 0.2, 0.3, 0.4, 0.5]
+
+
+def _state(**kw: object) -> bytes:
+    args: dict[str, object] = {
+        "session": 7, "seq": 42, "stamp": 12.5, "q": Q, "qdot": [0.0] * 5,
+        "readings": [0.01, 0.0, 0.02, 0.0, -0.01, 0.0], "reading_stamps": [12.4, 12.5],
+    }  # fmt: skip
+    args.update(kw)
+    return LAYOUT.encode_state(**args)  # type: ignore[arg-type]
+
+
+def _recrc(data: bytes) -> bytes:
+    return data[:-4] + struct.pack("<I", zlib.crc32(data[:-4]))
+
+
+def test_state_round_trip_and_documented_size() -> None:
+    data = _state(flags=P.STATE_HALT)
+    # header 32 + counts 8 + (5 + 5 + 6) doubles + 2 int64 stamps + crc 4
+    assert len(data) == LAYOUT.state_size == 32 + 8 + 16 * 8 + 2 * 8 + 4
+    s = LAYOUT.decode_state(data)
+    assert (s.session, s.seq, s.halt) == (7, 42, True)
+    assert s.q == tuple(Q) and s.readings == (0.01, 0.0, 0.02, 0.0, -0.01, 0.0)
+    assert s.stamp == pytest.approx(12.5) and s.reading_stamps == pytest.approx((12.4, 12.5))
+    assert data[:4] == b"SGLV" and struct.unpack_from("<HH", data, 4) == (1, P.STATE)
+
+
+def test_command_round_trip() -> None:
+    data = LAYOUT.encode_command(3, 9, 1.0, 42, [0.5, -0.5, 0, 0, 1], P.FLAG_BRAKING)
+    assert len(data) == LAYOUT.command_size == 32 + 16 + 5 * 8 + 4
+    c = LAYOUT.decode_command(data)
+    assert (c.session, c.seq, c.ack_seq, c.flags) == (3, 9, 42, P.FLAG_BRAKING)
+    assert c.qdot == (0.5, -0.5, 0.0, 0.0, 1.0)
+
+
+@pytest.mark.parametrize(
+    ("make", "kind"),
+    [
+        (lambda d: d[:20], "short"),
+        (lambda d: d + bytes(P.MAX_DATAGRAM), "oversized"),
+        (lambda d: _recrc(b"ABCD" + d[4:]), "magic"),
+        (lambda d: _recrc(d[:4] + struct.pack("<H", 2) + d[6:]), "version"),
+        (lambda d: _recrc(d[:6] + struct.pack("<H", P.COMMAND) + d[8:]), "type"),
+        (lambda d: d[:50] + bytes([d[50] ^ 1]) + d[51:], "crc"),
+        (lambda d: _recrc(d[:-4] + bytes(8) + d[-4:]), "length"),
+        (lambda d: P.Layout(6, 6, (3, 3)).encode_state(1, 1, 0, [0] * 6, [0] * 6, [0] * 6,
+                                                      [0, 0]), "layout"),
+        (lambda d: _recrc(d[:40] + struct.pack("<d", math.inf) + d[48:]), "nonfinite"),
+    ],
+)
+def test_bad_state_is_named(make, kind: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(P.DecodeError) as err:
+        LAYOUT.decode_state(make(_state()))
+    assert err.value.kind == kind
+
+
+def test_other_counts_are_a_layout_error() -> None:
+    three_shells = P.Layout(5, 5, (3, 3, 1))
+    data = three_shells.encode_state(1, 1, 0, Q, [0] * 5, [0] * 7, [0] * 3)
+    with pytest.raises(P.DecodeError) as err:
+        LAYOUT.decode_state(data)
+    assert err.value.kind == "layout"
+    assert "counts (5, 5, 7, 3)" in str(err.value)
+
+
+def test_nonfinite_reading_passes_nonfinite_stamp_is_ancient() -> None:
+    s = LAYOUT.decode_state(_state(readings=[math.nan] * 6, reading_stamps=[math.nan, 1.0]))
+    assert all(math.isnan(r) for r in s.readings)
+    assert s.reading_stamps[0] < -1e9  # a reading with an invalid stamp is stale
+
+
+def test_command_with_nonfinite_qdot_rejected_and_wrong_joint_count() -> None:
+    data = P.encode_command(1, 1, 0.0, 0, [0.0] * 5)
+    bad = _recrc(data[:48] + struct.pack("<d", math.nan) + data[56:])
+    with pytest.raises(P.DecodeError, match="non-finite"):
+        P.decode_command(bad)
+    with pytest.raises(P.DecodeError) as err:
+        LAYOUT.decode_command(P.encode_command(1, 1, 0.0, 0, [0.0] * 4))
+    assert err.value.kind == "layout"
+
+
+def test_encode_checks_lengths() -> None:
+    with pytest.raises(ValueError, match="q must hold 5 numbers"):
+        _state(q=[0.0] * 4)
