@@ -1,0 +1,167 @@
+"""The live loop in one process with a scripted driver: each watchdog and conditioning layer.
+
+(The same loop against real robot processes over UDP: test_loop_udp.py.)
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections import Counter
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pytest
+
+import shellguide as sg
+from shellguide.live import protocol as P
+from shellguide.live.config import LiveSettings
+from shellguide.live.driver import Driver, RobotState
+from shellguide.live.loop import LiveLoop
+from shellguide.live.signals import StopRequest
+
+Q0 = np.array([0.0, math.pi - 0.8, 0.0, math.pi / 2, 0.0])
+PUSH = (0.01, 0.0, 0.0)
+RATE = 200.0
+
+
+class ScriptedDriver(Driver):
+    """Returns ``script(k)`` (a dict of RobotState fields, or None: nothing new) at poll k."""
+
+    def __init__(self, script: Callable[[int], dict[str, Any] | None]) -> None:
+        self.counters: Counter[str] = Counter()
+        self.script = script
+        self.k = 0
+        self.sent: list[tuple[np.ndarray, int]] = []
+
+    def open(self) -> None:
+        pass
+
+    def poll(self, now: float) -> RobotState | None:
+        fields = self.script(self.k)
+        self.k += 1
+        if fields is None:
+            return None
+        base: dict[str, Any] = {
+            "seq": self.k, "session": 1, "received": now, "q": Q0.copy(), "qdot": np.zeros(5),
+            "readings": {"link3": PUSH, "link5": (0.0, 0.0, 0.0)},
+            "reading_age": {"link3": 0.0, "link5": 0.0}, "halt": False,
+        }  # fmt: skip
+        base.update(fields)
+        return RobotState(**base)
+
+    def send(self, qdot: np.ndarray, flags: int, ack_seq: int, now: float) -> bool:
+        self.sent.append((qdot.copy(), flags))
+        return True
+
+    def close(self) -> None:
+        pass
+
+
+def _run(
+    robot: sg.Robot, script: Callable[[int], dict[str, Any] | None], duration: float = 0.25,
+    **settings: Any,
+) -> tuple[LiveLoop, np.ndarray, np.ndarray]:  # fmt: skip
+    opts: dict[str, Any] = {"rate": RATE, "status_interval": 0, "spin": 0.0, **settings}
+    driver = ScriptedDriver(script)
+    loop = LiveLoop(robot, LiveSettings(**opts), sg.ControllerConfig(), driver, out=io.StringIO())
+    loop.run(duration, StopRequest())
+    cmds = np.array([c for c, _ in driver.sent])
+    flags = np.array([f for _, f in driver.sent])
+    return loop, cmds, flags
+
+
+def _within_acceleration(robot: sg.Robot, cmds: np.ndarray) -> None:
+    steps = np.abs(np.diff(np.vstack([np.zeros(robot.nv), cmds]), axis=0))
+    assert np.all(steps <= robot.acceleration_limit / RATE * (1 + 1e-9))
+
+
+def test_drives_then_final_zero(paper_robot: sg.Robot) -> None:
+    loop, cmds, flags = _run(paper_robot, lambda k: {})
+    assert np.abs(cmds).max() > 0.1
+    assert flags[-1] & P.FLAG_FINAL and not cmds[-1].any()
+    assert flags[-2] & P.FLAG_SHUTDOWN  # braked to rest before the final zero
+    _within_acceleration(paper_robot, cmds)
+    assert loop.max_step_ratio <= 1 + 1e-9
+
+
+def test_late_tick_sends_the_brake_not_the_late_command(paper_robot: sg.Robot) -> None:
+    # A deadline nobody meets: every computed command is late.
+    _, cmds, flags = _run(paper_robot, lambda k: {}, deadline=1e-9)
+    assert not cmds.any() and np.all(flags & P.FLAG_OVERRUN | (flags & P.FLAG_SHUTDOWN))
+    _, cmds, _ = _run(paper_robot, lambda k: {}, deadline=1e-9, overrun="send")
+    assert np.abs(cmds).max() > 0.1
+
+
+def test_halt_brakes_and_resumes(paper_robot: sg.Robot) -> None:
+    def script(k: int) -> dict[str, Any]:
+        return {"halt": 15 <= k < 35}
+
+    _, cmds, flags = _run(paper_robot, script)
+    halted = (flags & P.FLAG_HALT) != 0
+    assert halted.sum() >= 15
+    i = int(np.argmax(halted))
+    assert np.all(np.abs(cmds[i]) <= np.abs(cmds[i - 1]))  # slows down ...
+    assert not cmds[int(np.flatnonzero(halted)[-1])].any()  # ... to rest
+    assert np.abs(cmds[~halted][-10:-3]).max() > 0  # and drives again afterwards
+    _within_acceleration(paper_robot, cmds)
+
+
+def test_stale_readings_brake_fresh_state_alone_is_not_enough(paper_robot: sg.Robot) -> None:
+    def script(k: int) -> dict[str, Any]:
+        old = 1.0 if 10 <= k < 40 else 0.0  # readings one second old, state fresh
+        return {"reading_age": {"link3": old, "link5": old}}
+
+    loop, cmds, flags = _run(paper_robot, script)
+    stale = (flags & P.FLAG_STATE_TIMEOUT) != 0
+    # (poll 0 is the wait for the robot: tick i sees poll i + 1)
+    assert stale[10:38].all() and not stale[:8].any() and not stale[40:].any()
+    assert not cmds[37].any() and np.abs(cmds[45:]).max() > 0
+    assert loop.events["reading_timeout"] == 1
+    _within_acceleration(paper_robot, cmds)
+
+
+def test_one_stale_shell_makes_no_demand_the_other_still_drives(paper_robot: sg.Robot) -> None:
+    def script(k: int) -> dict[str, Any]:
+        return {
+            "readings": {"link3": PUSH, "link5": (0.0, 0.01, 0.0)},
+            "reading_age": {"link3": 1.0, "link5": 0.0},
+        }
+
+    _, both, _ = _run(paper_robot, lambda k: {"readings": {"link3": PUSH, "link5": (0, 0.01, 0)}})
+    _, one, flags = _run(paper_robot, script)
+    assert not np.any(flags & P.FLAG_STATE_TIMEOUT)
+    assert np.abs(one).max() > 0 and not np.allclose(one[:20], both[:20])
+
+
+def test_command_filter_stays_in_the_box_and_smooths(paper_robot: sg.Robot) -> None:
+    _, raw, _ = _run(paper_robot, lambda k: {})
+    loop, smooth, _ = _run(paper_robot, lambda k: {}, command_cutoff=2.0)
+    assert np.abs(smooth[5]).sum() < np.abs(raw[5]).sum()
+    assert np.abs(smooth).max() > 0
+    _within_acceleration(paper_robot, smooth)
+    assert np.all(np.abs(smooth) <= paper_robot.velocity_limit)
+
+
+def test_reading_filter_ramps_a_step(paper_robot: sg.Robot) -> None:
+    _, raw, _ = _run(paper_robot, lambda k: {}, duration=0.1)
+    _, filt, _ = _run(paper_robot, lambda k: {}, duration=0.1, reading_cutoff=1.0)
+    assert 0 < np.abs(filt[3]).sum() < np.abs(raw[3]).sum()
+
+
+def test_singularity_scaling_slows_a_push_toward_it(paper_robot: sg.Robot) -> None:
+    near = np.array([0.0, math.pi - 0.2, 0.0, math.pi / 2, 0.0])
+
+    def script(k: int) -> dict[str, Any]:
+        return {"q": near, "readings": {"link3": (0.0, -0.01, 0.0), "link5": (0.0, 0.0, 0.0)}}
+
+    _, free, _ = _run(paper_robot, script, duration=0.1)
+    _, scaled, _ = _run(paper_robot, script, duration=0.1, singularity="scale")
+    assert np.abs(free).max() > 0.05 and not scaled.any()
+
+
+@pytest.mark.parametrize("field", ["reading_cutoff", "command_cutoff"])
+def test_cutoff_above_nyquist_rejected(field: str) -> None:
+    with pytest.raises(ValueError, match=f"{field} 150.0 Hz must be below half the loop rate"):
+        LiveSettings(rate=200, **{field: 150})
