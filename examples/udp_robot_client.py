@@ -18,6 +18,7 @@ own, e.g. 50 ms): shellguide cannot brake a robot it can no longer reach.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import socket
@@ -105,10 +106,8 @@ def main() -> None:
     t_next = t0 = time.perf_counter()
     while time.perf_counter() - t0 < args.duration:
         q, qdot, shells = robot.read_robot()
-        try:
+        with contextlib.suppress(OSError):  # nobody listening yet
             sock.send(encode_state(session, seq, q, qdot, shells))
-        except OSError:
-            pass  # nobody listening yet
         seq += 1
         while True:  # apply the newest valid command, ignore anything else
             try:

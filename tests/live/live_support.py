@@ -45,9 +45,7 @@ def start_live(tmp: Path, *extra: str, **live: Any) -> tuple[subprocess.Popen[st
         "--log", str(tmp / "live.csv"), "--summary", str(tmp / "summary.json"), *extra,
     ]  # fmt: skip
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
-    )
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     assert proc.stderr is not None
     for line in proc.stderr:
         if "waiting for the robot on udp://" in line:

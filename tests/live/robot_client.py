@@ -19,16 +19,15 @@ qdot) and what was sent (``last_state_t``, counts by garbage kind).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import random
 import socket
 import struct
+import sys
 import time
 import zlib
-
-import importlib.util
-import sys
 from pathlib import Path
 
 # The protocol module alone (numpy only): no start-up cost of Pinocchio in this process.

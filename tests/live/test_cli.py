@@ -26,11 +26,17 @@ def test_bad_driver_uri(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_bad_rate_and_duration(capsys: pytest.CaptureFixture[str]) -> None:
-    assert "--rate -5.0: must be" in _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--rate", "-5")
-    assert "--duration 0.0" in _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--duration", "0")
+    assert "--rate -5.0: must be" in _fails(
+        capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--rate", "-5"
+    )
+    assert "--duration 0.0" in _fails(
+        capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--duration", "0"
+    )
 
 
-def test_config_errors_name_the_file_and_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_config_errors_name_the_file_and_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = tmp_path / "live.yaml"
     cfg.write_text("live:\n  state_timout: 0.1\n")
     err = _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--config", str(cfg))
@@ -54,7 +60,9 @@ def test_port_in_use(capsys: pytest.CaptureFixture[str]) -> None:
 def test_sim_scenario_for_another_robot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     other = tmp_path / "robot.yaml"
     text = (ROOT / "configs" / "robot_5dof.yaml").read_text()
-    other.write_text(text.split("shells:")[0] + "shells:\n  - {name: link3, link: link3, dofs: [tx, ty]}\n")
+    other.write_text(
+        text.split("shells:")[0] + "shells:\n  - {name: link3, link: link3, dofs: [tx, ty]}\n"
+    )
     scen = str(ROOT / "scenarios" / "two_shells.yaml")
     err = _fails(capsys, "live", str(other), "--driver", f"sim://{scen}")
     assert "does not match" in err

@@ -23,7 +23,11 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_columns_are_run_columns_then_live_then_the_two_text_columns(tmp_path: Path) -> None:
     # A scenario that drives every shell of the robot: run's header has every shell's columns.
-    text = (ROOT / "scenarios" / "two_shells.yaml").read_text().replace("duration: 2.0", "duration: 0.01")
+    text = (
+        (ROOT / "scenarios" / "two_shells.yaml")
+        .read_text()
+        .replace("duration: 2.0", "duration: 0.01")
+    )
     (tmp_path / "s.yaml").write_text(text.replace("../configs/", str(ROOT / "configs") + "/"))
     scenario = load_scenario(tmp_path / "s.yaml")
     run_header = timeseries_csv(scenario, run_method(scenario, "qp")).splitlines()[0].split(",")

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import shellguide as sg
-from shellguide.live import protocol as P
+from shellguide.live import protocol as proto
 from shellguide.live.config import LiveSettings
 from shellguide.live.driver import Driver, RobotState
 from shellguide.live.loop import LiveLoop
@@ -80,8 +80,8 @@ def _within_acceleration(robot: sg.Robot, cmds: np.ndarray) -> None:
 def test_drives_then_final_zero(paper_robot: sg.Robot) -> None:
     loop, cmds, flags = _run(paper_robot, lambda k: {})
     assert np.abs(cmds).max() > 0.1
-    assert flags[-1] & P.FLAG_FINAL and not cmds[-1].any()
-    assert flags[-2] & P.FLAG_SHUTDOWN  # braked to rest before the final zero
+    assert flags[-1] & proto.FLAG_FINAL and not cmds[-1].any()
+    assert flags[-2] & proto.FLAG_SHUTDOWN  # braked to rest before the final zero
     _within_acceleration(paper_robot, cmds)
     assert loop.max_step_ratio <= 1 + 1e-9
 
@@ -89,7 +89,7 @@ def test_drives_then_final_zero(paper_robot: sg.Robot) -> None:
 def test_late_tick_sends_the_brake_not_the_late_command(paper_robot: sg.Robot) -> None:
     # A deadline nobody meets: every computed command is late.
     _, cmds, flags = _run(paper_robot, lambda k: {}, deadline=1e-9)
-    assert not cmds.any() and np.all(flags & P.FLAG_OVERRUN | (flags & P.FLAG_SHUTDOWN))
+    assert not cmds.any() and np.all(flags & proto.FLAG_OVERRUN | (flags & proto.FLAG_SHUTDOWN))
     _, cmds, _ = _run(paper_robot, lambda k: {}, deadline=1e-9, overrun="send")
     assert np.abs(cmds).max() > 0.1
 
@@ -99,7 +99,7 @@ def test_halt_brakes_and_resumes(paper_robot: sg.Robot) -> None:
         return {"halt": 15 <= k < 35}
 
     _, cmds, flags = _run(paper_robot, script)
-    halted = (flags & P.FLAG_HALT) != 0
+    halted = (flags & proto.FLAG_HALT) != 0
     assert halted.sum() >= 15
     i = int(np.argmax(halted))
     assert np.all(np.abs(cmds[i]) <= np.abs(cmds[i - 1]))  # slows down ...
@@ -114,7 +114,7 @@ def test_stale_readings_brake_fresh_state_alone_is_not_enough(paper_robot: sg.Ro
         return {"reading_age": {"link3": old, "link5": old}}
 
     loop, cmds, flags = _run(paper_robot, script)
-    stale = (flags & P.FLAG_STATE_TIMEOUT) != 0
+    stale = (flags & proto.FLAG_STATE_TIMEOUT) != 0
     # (poll 0 is the wait for the robot: tick i sees poll i + 1)
     assert stale[10:38].all() and not stale[:8].any() and not stale[40:].any()
     assert not cmds[37].any() and np.abs(cmds[45:]).max() > 0
@@ -131,13 +131,13 @@ def test_one_stale_shell_makes_no_demand_the_other_still_drives(paper_robot: sg.
 
     _, both, _ = _run(paper_robot, lambda k: {"readings": {"link3": PUSH, "link5": (0, 0.01, 0)}})
     _, one, flags = _run(paper_robot, script)
-    assert not np.any(flags & P.FLAG_STATE_TIMEOUT)
+    assert not np.any(flags & proto.FLAG_STATE_TIMEOUT)
     assert np.abs(one).max() > 0 and not np.allclose(one[:20], both[:20])
 
 
 def test_command_filter_stays_in_the_box_and_smooths(paper_robot: sg.Robot) -> None:
     _, raw, _ = _run(paper_robot, lambda k: {})
-    loop, smooth, _ = _run(paper_robot, lambda k: {}, command_cutoff=2.0)
+    _, smooth, _ = _run(paper_robot, lambda k: {}, command_cutoff=2.0)
     assert np.abs(smooth[5]).sum() < np.abs(raw[5]).sum()
     assert np.abs(smooth).max() > 0
     _within_acceleration(paper_robot, smooth)

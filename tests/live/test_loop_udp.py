@@ -47,9 +47,11 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
     tmp_path: Path,
 ) -> None:
     live, port = start_live(tmp_path, "--duration", "0.8")
-    client = run_client(tmp_path, "push", port, "robot", "--push-time", "0.3", "--silent-time", "0.6")
+    client = run_client(
+        tmp_path, "push", port, "robot", "--push-time", "0.3", "--silent-time", "0.6"
+    )
     assert client.wait(timeout=20) == 0
-    status, out, err = finish(live)
+    status, _, err = finish(live)
     assert status == 0, err
     _, rows = read_log(tmp_path / "live.csv")
     qdot = qdot_of(rows, JOINTS)

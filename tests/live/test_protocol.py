@@ -8,9 +8,9 @@ import zlib
 
 import pytest
 
-from shellguide.live import protocol as P
+from shellguide.live import protocol as proto
 
-LAYOUT = P.Layout(5, 5, (3, 3))
+LAYOUT = proto.Layout(5, 5, (3, 3))
 Q = [0.1, 0.2, 0.3, 0.4, 0.5]
 
 
@@ -28,21 +28,21 @@ def _recrc(data: bytes) -> bytes:
 
 
 def test_state_round_trip_and_documented_size() -> None:
-    data = _state(flags=P.STATE_HALT)
+    data = _state(flags=proto.STATE_HALT)
     # header 32 + counts 8 + (5 + 5 + 6) doubles + 2 int64 stamps + crc 4
     assert len(data) == LAYOUT.state_size == 32 + 8 + 16 * 8 + 2 * 8 + 4
     s = LAYOUT.decode_state(data)
     assert (s.session, s.seq, s.halt) == (7, 42, True)
     assert s.q == tuple(Q) and s.readings == (0.01, 0.0, 0.02, 0.0, -0.01, 0.0)
     assert s.stamp == pytest.approx(12.5) and s.reading_stamps == pytest.approx((12.4, 12.5))
-    assert data[:4] == b"SGLV" and struct.unpack_from("<HH", data, 4) == (1, P.STATE)
+    assert data[:4] == b"SGLV" and struct.unpack_from("<HH", data, 4) == (1, proto.STATE)
 
 
 def test_command_round_trip() -> None:
-    data = LAYOUT.encode_command(3, 9, 1.0, 42, [0.5, -0.5, 0, 0, 1], P.FLAG_BRAKING)
+    data = LAYOUT.encode_command(3, 9, 1.0, 42, [0.5, -0.5, 0, 0, 1], proto.FLAG_BRAKING)
     assert len(data) == LAYOUT.command_size == 32 + 16 + 5 * 8 + 4
     c = LAYOUT.decode_command(data)
-    assert (c.session, c.seq, c.ack_seq, c.flags) == (3, 9, 42, P.FLAG_BRAKING)
+    assert (c.session, c.seq, c.ack_seq, c.flags) == (3, 9, 42, proto.FLAG_BRAKING)
     assert c.qdot == (0.5, -0.5, 0.0, 0.0, 1.0)
 
 
@@ -50,27 +50,31 @@ def test_command_round_trip() -> None:
     ("make", "kind"),
     [
         (lambda d: d[:20], "short"),
-        (lambda d: d + bytes(P.MAX_DATAGRAM), "oversized"),
+        (lambda d: d + bytes(proto.MAX_DATAGRAM), "oversized"),
         (lambda d: _recrc(b"ABCD" + d[4:]), "magic"),
         (lambda d: _recrc(d[:4] + struct.pack("<H", 2) + d[6:]), "version"),
-        (lambda d: _recrc(d[:6] + struct.pack("<H", P.COMMAND) + d[8:]), "type"),
+        (lambda d: _recrc(d[:6] + struct.pack("<H", proto.COMMAND) + d[8:]), "type"),
         (lambda d: d[:50] + bytes([d[50] ^ 1]) + d[51:], "crc"),
         (lambda d: _recrc(d[:-4] + bytes(8) + d[-4:]), "length"),
-        (lambda d: P.Layout(6, 6, (3, 3)).encode_state(1, 1, 0, [0] * 6, [0] * 6, [0] * 6,
-                                                      [0, 0]), "layout"),
+        (
+            lambda d: proto.Layout(6, 6, (3, 3)).encode_state(
+                1, 1, 0, [0] * 6, [0] * 6, [0] * 6, [0, 0]
+            ),
+            "layout",
+        ),
         (lambda d: _recrc(d[:40] + struct.pack("<d", math.inf) + d[48:]), "nonfinite"),
     ],
 )
 def test_bad_state_is_named(make, kind: str) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(P.DecodeError) as err:
+    with pytest.raises(proto.DecodeError) as err:
         LAYOUT.decode_state(make(_state()))
     assert err.value.kind == kind
 
 
 def test_other_counts_are_a_layout_error() -> None:
-    three_shells = P.Layout(5, 5, (3, 3, 1))
+    three_shells = proto.Layout(5, 5, (3, 3, 1))
     data = three_shells.encode_state(1, 1, 0, Q, [0] * 5, [0] * 7, [0] * 3)
-    with pytest.raises(P.DecodeError) as err:
+    with pytest.raises(proto.DecodeError) as err:
         LAYOUT.decode_state(data)
     assert err.value.kind == "layout"
     assert "counts (5, 5, 7, 3)" in str(err.value)
@@ -83,12 +87,12 @@ def test_nonfinite_reading_passes_nonfinite_stamp_is_ancient() -> None:
 
 
 def test_command_with_nonfinite_qdot_rejected_and_wrong_joint_count() -> None:
-    data = P.encode_command(1, 1, 0.0, 0, [0.0] * 5)
+    data = proto.encode_command(1, 1, 0.0, 0, [0.0] * 5)
     bad = _recrc(data[:48] + struct.pack("<d", math.nan) + data[56:])
-    with pytest.raises(P.DecodeError, match="non-finite"):
-        P.decode_command(bad)
-    with pytest.raises(P.DecodeError) as err:
-        LAYOUT.decode_command(P.encode_command(1, 1, 0.0, 0, [0.0] * 4))
+    with pytest.raises(proto.DecodeError, match="non-finite"):
+        proto.decode_command(bad)
+    with pytest.raises(proto.DecodeError) as err:
+        LAYOUT.decode_command(proto.encode_command(1, 1, 0.0, 0, [0.0] * 4))
     assert err.value.kind == "layout"
 
 

@@ -16,16 +16,12 @@ def test_live_against_sim_robot_no_lost_or_reordered_command(tmp_path: Path) -> 
     cfg = write_config(tmp_path / "live.yaml", rate=250)
     scenario = ROOT / "scenarios" / "two_shells.yaml"
     summary = tmp_path / "summary.json"
-    proc = subprocess.run(
-        [
-            sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
-            "--driver", f"sim://{scenario}", "--config", str(cfg), "--duration", "0.6",
-            "--summary", str(summary),
-        ],  # fmt: skip
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    cmd = [
+        sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
+        "--driver", f"sim://{scenario}", "--config", str(cfg), "--duration", "0.6",
+        "--summary", str(summary),
+    ]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     s = json.loads(summary.read_text())
     sim = s["sim_robot"]

@@ -68,7 +68,7 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
     from shellguide.live.simrobot import layout_of
     from shellguide.live.udp import UdpDriver, parse_udp_uri
 
-    common = {
+    common: dict[str, Any] = {
         "layout": layout_of(robot),
         "shells": tuple(robot.shells),
         "resync_after": resync_after,

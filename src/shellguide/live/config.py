@@ -14,7 +14,7 @@ Every problem is a :class:`~shellguide.errors.ConfigError` naming the file and t
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
@@ -57,6 +57,11 @@ class LiveSettings(_Strict):
     command_cutoff: PositiveNumber | None = None
     #: Busy-wait this long before each tick instead of sleeping (s; 0: always sleep).
     spin: NonNegativeNumber = Field(default=0.0002, le=0.01)
+    #: Run the loop under SCHED_FIFO at this priority (1-99; needs CAP_SYS_NICE or root;
+    #: none by default). See docs/live.md, "What it does not promise".
+    fifo_priority: int | None = Field(default=None, ge=1, le=99)
+    #: Pin the loop to these CPUs (none by default: the scheduler chooses).
+    cpus: list[Annotated[int, Field(ge=0)]] | None = None
     #: Seconds between status lines on stderr (0: none).
     status_interval: NonNegativeNumber = 1.0
     #: Seconds between flushes of the CSV log (a killed process leaves whole rows up to here).

@@ -22,7 +22,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from shellguide.controller import Controller, ControllerConfig
-from shellguide.live import protocol as P
+from shellguide.live import protocol as proto
 from shellguide.live.conditioning import LowPass, brake_step, clip_to_box
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
@@ -30,18 +30,18 @@ from shellguide.live.driver import Array, Driver, RobotState
 from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
 from shellguide.live.stats import TickStats
-from shellguide.live.timing import reduce_timer_slack, wait_until
+from shellguide.live.timing import reduce_timer_slack, set_scheduling, wait_until
 from shellguide.robot import Robot
 
 __all__ = ["BRAKE_FLAGS", "LiveLoop"]
 
 #: COMMAND flag of each braking reason.
 BRAKE_FLAGS = {
-    "shutdown": P.FLAG_SHUTDOWN,
-    "state_timeout": P.FLAG_STATE_TIMEOUT,
-    "halt": P.FLAG_HALT,
-    "reading_timeout": P.FLAG_STATE_TIMEOUT,
-    "overrun": P.FLAG_OVERRUN,
+    "shutdown": proto.FLAG_SHUTDOWN,
+    "state_timeout": proto.FLAG_STATE_TIMEOUT,
+    "halt": proto.FLAG_HALT,
+    "reading_timeout": proto.FLAG_STATE_TIMEOUT,
+    "overrun": proto.FLAG_OVERRUN,
 }
 
 
@@ -76,7 +76,9 @@ class LiveLoop:
     ) -> None:
         self.robot = robot
         self.settings = settings
-        self.ctrl = Controller(robot, config=replace(config, input_timeout=settings.reading_timeout))
+        self.ctrl = Controller(
+            robot, config=replace(config, input_timeout=settings.reading_timeout)
+        )
         self.driver = driver
         self.log = log
         self.out = out if out is not None else sys.stderr
@@ -117,6 +119,7 @@ class LiveLoop:
         self.last: RobotState | None = None
         self.reason: str | None = "state_timeout"  # nothing received yet
         self.end_reason = "duration"
+        self.scheduling_problems: list[str] = []
 
     # ------------------------------------------------------------------ the loop
     def run(self, duration: float | None, stop: StopRequest) -> dict[str, Any]:
@@ -125,6 +128,9 @@ class LiveLoop:
         Returns the closing summary.
         """
         slack = reduce_timer_slack()
+        self.scheduling_problems = set_scheduling(self.settings.fifo_priority, self.settings.cpus)
+        for problem in self.scheduling_problems:
+            print(f"live: warning: {problem}; running at normal priority", file=self.out)
         gc.collect()
         gc.freeze()
         gc_was_enabled = gc.isenabled()
@@ -232,7 +238,7 @@ class LiveLoop:
             if self.command_filter is not None:
                 self.command_filter.reset(self.cmd)
             self.stats.braking_ticks += 1
-        flags = 0 if reason is None else P.FLAG_BRAKING | BRAKE_FLAGS[reason]
+        flags = 0 if reason is None else proto.FLAG_BRAKING | BRAKE_FLAGS[reason]
         self._event(reason)
         ack = 0 if last is None else last.seq
         if not forced:
@@ -243,7 +249,9 @@ class LiveLoop:
         t_sent = time.perf_counter()
         self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
         if self.log is not None:
-            self._log(now, now - t0, last, readings, result, reason, flags, lateness, t_sent - now, scales)
+            self._log(
+                now, now - t0, last, readings, result, reason, flags, lateness, t_sent - now, scales
+            )
             self.log.maybe_flush(t_sent)
         return not self.cmd.any()
 
@@ -311,7 +319,9 @@ class LiveLoop:
         """The last command: zero, FINAL; then the log is flushed."""
         self.cmd[:] = 0.0
         ack = 0 if self.last is None else self.last.seq
-        self.driver.send(self.cmd, P.FLAG_FINAL | P.FLAG_SHUTDOWN | P.FLAG_BRAKING, ack, now)
+        self.driver.send(
+            self.cmd, proto.FLAG_FINAL | proto.FLAG_SHUTDOWN | proto.FLAG_BRAKING, ack, now
+        )
         if self.log is not None:
             self.log.flush(now)
 
@@ -357,6 +367,9 @@ class LiveLoop:
             "elapsed_s": elapsed,
             "end": self.end_reason,
             "timer_slack_1ns": slack,
+            "fifo_priority": self.settings.fifo_priority,
+            "cpus": self.settings.cpus,
+            "scheduling_problems": self.scheduling_problems,
             **self.stats.summary(),
             "watchdog_events": dict(self.events),
             "max_command_step_ratio": self.max_step_ratio,

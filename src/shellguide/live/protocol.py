@@ -210,9 +210,11 @@ class Layout:
         readings = fields[i : i + self.nr]
         i += self.nr
         stamps = tuple(s * 1e-9 for s in fields[i : i + self.ns])
-        if not (math.isfinite(sum(q)) and math.isfinite(sum(qdot))):
-            if not all(map(math.isfinite, q + qdot)):
-                raise DecodeError("nonfinite", "STATE with a non-finite q or qdot")
+        # A finite sum means finite entries (an inf or nan propagates); only an overflow of
+        # finite entries needs the per-entry test.
+        finite = math.isfinite(sum(q)) and math.isfinite(sum(qdot))
+        if not finite and not all(map(math.isfinite, q + qdot)):
+            raise DecodeError("nonfinite", "STATE with a non-finite q or qdot")
         return State(fields[3], fields[5], fields[4], fields[6] * 1e-9, q, qdot, readings, stamps)
 
     def _counts(self) -> tuple[int, int, int, int]:
@@ -248,7 +250,18 @@ def encode_command(
     if packer is None:
         packer = struct.Struct(f"<4sHHIIQqQHHI{len(values)}d")
     body = packer.pack(
-        MAGIC, VERSION, COMMAND, session, flags, seq, _ns(stamp), ack_seq, len(values), 0, 0, *values
+        MAGIC,
+        VERSION,
+        COMMAND,
+        session,
+        flags,
+        seq,
+        _ns(stamp),
+        ack_seq,
+        len(values),
+        0,
+        0,
+        *values,
     )
     return body + _CRC.pack(zlib.crc32(body))
 
@@ -305,7 +318,7 @@ def _ns(seconds: float) -> int:
 
 
 def _floats(values: object, n: int | None, name: str) -> list[float]:
-    out = np.asarray(values, dtype=np.float64).ravel().tolist()
+    out: list[float] = np.asarray(values, dtype=np.float64).ravel().tolist()
     if n is not None and len(out) != n:
         raise ValueError(f"{name} must hold {n} numbers, got {len(out)}")
     return out

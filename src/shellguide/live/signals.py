@@ -39,7 +39,7 @@ def stop_on_signals(stop: StopRequest) -> Iterator[StopRequest]:
     def handler(signum: int, frame: FrameType | None) -> None:
         stop.request(signal.Signals(signum).name)
 
-    previous: dict[int, Any] = {}
+    previous: dict[signal.Signals, Any] = {}
     for sig in (signal.SIGINT, signal.SIGTERM):
         previous[sig] = signal.signal(sig, handler)
     try:

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
 import sys
 import time
 
-__all__ = ["reduce_timer_slack", "wait_until"]
+__all__ = ["reduce_timer_slack", "set_scheduling", "wait_until"]
 
 _PR_SET_TIMERSLACK = 29
 
@@ -28,6 +29,26 @@ def reduce_timer_slack() -> bool:
         return int(libc.prctl(_PR_SET_TIMERSLACK, 1, 0, 0, 0)) == 0
     except (OSError, AttributeError):
         return False
+
+
+def set_scheduling(fifo_priority: int | None, cpus: list[int] | None) -> list[str]:
+    """Apply the optional SCHED_FIFO priority and CPU affinity; one line per problem.
+
+    A failure (no permission, no such CPU, not Linux) is reported, not raised: the loop then
+    runs at normal priority, and the summary says so.
+    """
+    problems: list[str] = []
+    if cpus is not None:
+        try:
+            os.sched_setaffinity(0, cpus)
+        except (OSError, ValueError, AttributeError) as exc:
+            problems.append(f"cannot pin to CPUs {cpus}: {exc}")
+    if fifo_priority is not None:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo_priority))
+        except (OSError, AttributeError) as exc:
+            problems.append(f"cannot use SCHED_FIFO priority {fifo_priority}: {exc}")
+    return problems
 
 
 def wait_until(deadline: float, spin: float) -> None:
