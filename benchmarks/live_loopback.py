@@ -59,11 +59,14 @@ def bare_step_median(n: int = 3000) -> float:
     return statistics.median(times[n // 10 :])
 
 
-def one_run(duration: float, rate: float, spin: float) -> dict[str, Any]:
+def one_run(duration: float, rate: float, spin: float, fifo: int | None) -> dict[str, Any]:
     """One live run; its summary plus the load around it."""
     with tempfile.TemporaryDirectory() as tmp:
         cfg = Path(tmp) / "live.yaml"
-        cfg.write_text(f"live:\n  rate: {rate}\n  spin: {spin}\n  status_interval: 0\n")
+        text = f"live:\n  rate: {rate}\n  spin: {spin}\n  status_interval: 0\n"
+        if fifo is not None:
+            text += f"  fifo_priority: {fifo}\n"
+        cfg.write_text(text)
         summary = Path(tmp) / "summary.json"
         load_before = os.getloadavg()
         cmd = [
@@ -78,13 +81,14 @@ def one_run(duration: float, rate: float, spin: float) -> dict[str, Any]:
         out["load_before"] = load_before
         out["load_after"] = os.getloadavg()
         out["spin"] = spin
+        out["fifo"] = fifo
         return out
 
 
 def _row(r: dict[str, Any]) -> str:
     c, j, sim = r["compute"], r["jitter"], r.get("sim_robot", {}).get("counts", {})
     return (
-        f"spin {r['spin'] * 1e3:5.2f} ms  ticks {r['ticks']:6d}  compute p50/p99/max "
+        f"spin {r['spin'] * 1e3:5.2f} ms fifo {r['fifo']}  ticks {r['ticks']:6d}  compute p50/p99/max "
         f"{c['p50_us']:5.0f}/{c['p99_us']:5.0f}/{c['max_us']:7.0f} us  jitter p99/max "
         f"{j['p99_us']:5.0f}/{j['max_us']:7.0f} us  misses {r['deadline_misses']}+"
         f"{r['skipped_ticks']} skipped ({100 * r['deadline_miss_fraction']:.3f}%)  "
@@ -101,6 +105,9 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--spin", default="0.0002,0.001", help="comma-separated spin settings (s)")
     ap.add_argument("--json", type=Path, help="write every run's summary here")
+    ap.add_argument(
+        "--fifo", type=int, help="run the loop under SCHED_FIFO at this priority (needs root)"
+    )
     args = ap.parse_args()
     spins = [float(s) for s in args.spin.split(",")]
     base = bare_step_median()
@@ -110,7 +117,7 @@ def main() -> None:
     runs = []
     for rep in range(args.repeats):
         for spin in spins:  # interleaved, so load changes hit every setting alike
-            r = one_run(args.duration, args.rate, spin)
+            r = one_run(args.duration, args.rate, spin, args.fifo)
             r["repeat"] = rep
             runs.append(r)
             print(_row(r), flush=True)

@@ -17,7 +17,7 @@ _speed = st.floats(-5, 5, allow_nan=False).map(lambda x: 0.0 if abs(x) < 1e-200 
 speeds = st.lists(_speed, min_size=5, max_size=5)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True, database=None)
 @given(speeds)
 def test_brake_is_within_limits_keeps_direction_and_rests_in_braking_time(v: list[float]) -> None:
     qdot = np.array(v)

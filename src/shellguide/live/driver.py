@@ -75,6 +75,10 @@ class Driver(ABC):
     def poll(self, now: float) -> RobotState | None:
         """The newest fresh state received since the last call, or ``None``; never blocks."""
 
+    def prefetch(self, now: float) -> None:  # noqa: B027 (optional hook, no-op by default)
+        """Optional: receive what has arrived while the loop waits for its next tick (so that
+        :meth:`poll` has less to do at the tick); the default does nothing."""
+
     @abstractmethod
     def send(self, qdot: Array, flags: int, ack_seq: int, now: float) -> bool:
         """Send a command to the robot; whether it could be sent (a peer is known)."""

@@ -147,7 +147,7 @@ class LiveLoop:
             k = 0
             while True:
                 t_sched = t0 + k * period
-                wait_until(t_sched, spin)
+                wait_until(t_sched, spin, self.driver.prefetch)
                 if not stopping and (
                     stop.requested or (duration is not None and t_sched - t0 >= duration)
                 ):

@@ -14,6 +14,7 @@ import ctypes.util
 import os
 import sys
 import time
+from collections.abc import Callable
 
 __all__ = ["reduce_timer_slack", "set_scheduling", "wait_until"]
 
@@ -51,14 +52,21 @@ def set_scheduling(fifo_priority: int | None, cpus: list[int] | None) -> list[st
     return problems
 
 
-def wait_until(deadline: float, spin: float) -> None:
+def wait_until(deadline: float, spin: float, during: Callable[[float], None] | None = None) -> None:
     """Return at ``deadline`` (``time.perf_counter`` seconds) or just after it.
 
-    Sleeps until ``spin`` seconds before it, then busy-waits.
+    Sleeps until ``spin`` seconds before it, then busy-waits, calling ``during(now)`` (if
+    given) in the busy-wait while at least 50 µs remain.
     """
     clock = time.perf_counter
     remaining = deadline - clock()
     if remaining > spin:
         time.sleep(remaining - spin)
+    if during is not None:
+        last = deadline - 50e-6
+        now = clock()
+        while now < last:
+            during(now)
+            now = clock()
     while clock() < deadline:
         pass

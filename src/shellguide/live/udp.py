@@ -15,7 +15,7 @@ from urllib.parse import urlsplit
 import numpy as np
 
 from shellguide.live.driver import Array, Driver, RobotState
-from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout
+from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout, State
 from shellguide.live.sequencing import SequenceGate
 
 __all__ = ["UdpDriver", "parse_udp_uri"]
@@ -75,6 +75,7 @@ class UdpDriver(Driver):
         self._sock: socket.socket | None = None
         self._buf = bytearray(65536)
         self._peer: tuple[str, int] | None = None
+        self._best: tuple[State, tuple[str, int], float] | None = None
         self._seq = 0
 
     @property
@@ -101,21 +102,19 @@ class UdpDriver(Driver):
         host, port = self.address
         return f"udp://{host}:{port}"
 
-    def poll(self, now: float) -> RobotState | None:
-        """Drain pending datagrams (at most :data:`MAX_READS_PER_POLL`); the newest fresh one."""
+    def prefetch(self, now: float) -> None:
+        """Receive and decode what has arrived (called while the loop waits for its tick)."""
         sock = self._sock
         if sock is None:
-            return None
+            return
         c = self.counters
         buf = self._buf
-        best = None
-        best_peer = None
         layout = self.layout
         for _ in range(MAX_READS_PER_POLL):
             try:
                 n, peer = sock.recvfrom_into(buf)
             except (BlockingIOError, InterruptedError):
-                break
+                return
             except OSError:  # e.g. ICMP port unreachable reported on Linux: not a message
                 c["socket_error"] += 1
                 continue
@@ -130,12 +129,18 @@ class UdpDriver(Driver):
                 continue
             if not self.gate.accept(state.session, state.seq, now):
                 continue
-            if best is not None:
+            if self._best is not None:
                 c["superseded"] += 1
-            best, best_peer = state, peer
-        if best is None:
+            self._best = (state, peer, now)
+
+    def poll(self, now: float) -> RobotState | None:
+        """Drain pending datagrams (at most :data:`MAX_READS_PER_POLL`); the newest fresh one
+        since the last poll (``received``: when it was read from the socket)."""
+        self.prefetch(now)
+        if self._best is None:
             return None
-        self._peer = best_peer
+        best, self._peer, received = self._best
+        self._best = None
         readings = {}
         ages = {}
         for name, a, b, i in self._slices:
@@ -145,7 +150,7 @@ class UdpDriver(Driver):
         return RobotState(
             best.seq,
             best.session,
-            now,
+            received,
             np.array(best.q),
             np.array(best.qdot),
             readings,
