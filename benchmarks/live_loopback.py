@@ -88,7 +88,8 @@ def one_run(duration: float, rate: float, spin: float, fifo: int | None) -> dict
 def _row(r: dict[str, Any]) -> str:
     c, j, sim = r["compute"], r["jitter"], r.get("sim_robot", {}).get("counts", {})
     return (
-        f"spin {r['spin'] * 1e3:5.2f} ms fifo {r['fifo']}  ticks {r['ticks']:6d}  compute p50/p99/max "
+        f"spin {r['spin'] * 1e3:5.2f} ms fifo {r['fifo']}  ticks {r['ticks']:6d}  "
+        f"compute p50/p99/max "
         f"{c['p50_us']:5.0f}/{c['p99_us']:5.0f}/{c['max_us']:7.0f} us  jitter p99/max "
         f"{j['p99_us']:5.0f}/{j['max_us']:7.0f} us  misses {r['deadline_misses']}+"
         f"{r['skipped_ticks']} skipped ({100 * r['deadline_miss_fraction']:.3f}%)  "
