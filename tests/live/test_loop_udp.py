@@ -126,13 +126,13 @@ def test_client_restart_with_lower_sequence_number_resynchronises(tmp_path: Path
     # First robot process: session 7 from seq 5000; it exits.
     first = run_client(
         tmp_path, "push", port, "a", "--session", "7", "--seq-start", "5000",
-        "--push-time", "0.25", "--silent-time", "0",
+        "--push-time", "0.15", "--silent-time", "0",
     )  # fmt: skip
     assert first.wait(timeout=20) == 0
     # Restarted with a new session id and seq 1: accepted at once.
     second = run_client(
         tmp_path, "push", port, "b", "--session", "8", "--seq-start", "1",
-        "--push-time", "0.25", "--silent-time", "0", "--reading", "-0.02",
+        "--push-time", "0.15", "--silent-time", "0", "--reading", "-0.02",
     )  # fmt: skip
     assert second.wait(timeout=20) == 0
     time.sleep(2 * TIMEOUT)

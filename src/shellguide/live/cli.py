@@ -106,7 +106,7 @@ def run_live_command(args: argparse.Namespace) -> int:
     from shellguide.live.csvlog import TickLog
     from shellguide.live.loop import LiveLoop
     from shellguide.live.signals import StopRequest, stop_on_signals
-    from shellguide.robot import load_robot
+    from shellguide import load_robot
 
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise _usage(f"--duration {args.duration}: must be a number of seconds > 0")
