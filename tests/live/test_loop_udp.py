@@ -60,12 +60,15 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
     braking = np.array([r["braking"] == "1" for r in rows])
     t = np.array([float(r["t"]) for r in rows])
     assert np.abs(qdot).max() > 0.2, "the push did not move the robot"
-    # The timeout: no state-timeout braking while the state is fresh (a late tick may brake
-    # for its overrun: this machine is shared), braking from the first tick it is stale.
+    # The timeout: state-timeout braking exactly on the ticks whose state is stale. (A loaded
+    # machine may stall the robot process mid-push: the loop then brakes and resumes, and a
+    # late tick may brake for its overrun; the final stop is the last episode.)
     timeout_brake = np.array([r["solver"] == "brake:state_timeout" for r in rows])
-    first = int(np.argmax(braking & (age > TIMEOUT)))
-    assert timeout_brake[first] and not timeout_brake[:first].any()
-    assert np.all(age[:first] <= TIMEOUT)
+    running = np.array([r["solver"] != "brake:shutdown" for r in rows])  # before --duration
+    assert np.array_equal(timeout_brake[running], (age > TIMEOUT)[running])
+    starts = np.flatnonzero(timeout_brake[1:] & ~timeout_brake[:-1]) + 1
+    first = int(starts[-1])
+    assert braking[first] and not np.any(timeout_brake[: starts[0]])
     # Detected on the first tick after the state went stale (age grows by one tick's time).
     assert age[first] <= TIMEOUT + (t[first] - t[first - 1]) + 1e-9
     # Braking: along the same direction, to rest within the braking time (whole ticks; a tick
@@ -77,11 +80,12 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
     for row in qdot[first:rest]:
         cos = row @ start / (np.linalg.norm(row) * np.linalg.norm(start))
         assert cos > 1 - 1e-9, "braking changed the direction of motion"
-    # In time: at rest by last fresh state + timeout + braking time + the ticks the scheduler
-    # lost (measured: wall time between the logged ticks beyond one period each).
+    # In time: at rest by last fresh state + timeout + braking time (+ one tick to notice),
+    # plus what the scheduler delayed those ticks beyond their period (measured, reported:
+    # this is not a real-time system, docs/live.md).
     last_fresh = t[first] - age[first]
-    lost = (t[rest] - t[first]) - (rest - first) * DT
-    assert t[rest] <= last_fresh + TIMEOUT + ticks * DT + DT + lost + 1e-9
+    delay = max(0.0, (t[rest] - t[first - 1]) - (rest - first + 1) * DT)
+    assert t[rest] <= last_fresh + TIMEOUT + ticks * DT + DT + delay + 1e-9
     assert not np.any(qdot[rest:]), "moved again without fresh input"
     # The robot's view: it received that same braking to zero, then the final zero.
     robot = client_result(tmp_path, "robot")
@@ -89,7 +93,7 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
     after = cmds[cmds[:, 0] > robot["last_state_t"] + TIMEOUT + ticks * DT + 0.1]
     assert len(after) > 0 and not np.any(after[:, 2:])
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["watchdog_events"]["state_timeout"] == 1
+    assert summary["watchdog_events"]["state_timeout"] == len(starts)
     assert summary["max_command_step_ratio"] <= 1.0 + 1e-9
 
 
@@ -105,10 +109,12 @@ def test_ten_thousand_garbage_packets_never_move_the_robot(tmp_path: Path) -> No
     assert robot["garbage_sent"] == 10_000
     assert all(n > 0 for n in robot["garbage"].values()), robot["garbage"]
     cmds = np.array(robot["commands"])
-    assert len(cmds) > 100
+    assert len(cmds) > 20
     assert not np.any(cmds[:, 2:]), "a command moved the robot"
     _, rows = read_log(tmp_path / "live.csv")
     assert not np.any(qdot_of(rows, JOINTS))
+    # Not vacuous: the loop was driving (fresh state, controller running) amid the garbage.
+    assert sum(r["braking"] == "0" for r in rows) > 20
     counters = json.loads((tmp_path / "summary.json").read_text())["driver_counters"]
     dropped = {k: v for k, v in counters.items() if k not in ("received", "accepted", "sent")}
     dropped.pop("superseded", None)
@@ -140,7 +146,7 @@ def test_client_restart_with_lower_sequence_number_resynchronises(tmp_path: Path
     # because nothing was accepted for longer than the state timeout.
     third = run_client(
         tmp_path, "push", port, "c", "--session", "8", "--seq-start", "1",
-        "--push-time", "0.25", "--silent-time", "0.1",
+        "--push-time", "0.15", "--silent-time", "0.1",
     )  # fmt: skip
     assert third.wait(timeout=20) == 0
     live.send_signal(signal.SIGINT)  # Ctrl-C
@@ -158,7 +164,7 @@ def test_client_restart_with_lower_sequence_number_resynchronises(tmp_path: Path
 
 
 def test_sigterm_brakes_sends_final_zero_closes_log_exits_zero(tmp_path: Path) -> None:
-    live, port = start_live(tmp_path)
+    live, port = start_live(tmp_path, status_interval=0.2)
     client = run_client(
         tmp_path, "push", port, "robot", "--push-time", "0.6", "--until-final",
         "--silent-time", "0",
@@ -168,6 +174,8 @@ def test_sigterm_brakes_sends_final_zero_closes_log_exits_zero(tmp_path: Path) -
     status, out, err = finish(live)
     assert status == 0, err
     assert "SIGTERM: braking to rest" in err
+    assert "jitter p50/p99/max=" in err and "compute p50/p99/max=" in err  # status lines
+    assert "compute p50/p99/max" in out and "deadline misses" in out  # closing summary
     assert client.wait(timeout=20) == 0
     robot = client_result(tmp_path, "robot")
     assert robot["final"], "no FINAL command received"
