@@ -102,11 +102,11 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
 
 def run_live_command(args: argparse.Namespace) -> int:
     """``shellguide live``."""
+    from shellguide import load_robot
     from shellguide.live.config import load_live_config
     from shellguide.live.csvlog import TickLog
     from shellguide.live.loop import LiveLoop
     from shellguide.live.signals import StopRequest, stop_on_signals
-    from shellguide import load_robot
 
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise _usage(f"--duration {args.duration}: must be a number of seconds > 0")
