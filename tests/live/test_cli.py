@@ -46,7 +46,10 @@ def test_config_errors_name_the_file_and_field(
     assert "singularity_hard (30.0) must be greater than singularity_lower (40.0)" in err
     cfg.write_text("controller:\n  solver: magic\n")
     err = _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--config", str(cfg))
-    assert "controller.solver" in err and "unknown solver 'magic'" in err
+    assert "controller.solver: solver must be one of" in err and "got 'magic'" in err
+    cfg.write_text("controller:\n  weights: {link9: {translation: 1}}\n")
+    err = _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--config", str(cfg))
+    assert "controller.weights.link9: unknown shell 'link9'" in err
 
 
 def test_port_in_use(capsys: pytest.CaptureFixture[str]) -> None:

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from live_support import (
+from tests.live.support import (
     RATE,
     ROBOT,
     TIMEOUT,
@@ -24,6 +24,7 @@ from live_support import (
     read_log,
     run_client,
     start_live,
+    wait_until_driving,
 )
 
 import shellguide as sg
@@ -98,11 +99,13 @@ def test_client_stops_sending_loop_brakes_to_rest_within_timeout_plus_braking_ti
 
 
 def test_ten_thousand_garbage_packets_never_move_the_robot(tmp_path: Path) -> None:
-    live, port = start_live(tmp_path, "--duration", "0.9")
+    live, port = start_live(tmp_path)
     client = run_client(
-        tmp_path, "garbage", port, "robot", "--push-time", "0.6", "--silent-time", "0.4"
+        tmp_path, "garbage", port, "robot", "--push-time", "0.8", "--silent-time", "0.2"
     )
     assert client.wait(timeout=30) == 0
+    time.sleep(0.1)  # the loop reads what is still queued
+    live.send_signal(signal.SIGINT)
     status, _, err = finish(live)
     assert status == 0, err
     robot = client_result(tmp_path, "robot")
@@ -169,7 +172,8 @@ def test_sigterm_brakes_sends_final_zero_closes_log_exits_zero(tmp_path: Path) -
         tmp_path, "push", port, "robot", "--push-time", "0.6", "--until-final",
         "--silent-time", "0",
     )  # fmt: skip
-    time.sleep(0.9)  # the robot process starts, then it is driven
+    wait_until_driving(tmp_path / "live.csv")
+    time.sleep(0.5)  # driven for a while (status lines every 0.2 s)
     live.send_signal(signal.SIGTERM)
     status, out, err = finish(live)
     assert status == 0, err

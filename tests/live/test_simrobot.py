@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from live_support import ROBOT, write_config
+from tests.live.support import ROBOT, write_config
 
 ROOT = Path(__file__).resolve().parents[2]
 

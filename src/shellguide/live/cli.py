@@ -116,7 +116,7 @@ def run_live_command(args: argparse.Namespace) -> int:
         if path is not None and not path.parent.resolve().is_dir():
             raise _usage(f"{opt} {path}: directory {path.parent} does not exist")
     robot = load_robot(args.robot)
-    settings, config = load_live_config(args.config, rate=args.rate)
+    settings, config = load_live_config(args.config, robot, rate=args.rate)
     driver = make_driver(args.driver, robot, settings.state_timeout)
     stop = StopRequest()
     with stop_on_signals(stop):  # from here on Ctrl-C / SIGTERM brake instead of killing

@@ -13,15 +13,16 @@ Every problem is a :class:`~shellguide.errors.ConfigError` naming the file and t
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
 from shellguide.config import NonNegativeNumber, PositiveNumber, _Strict, load_yaml, validate_file
-from shellguide.controller import ControllerConfig
-from shellguide.errors import ConfigError
-from shellguide.scenario import ControllerSpec
+from shellguide.control import ControllerConfig
+from shellguide.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.robot import Robot
 
 __all__ = ["LiveFile", "LiveSettings", "load_live_config"]
 
@@ -100,33 +101,40 @@ class LiveFile(_Strict):
     """A live configuration file."""
 
     live: LiveSettings = Field(default_factory=LiveSettings)
-    controller: ControllerSpec = Field(default_factory=ControllerSpec)
+    #: Validated by :meth:`~shellguide.ControllerConfig.from_mapping` (the one schema).
+    controller: dict[str, Any] = Field(default_factory=dict)
 
 
 def load_live_config(
-    path: str | Path | None, **overrides: Any
+    path: str | Path | None, robot: Robot | None = None, **overrides: Any
 ) -> tuple[LiveSettings, ControllerConfig]:
     """Read a live configuration file (``None``: every default).
 
     ``overrides`` replace fields of the ``live`` section (the command line's ``--rate``...);
     ``None`` values are ignored. The controller section becomes a
-    :class:`~shellguide.ControllerConfig`.
+    :class:`~shellguide.ControllerConfig` (weights a part of which is left out take the
+    ``robot``'s, whose shells the weights must name).
     """
     data: Any = {} if path is None else load_yaml(path)
     spec = validate_file(LiveFile, data, path)
     given = {k: v for k, v in overrides.items() if v is not None}
     if given:
         merged = {**spec.live.model_dump(exclude_unset=True), **given}
-        spec = validate_file(LiveFile, {"live": merged, "controller": data_controller(data)}, path)
+        spec = validate_file(LiveFile, {"live": merged, "controller": spec.controller}, path)
     try:
-        controller = ControllerConfig(**spec.controller.overrides())
-    except ValueError as exc:
-        raise ConfigError(path, [(("controller",), str(exc))]) from None
+        controller = ControllerConfig.from_mapping(spec.controller)
+    except FieldError as exc:
+        raise ConfigError(path, [(("controller", *exc.path), str(exc))]) from None
+    if robot is not None:
+        weights = {}
+        for shell, (w_t, w_r) in controller.weights.items():
+            if shell not in robot.shells:
+                msg = unknown_shell_message(shell, list(robot.shells))
+                raise ConfigError(path, [(("controller", "weights", shell), msg)])
+            s = robot.shells[shell]
+            weights[shell] = (
+                s.weight_translation if w_t is None else w_t,
+                s.weight_rotation if w_r is None else w_r,
+            )
+        controller = replace(controller, weights=weights)
     return spec.live, controller
-
-
-def data_controller(data: Any) -> Any:
-    """The raw controller section of a parsed file (``{}`` if absent)."""
-    if isinstance(data, dict):
-        return data.get("controller") or {}
-    return {}

@@ -21,7 +21,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from shellguide.controller import Controller, ControllerConfig
+from shellguide.control import Controller, ControllerConfig
 from shellguide.live import protocol as proto
 from shellguide.live.conditioning import LowPass, brake_step, clip_to_box
 from shellguide.live.config import LiveSettings

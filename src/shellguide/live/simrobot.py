@@ -32,7 +32,7 @@ import pinocchio as pin
 from shellguide.live.protocol import FLAG_FINAL, Command, DecodeError, Layout
 from shellguide.robot import Robot
 from shellguide.scenario import Scenario
-from shellguide.sim.trajectory import ShellHand
+from shellguide.sim.trajectory import HandInput, ShellHand
 
 __all__ = ["layout_of", "serve"]
 
@@ -57,7 +57,7 @@ def serve(
     robot = scenario.robot
     layout = layout_of(robot)
     model = robot.model
-    hand = ShellHand(robot, scenario.spec.inputs)
+    hand = ShellHand(robot, [HandInput(**i.model_dump()) for i in scenario.spec.inputs])
     q = scenario.q0.copy()
     hand.reset(q)
     qdot = np.zeros(robot.nv)

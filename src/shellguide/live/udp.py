@@ -20,6 +20,8 @@ from shellguide.live.sequencing import SequenceGate
 
 __all__ = ["UdpDriver", "parse_udp_uri"]
 
+#: Requested socket receive buffer (bytes).
+RECEIVE_BUFFER = 4 << 20
 #: Datagrams read per poll at most (a flood cannot make one tick arbitrarily long).
 MAX_READS_PER_POLL = 256
 
@@ -90,7 +92,9 @@ class UdpDriver(Driver):
         """Bind the socket (non-blocking)."""
         sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+            # A large receive buffer: a loop the OS did not schedule for a while finds what
+            # arrived meanwhile (capped by net.core.rmem_max).
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER)
             sock.bind((self.host, self.port))
         except OSError as exc:
             sock.close()

@@ -7,6 +7,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -82,6 +83,22 @@ def read_log(path: Path) -> tuple[list[str], list[dict[str, str]]]:
     for r in rows[1:]:
         assert len(r) == len(header), f"row of {len(r)} fields, header has {len(header)}"
     return header, [dict(zip(header, r, strict=True)) for r in rows[1:]]
+
+
+def wait_until_driving(log: Path, timeout: float = 20.0) -> None:
+    """Block until the loop's log shows a non-zero command (the robot is being driven)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if log.exists():
+            lines = log.read_text().splitlines()[1:]
+            header = log.read_text().splitlines()[0].split(",") if lines else []
+            cols = [i for i, h in enumerate(header) if h.startswith("qdot_joint")]
+            for line in lines:
+                fields = line.split(",")
+                if len(fields) == len(header) and any(float(fields[i]) != 0 for i in cols):
+                    return
+        time.sleep(0.05)
+    raise AssertionError("the loop never drove the robot")
 
 
 def qdot_of(rows: list[dict[str, str]], joints: list[str]) -> np.ndarray:
