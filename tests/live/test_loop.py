@@ -5,18 +5,22 @@
 
 from __future__ import annotations
 
+import csv
 import io
 import math
 from collections import Counter
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from tests.live.support import qdot_of
 
 import shellguide as sg
 from shellguide.live import protocol as proto
 from shellguide.live.config import LiveSettings
+from shellguide.live.csvlog import TickLog
 from shellguide.live.driver import Driver, RobotState
 from shellguide.live.loop import LiveLoop
 from shellguide.live.signals import StopRequest
@@ -165,3 +169,20 @@ def test_singularity_scaling_slows_a_push_toward_it(paper_robot: sg.Robot) -> No
 def test_cutoff_above_nyquist_rejected(field: str) -> None:
     with pytest.raises(ValueError, match=f"{field} 150.0 Hz must be below half the loop rate"):
         LiveSettings(rate=200, **{field: 150})
+
+
+def test_log_rows_record_what_the_loop_did(paper_robot: sg.Robot, tmp_path: Path) -> None:
+    log = TickLog(tmp_path / "l.csv", paper_robot, flush_interval=0.05)
+    driver = ScriptedDriver(lambda k: {"readings": {"link3": (0.06, 0.0, 0.0), "link5": None}})
+    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0)
+    loop = LiveLoop(paper_robot, settings, sg.ControllerConfig(), driver, log, io.StringIO())
+    loop.run(0.1, StopRequest())
+    log.close()
+    rows = list(csv.DictReader((tmp_path / "l.csv").open()))
+    assert len(rows) == len(driver.sent) - 1  # every tick but the final zero
+    driving = [r for r in rows if r["braking"] == "0"]
+    assert driving and all(r["clamps_link3"] == "1" for r in driving)  # 6 cm > the 4 cm range
+    assert all(r["solver"].startswith("qp/") for r in driving)
+    assert float(driving[0]["deflection_link3"]) == pytest.approx(0.06)
+    sent = np.array([c for c, _ in driver.sent[:-1]])
+    assert np.allclose(qdot_of(rows, list(paper_robot.joint_names)), sent, rtol=1e-8, atol=1e-12)

@@ -348,7 +348,7 @@ class LiveLoop:
         n_active, fallback, solve_time, solver, active = 0, False, 0.0, "", ""
         if result is not None and reason is None:
             info = result.info
-            clamped = {f.split(":", 1)[1] for f in info.flags if f.startswith("reading_clamped")}
+            clamped = {str(f.subject) for f in info.flags if f.kind == "reading_clamped"}
             n_active, fallback, solve_time = len(info.active_limits), info.fallback, info.solve_time
             solver, active = info.solver, ";".join(info.active_limits)
         elif reason is not None:
