@@ -78,7 +78,7 @@ def read_log(path: Path) -> tuple[list[str], list[dict[str, str]]]:
     """The CSV log's header and rows (every row must have every column)."""
     text = path.read_text()
     assert text.endswith("\n"), "the log ends inside a row"
-    rows = list(csv.reader(text.splitlines()))
+    rows = [r for r in csv.reader(text.splitlines()) if r]  # blank lines pad to page ends
     header = rows[0]
     for r in rows[1:]:
         assert len(r) == len(header), f"row of {len(r)} fields, header has {len(header)}"
@@ -93,7 +93,7 @@ def wait_until_driving(log: Path, timeout: float = 20.0) -> None:
             lines = log.read_text().splitlines()[1:]
             header = log.read_text().splitlines()[0].split(",") if lines else []
             cols = [i for i, h in enumerate(header) if h.startswith("qdot_joint")]
-            for line in lines:
+            for line in filter(None, lines):
                 fields = line.split(",")
                 if len(fields) == len(header) and any(float(fields[i]) != 0 for i in cols):
                     return

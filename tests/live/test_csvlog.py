@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import shellguide as sg
-from shellguide.live.csvlog import TickLog, header
+from shellguide.live.csvlog import PAGE, TickLog, header
 from shellguide.report import timeseries_csv
 from shellguide.scenario import load_scenario
 from shellguide.sim.runner import run_method
@@ -58,6 +58,22 @@ def test_rows_parse_and_nan_where_live_has_no_value(tmp_path: Path, paper_robot:
     assert r["solver"] == "qp/daqp" and r["active_limits"] == "joint1:acceleration_upper"
 
 
+def test_no_row_straddles_a_page(tmp_path: Path, paper_robot: sg.Robot) -> None:
+    log = TickLog(tmp_path / "l.csv", paper_robot, flush_interval=0.0)
+    for k in range(300):
+        log.row(k * 1e-3, [0.1] * 5, [0.2] * 5, {"link3": (0.01, 0, 0), "link5": None}, set(), 0,
+                False, 1e-5, [0.0] * 5, (k, 0.0, 0.0, 0.0, 0, 0), [1.0, 1.0], "qp/daqp", "")  # fmt: skip
+        if k % 7 == 0:
+            log.maybe_flush(float(k))
+    log.close()
+    data = (tmp_path / "l.csv").read_bytes()
+    assert len(data) > 10 * PAGE
+    for k in range(1, len(data) // PAGE + 1):
+        assert data[k * PAGE - 1 : k * PAGE] == b"\n"  # every page ends at a line end
+    rows = list(csv.DictReader((tmp_path / "l.csv").open()))  # skips the blank lines
+    assert [int(float(r["state_seq"])) for r in rows] == list(range(300))
+
+
 _WRITER = """
 import sys, time
 import shellguide as sg
@@ -86,7 +102,7 @@ def test_killed_process_leaves_whole_rows(tmp_path: Path) -> None:
     proc.wait(timeout=10)
     text = path.read_text()
     assert text.endswith("\n")
-    rows = list(csv.reader(text.splitlines()))
+    rows = [r for r in csv.reader(text.splitlines()) if r]  # blank lines pad to page ends
     assert len(rows) > 100
     assert all(len(r) == len(rows[0]) for r in rows)
     seq = [int(float(r[rows[0].index("state_seq")])) for r in rows[1:]]

@@ -11,8 +11,12 @@ shell's range. The live columns follow (``qdot_measured_*``, ``state_seq``, ``st
 two text columns stay last: ``solver`` (``brake:<reason>`` on braking ticks) and
 ``active_limits``.
 
-Rows are written with one ``write`` system call per flush, whole rows only, every
-``flush_interval`` seconds: a killed process leaves a file that parses up to its last flush.
+Rows are written every ``flush_interval`` seconds, so that a process killed at any moment, even
+by SIGKILL, leaves a file that ends with a whole row: each ``write`` system call stays within one
+page of the file, and a row that would straddle a page boundary is preceded by blank lines up to
+the boundary. (Linux checks for a fatal signal only between the pages of a write, so a write
+within one page is all or nothing.) CSV readers skip blank lines (``csv.DictReader``,
+``pandas.read_csv``, ``numpy.loadtxt``); rows longer than a page are written as they come.
 """
 
 from __future__ import annotations
@@ -23,7 +27,10 @@ from pathlib import Path
 
 from shellguide.robot import Robot
 
-__all__ = ["TickLog", "header"]
+__all__ = ["PAGE", "TickLog", "header"]
+
+#: The file page size (the unit in which Linux writes, and checks for fatal signals).
+PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
 
 
 def header(robot: Robot) -> list[str]:
@@ -72,6 +79,7 @@ class TickLog:
             self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666
         )
         self._pending: list[str] = [",".join(self.columns) + "\n"]
+        self._offset = 0
         self._last_flush = -math.inf
         self.rows = 0
         self.flush(0.0)
@@ -112,17 +120,33 @@ class TickLog:
             self.flush(now)
 
     def flush(self, now: float) -> None:
-        """Write every queued row in one system call."""
+        """Write every queued row, one ``write`` per file page (see the module docstring)."""
         if self._fd is None:
             return
-        if self._pending:
-            data = "".join(self._pending).encode()
-            self._pending.clear()
-            view = memoryview(data)
-            while view:
-                n = os.write(self._fd, view)
-                view = view[n:]
+        piece: list[bytes] = []
+        size = 0
+        room = PAGE - self._offset % PAGE
+        for text in self._pending:
+            row = text.encode()
+            if size + len(row) > room and len(row) <= PAGE:
+                # The row would straddle a page boundary: blank lines to the boundary instead.
+                piece.append(b"\n" * (room - size))
+                self._write(b"".join(piece))
+                piece, size, room = [], 0, PAGE
+            piece.append(row)
+            size += len(row)
+        if piece:
+            self._write(b"".join(piece))
+        self._pending.clear()
         self._last_flush = now
+
+    def _write(self, data: bytes) -> None:
+        assert self._fd is not None
+        view = memoryview(data)
+        while view:
+            n = os.write(self._fd, view)
+            view = view[n:]
+        self._offset += len(data)
 
     def close(self) -> None:
         """Write what is queued and close the file (safe to call twice)."""
