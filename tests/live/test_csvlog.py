@@ -61,8 +61,12 @@ def test_rows_parse_and_nan_where_live_has_no_value(tmp_path: Path, paper_robot:
 def test_no_row_straddles_a_page(tmp_path: Path, paper_robot: sg.Robot) -> None:
     log = TickLog(tmp_path / "l.csv", paper_robot, flush_interval=0.0)
     for k in range(300):
-        log.row(k * 1e-3, [0.1] * 5, [0.2] * 5, {"link3": (0.01, 0, 0), "link5": None}, set(), 0,
-                False, 1e-5, [0.0] * 5, (k, 0.0, 0.0, 0.0, 0, 0), [1.0, 1.0], "qp/daqp", "")  # fmt: skip
+        readings = {"link3": (0.01, 0.0, 0.0), "link5": None}
+        live = (k, 0.0, 0.0, 0.0, 0, 0)
+        log.row(
+            k * 1e-3, [0.1] * 5, [0.2] * 5, readings, set(), 0, False, 1e-5, [0.0] * 5, live,
+            [1.0, 1.0], "qp/daqp", "",
+        )  # fmt: skip
         if k % 7 == 0:
             log.maybe_flush(float(k))
     log.close()
