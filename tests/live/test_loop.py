@@ -52,7 +52,9 @@ class ScriptedDriver(Driver):
             "readings": {"link3": PUSH, "link5": (0.0, 0.0, 0.0)},
             "reading_age": {"link3": 0.0, "link5": 0.0}, "halt": False,
         }  # fmt: skip
+        age = fields.pop("age", 0.0)  # how long ago it was received
         base.update(fields)
+        base["received"] = now - age
         return RobotState(**base)
 
     def send(self, qdot: np.ndarray, flags: int, ack_seq: int, now: float) -> bool:
@@ -61,6 +63,35 @@ class ScriptedDriver(Driver):
 
     def close(self) -> None:
         pass
+
+
+def test_braking_keeps_a_joint_near_its_position_limit_inside(tmp_path: Path) -> None:
+    """Proportional braking slows the joint that needs longest to stop (joint_a1 at 1.4 rad/s,
+    10 rad/s^2) at its limit and joint_a7 (1 rad/s, 3 cm below its limit) only at 7 rad/s^2:
+    it would overshoot by about 4 cm. The position box at the dead-reckoned q stops it."""
+    robot = sg.load_robot(Path(__file__).resolve().parents[1] / "data" / "robot_iiwa7.yaml")
+    q = np.zeros(7)
+    q[6] = robot.position_upper[6] - 0.03
+    v = np.zeros(7)
+    v[0], v[6] = 1.4, 1.0
+    zero = {name: (0.0, 0.0, 0.0) for name in robot.shells}
+    ages = dict.fromkeys(robot.shells, 0.0)
+
+    def script(k: int) -> dict[str, Any]:
+        return {"q": q, "readings": zero, "reading_age": ages, "age": 1.0}  # always stale
+
+    driver = ScriptedDriver(lambda k: script(k) if k == 0 else None)
+    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0)
+    loop = LiveLoop(robot, settings, sg.ControllerConfig(), driver, out=io.StringIO())
+    loop.cmd[:] = loop.sent[:] = v  # moving when the state goes stale
+    loop.ctrl.reset(v)
+    loop.run(0.3, StopRequest())
+    cmds = np.array([c for c, _ in driver.sent])
+    reached = q[6] + np.cumsum(cmds[:, 6]) / RATE  # dead reckoning, as the loop does
+    assert reached.max() <= robot.position_upper[6]
+    steps = np.abs(np.diff(np.vstack([v, cmds]), axis=0))
+    assert np.all(steps <= robot.acceleration_limit / RATE * (1 + 1e-9))
+    assert not cmds[-1].any()
 
 
 def _run(

@@ -9,7 +9,8 @@ so every joint changes by at most ``a_max_j dt`` (the joint that limits the dece
 exactly that), no joint speeds up or changes sign, and all joints reach rest on the same tick:
 the robot slows down along the path it was moving on instead of veering (per-joint braking
 would stop the joints one after the other and bend the path). It takes
-``max_j |qdot_j| / a_max_j`` seconds (rounded up to whole ticks).
+``max_j |qdot_j| / a_max_j`` seconds (rounded up to whole ticks). (The loop clips each step to
+the position-limit box as well: a joint near its limit may need to stop sooner.)
 """
 
 from __future__ import annotations

@@ -20,6 +20,7 @@ from dataclasses import replace
 from typing import Any, TextIO
 
 import numpy as np
+import pinocchio as pin
 
 from shellguide.control import Controller, ControllerConfig
 from shellguide.live import protocol as proto
@@ -117,6 +118,7 @@ class LiveLoop:
             else None
         )
         self.last: RobotState | None = None
+        self.q_est: Array | None = None  # dead-reckoned q (robots with position limits)
         self.reason: str | None = "state_timeout"  # nothing received yet
         self.end_reason = "duration"
         self.scheduling_problems: list[str] = []
@@ -186,6 +188,8 @@ class LiveLoop:
             state = self.driver.poll(time.perf_counter())
             if state is not None:
                 self.last = state
+                if self.robot.has_position_limits:
+                    self.q_est = state.q.copy()
                 return True
             time.sleep(self.period)
         return False
@@ -234,6 +238,7 @@ class LiveLoop:
                 self.cmd[:] = 0.0
             else:
                 brake_step(self.cmd, self.a_max, self.period, self.cmd)
+                self._keep_inside_position_limits()
             self.ctrl.reset(self.cmd)
             if self.command_filter is not None:
                 self.command_filter.reset(self.cmd)
@@ -247,6 +252,7 @@ class LiveLoop:
         self.sent[:] = self.cmd
         self.driver.send(self.cmd, flags, ack, now)
         t_sent = time.perf_counter()
+        self._advance_estimate(state)
         self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
         if self.log is not None:
             self._log(
@@ -285,6 +291,31 @@ class LiveLoop:
                     filters[name].reset()
             out[name] = reading
         return stamps
+
+    def _keep_inside_position_limits(self) -> None:
+        """Clip a braking step to the position-limit box at the estimated configuration.
+
+        Proportional braking decelerates the joint that needs longest to stop at its limit and
+        the others less: one of those may be close to a position limit and need more. The
+        controller's box at the dead-reckoned ``q`` (the last state's ``q`` advanced by the
+        commands sent since) is applied; it contains a braking command within the acceleration
+        limits by construction (its position bound is a braking bound).
+        """
+        if self.q_est is None:
+            return
+        lower, upper = _box(self.ctrl, self.q_est, self.sent, self.period)
+        clip_to_box(self.cmd, lower, upper)
+
+    def _advance_estimate(self, state: RobotState | None) -> None:
+        """Dead-reckon ``q`` over this tick (only robots with position limits need it)."""
+        if not self.robot.has_position_limits:
+            return
+        if state is not None:
+            self.q_est = state.q.copy()
+        if self.q_est is not None:
+            self.q_est = np.asarray(
+                pin.integrate(self.robot.model, self.q_est, self.sent * self.period)
+            )
 
     def _set_command(self, candidate: Array, synced: bool) -> None:
         self.cmd[:] = candidate
@@ -377,6 +408,11 @@ class LiveLoop:
         }
 
 
-def _box(ctrl: Controller) -> tuple[Array, Array]:
-    """The controller's velocity box of its last tick (acceleration, velocity, position)."""
+def _box(
+    ctrl: Controller, q: Array | None = None, prev: Array | None = None, dt: float = 0.0
+) -> tuple[Array, Array]:
+    """The controller's velocity box (acceleration, velocity, position): of its last tick, or
+    recomputed at ``q`` after the command ``prev`` for a tick of ``dt``."""
+    if q is not None:
+        ctrl.limits.compute(q, prev, dt)
     return ctrl.limits.lower, ctrl.limits.upper
