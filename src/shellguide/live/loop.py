@@ -413,6 +413,6 @@ def _box(
 ) -> tuple[Array, Array]:
     """The controller's velocity box (acceleration, velocity, position): of its last tick, or
     recomputed at ``q`` after the command ``prev`` for a tick of ``dt``."""
-    if q is not None:
+    if q is not None and prev is not None:
         ctrl.limits.compute(q, prev, dt)
     return ctrl.limits.lower, ctrl.limits.upper
