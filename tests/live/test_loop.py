@@ -81,7 +81,7 @@ def test_braking_keeps_a_joint_near_its_position_limit_inside(tmp_path: Path) ->
         return {"q": q, "readings": zero, "reading_age": ages, "age": 1.0}  # always stale
 
     driver = ScriptedDriver(lambda k: script(k) if k == 0 else None)
-    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0)
+    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0, deadline=1.0)
     loop = LiveLoop(robot, settings, sg.ControllerConfig(), driver, out=io.StringIO())
     loop.cmd[:] = loop.sent[:] = v  # moving when the state goes stale
     loop.ctrl.reset(v)
@@ -98,7 +98,11 @@ def _run(
     robot: sg.Robot, script: Callable[[int], dict[str, Any] | None], duration: float = 0.25,
     **settings: Any,
 ) -> tuple[LiveLoop, np.ndarray, np.ndarray]:  # fmt: skip
-    opts: dict[str, Any] = {"rate": RATE, "status_interval": 0, "spin": 0.0, **settings}
+    # A 1 s deadline: on this shared machine a tick may be late, and an overrun brake would
+    # make two runs' commands differ (the overrun policy has its own test).
+    opts: dict[str, Any] = {
+        "rate": RATE, "status_interval": 0, "spin": 0.0, "deadline": 1.0, **settings
+    }  # fmt: skip
     driver = ScriptedDriver(script)
     loop = LiveLoop(robot, LiveSettings(**opts), sg.ControllerConfig(), driver, out=io.StringIO())
     loop.run(duration, StopRequest())
@@ -205,7 +209,7 @@ def test_cutoff_above_nyquist_rejected(field: str) -> None:
 def test_log_rows_record_what_the_loop_did(paper_robot: sg.Robot, tmp_path: Path) -> None:
     log = TickLog(tmp_path / "l.csv", paper_robot, flush_interval=0.05)
     driver = ScriptedDriver(lambda k: {"readings": {"link3": (0.06, 0.0, 0.0), "link5": None}})
-    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0)
+    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0, deadline=1.0)
     loop = LiveLoop(paper_robot, settings, sg.ControllerConfig(), driver, log, io.StringIO())
     loop.run(0.1, StopRequest())
     log.close()

@@ -20,11 +20,11 @@ from dataclasses import replace
 from typing import Any, TextIO
 
 import numpy as np
-import pinocchio as pin
 
 from shellguide.control import Controller, ControllerConfig
 from shellguide.live import protocol as proto
-from shellguide.live.conditioning import LowPass, brake_step, clip_to_box
+from shellguide.live.braking import Braking, controller_box
+from shellguide.live.conditioning import LowPass, clip_to_box
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
 from shellguide.live.driver import Array, Driver, RobotState
@@ -118,7 +118,7 @@ class LiveLoop:
             else None
         )
         self.last: RobotState | None = None
-        self.q_est: Array | None = None  # dead-reckoned q (robots with position limits)
+        self.braking = Braking(robot, self.ctrl, self.period)
         self.reason: str | None = "state_timeout"  # nothing received yet
         self.end_reason = "duration"
         self.scheduling_problems: list[str] = []
@@ -188,8 +188,7 @@ class LiveLoop:
             state = self.driver.poll(time.perf_counter())
             if state is not None:
                 self.last = state
-                if self.robot.has_position_limits:
-                    self.q_est = state.q.copy()
+                self.braking.advance(state, np.zeros(self.robot.nv))
                 return True
             time.sleep(self.period)
         return False
@@ -224,7 +223,7 @@ class LiveLoop:
                 synced = True
                 if self.command_filter is not None:
                     candidate = self.command_filter.update(candidate).copy()
-                    lower, upper = _box(self.ctrl)
+                    lower, upper = controller_box(self.ctrl)
                     clip_to_box(candidate, lower, upper)
                     synced = False
                 late = time.perf_counter() - t_sched > self.deadline
@@ -237,8 +236,7 @@ class LiveLoop:
             if forced:
                 self.cmd[:] = 0.0
             else:
-                brake_step(self.cmd, self.a_max, self.period, self.cmd)
-                self._keep_inside_position_limits()
+                self.braking.step(self.cmd, self.sent)
             self.ctrl.reset(self.cmd)
             if self.command_filter is not None:
                 self.command_filter.reset(self.cmd)
@@ -252,7 +250,7 @@ class LiveLoop:
         self.sent[:] = self.cmd
         self.driver.send(self.cmd, flags, ack, now)
         t_sent = time.perf_counter()
-        self._advance_estimate(state)
+        self.braking.advance(state, self.sent)
         self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
         if self.log is not None:
             self._log(
@@ -291,31 +289,6 @@ class LiveLoop:
                     filters[name].reset()
             out[name] = reading
         return stamps
-
-    def _keep_inside_position_limits(self) -> None:
-        """Clip a braking step to the position-limit box at the estimated configuration.
-
-        Proportional braking decelerates the joint that needs longest to stop at its limit and
-        the others less: one of those may be close to a position limit and need more. The
-        controller's box at the dead-reckoned ``q`` (the last state's ``q`` advanced by the
-        commands sent since) is applied; it contains a braking command within the acceleration
-        limits by construction (its position bound is a braking bound).
-        """
-        if self.q_est is None:
-            return
-        lower, upper = _box(self.ctrl, self.q_est, self.sent, self.period)
-        clip_to_box(self.cmd, lower, upper)
-
-    def _advance_estimate(self, state: RobotState | None) -> None:
-        """Dead-reckon ``q`` over this tick (only robots with position limits need it)."""
-        if not self.robot.has_position_limits:
-            return
-        if state is not None:
-            self.q_est = state.q.copy()
-        if self.q_est is not None:
-            self.q_est = np.asarray(
-                pin.integrate(self.robot.model, self.q_est, self.sent * self.period)
-            )
 
     def _set_command(self, candidate: Array, synced: bool) -> None:
         self.cmd[:] = candidate
@@ -406,13 +379,3 @@ class LiveLoop:
             "max_command_step_ratio": self.max_step_ratio,
             "driver_counters": dict(self.driver.counters),
         }
-
-
-def _box(
-    ctrl: Controller, q: Array | None = None, prev: Array | None = None, dt: float = 0.0
-) -> tuple[Array, Array]:
-    """The controller's velocity box (acceleration, velocity, position): of its last tick, or
-    recomputed at ``q`` after the command ``prev`` for a tick of ``dt``."""
-    if q is not None and prev is not None:
-        ctrl.limits.compute(q, prev, dt)
-    return ctrl.limits.lower, ctrl.limits.upper

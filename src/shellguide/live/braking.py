@@ -1,0 +1,71 @@
+"""The loop's braking step: proportional braking, kept inside the position limits.
+
+:func:`~shellguide.live.conditioning.brake_step` slows every joint by one common factor, the
+joint that needs longest to stop at its acceleration limit. The others then decelerate less
+than they could, and one close to a position limit may need more: on a robot with position
+limits the step is clipped to the controller's box (acceleration, velocity, position) at the
+dead-reckoned configuration, the last state's ``q`` advanced by the commands sent since. The
+box's position bound is itself a braking bound within the acceleration limits, so the clipped
+step stays inside every limit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from shellguide.control import Controller
+from shellguide.live.conditioning import brake_step, clip_to_box
+from shellguide.live.driver import Array, RobotState
+from shellguide.robot import Robot
+
+__all__ = ["Braking", "controller_box"]
+
+
+def controller_box(
+    ctrl: Controller, q: Array | None = None, prev: Array | None = None, dt: float = 0.0
+) -> tuple[Array, Array]:
+    """The controller's velocity box (acceleration, velocity, position): of its last tick, or
+    recomputed at ``q`` after the command ``prev`` for a tick of ``dt``."""
+    if q is not None and prev is not None:
+        ctrl.limits.compute(q, prev, dt)
+    return ctrl.limits.lower, ctrl.limits.upper
+
+
+class Braking:
+    """Braking steps for one robot and controller at a fixed period.
+
+    Parameters
+    ----------
+    robot, ctrl
+        The robot and the loop's controller (whose limit box is reused).
+    period
+        Tick period (s).
+    """
+
+    def __init__(self, robot: Robot, ctrl: Controller, period: float) -> None:
+        self.robot = robot
+        self.ctrl = ctrl
+        self.period = period
+        self.a_max = np.asarray(robot.acceleration_limit, dtype=np.float64)
+        #: Dead-reckoned configuration (robots with position limits only).
+        self.q_est: Array | None = None
+
+    def step(self, cmd: Array, sent: Array) -> bool:
+        """Replace ``cmd`` (the previous command, ``sent``) by one braking step; at rest?"""
+        rest = brake_step(sent, self.a_max, self.period, cmd)
+        if self.q_est is not None:
+            lower, upper = controller_box(self.ctrl, self.q_est, sent, self.period)
+            clip_to_box(cmd, lower, upper)
+            rest = not cmd.any()
+        return rest
+
+    def advance(self, state: RobotState | None, sent: Array) -> None:
+        """After a tick: restart from a new state's ``q``, then advance by the command sent."""
+        if not self.robot.has_position_limits:
+            return
+        if state is not None:
+            self.q_est = state.q.copy()
+        if self.q_est is not None:
+            step = sent * self.period
+            self.q_est = np.asarray(pin.integrate(self.robot.model, self.q_est, step))
