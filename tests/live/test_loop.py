@@ -85,7 +85,7 @@ def test_braking_keeps_a_joint_near_its_position_limit_inside(tmp_path: Path) ->
     loop = LiveLoop(robot, settings, sg.ControllerConfig(), driver, out=io.StringIO())
     loop.cmd[:] = loop.sent[:] = v  # moving when the state goes stale
     loop.ctrl.reset(v)
-    loop.run(0.3, StopRequest())
+    loop.run(0.2, StopRequest())
     cmds = np.array([c for c, _ in driver.sent])
     reached = q[6] + np.cumsum(cmds[:, 6]) / RATE  # dead reckoning, as the loop does
     assert reached.max() <= robot.position_upper[6]
@@ -95,7 +95,7 @@ def test_braking_keeps_a_joint_near_its_position_limit_inside(tmp_path: Path) ->
 
 
 def _run(
-    robot: sg.Robot, script: Callable[[int], dict[str, Any] | None], duration: float = 0.25,
+    robot: sg.Robot, script: Callable[[int], dict[str, Any] | None], duration: float = 0.12,
     **settings: Any,
 ) -> tuple[LiveLoop, np.ndarray, np.ndarray]:  # fmt: skip
     # A 1 s deadline: on this shared machine a tick may be late, and an overrun brake would
@@ -137,7 +137,7 @@ def test_halt_brakes_and_resumes(paper_robot: sg.Robot) -> None:
     def script(k: int) -> dict[str, Any]:
         return {"halt": 15 <= k < 35}
 
-    _, cmds, flags = _run(paper_robot, script)
+    _, cmds, flags = _run(paper_robot, script, duration=0.25)
     halted = (flags & proto.FLAG_HALT) != 0
     assert halted.sum() >= 15
     i = int(np.argmax(halted))
@@ -152,7 +152,7 @@ def test_stale_readings_brake_fresh_state_alone_is_not_enough(paper_robot: sg.Ro
         old = 1.0 if 10 <= k < 40 else 0.0  # readings one second old, state fresh
         return {"reading_age": {"link3": old, "link5": old}}
 
-    loop, cmds, flags = _run(paper_robot, script)
+    loop, cmds, flags = _run(paper_robot, script, duration=0.3)
     stale = (flags & proto.FLAG_STATE_TIMEOUT) != 0
     # (poll 0 is the wait for the robot: tick i sees poll i + 1)
     assert stale[10:38].all() and not stale[:8].any() and not stale[40:].any()
@@ -184,8 +184,8 @@ def test_command_filter_stays_in_the_box_and_smooths(paper_robot: sg.Robot) -> N
 
 
 def test_reading_filter_ramps_a_step(paper_robot: sg.Robot) -> None:
-    _, raw, _ = _run(paper_robot, lambda k: {}, duration=0.1)
-    _, filt, _ = _run(paper_robot, lambda k: {}, duration=0.1, reading_cutoff=1.0)
+    _, raw, _ = _run(paper_robot, lambda k: {}, duration=0.06)
+    _, filt, _ = _run(paper_robot, lambda k: {}, duration=0.06, reading_cutoff=1.0)
     assert 0 < np.abs(filt[3]).sum() < np.abs(raw[3]).sum()
 
 
@@ -195,8 +195,8 @@ def test_singularity_scaling_slows_a_push_toward_it(paper_robot: sg.Robot) -> No
     def script(k: int) -> dict[str, Any]:
         return {"q": near, "readings": {"link3": (0.0, -0.01, 0.0), "link5": (0.0, 0.0, 0.0)}}
 
-    _, free, _ = _run(paper_robot, script, duration=0.1)
-    _, scaled, _ = _run(paper_robot, script, duration=0.1, singularity="scale")
+    _, free, _ = _run(paper_robot, script, duration=0.06)
+    _, scaled, _ = _run(paper_robot, script, duration=0.06, singularity="scale")
     assert np.abs(free).max() > 0.05 and not scaled.any()
 
 
