@@ -74,3 +74,10 @@ def test_sim_scenario_for_another_robot(tmp_path: Path, capsys: pytest.CaptureFi
 def test_sim_robot_bad_connect(capsys: pytest.CaptureFixture[str]) -> None:
     scen = str(ROOT / "scenarios" / "two_shells.yaml")
     assert "expected HOST:PORT" in _fails(capsys, "sim-robot", scen, "--connect", "nowhere")
+
+
+def test_log_that_cannot_be_written(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    target = tmp_path / "a_directory.csv"
+    target.mkdir()
+    err = _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--log", str(target))
+    assert f"--log {target}: cannot write it" in err

@@ -68,8 +68,12 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
     from shellguide.live.simrobot import layout_of
     from shellguide.live.udp import UdpDriver, parse_udp_uri
 
+    try:
+        layout = layout_of(robot)
+    except ValueError as exc:  # a robot too large for one datagram
+        raise _usage(f"{robot.source}: {exc}") from None
     common: dict[str, Any] = {
-        "layout": layout_of(robot),
+        "layout": layout,
         "shells": tuple(robot.shells),
         "resync_after": resync_after,
         "session": int.from_bytes(os.urandom(4), "little"),
@@ -126,7 +130,11 @@ def run_live_command(args: argparse.Namespace) -> int:
             raise _usage(f"--driver {args.driver}: {exc}") from None
         log = None
         try:
-            log = None if args.log is None else TickLog(args.log, robot, settings.log_flush)
+            if args.log is not None:
+                try:
+                    log = TickLog(args.log, robot, settings.log_flush)
+                except OSError as exc:
+                    raise _usage(f"--log {args.log}: cannot write it ({exc.strerror})") from None
             loop = LiveLoop(robot, settings, config, driver, log)
             print(
                 f"live: {driver.describe()} rate {settings.rate:g} Hz, "
@@ -141,7 +149,11 @@ def run_live_command(args: argparse.Namespace) -> int:
             driver.close()
     summary.update(driver.report())
     if args.summary is not None:
-        args.summary.write_text(json.dumps(summary, indent=2) + "\n")
+        try:
+            args.summary.write_text(json.dumps(summary, indent=2) + "\n")
+        except OSError as exc:  # the run is over and the robot at rest: say so, exit 2
+            print(_format_summary(summary))
+            raise _usage(f"--summary {args.summary}: cannot write it ({exc.strerror})") from None
     print(_format_summary(summary))
     return 0
 
