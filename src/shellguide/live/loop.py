@@ -56,7 +56,7 @@ class LiveLoop:
     settings
         Loop, watchdog and conditioning settings.
     config
-        Controller configuration (its ``input_timeout`` is replaced by
+        Controller configuration (its ``input_timeout`` is not used: the loop applies
         ``settings.reading_timeout``).
     driver
         An opened driver.
@@ -77,9 +77,8 @@ class LiveLoop:
     ) -> None:
         self.robot = robot
         self.settings = settings
-        self.ctrl = Controller(
-            robot, config=replace(config, input_timeout=settings.reading_timeout)
-        )
+        # Stale readings are judged here (the reading timeout): the controller gets None.
+        self.ctrl = Controller(robot, config=replace(config, input_timeout=None))
         self.driver = driver
         self.log = log
         self.out = out if out is not None else sys.stderr
@@ -207,18 +206,13 @@ class LiveLoop:
         result = None
         if reason is None:
             assert last is not None
-            stamps = self._readings(now, last, readings)
-            timeout = self.settings.reading_timeout
-            if all(
-                now - stamps[n] > timeout or not all(map(math.isfinite, readings[n] or ()))
-                for n in self.shells
-            ):
+            if not self._readings(now, last, readings):
                 reason = "reading_timeout"
             else:
                 if self.scaler is not None:
                     readings = self.scaler.scale(last.q, readings)
                     scales = [self.scaler.factors[n] for n in self.shells]
-                result = self.ctrl.step(last.q, readings, self.period, now=now, stamps=stamps)
+                result = self.ctrl.step(last.q, readings, self.period)
                 candidate = result.qdot
                 synced = True
                 if self.command_filter is not None:
@@ -271,24 +265,34 @@ class LiveLoop:
 
     def _readings(
         self, now: float, last: RobotState, out: dict[str, tuple[float, ...] | None]
-    ) -> dict[str, float]:
-        """Fill ``out`` with the (filtered) readings; the stamps on the loop's clock."""
-        stamps: dict[str, float] = {}
+    ) -> int:
+        """Fill ``out`` with the (filtered) readings, ``None`` (no demand) for a stale one;
+        the number of shells with a fresh, finite reading.
+
+        A reading's age on the loop's clock is the state's age plus how much older than the
+        state the reading was (sender's clock); a non-finite reading is passed on (the
+        controller ignores that shell and flags it)."""
         filters = self.reading_filters
         timeout = self.settings.reading_timeout
         since = now - last.received
+        usable = 0
         for name in self.shells:
-            stamp = now - (since + last.reading_age[name])
-            stamps[name] = stamp if math.isfinite(stamp) else -math.inf
-            reading = last.readings[name]
+            reading: tuple[float, ...] | None = last.readings[name]
+            age = since + last.reading_age[name]
+            if reading is None or not age <= timeout:  # nan (a bad stamp) is stale too
+                out[name] = None
+                if filters is not None:
+                    filters[name].reset()
+                continue
+            finite = all(map(math.isfinite, reading))
+            usable += finite
             if filters is not None:
-                fresh = now - stamps[name] <= timeout and all(map(math.isfinite, reading))
-                if fresh:
+                if finite:
                     reading = tuple(filters[name].update(np.asarray(reading)).tolist())
                 else:
                     filters[name].reset()
             out[name] = reading
-        return stamps
+        return usable
 
     def _set_command(self, candidate: Array, synced: bool) -> None:
         self.cmd[:] = candidate
