@@ -57,6 +57,9 @@ def register(sub: Any) -> None:
     sim.add_argument("--idle-timeout", type=float, default=5.0, help="exit after s silence")
     sim.add_argument("--stats", type=Path, help="write the counts as JSON here")
     sim.add_argument("--record", type=Path, help="CSV of every command received")
+    sim.add_argument(
+        "--physics", action="store_true", help="the scenario's MuJoCo model (docs/physics.md)"
+    )
     sim.add_argument("--quiet", action="store_true", help="no JSON on stdout")
     sim.add_argument("--debug", action="store_true", help="show tracebacks")
     sim.set_defaults(handler=run_sim_robot)
@@ -191,6 +194,9 @@ def run_sim_robot(args: argparse.Namespace) -> int:
         if not (math.isfinite(value) and value > 0):
             raise _usage(f"--{opt.replace('_', '-')} {value}: must be seconds > 0")
     scenario = load_scenario(args.scenario)
+    from shellguide.physics import dispatch
+
+    dispatch.check(scenario, args.physics)  # a bad physics block: ConfigError, exit 2
     stats = serve(
         scenario,
         host,
@@ -200,6 +206,7 @@ def run_sim_robot(args: argparse.Namespace) -> int:
         max_wait=args.max_wait,
         idle_timeout=args.idle_timeout,
         record=args.record,
+        physics=args.physics,
     )
     if args.quiet:
         if args.stats is not None:

@@ -2,10 +2,10 @@
 
 The process plays the robot side of docs/live.md: it sends a STATE, waits for the COMMAND that
 answers it (at most ``max_wait`` seconds, then it sends a new STATE anyway), holds that command
-until the next one, and so on, in real time. Between two STATEs the robot integrates the held
-joint velocity over the elapsed wall-clock time, and the person of the scenario moves the
-shells (the kinematic hand of eqs. 30-33, :class:`~shellguide.sim.trajectory.ShellHand`, on
-the time since start).
+until the next one, and so on, in real time. Between two STATEs the world advances over the
+elapsed wall-clock time under the held command (:mod:`shellguide.live.simworld`): the kinematic
+hand of eqs. 30-33, or the scenario's MuJoCo physics model (``--physics`` or
+``simulation: physics``).
 
 It counts, from the robot's side, every COMMAND received, lost (a gap in its ``seq``),
 reordered or duplicated (a ``seq`` not above the last), malformed, and whether each answered
@@ -27,12 +27,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from shellguide.live.protocol import FLAG_FINAL, Command, DecodeError, Layout
+from shellguide.live.simworld import make_world
 from shellguide.robot import Robot
 from shellguide.scenario import Scenario
-from shellguide.sim.trajectory import HandInput, ShellHand
 
 __all__ = ["layout_of", "serve"]
 
@@ -52,14 +51,16 @@ def serve(
     max_wait: float = 0.05,
     idle_timeout: float = 5.0,
     record: Path | None = None,
+    physics: bool = False,
 ) -> dict[str, Any]:
-    """Run the simulated robot against a loop listening at ``host:port``; the counts."""
+    """Run the simulated robot against a loop listening at ``host:port``; the counts.
+
+    ``physics``: the scenario's MuJoCo model instead of the kinematic hand (also chosen by the
+    scenario's ``simulation: physics``), :mod:`shellguide.live.simworld`.
+    """
     robot = scenario.robot
     layout = layout_of(robot)
-    model = robot.model
-    hand = ShellHand(robot, [HandInput(**i.model_dump()) for i in scenario.spec.inputs])
-    q = scenario.q0.copy()
-    hand.reset(q)
+    world = make_world(scenario, physics)
     qdot = np.zeros(robot.nv)
     shells = list(robot.shells)
     session = int.from_bytes(os.urandom(4), "little") if session is None else session
@@ -77,22 +78,15 @@ def serve(
     seq = seq_start
     last_cmd_seq = -1
     last_cmd_time = t0 = time.perf_counter()
-    t_hand = 0.0
-    t_int = t0
     max_step = np.zeros(robot.nv)
     end = "idle_timeout"
     while stop["signal"] is None:
-        now = time.perf_counter()
-        frames = hand.snapshot_frames()
-        q = np.asarray(pin.integrate(model, q, qdot * (now - t_int)))
-        t_int = now
-        hand.project(frames, q)  # eq. 33: shells back onto their feasible sets at the new q
-        t = now - t0
-        hand.push(t_hand, t)  # eqs. 32/33: the person moves the shells
-        t_hand = t
-        readings = [x for name in shells for x in hand.readings[name].tolist()]
+        world.advance(qdot, time.perf_counter() - t0)
+        q, measured, readings = world.sense()
         stamp = time.monotonic()
-        data = layout.encode_state(session, seq, stamp, q, qdot, readings, [stamp] * len(shells))
+        data = layout.encode_state(
+            session, seq, stamp, q, measured, readings, [stamp] * len(shells)
+        )
         try:
             sock.send(data)
         except OSError:
@@ -125,10 +119,7 @@ def serve(
             counts["stale_ack"] += 1  # answered an earlier STATE than the latest
         new = np.array(cmd.qdot)
         np.maximum(max_step, np.abs(new - qdot), out=max_step)
-        frames = hand.snapshot_frames()
-        q = np.asarray(pin.integrate(model, q, qdot * (now - t_int)))
-        t_int = now
-        hand.project(frames, q)
+        world.advance(qdot, now - t0)  # the old command held until now
         qdot = new
         if record is not None:
             rows.append(",".join(f"{v:.9g}" for v in (now - t0, cmd.flags, *new)))
@@ -147,7 +138,8 @@ def serve(
         "elapsed_s": time.perf_counter() - t0,
         "counts": dict(counts),
         "max_command_step": max_step.tolist(),
-        "final_q": q.tolist(),
+        "final_q": world.sense()[0].tolist(),
+        "world": type(world).__name__,
         "final_qdot": qdot.tolist(),
     }
 
