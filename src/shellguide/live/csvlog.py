@@ -3,7 +3,8 @@
 The columns of ``timeseries_<method>.csv`` (docs/scenarios.md) come first, with the same names
 and meanings, for every shell of the robot: ``t, q_*, qdot_*, psi_deg, link_speed,
 [psi_deg_<shell>...], deflection_<shell>, rotation_<shell>, spring_force_<shell>,
-clamps_<shell>, ..., n_active_limits, fallback, solve_time``. A live run has no known hand
+clamps_<shell>, ..., reading_<shell>_<dof>, ..., n_active_limits, fallback, solve_time``
+(``reading_*``: the reading the controller saw, NaN when stale). A live run has no known hand
 motion, so ``psi_deg`` and ``link_speed`` are NaN, and no spring stiffness, so
 ``spring_force_*`` is NaN; ``clamps_<shell>`` is 1 when the controller clamped the reading to the
 shell's range. The live columns follow (``qdot_measured_*``, ``state_seq``, ``state_age``,
@@ -43,6 +44,8 @@ def header(robot: Robot) -> list[str]:
         cols += [f"psi_deg_{s}" for s in shells]
     for s in shells:
         cols += [f"deflection_{s}", f"rotation_{s}", f"spring_force_{s}", f"clamps_{s}"]
+    for s, shell in robot.shells.items():
+        cols += [f"reading_{s}_{dof}" for dof in shell.dofs]
     cols += ["n_active_limits", "fallback", "solve_time"]
     cols += [f"qdot_measured_{j}" for j in joints]
     cols += ["state_seq", "state_age", "lateness", "compute_time", "braking", "flags"]
@@ -69,7 +72,7 @@ class TickLog:
         self.n_numeric = len(self.columns) - 2
         self._fmt = ",".join(["%.9g"] * self.n_numeric) + ",%s,%s\n"
         self._shells = [
-            (name, s.translation_index.tolist(), s.rotation_index.tolist())
+            (name, s.translation_index.tolist(), s.rotation_index.tolist(), s.n_dofs)
             for name, s in robot.shells.items()
         ]
         self._multi = len(self._shells) > 1
@@ -102,14 +105,18 @@ class TickLog:
     ) -> None:
         """Queue one tick's row (formatted now; written at the next flush)."""
         values: list[float] = [t, *q, *qdot, math.nan, math.nan, *self._nan_psi]
-        for name, ti, ri in self._shells:
+        seen: list[float] = []
+        for name, ti, ri, n in self._shells:
             r = readings.get(name)
             if r is None:
                 values += [math.nan, math.nan, math.nan, 0.0]
+                seen += [math.nan] * n
                 continue
             lin = math.hypot(*[r[i] for i in ti]) if ti else 0.0
             rot = r[ri[0]] if ri else 0.0
             values += [lin, rot, math.nan, 1.0 if name in clamped else 0.0]
+            seen += r
+        values += seen
         values += [n_active, 1.0 if fallback else 0.0, solve_time, *qdot_measured, *live, *scales]
         self._pending.append(self._fmt % (*values, solver, active_limits))
         self.rows += 1

@@ -7,7 +7,9 @@ Rules (docs/live.md, "Sequence numbers and resynchronisation"):
   ``duplicate``, a smaller one ``out_of_order``, both dropped;
 * a smaller ``seq`` of the current session is accepted again (a *resync*: the sender was
   restarted with the same session id) once nothing was accepted for ``resync_after`` seconds
-  (the state timeout: by then the loop has braked);
+  (the state timeout: by then the loop has braked), and only if its ``stamp`` is later than
+  the last accepted message's (a restarted process's monotonic clock has moved on; a datagram
+  that was merely delayed, or replayed, carries an older stamp and is dropped);
 * a message of a new session is accepted at once (a resync: the sender restarted and drew a
   new session id); the previous session is retired, and messages of a retired session are
   dropped as ``stale_session`` (late datagrams of the old process never take over again).
@@ -40,17 +42,19 @@ class SequenceGate:
         self.counters = counters
         self.session: int | None = None
         self.last_seq = -1
+        self.last_stamp = float("-inf")
         self.last_accept = float("-inf")
         self._retired: deque[int] = deque(maxlen=RETIRED_SESSIONS)
 
-    def accept(self, session: int, seq: int, now: float) -> bool:
-        """Whether the message ``(session, seq)`` received at ``now`` (s) is acted on."""
+    def accept(self, session: int, seq: int, now: float, stamp: float) -> bool:
+        """Whether the message ``(session, seq)`` sent at ``stamp`` (sender's clock) and
+        received at ``now`` (s) is acted on."""
         c = self.counters
         if session == self.session:
             if seq > self.last_seq:
                 if seq > self.last_seq + 1:
                     c["lost"] += seq - self.last_seq - 1
-            elif now - self.last_accept > self.resync_after:
+            elif now - self.last_accept > self.resync_after and stamp > self.last_stamp:
                 c["resyncs"] += 1
             else:
                 c["duplicate" if seq == self.last_seq else "out_of_order"] += 1
@@ -64,6 +68,7 @@ class SequenceGate:
                 c["resyncs"] += 1
             self.session = session
         self.last_seq = seq
+        self.last_stamp = stamp
         self.last_accept = now
         c["accepted"] += 1
         return True

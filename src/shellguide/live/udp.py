@@ -131,7 +131,7 @@ class UdpDriver(Driver):
             except DecodeError as exc:
                 c[exc.kind] += 1
                 continue
-            if not self.gate.accept(state.session, state.seq, now):
+            if not self.gate.accept(state.session, state.seq, now, state.stamp):
                 continue
             if self._best is not None:
                 c["superseded"] += 1
