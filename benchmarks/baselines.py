@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 import shellguide as sg
 from shellguide.export import robot_to_mjcf
+from shellguide.shaping import deadband_ramp
 
 Array = NDArray[np.float64]
 
@@ -37,6 +38,7 @@ class ShellTermSpec:
         gain: float,
         deadband: float,
         nv: int,
+        ramp: float = 0.0,
     ) -> None:
         self.shell = shell
         self.rows = np.asarray(rows, dtype=np.intp)
@@ -46,11 +48,16 @@ class ShellTermSpec:
         self.mask = np.zeros(nv)
         self.mask[shell.reacting] = 1.0
         self.deadband = deadband
+        self.ramp = ramp
         self.target = np.zeros(len(rows))
         self.active = False
+        #: ``sqrt`` of the deadband ramp's weight factor: rows and error scaled by it.
+        self.row_factor = 1.0
 
     def set_reading(self, reading: Array | None) -> None:
-        """``t = gain * reading``, or inactive within the deadband.
+        """``t = gain * (|r| - deadband) r / |r|`` with the deadband ramp's weight factor
+        (as shellguide's ShellTask, :func:`shellguide.shaping.deadband_ramp`), inactive
+        within the deadband.
 
         The reading must already be within the shell's range (the benchmark's recorded
         readings are: :func:`within_range` checks it once, outside the timed region).
@@ -59,9 +66,12 @@ class ShellTermSpec:
             self.active = False
             return
         part = reading[self.index]
-        self.active = math.sqrt(float(part @ part)) > self.deadband
+        norm = math.sqrt(float(part @ part))
+        excess, weight = deadband_ramp(norm, self.deadband, self.ramp)
+        self.active = excess > 0.0
         if self.active:
-            np.multiply(part, self.gain, out=self.target)
+            np.multiply(part, self.gain * excess / norm, out=self.target)
+            self.row_factor = math.sqrt(weight)
 
 
 def term_specs(robot: sg.Robot) -> list[ShellTermSpec]:
@@ -77,6 +87,7 @@ def term_specs(robot: sg.Robot) -> list[ShellTermSpec]:
                 shell.gain_translation,
                 shell.deadband_translation,
                 robot.nv,
+                shell.ramp_translation,
             )
         )
         out.append(
@@ -88,6 +99,7 @@ def term_specs(robot: sg.Robot) -> list[ShellTermSpec]:
                 shell.gain_rotation,
                 shell.deadband_rotation,
                 robot.nv,
+                shell.ramp_rotation,
             )
         )
     return out
@@ -149,11 +161,11 @@ def _mink_task(mink: object, spec: ShellTermSpec) -> object:
             self.site = f"{spec.shell.name}_shell"
 
         def compute_error(self, configuration: object) -> Array:
-            return -spec.target * self.dt
+            return -spec.target * (self.dt * spec.row_factor)
 
         def compute_jacobian(self, configuration: object) -> Array:
             J = configuration.get_frame_jacobian(self.site, "site")  # type: ignore[attr-defined]
-            return np.asarray(J[spec.rows] * spec.mask)
+            return np.asarray(J[spec.rows] * (spec.mask * spec.row_factor))
 
     return ShellTermTask()
 
@@ -209,11 +221,11 @@ def _pink_task(pink: object, spec: ShellTermSpec) -> object:
             self.frame = f"{spec.shell.name}_shell"
 
         def compute_error(self, configuration: object) -> Array:
-            return -spec.target * self.dt
+            return -spec.target * (self.dt * spec.row_factor)
 
         def compute_jacobian(self, configuration: object) -> Array:
             J = configuration.get_frame_jacobian(self.frame)  # type: ignore[attr-defined]
-            return np.asarray(J[spec.rows] * spec.mask)
+            return np.asarray(J[spec.rows] * (spec.mask * spec.row_factor))
 
         def __repr__(self) -> str:
             return f"ShellTermTask({self.frame}, rows={spec.rows.tolist()})"

@@ -212,8 +212,9 @@ def qp_accuracy(
 
 
 def library_agreement(robot: sg.Robot, rec: Recording) -> dict[str, float]:
-    """Worst difference of mink's and pink's velocities from shellguide's QP with their box."""
-    ctrl = sg.Controller(robot)
+    """Worst difference of mink's and pink's velocities from shellguide's least-squares QP
+    (the objective they can express) with their box."""
+    ctrl = sg.Controller(robot, objective="least_squares")
     assert ctrl.qp is not None
     ticks = {"mink": MinkTick(robot), "pink": PinkTick(robot)}
     worst = dict.fromkeys(ticks, 0.0)
@@ -391,6 +392,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     ), "recorded readings must be within the shells' range"
     backends = [b for b in QP_BACKENDS if b in available_backends()]
     cases = [controller_case(f"qp/{b}", robot, rec, backend=b) for b in backends]
+    # The least-squares QP: the formulation before the direction-keeping default (issue 10).
+    cases.append(
+        controller_case(
+            f"qp/{DEFAULT_BACKEND} least_squares", robot, rec, objective="least_squares"
+        )
+    )
+    cases.append(controller_case("sns", robot, rec, solver="sns"))
     cases.append(controller_case("dls", robot, rec, solver="dls"))
     cases += [
         library_case(MinkTick(robot), rec),

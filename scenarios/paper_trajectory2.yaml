@@ -16,5 +16,7 @@ methods:
   - {name: dls, label: "damped least squares (eq. 9)", controller: {solver: dls}}
   - {name: jacobian_transpose, label: "Jacobian transpose (eqs. 10-13)", controller: {solver: jacobian_transpose}}
   - {name: variable_damping_svd, label: "variably damped SVD (eqs. 19, 29)", controller: {solver: variable_damping_svd}}
-  - {name: qp, label: "QP (daqp)", controller: {solver: qp}}
+  - {name: sns, label: "SNS (Flacco et al. 2015)", controller: {solver: sns}}
+  - {name: qp_least_squares, label: "QP, least squares", controller: {solver: qp, objective: least_squares}}
+  - {name: qp, label: "QP, direction-keeping (default)", controller: {solver: qp}}
 psi: {shell: link3, definition: line}

@@ -17,7 +17,9 @@ methods:
   - {name: dls, label: "damped least squares, summed (eq. 27)", controller: {solver: dls}}
   - {name: jacobian_transpose, label: "Jacobian transpose, summed", controller: {solver: jacobian_transpose}}
   - {name: variable_damping_svd, label: "variably damped SVD, summed", controller: {solver: variable_damping_svd}}
-  - {name: qp, label: "QP, both shells in one problem", controller: {solver: qp}}
+  - {name: sns, label: "SNS, link 3 before link 5", controller: {solver: sns}}
+  - {name: qp_least_squares, label: "QP, least squares", controller: {solver: qp, objective: least_squares}}
+  - {name: qp, label: "QP, direction-keeping, both shells in one problem", controller: {solver: qp}}
   - name: qp_link5_first
     label: "QP, link-5 shell weighted 10x"
     controller:

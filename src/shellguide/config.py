@@ -149,6 +149,11 @@ class ShellSpec(_Strict):
     direct_rotation_joint: str | None = None
     weight_translation: NonNegativeNumber = 1.0
     weight_rotation: NonNegativeNumber = 1.0
+    weight_along: NonNegativeNumber = 0.25
+    weight_across: NonNegativeNumber = 1.0
+    weight_axial: NonNegativeNumber = 30.0
+    ramp_translation: NonNegativeNumber = 1e-3
+    ramp_rotation: NonNegativeNumber = 1e-2
 
     @field_validator("dofs")
     @classmethod

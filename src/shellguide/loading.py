@@ -297,5 +297,10 @@ def _resolve_shells(
             direct_rotation_joint=direct,
             weight_translation=s.weight_translation,
             weight_rotation=s.weight_rotation,
+            weight_along=s.weight_along,
+            weight_across=s.weight_across,
+            weight_axial=s.weight_axial,
+            ramp_translation=s.ramp_translation,
+            ramp_rotation=s.ramp_rotation,
         )
     return shells

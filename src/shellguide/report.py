@@ -57,20 +57,27 @@ _PACKAGES = (
 TABLE_COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("max_psi_deg", "max psi [deg]", "{:.2f}"),
     ("mean_psi_deg", "mean psi", "{:.2f}"),
-    ("rms_psi_deg", "RMS psi", "{:.2f}"),
     ("max_psi_first_stroke_deg", "max psi 1st stroke", "{:.2f}"),
     ("max_psi_moving_deg", "max psi moving", "{:.2f}"),
+    ("mean_psi_by_shell_deg", "mean psi by shell", "by_shell"),
+    ("mean_deflection_m", "mean defl [mm]", "mm"),
     ("max_deflection_m", "max defl [mm]", "mm"),
-    ("clamps", "clamps", "{:d}"),
+    ("share_at_range", "at range", "{:.1%}"),
+    ("jitter_rad_s", "jitter [mrad/s]", "mrad"),
     ("limit_active_share", "limit ticks", "{:.1%}"),
     ("median_solve_time_us", "median solve [us]", "{:.1f}"),
-    ("p99_solve_time_us", "p99 solve [us]", "{:.1f}"),
 )
 
 
 def _fmt(value: Any, fmt: str) -> str:
+    if fmt == "by_shell":
+        if not isinstance(value, Mapping) or not value:
+            return "n/a"
+        return " ".join(f"{k}:{_fmt(v, '{:.1f}')}" for k, v in value.items())
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "n/a"
+    if fmt == "mrad":
+        return f"{1000.0 * float(value):.2f}"
     if fmt == "mm":
         return f"{1000.0 * float(value):.1f}"
     return fmt.format(value)

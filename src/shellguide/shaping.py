@@ -16,8 +16,6 @@ closed-form strategies:
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import NDArray
 
@@ -52,23 +50,19 @@ def deadband_ramp(norm: float, deadband: float, width: float) -> tuple[float, fl
     return excess, smoothstep(excess / width)
 
 
-def along_across_rows(J_t: Array, direction: Array, J_out: Array, *, across: bool = True) -> None:
-    """Rotate the translation rows ``J_t`` (2 x nv, shell-plane axes) into the demanded
-    direction ``d`` (unit, 2,) and its in-plane normal ``n``: ``J_out[0] = d^T J_t``,
-    ``J_out[1] = n^T J_t`` (``n = [-d_y, d_x]``). With targets ``[magnitude, 0]`` and weights
-    ``[w_along, w_across]`` this is ``w_along (d.e)^2 + w_across (n.e)^2`` for the error
-    ``e = J_t qdot - magnitude d``. A one-row translation (a one-DOF shell) has no across
-    row: ``across=False`` writes the along row only.
+def along_across_rows(J_t: Array, direction: tuple[float, float], J_out: Array) -> None:
+    """Turn the translation rows ``J_t`` (2 x nv, shell-plane axes) into the demanded
+    direction ``d = (d_x, d_y)`` (unit) and its in-plane normal ``n = (-d_y, d_x)``:
+    ``J_out[0] = d^T J_t``, ``J_out[1] = n^T J_t``.
+
+    With targets ``[speed, 0]`` and row weights ``[w_along, w_across]`` this is
+    ``w_along (d.e)^2 + w_across (n.e)^2`` for the error ``e = J_t qdot - speed d``: the
+    translation error along the push and across it, weighted separately. An orthogonal
+    change of rows: least squares with equal weights, and every closed form, give the same
+    ``qdot`` as with ``J_t``.
     """
-    dx, dy = float(direction[0]), float(direction[1]) if direction.shape[0] > 1 else 0.0
-    if J_t.shape[0] == 1:
-        np.multiply(J_t[0], dx, out=J_out[0])
-        return
-    np.multiply(J_t[0], dx, out=J_out[0])
-    J_out[0] += dy * J_t[1]
-    if across:
-        np.multiply(J_t[0], -dy, out=J_out[1])
-        J_out[1] += dx * J_t[1]
+    dx, dy = direction
+    np.dot(np.array([[dx, dy], [-dy, dx]]), J_t, out=J_out)
 
 
 def unsensed_rows(sensed_translation_rows: NDArray[np.intp]) -> NDArray[np.intp]:
@@ -76,11 +70,3 @@ def unsensed_rows(sensed_translation_rows: NDArray[np.intp]) -> NDArray[np.intp]
     shell does not sense: ``[2]`` (along the link axis) for a ``tx, ty`` shell."""
     sensed = {int(r) for r in sensed_translation_rows}
     return np.array([r for r in range(3) if r not in sensed], dtype=np.intp)
-
-
-def unit(values: Array) -> tuple[Array, float]:
-    """``(values / |values|, |values|)``; a zero vector gives a zero direction."""
-    n = math.sqrt(float(values @ values))
-    if n == 0.0:
-        return np.zeros_like(values), 0.0
-    return values / n, n

@@ -90,6 +90,15 @@ class Shell:
         Velocity index of the joint aligned with the shell's rotation axis (eq. 28), if any.
     weight_translation, weight_rotation
         Default QP weights of the two parts of the shell task.
+    weight_along, weight_across
+        Relative weights of the translation error along the demanded direction and across it
+        (the QP's ``direction`` objective, docs/guidance.md).
+    weight_axial
+        QP weight of the shell point's velocity along the components the shell cannot sense
+        (along the link axis for a ``tx, ty`` shell), while the shell is pushed.
+    ramp_translation, ramp_rotation
+        Width (m, rad) beyond the deadband over which a part's QP weight rises from 0 to
+        full (0: a step at the deadband).
     """
 
     name: str
@@ -109,6 +118,11 @@ class Shell:
     direct_rotation_joint: int | None
     weight_translation: float = 1.0
     weight_rotation: float = 1.0
+    weight_along: float = 0.25
+    weight_across: float = 1.0
+    weight_axial: float = 30.0
+    ramp_translation: float = 1e-3
+    ramp_rotation: float = 1e-2
     #: Indices into the reading of its translational / rotational components.
     translation_index: NDArray[np.intp] = field(init=False)
     rotation_index: NDArray[np.intp] = field(init=False)

@@ -124,3 +124,35 @@ def test_shape_errors_name_the_problem() -> None:
         sns([np.eye(2)], [np.zeros(3)], -np.ones(2), np.ones(2))
     with pytest.raises(ValueError, match="2 Jacobians but 1"):
         sns([np.eye(2), np.eye(2)], [np.zeros(2)], -np.ones(2), np.ones(2))
+
+
+@pytest.mark.parametrize("seed", range(100))
+def test_solver_restarts_from_the_braking_command_when_rest_is_outside_the_box(
+    seed: int,
+) -> None:
+    # An acceleration box around a fast previous command: rest is outside. The achieved task
+    # velocity moves from the braking command r straight towards the demand.
+    from shellguide.solvers.sns import SNSSolver
+    from shellguide.tasks import TaskTerm
+
+    rng = np.random.default_rng(seed)
+    nv = 5
+    term = TaskTerm("t", 2, nv, range(nv), 1.0)
+    term.jacobian[:] = rng.normal(size=(2, nv))
+    term.target[:] = rng.normal(size=2)
+    term.active = True
+    prev = rng.normal(size=nv) * 2.0
+    step = rng.uniform(0.05, 0.3, size=nv)
+    lower, upper = prev - step, prev + step
+    solver = SNSSolver([term], damping=0.0)
+    out = solver.solve(lower, upper)
+    assert np.all(out.qdot >= lower - 1e-9) and np.all(out.qdot <= upper + 1e-9)
+    s = out.scales[0]
+    assert 0.0 <= s <= 1.0
+    if solver.restarted:
+        rest = np.clip(0.0, lower, upper)
+        J, x = term.jacobian, term.target
+        if s > 0.0:
+            np.testing.assert_allclose(J @ out.qdot, J @ rest + s * (x - J @ rest), atol=1e-8)
+    else:
+        np.testing.assert_allclose(term.jacobian @ out.qdot, s * term.target, atol=1e-8)

@@ -23,12 +23,18 @@ from shellguide.solvers.limiting import LIMITERS
 if TYPE_CHECKING:
     from shellguide.solvers.backends import QPBackend
 
-__all__ = ["SOLVERS", "ControllerConfig", "is_real"]
+__all__ = ["OBJECTIVES", "SOLVERS", "WEIGHT_KEYS", "ControllerConfig", "is_real", "shell_weights"]
 
-#: Every value ``solver=`` accepts.
-SOLVERS: tuple[str, ...] = ("qp", *sorted(STRATEGIES))
+#: Every value ``solver=`` accepts: the QP, Saturation in the Null Space, the closed forms.
+SOLVERS: tuple[str, ...] = ("qp", "sns", *sorted(STRATEGIES))
 
-_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback")
+#: The QP's objectives (docs/guidance.md).
+OBJECTIVES: tuple[str, ...] = ("direction", "least_squares")
+
+#: The per-shell weights a ``weights`` entry may set, in tuple order.
+WEIGHT_KEYS: tuple[str, ...] = ("translation", "rotation", "along", "across", "axial")
+
+_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective")
 _NEVER_FAILING = sorted(set(STRATEGIES) - {"inverse", "pseudo_inverse"})
 
 
@@ -39,8 +45,18 @@ class ControllerConfig:
     Attributes
     ----------
     solver
-        ``"qp"`` or a closed-form strategy: ``inverse``, ``pseudo_inverse``, ``dls``,
-        ``jacobian_transpose``, ``svd``, ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+        ``"qp"``, ``"sns"`` (Saturation in the Null Space, Flacco et al. 2015: the shell tasks
+        in priority order, translations first, under the same box) or a closed-form strategy:
+        ``inverse``, ``pseudo_inverse``, ``dls``, ``jacobian_transpose``, ``svd``,
+        ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+    objective
+        The QP's shell objective: ``"direction"`` (default: translation error split along and
+        across the push, weighted by each shell's ``weight_along`` / ``weight_across``) or
+        ``"least_squares"`` (the plain weighted least squares). docs/guidance.md.
+    axial
+        Keep each pushed shell's point from moving along what the shell cannot sense (its
+        link axis), with each shell's ``weight_axial`` (QP only). ``None`` (default): on for
+        the ``direction`` objective, off for ``least_squares``.
     backend
         QP back-end: a name (``daqp``, ``proxqp``, ``osqp``, ``quadprog``, any qpsolvers
         solver) or a :class:`~shellguide.solvers.backends.QPBackend` instance (it then belongs
@@ -48,8 +64,9 @@ class ControllerConfig:
     damping
         ``lambda^2``: damping of eqs. 9/19/29 and the QP's regularisation (paper: 0.1).
     weights
-        Per-shell QP weights ``{shell: (translation, rotation)}`` overriding the robot file
-        (``None`` for a part keeps the robot file's weight).
+        Per-shell QP weights overriding the robot file: ``{shell: (translation, rotation)}``
+        or ``{shell: {translation, rotation, along, across, axial}}`` (a key left out, or
+        ``None``, keeps the robot file's weight).
     direct_rotations
         Map each shell's rotation reading to its aligned joint (eq. 28).
     direct_rotation_gain
@@ -89,9 +106,13 @@ class ControllerConfig:
     """
 
     solver: str = "qp"
+    objective: str = "direction"
+    axial: bool | None = None
     backend: str | QPBackend = "daqp"
     damping: float = 0.1
-    weights: Mapping[str, tuple[float | None, float | None]] = field(default_factory=dict)
+    weights: Mapping[str, Sequence[float | None] | Mapping[str, float | None]] = field(
+        default_factory=dict
+    )
     direct_rotations: bool = False
     direct_rotation_gain: float | None = None
     split_rotation_translation: bool = True
@@ -113,6 +134,13 @@ class ControllerConfig:
         _check_choices(self)
         _check_numbers(self)
         _check_weights(self.weights)
+        if self.objective not in OBJECTIVES:
+            raise FieldError(
+                ("objective",),
+                f"objective must be one of {list(OBJECTIVES)}, got {self.objective!r}",
+            )
+        if self.axial is not None and not isinstance(self.axial, (bool, np.bool_)):
+            raise FieldError(("axial",), f"axial must be true, false or null, got {self.axial!r}")
         if self.posture_weight > 0 and self.solver != "qp":
             raise FieldError(
                 ("posture_weight",),
@@ -150,8 +178,8 @@ class ControllerConfig:
         """Build from a mapping as written in a scenario file.
 
         ``None`` values keep the default; numbers may be expressions such as ``"pi/4"``;
-        ``weights`` may map a shell to ``{translation: w_t, rotation: w_r}`` (a part left out
-        keeps the robot file's weight). ``base`` supplies the fields not given.
+        ``weights`` may map a shell to ``{translation, rotation, along, across, axial}`` (a
+        key left out keeps the robot file's weight). ``base`` supplies the fields not given.
         """
         from shellguide.config import parse_number
 
@@ -180,32 +208,44 @@ class ControllerConfig:
         return replace(base, **values)
 
 
-def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, Any]]:
+def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, ...]]:
     from shellguide.config import parse_number
 
     if not isinstance(value, Mapping):
         raise FieldError((), f"weights must map shell names to weights, got {value!r}")
-    out: dict[str, tuple[Any, Any]] = {}
+    out: dict[str, tuple[Any, ...]] = {}
     for shell, w in value.items():
         if isinstance(w, Mapping):
-            extra = sorted(set(w) - {"translation", "rotation"})
+            extra = sorted(set(w) - set(WEIGHT_KEYS))
             if extra:
                 raise FieldError(
                     (shell, extra[0]),
-                    f"unknown key {extra[0]!r}; valid keys here are ['translation', 'rotation']",
+                    f"unknown key {extra[0]!r}; valid keys here are {list(WEIGHT_KEYS)}",
                 )
-            parts = (w.get("translation"), w.get("rotation"))
+            parts = tuple(w.get(k) for k in WEIGHT_KEYS)
         elif isinstance(w, (list, tuple)) and len(w) == 2:
             parts = (w[0], w[1])
         else:
             raise FieldError(
-                (shell,), f"weights[{shell!r}] must be {{translation, rotation}}, got {w!r}"
+                (shell,), f"weights[{shell!r}] must be {{{', '.join(WEIGHT_KEYS)}}}, got {w!r}"
             )
         try:
-            out[shell] = tuple(None if p is None else parse_number(p) for p in parts)  # type: ignore[assignment]
+            out[shell] = tuple(None if p is None else parse_number(p) for p in parts)
         except ValueError as exc:
             raise FieldError((shell,), f"weights[{shell!r}]: {exc}") from None
     return out
+
+
+def shell_weights(cfg: ControllerConfig, shell: str) -> dict[str, float | None]:
+    """The ``weights`` entry of one shell as ``{translation, rotation, along, across, axial}``
+    (``None``: the robot file's)."""
+    w = cfg.weights.get(shell)
+    if w is None:
+        return dict.fromkeys(WEIGHT_KEYS)
+    if isinstance(w, Mapping):
+        return {k: w.get(k) for k in WEIGHT_KEYS}
+    values = list(w) + [None] * (len(WEIGHT_KEYS) - len(w))
+    return dict(zip(WEIGHT_KEYS, values, strict=True))
 
 
 def is_real(x: object) -> bool:
@@ -273,10 +313,21 @@ def _check_weights(weights: object) -> None:
             f"weights must map shell names to (translation, rotation), got {weights!r}",
         )
     for shell, w in weights.items():
-        ok = isinstance(w, (tuple, list)) and len(w) == 2
-        if not (ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in w)):
+        if isinstance(w, Mapping):
+            extra = sorted(set(w) - set(WEIGHT_KEYS))
+            if extra:
+                raise FieldError(
+                    ("weights", shell, extra[0]),
+                    f"unknown key {extra[0]!r}; valid keys here are {list(WEIGHT_KEYS)}",
+                )
+            values: list[Any] = list(w.values())
+            ok = True
+        else:
+            ok = isinstance(w, (tuple, list)) and len(w) in (2, len(WEIGHT_KEYS))
+            values = list(w) if ok else []
+        if not (ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in values)):
             raise FieldError(
                 ("weights", shell),
-                f"weights[{shell!r}] must be (translation, rotation), "
-                f"two finite numbers >= 0 (or None: the robot file's); got {w!r}",
+                f"weights[{shell!r}] must be (translation, rotation) or a mapping of "
+                f"{list(WEIGHT_KEYS)}, finite numbers >= 0 (or None: the robot file's); got {w!r}",
             )

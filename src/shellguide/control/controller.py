@@ -34,13 +34,14 @@ from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate
 from shellguide.control.result import StepInfo, StepResult
-from shellguide.control.wiring import build_limits, build_tasks, label_caches
+from shellguide.control.wiring import build_limits, build_tasks, label_caches, sns_levels
 from shellguide.diagnostics import Flag
 from shellguide.kinematics import ShellKinematics
 from shellguide.limits import Limit
 from shellguide.robot import Robot
 from shellguide.solvers.backends import QPBackend
 from shellguide.solvers.qp import QPSolver
+from shellguide.solvers.sns import SNSSolver
 from shellguide.tasks import ShellTask, Task, TermStack, TickContext
 
 __all__ = ["SOLVERS", "Controller"]
@@ -115,6 +116,9 @@ class Controller:
                 time_budget=cfg.time_budget,
                 objective_tasks=[t for t in self.tasks if t.has_objective],
             )
+        self.sns: SNSSolver | None = None
+        if cfg.solver == "sns":
+            self.sns = SNSSolver(sns_levels(self.shell_tasks, self.tasks), cfg.damping)
         self._solver_label = self.qp.label if self.qp is not None else cfg.solver
         self.gate = InputGate(robot, cfg.input_timeout)
         self.qdot_prev = np.zeros(nv)
@@ -193,6 +197,8 @@ class Controller:
             answer = self.qp.solve(self._stack, lower, upper, self.qdot_prev, self._command)
             status, iterations = answer.status, answer.iterations
             decision = Decision(answer.x, self._solver_label, answer.reason, "none")
+        elif self.sns is not None:
+            decision, status = self._solve_sns(lower, upper)
         else:
             assert self.chain.primary is not None
             decision = self.chain.closed_form(self.chain.primary, lower, upper)
@@ -243,6 +249,20 @@ class Controller:
                 mask |= bit
             bit <<= 1
         return mask
+
+    def _solve_sns(self, lower: Array, upper: Array) -> tuple[Decision, str]:
+        """SNS's answer (status ``scaled`` when a task was scaled down), or a reason for the
+        fallback chain when it is not finite."""
+        assert self.sns is not None
+        try:
+            with np.errstate(all="ignore"):
+                out = self.sns.solve(lower, upper)
+        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+            return Decision(None, "sns", f"sns: {type(exc).__name__}: {exc}", "none"), "failed"
+        if not np.all(np.isfinite(out.qdot)):
+            return Decision(None, "sns", "sns returned a non-finite command", "none"), "failed"
+        status = "scaled" if any(s < 1.0 for s in out.scales) else "solved"
+        return Decision(out.qdot, "sns", None, "none"), status
 
     def _clip(self, qdot: Array | None, lower: Array, upper: Array, clipped: bool) -> Array:
         """The command clipped exactly into the box (rest's nearest point for ``None``),

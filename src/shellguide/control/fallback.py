@@ -57,7 +57,9 @@ class FallbackChain:
         )
         split = config.split_rotation_translation
         self.primary = (
-            None if config.solver == "qp" else ClosedFormSolver(config.solver, params, split=split)
+            None
+            if config.solver in ("qp", "sns")
+            else ClosedFormSolver(config.solver, params, split=split)
         )
         self.fallback = ClosedFormSolver(config.fallback, params, split=split)
         self.limiter = config.limiter

@@ -6,15 +6,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shellguide.control.config import ControllerConfig
+from shellguide.control.config import ControllerConfig, shell_weights
 from shellguide.control.gate import real_array
 from shellguide.diagnostics import ActiveBound, Flag
 from shellguide.errors import FieldError, check_shell
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
 from shellguide.robot import Robot
-from shellguide.tasks import PostureTask, ShellTask, Task, TaskTerm
+from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm
 
-__all__ = ["Labels", "build_limits", "build_tasks", "label_caches"]
+__all__ = ["Labels", "axial_enabled", "build_limits", "build_tasks", "label_caches", "sns_levels"]
 
 
 def build_tasks(
@@ -25,17 +25,26 @@ def build_tasks(
     for weighted in cfg.weights:
         check_shell(weighted, robot.shells, "weights")
     shell_tasks: dict[str, ShellTask] = {}
+    # The objective shapes the QP's rows only (closed forms and SNS are invariant to it).
+    objective = cfg.objective if cfg.solver == "qp" else "least_squares"
     for name, shell in robot.shells.items():
-        w = cfg.weights.get(name)
+        w = shell_weights(cfg, name)
         shell_tasks[name] = ShellTask(
             shell,
             robot.nv,
-            weight_translation=None if w is None else w[0],
-            weight_rotation=None if w is None else w[1],
+            weight_translation=w["translation"],
+            weight_rotation=w["rotation"],
+            weight_along=w["along"],
+            weight_across=w["across"],
+            objective=objective,
             direct_rotation=cfg.direct_rotations,
             direct_rotation_gain=cfg.direct_rotation_gain,
         )
     tasks: list[Task] = list(shell_tasks.values())
+    if cfg.solver == "qp" and axial_enabled(cfg):
+        for name, task in shell_tasks.items():
+            others = list(shell_tasks.values())
+            tasks.append(AxialTask(task, shell_weights(cfg, name)["axial"], others))
     posture = None
     if cfg.posture_weight > 0:
         ref = cfg.posture_reference
@@ -61,6 +70,23 @@ def build_tasks(
                 )
         tasks.append(task)
     return shell_tasks, posture, tasks
+
+
+def axial_enabled(cfg: ControllerConfig) -> bool:
+    """Whether the QP gets the axial tasks: ``cfg.axial``, by default on for the
+    ``direction`` objective and off for ``least_squares``."""
+    return cfg.objective == "direction" if cfg.axial is None else bool(cfg.axial)
+
+
+def sns_levels(shell_tasks: dict[str, ShellTask], tasks: Sequence[Task]) -> list[TaskTerm]:
+    """SNS priorities: every shell's translation, then every shell's rotation, then the
+    other closed-form tasks' terms (in task order)."""
+    levels = [t.translation for t in shell_tasks.values()]
+    levels += [t.rotation for t in shell_tasks.values()]
+    for task in tasks:
+        if task.closed_form and not isinstance(task, ShellTask):
+            levels.extend(task.terms)
+    return levels
 
 
 def build_limits(robot: Robot, cfg: ControllerConfig, extra: Sequence[Limit]) -> LimitSet:

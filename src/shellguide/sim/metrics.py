@@ -10,10 +10,13 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+
+from shellguide.sim.guidance_metrics import jitter, mean_deflection, share_at_range
 
 if TYPE_CHECKING:
     from shellguide.sim.runner import RunResult
@@ -82,6 +85,9 @@ def summarize(
     velocity_limit: Array,
     moving_fraction: float = 0.1,
     first_stroke: NDArray[np.bool_] | None = None,
+    *,
+    ranges: Mapping[str, float] | None = None,
+    headline: str | None = None,
 ) -> dict[str, Any]:
     """The comparison table's row for one run (a :class:`shellguide.sim.runner.RunResult`).
 
@@ -90,6 +96,11 @@ def summarize(
     where the link point's speed is at least ``moving_fraction`` of its peak over the run.
     ``max_psi_first_stroke_deg`` is the maximum over the ticks flagged in ``first_stroke``
     (the hand's first stroke, from neutral to its first reversal: no reversal inside).
+
+    What the person feels (:mod:`shellguide.sim.guidance_metrics`): ``mean_deflection_m``
+    of the ``headline`` shell (default: the first driven one), ``share_at_range`` (needs each
+    driven shell's ``p_max`` in ``ranges``; NaN without), ``jitter_rad_s``; and
+    ``max_psi_by_shell_deg`` / ``mean_psi_by_shell_deg`` for every driven shell.
     """
     psi_deg = np.degrees(np.asarray(run.psi, dtype=np.float64))
     max_psi, mean_psi, rms_psi = _finite_stats(psi_deg)
@@ -111,6 +122,9 @@ def summarize(
         for k, v in run.spring_force.items()
     }
     limit_ticks = np.asarray(run.limit_active, dtype=bool)
+    names = list(run.deflection)
+    head = headline if headline is not None else (names[0] if names else None)
+    by_shell = {k: np.degrees(v[np.isfinite(v)]) for k, v in run.psi_by_shell.items()}
     return {
         "ticks": n,
         "max_psi_deg": max_psi,
@@ -123,6 +137,13 @@ def summarize(
         "max_psi_first_stroke_deg": max_first,
         "peak_link_speed_m_s": peak,
         "max_deflection_m": max(deflection.values()) if deflection else 0.0,
+        "mean_deflection_m": mean_deflection(run.deflection[head]) if head else math.nan,
+        "share_at_range": share_at_range(run.deflection, ranges) if ranges else math.nan,
+        "jitter_rad_s": jitter(qdot) if n else math.nan,
+        "max_psi_by_shell_deg": {k: float(v.max()) if v.size else None for k, v in by_shell.items()},
+        "mean_psi_by_shell_deg": {
+            k: float(v.mean()) if v.size else None for k, v in by_shell.items()
+        },
         "max_deflection_by_shell_m": deflection,
         "max_rotation_by_shell_rad": rotation,
         "max_spring_force_by_shell_n": force,

@@ -230,19 +230,14 @@ def run_method(
         robot.velocity_limit,
         float(spec.psi.moving_fraction),
         _first_stroke(scenario, t),
+        ranges={s: robot.shell(s).range_translation for s in driven},
+        headline=psi_shell.name,
     )
     result.summary["label"] = _label(scenario, method)
     result.summary["solver"] = cfg.solver
     result.summary["wall_time_s"] = wall
     result.summary["psi_definition"] = psi_def
     result.summary["psi_shell"] = psi_shell.name
-    by_shell = {s: np.degrees(v[np.isfinite(v)]) for s, v in psi_all.items()}
-    result.summary["max_psi_by_shell_deg"] = {
-        s: float(v.max()) if v.size else None for s, v in by_shell.items()
-    }
-    result.summary["mean_psi_by_shell_deg"] = {
-        s: float(v.mean()) if v.size else None for s, v in by_shell.items()
-    }
     for key, value in result.summary.items():
         if isinstance(value, float) and not math.isfinite(value):
             result.summary[key] = None  # JSON has no NaN: undefined statistics are null

@@ -37,7 +37,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SNSResult", "sns", "task_scaling_factor"]
+from shellguide.tasks.base import TaskTerm
+
+__all__ = ["SNSResult", "SNSSolver", "sns", "task_scaling_factor"]
 
 Array = NDArray[np.float64]
 
@@ -213,3 +215,58 @@ def _sns_task(
     if best is None:
         return q_higher.copy(), 0.0, tuple(saturated)
     return best[1], best[0], best[2]
+
+
+class SNSSolver:
+    """The controller's ``sns`` strategy: the active task terms, highest priority first,
+    through :func:`sns` with the controller's damping and this tick's box.
+
+    The published algorithm starts from rest (``qdot_0 = 0``) and assumes rest is inside the
+    box. shellguide's box may exclude rest: its acceleration bounds surround the previous
+    command, which after a fast push is far from zero. Each tick runs the published
+    algorithm first; only if its answer leaves the box (a task no scale makes feasible from
+    rest, left out with ``qdot = 0`` outside the box) does the stack start again from ``r``,
+    the box's point nearest rest (the hardest braking the box allows), with each task's
+    demand taken relative to it: :func:`sns` then solves for ``qdot - r`` in the box shifted
+    by ``-r`` with task velocities ``xdot_k - J_k r``, so that
+    ``J_k qdot = J_k r + s_k (xdot_k - J_k r)``: the task velocity moves from the braking
+    command straight towards the demand, as far as the box allows. ``restarted`` says which.
+
+    Parameters
+    ----------
+    levels
+        Task terms in priority order (the controller passes every shell's translation, then
+        every shell's rotation, then the other closed-form terms).
+    damping
+        ``lambda^2`` of the task pseudo-inverses (the controller's ``damping``: with no limit
+        active, one task is then exactly damped least squares, eq. 9).
+    """
+
+    name = "sns"
+
+    def __init__(self, levels: Sequence[TaskTerm], damping: float) -> None:
+        self.levels = tuple(levels)
+        self.damping = float(damping)
+        self.last: SNSResult | None = None
+        self.restarted = False
+
+    def solve(self, lower: Array, upper: Array) -> SNSResult:
+        """This tick's answer (``last`` keeps it for diagnostics)."""
+        active = [t for t in self.levels if t.active]
+        jacobians = [t.jacobian for t in active]
+        out = sns(jacobians, [t.target for t in active], lower, upper, damping=self.damping)
+        self.restarted = False
+        tol = 1e-9
+        if np.any(out.qdot < lower - tol) or np.any(out.qdot > upper + tol):
+            rest = np.minimum(np.maximum(0.0, lower), upper)
+            shifted = sns(
+                jacobians,
+                [t.target - t.jacobian @ rest for t in active],
+                lower - rest,
+                upper - rest,
+                damping=self.damping,
+            )
+            out = SNSResult(shifted.qdot + rest, shifted.scales, shifted.saturated)
+            self.restarted = True
+        self.last = out
+        return out

@@ -99,9 +99,22 @@ class TaskTerm:
     direct
         The term is a joint-velocity assignment (``J`` selects joints): closed-form strategies
         assign ``t`` instead of inverting (direct rotations, eq. 28).
+    row_scale
+        ``None`` (every row weighs ``w``) or per-row factors ``c`` (m,): the QP weighs row
+        ``i`` by ``w c_i``, refreshed each tick by the task (a deadband ramp, the along/across
+        split of docs/guidance.md). The closed forms ignore weights.
     """
 
-    __slots__ = ("active", "direct", "jacobian", "name", "reacting", "target", "weight")
+    __slots__ = (
+        "active",
+        "direct",
+        "jacobian",
+        "name",
+        "reacting",
+        "row_scale",
+        "target",
+        "weight",
+    )
 
     def __init__(
         self,
@@ -120,6 +133,7 @@ class TaskTerm:
         self.reacting = np.asarray(reacting, dtype=np.intp)
         self.active = False
         self.direct = direct
+        self.row_scale: Array | None = None
 
     def bind(self, jacobian: Array, target: Array) -> None:
         """Move ``jacobian`` and ``target`` into the given storage (their values kept).
@@ -142,8 +156,10 @@ class TaskTerm:
         if not self.active or self.weight == 0.0:
             return
         J = self.jacobian
-        H += self.weight * (J.T @ J)
-        g -= self.weight * (J.T @ self.target)
+        w = self.weight if self.row_scale is None else self.weight * self.row_scale
+        WJ = J * w if self.row_scale is None else J * w[:, None]
+        H += J.T @ WJ
+        g -= WJ.T @ self.target
 
 
 class Task(ABC):

@@ -1,7 +1,8 @@
 """The shell task: a shell's reading as a demanded link twist (eqs. 23-26, 28).
 
 A shell gives two terms, its rotation and its translation (eqs. 24-26), because they have
-different units and scales.
+different units and scales; how a reading becomes a continuous demand is in
+:mod:`shellguide.shaping` and docs/guidance.md.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.shaping import along_across_rows, deadband_ramp
 from shellguide.shells import Shell
 from shellguide.tasks.base import Task, TaskTerm, TickContext
 
@@ -20,10 +22,18 @@ __all__ = ["ShellTask"]
 class ShellTask(Task):
     """The task of one shell: a translation term and a rotation term (eqs. 24-26).
 
-    The reading (shell displacement from neutral, shell frame) becomes a desired link twist
-    ``t = gain * reading``. A part whose reading norm is within its deadband makes no demand
-    (the term is inactive), unless the shell is configured as a hold task, in which case it asks
-    the link to stay still along that part.
+    The reading (shell displacement from neutral, shell frame) becomes a desired link twist.
+    Each part (translation, rotation) asks ``gain * (|r| - deadband) r / |r|`` beyond its
+    deadband and nothing within it, so the demand is a continuous function of the reading;
+    its QP weight rises smoothly from 0 at the deadband to full weight ``ramp`` beyond it
+    (:func:`shellguide.shaping.deadband_ramp`), so no term switches on or off. A shell
+    configured as a hold task keeps full weight within its deadband (the link stays still).
+
+    With ``objective="direction"`` (the QP's default) the translation rows are turned into
+    the demanded direction ``d`` and its normal, and weighted ``weight_along`` and
+    ``weight_across`` (times the translation weight): when the box binds, the QP slows the
+    link down along the push rather than turning it (docs/guidance.md). The closed forms are
+    invariant under this rotation of rows and ignore the weights.
 
     Parameters
     ----------
@@ -31,13 +41,21 @@ class ShellTask(Task):
         The shell.
     nv
         Number of joint velocities.
-    weight_translation, weight_rotation
-        QP weights of the two terms (default: the shell's configured weights).
+    weight_translation, weight_rotation, weight_along, weight_across
+        QP weights (default: the shell's configured weights).
+    objective
+        ``"direction"`` (along/across split) or ``"least_squares"`` (isotropic rows).
     direct_rotation
         Map the rotational reading straight to the shell's aligned joint, eq. 28:
         ``qdot_j = eta * r``; the translation then reacts with the preceding joints only.
     direct_rotation_gain
         ``eta`` of eq. 28 (1/s); default: the shell's rotation gain.
+
+    Attributes
+    ----------
+    translation_ramp
+        This tick's translation weight factor in ``[0, 1]`` (1 for a held shell within its
+        deadband); the axial task (:class:`~shellguide.tasks.AxialTask`) follows it.
     """
 
     def __init__(
@@ -47,13 +65,22 @@ class ShellTask(Task):
         *,
         weight_translation: float | None = None,
         weight_rotation: float | None = None,
+        weight_along: float | None = None,
+        weight_across: float | None = None,
+        objective: str = "least_squares",
         direct_rotation: bool = False,
         direct_rotation_gain: float | None = None,
     ) -> None:
+        if objective not in ("direction", "least_squares"):
+            raise ValueError(
+                f"objective must be 'direction' or 'least_squares', got {objective!r}"
+            )
         self.shell = shell
         self.name = shell.name
         w_t = shell.weight_translation if weight_translation is None else weight_translation
         w_r = shell.weight_rotation if weight_rotation is None else weight_rotation
+        along = shell.weight_along if weight_along is None else weight_along
+        across = shell.weight_across if weight_across is None else weight_across
         self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
         rotations = [d for d in shell.dofs if d.startswith("r")]
         if self.direct_rotation and rotations != ["rz"]:
@@ -67,9 +94,8 @@ class ShellTask(Task):
             reacting_t = np.array(
                 [j for j in shell.reacting if j != shell.direct_rotation_joint], dtype=np.intp
             )
-        self.translation = TaskTerm(
-            f"{shell.name}.translation", len(shell.translation_rows), nv, reacting_t, w_t
-        )
+        m_t = len(shell.translation_rows)
+        self.translation = TaskTerm(f"{shell.name}.translation", m_t, nv, reacting_t, w_t)
         if self.direct_rotation:
             assert shell.direct_rotation_joint is not None
             j = shell.direct_rotation_joint
@@ -81,16 +107,25 @@ class ShellTask(Task):
             self.rotation = TaskTerm(
                 f"{shell.name}.rotation", len(shell.rotation_rows), nv, shell.reacting, w_r
             )
+        self.translation.row_scale = np.zeros(m_t)
+        self.rotation.row_scale = np.zeros(len(shell.rotation_rows))
+        # Direction split only for the usual two in-plane translations.
+        self.split = objective == "direction" and m_t == 2
+        self._row_weights = (along, across) if self.split else (1.0,) * m_t
+        self._hold = 1.0 if shell.hold else 0.0
+        self._raw_t = np.zeros((m_t, nv))  # unrotated rows (the split rotates them)
         self._copy_t = _BlockCopy(shell.translation_rows, self.translation.reacting)
         self._copy_r = _BlockCopy(shell.rotation_rows, self.rotation.reacting)
         self._t_index = tuple(int(i) for i in shell.translation_index)
         self._r_index = tuple(int(i) for i in shell.rotation_index)
         self.terms = (self.rotation, self.translation)
+        self.translation_ramp = 0.0
 
     def deactivate(self) -> None:
         """Make no demand this tick (no reading, or a reading that could not be used)."""
         self.translation.active = False
         self.rotation.active = False
+        self.translation_ramp = 0.0
 
     def update(self, ctx: TickContext) -> None:
         """Refresh both terms from this shell's Jacobian and sanitised reading in ``ctx``."""
@@ -108,45 +143,60 @@ class ShellTask(Task):
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
         values = reading if isinstance(reading, list) else reading.tolist()
         if self._t_index:
-            self._refresh(
-                self.translation,
-                self._copy_t,
-                values,
-                self._t_index,
-                s.deadband_translation,
-                s.gain_translation,
-                J_local,
-            )
+            self.translation_ramp = self._translation(values, J_local)
         if self._r_index:
-            copy = None if self.direct_rotation else self._copy_r
-            gain = self.eta if self.direct_rotation else s.gain_rotation
-            self._refresh(
-                self.rotation, copy, values, self._r_index, s.deadband_rotation, gain, J_local
-            )
+            self._rotation(values, J_local)
 
-    def _refresh(
-        self,
-        term: TaskTerm,
-        copy: _BlockCopy | None,
-        values: list[float],
-        index: tuple[int, ...],
-        deadband: float,
-        gain: float,
-        J_local: NDArray[np.float64],
-    ) -> None:
-        """One part (eqs. 25/26): active if pushed beyond its deadband (or held), Jacobian
-        rows copied from ``J_local`` (unless a direct term), target ``gain * reading``."""
-        pushed = _norm(values, index) > deadband
-        term.active = pushed or self.shell.hold
+    def _translation(self, values: list[float], J_local: NDArray[np.float64]) -> float:
+        """The translation part (eq. 26); returns its weight factor."""
+        s, term, index = self.shell, self.translation, self._t_index
+        norm = _norm(values, index)
+        excess, ramp = deadband_ramp(norm, s.deadband_translation, s.ramp_translation)
+        hold = self._hold
+        term.active = excess > 0.0 or hold > 0.0
+        if not term.active:
+            return 0.0
+        factor = hold + ramp * (1.0 - hold)
+        scale = term.row_scale
+        assert scale is not None
+        for k, w in enumerate(self._row_weights):
+            scale[k] = hold + ramp * (w - hold)
+        target = term.target
+        if excess == 0.0:  # a held shell within its deadband: stay still, isotropic
+            self._copy_t(J_local, term.jacobian)
+            target[:] = 0.0
+            return factor
+        speed = s.gain_translation * excess
+        if self.split:
+            raw = self._raw_t
+            self._copy_t(J_local, raw)
+            dx, dy = values[index[0]] / norm, values[index[1]] / norm
+            along_across_rows(raw, (dx, dy), term.jacobian)
+            target[0], target[1] = speed, 0.0
+            return factor
+        self._copy_t(J_local, term.jacobian)
+        for k, i in enumerate(index):
+            target[k] = values[i] * (speed / norm)
+        return factor
+
+    def _rotation(self, values: list[float], J_local: NDArray[np.float64]) -> None:
+        """The rotation part (eq. 25, or eq. 28's direct assignment)."""
+        s, term, index = self.shell, self.rotation, self._r_index
+        norm = _norm(values, index)
+        excess, ramp = deadband_ramp(norm, s.deadband_rotation, s.ramp_rotation)
+        hold = self._hold
+        term.active = excess > 0.0 or hold > 0.0
         if not term.active:
             return
-        if copy is not None:
-            copy(J_local, term.jacobian)
-        if not pushed:
-            gain = 0.0
+        scale = term.row_scale
+        assert scale is not None
+        scale[:] = hold + ramp * (1.0 - hold)
+        if not self.direct_rotation:
+            self._copy_r(J_local, term.jacobian)
+        gain = (self.eta if self.direct_rotation else s.gain_rotation) * excess
         target = term.target
         for k, i in enumerate(index):
-            target[k] = values[i] * gain
+            target[k] = values[i] * (gain / norm) if excess > 0.0 else 0.0
 
 
 def _norm(values: list[float], index: tuple[int, ...]) -> float:

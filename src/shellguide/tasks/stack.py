@@ -58,14 +58,26 @@ class TermStack(Sequence[TaskTerm]):
         self._last = [-1.0] * len(self._ranges)
 
     def refresh_weights(self) -> NDArray[np.float64]:
-        """Fill and return ``row_sqrt_weight`` from the terms' weights and ``active`` flags."""
+        """Fill and return ``row_sqrt_weight`` from the terms' weights, ``row_scale`` and
+        ``active`` flags."""
         w = self.row_sqrt_weight
+        neg = self.row_negative_sqrt_weight
         last = self._last
         for k, (term, start, stop) in enumerate(self._ranges):
+            scale = term.row_scale
+            if scale is not None and term.active:
+                # Per-row factors change every tick (Python floats: a term has 1-3 rows).
+                base = term.weight
+                for i, c in enumerate(scale.tolist()):
+                    v = math.sqrt(base * c) if c > 0.0 else 0.0
+                    w[start + i] = v
+                    neg[start + i] = -v
+                last[k] = -1.0
+                continue
             value = math.sqrt(term.weight) if term.active else 0.0
             if value != last[k]:
                 w[start:stop] = value
-                self.row_negative_sqrt_weight[start:stop] = -value
+                neg[start:stop] = -value
                 last[k] = value
         return w
 
