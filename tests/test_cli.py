@@ -301,7 +301,14 @@ def test_reproduce_runs_the_three_paper_trajectories(capsys, tmp_path) -> None:
     assert sorted(p.name for p in out.iterdir()) == [f"paper_trajectory{i}" for i in (1, 2, 3)]
     for i in (1, 2, 3):
         summary = json.loads((out / f"paper_trajectory{i}" / "summary.json").read_text())
-        assert list(summary) == ["dls", "jacobian_transpose", "variable_damping_svd", "qp"]
+        assert list(summary) == [
+            "dls",
+            "jacobian_transpose",
+            "variable_damping_svd",
+            "sns",
+            "qp_least_squares",
+            "qp",
+        ]
     assert capsys.readouterr().out.count("scenario paper_trajectory") == 3
     _fails_with(
         capsys,

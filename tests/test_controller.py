@@ -82,7 +82,7 @@ def test_unpushed_shell_makes_no_demand() -> None:
     ctrl.reset()
     out = ctrl.step(Q0, {"link5": push5, "link3": np.zeros(3)}, 0.001)
     np.testing.assert_allclose(out.qdot, alone, atol=1e-12)
-    assert out.info.active_tasks == ("link5.translation",)
+    assert out.info.active_tasks == ("link5.translation", "link5.axial")
     J3 = sg.shell_jacobian(robot, Q0, "link3")
     assert np.linalg.norm(J3[:2] @ alone) > 1e-3  # link 3 does move with link 5
 
@@ -130,7 +130,8 @@ def test_direct_rotations_map_to_the_aligned_joint_eq_28() -> None:
     ctrl = sg.Controller(robot, solver="dls", direct_rotations=True, direct_rotation_gain=7.0)
     out = ctrl.step(Q0, {"link3": np.array([0.0, 0.0, 0.02])}, 0.001)
     expected = np.zeros(5)
-    expected[2] = 7.0 * 0.02  # eta * r_i on joint 3
+    deadband = robot.shell("link3").deadband_rotation
+    expected[2] = 7.0 * (0.02 - deadband)  # eta * r_i on joint 3, beyond the deadband
     np.testing.assert_allclose(out.qdot, expected, atol=1e-15)
     # translation then reacts with the preceding joints only
     out = ctrl.step(Q0, {"link3": np.array([0.01, 0.0, 0.0])}, 0.001)
@@ -144,7 +145,11 @@ def test_split_false_solves_the_stacked_W(rng) -> None:
     out = ctrl.step(Q0, {"link3": r3}, 0.001).qdot
     shell = robot.shell("link3")
     W = sg.selected_reduced_jacobian(sg.shell_jacobian(robot, Q0, shell), shell)  # eq. 23
-    t = np.array([shell.gain_translation] * 2 + [shell.gain_rotation]) * r3
+    # each part's reading beyond its deadband (continuity, docs/guidance.md)
+    r = r3.copy()
+    r[:2] *= 1.0 - shell.deadband_translation / np.linalg.norm(r3[:2])
+    r[2] -= shell.deadband_rotation
+    t = np.array([shell.gain_translation] * 2 + [shell.gain_rotation]) * r
     x = np.zeros(5)
     x[:3] = np.linalg.solve(W.T @ W + 0.1 * np.eye(3), W.T @ t)
     np.testing.assert_allclose(out, x, atol=1e-12)
@@ -187,7 +192,7 @@ def test_nonfinite_and_out_of_range_readings_are_flagged(paper_robot) -> None:
     out = ctrl.step(Q0, {"link3": np.array([np.nan, 0.0, 0.0]), "link5": [1.0, 0.0, 0.0]}, 0.001)
     assert "reading_nonfinite:link3" in out.info.flags
     assert "reading_clamped:link5" in out.info.flags
-    assert out.info.active_tasks == ("link5.translation",)
+    assert out.info.active_tasks == ("link5.translation", "link5.axial")
     assert np.all(np.isfinite(out.qdot))
 
 
@@ -253,7 +258,8 @@ def test_direct_rotations_with_the_qp() -> None:
         robot, solver="qp", direct_rotations=True, direct_rotation_gain=7.0, damping=1e-9
     )
     out = ctrl.step(Q0, {"link3": np.array([0.0, 0.0, 0.02])}, 0.001)
-    assert out.qdot[2] == pytest.approx(7.0 * 0.02, rel=1e-6)
+    deadband = robot.shell("link3").deadband_rotation
+    assert out.qdot[2] == pytest.approx(7.0 * (0.02 - deadband), rel=1e-6)
     np.testing.assert_allclose(out.qdot[[0, 1, 3, 4]], 0.0, atol=1e-9)
 
 

@@ -54,7 +54,11 @@ def test_defaults_resolve_per_method(write_scenario) -> None:
     assert sc.method("dls").damping == 0.2
     assert sc.method("qp").damping == 0.05
     assert sc.method("qp").limiter == "scale"
-    assert sc.method("qp").weights == {"link3": (2.0, 1.0), "link5": (1.0, 0.5)}
+    # (translation, rotation, along, across, axial): parts left out are the robot file's
+    assert sc.method("qp").weights == {
+        "link3": (2.0, 1.0, 0.25, 1.0, 30.0),
+        "link5": (1.0, 0.5, 0.25, 1.0, 30.0),
+    }
     assert sc.psi_shell == "link3"
 
 

@@ -3,7 +3,8 @@
 * ``shellguide run SCENARIO --out DIR [--method NAME]``: one method (default: the first).
 * ``shellguide compare SCENARIO... --out DIR``: every method each scenario lists, same input.
 * ``shellguide reproduce --out DIR``: the paper's three trajectories (Table 3) with damped
-  least squares, the Jacobian transpose, the variably damped SVD and the QP.
+  least squares, the Jacobian transpose, the variably damped SVD, SNS, the least-squares QP
+  and the default (direction-keeping) QP.
 
 Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
 file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
@@ -65,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
         "reproduce",
         parents=[common],
         help="the paper's three trajectories (Table 3) with dls, Jacobian "
-        "transpose, variably damped SVD and the QP",
+        "transpose, variably damped SVD, SNS, the least-squares QP and the default QP",
     )
     rep.add_argument(
         "--scenarios-dir",

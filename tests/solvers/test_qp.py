@@ -20,7 +20,8 @@ def _unlimited_paper_robot() -> sg.Robot:
 
 
 def _stacked(robot: sg.Robot, q: np.ndarray, readings: dict[str, np.ndarray]):
-    """Independent stacking of every shell's selected rows, gains applied (eqs. 21-24)."""
+    """Independent stacking of every shell's selected rows, gains applied (eqs. 21-24) to
+    each part's reading beyond its deadband (``gain (|r| - deadband) r / |r|``)."""
     rows, targets = [], []
     for name, r in readings.items():
         shell = robot.shell(name)
@@ -36,19 +37,28 @@ def _stacked(robot: sg.Robot, q: np.ndarray, readings: dict[str, np.ndarray]):
             ]
         )
         rows.append(W)
-        targets.append(gains * r)
+        demand = np.array(r, dtype=float)
+        for index, deadband in (
+            (shell.translation_index, shell.deadband_translation),
+            (shell.rotation_index, shell.deadband_rotation),
+        ):
+            norm = np.linalg.norm(demand[index])
+            demand[index] *= (norm - deadband) / norm
+        targets.append(gains * demand)
     return np.vstack(rows), np.concatenate(targets)
 
 
 def test_qp_equals_damped_least_squares_on_stacked_tasks(rng) -> None:
     robot = _unlimited_paper_robot()
     for backend in ("daqp", "proxqp", "quadprog", "osqp"):
-        ctrl = sg.Controller(robot, solver="qp", backend=backend, damping=0.1)
+        ctrl = sg.Controller(
+            robot, solver="qp", backend=backend, damping=0.1, objective="least_squares"
+        )
         for _ in range(5):
             q = rng.uniform(-2, 2, 5)
-            # outside the deadbands (0.1 mm, 1 mrad), so every term is active
+            # beyond the deadbands and their ramps (0.1 + 1 mm, 1 + 10 mrad): full weights
             readings = {
-                n: rng.choice([-1.0, 1.0], 3) * rng.uniform(0.002, 0.01, 3)
+                n: rng.choice([-1.0, 1.0], 3) * rng.uniform(0.002, 0.01, 3) * [1, 1, 6]
                 for n in ("link3", "link5")
             }
             ctrl.reset()
@@ -63,7 +73,9 @@ def test_qp_weights_scale_their_terms(rng) -> None:
     robot = _unlimited_paper_robot()
     q = rng.uniform(-2, 2, 5)
     readings = {"link3": np.array([0.01, 0.0, 0.02])}
-    ctrl = sg.Controller(robot, solver="qp", weights={"link3": (4.0, 0.25)})
+    ctrl = sg.Controller(
+        robot, solver="qp", weights={"link3": (4.0, 0.25)}, objective="least_squares"
+    )
     out = ctrl.step(q, readings, dt=0.001)
     W, t = _stacked(robot, q, readings)
     w = np.array([4.0, 4.0, 0.25])

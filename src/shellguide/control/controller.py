@@ -57,9 +57,10 @@ class Controller:
     robot
         The robot (see :func:`shellguide.load_robot`).
     solver
-        Shortcut for ``config.solver``: ``"qp"`` (default) or a closed-form strategy,
-        ``inverse``, ``pseudo_inverse``, ``dls``, ``jacobian_transpose``, ``svd``,
-        ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+        Shortcut for ``config.solver``: ``"qp"`` (default; ``objective`` chooses its shell
+        objective, docs/guidance.md), ``"sns"`` (Saturation in the Null Space, Flacco et al.
+        2015) or a closed-form strategy, ``inverse``, ``pseudo_inverse``, ``dls``,
+        ``jacobian_transpose``, ``svd``, ``damped_svd``, ``variable_damping_svd``, ``sdls``.
     config
         A :class:`ControllerConfig`; keyword arguments override its fields (every field is
         documented in docs/api.md and in ``help(shellguide.ControllerConfig)``).
