@@ -57,7 +57,7 @@ def near_deadband_jitter(
     ctrl = make(robot)
     deadband = robot.shell("link5").deadband_translation
     rng = np.random.default_rng(seed)
-    n = int(round(seconds / dt))
+    n = round(seconds / dt)
     commands = np.empty((n, robot.nv))
     for k in range(n):
         t = (k + 1) * dt
@@ -116,7 +116,7 @@ def axial_ratio(
     model = robot.model
     data = model.createData()
     along = axial = 0.0
-    for k in range(int(round(0.25 / frequency / dt))):
+    for k in range(round(0.25 / frequency / dt)):
         hand.push(k * dt, (k + 1) * dt)
         qdot = ctrl.step(q, hand.readings, dt).qdot
         pin.computeJointJacobians(model, data, q)

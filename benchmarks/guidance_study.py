@@ -173,9 +173,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.skip_sweep:
         result["sweep"] = sweep(scenarios)
         args.plot.parent.mkdir(parents=True, exist_ok=True)
-        plot_tradeoff(
-            result["sweep"], TRAJECTORIES, args.plot, reference_setting={"damping": 0.1}
-        )
+        plot_tradeoff(result["sweep"], TRAJECTORIES, args.plot, reference_setting={"damping": 0.1})
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(result, indent=1))
     for traj, methods in result["targets"].items():

@@ -36,11 +36,10 @@ from shellguide.config import (
     validate_file,
 )
 from shellguide.control import ControllerConfig
-from shellguide.control.config import shell_weights
+from shellguide.control.config import resolve_shell_weights, shell_weights
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.loading import robot_from_config
 from shellguide.robot import Robot
-from shellguide.shells import Shell
 
 __all__ = [
     "MethodSpec",
@@ -336,23 +335,10 @@ def _controller_configs(
             msg = f"needs {robot.nq} joint angles (one per joint {list(robot.joint_names)})"
             raise _problem(file, [*where, "posture_reference"], f"{msg}, got {len(ref)}")
         resolved = {  # a part left out keeps the robot file's weight for that shell
-            s: _resolve_weights(robot.shell(s), shell_weights(cfg, s)) for s in cfg.weights
+            s: resolve_shell_weights(robot.shell(s), shell_weights(cfg, s)) for s in cfg.weights
         }
         configs[m.name] = replace(cfg, weights=resolved)
     return configs
-
-
-def _resolve_weights(shell: Shell, given: dict[str, float | None]) -> tuple[float, ...]:
-    """``(translation, rotation, along, across, axial)`` with the robot file's weight for
-    every part the scenario leaves out."""
-    own = (
-        shell.weight_translation,
-        shell.weight_rotation,
-        shell.weight_along,
-        shell.weight_across,
-        shell.weight_axial,
-    )
-    return tuple(o if g is None else g for o, g in zip(own, given.values(), strict=True))
 
 
 def load_scenario(path: str | Path) -> Scenario:

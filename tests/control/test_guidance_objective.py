@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
+from tests.helpers import DATA
 
 import shellguide as sg
 from shellguide.tasks import AxialTask
-from tests.helpers import DATA
 
 SEEDS = range(200)
 
@@ -59,7 +60,9 @@ def test_direction_objective_turns_less_under_a_binding_box(paper_robot: sg.Robo
     assert worse <= 0.05 * len(SEEDS), worse
 
 
-def _axial_speed(robot: sg.Robot, weight: float, q: np.ndarray, reading: np.ndarray, dt: float) -> float:
+def _axial_speed(
+    robot: sg.Robot, weight: float, q: np.ndarray, reading: np.ndarray, dt: float
+) -> float:
     ctrl = sg.Controller(robot, weights={"forearm": {"axial": weight}}, axial=weight > 0)
     out = ctrl.step(q, {"forearm": reading}, dt)
     ctrl.kinematics.update(q)
@@ -80,7 +83,7 @@ def test_axial_speed_never_grows_with_its_weight(urdf_robot: sg.Robot, seed: int
     reading = np.concatenate([rng.normal(size=2) * 0.01, [0.0]])
     for dt in (1.0, 0.005):
         speeds = [_axial_speed(urdf_robot, w, q, reading, dt) for w in (0.0, 3.0, 30.0, 300.0)]
-        assert all(b <= a + 1e-9 for a, b in zip(speeds, speeds[1:], strict=False)), speeds
+        assert all(b <= a + 1e-9 for a, b in itertools.pairwise(speeds)), speeds
 
 
 def test_axial_task_follows_the_translation_ramp(paper_robot: sg.Robot) -> None:

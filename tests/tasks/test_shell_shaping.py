@@ -118,7 +118,9 @@ def test_closed_forms_do_not_see_the_direction_split(paper_robot: sg.Robot, seed
     dls = [A.T @ np.linalg.solve(A @ A.T + 0.1 * np.eye(2), t) for A, t in ((Jd, td), (Jp, tp))]
     np.testing.assert_allclose(dls[0], dls[1], atol=1e-12)
     assert split.translation.row_scale is not None
-    np.testing.assert_allclose(split.translation.row_scale, [shell.weight_along, shell.weight_across])
+    np.testing.assert_allclose(
+        split.translation.row_scale, [shell.weight_along, shell.weight_across]
+    )
 
 
 def test_hold_shell_keeps_full_weight_within_its_deadband(paper_robot: sg.Robot) -> None:

@@ -21,9 +21,18 @@ from shellguide.solvers.closed_form import STRATEGIES
 from shellguide.solvers.limiting import LIMITERS
 
 if TYPE_CHECKING:
+    from shellguide.shells import Shell
     from shellguide.solvers.backends import QPBackend
 
-__all__ = ["OBJECTIVES", "SOLVERS", "WEIGHT_KEYS", "ControllerConfig", "is_real", "shell_weights"]
+__all__ = [
+    "OBJECTIVES",
+    "SOLVERS",
+    "WEIGHT_KEYS",
+    "ControllerConfig",
+    "is_real",
+    "resolve_shell_weights",
+    "shell_weights",
+]
 
 #: Every value ``solver=`` accepts: the QP, Saturation in the Null Space, the closed forms.
 SOLVERS: tuple[str, ...] = ("qp", "sns", *sorted(STRATEGIES))
@@ -306,6 +315,22 @@ def _check_numbers(cfg: ControllerConfig) -> None:
             )
 
 
+def resolve_shell_weights(shell: Shell, given: Mapping[str, float | None]) -> tuple[float, ...]:
+    """``(translation, rotation, along, across, axial)`` of ``shell`` with the robot file's
+    weight for every part ``given`` leaves out (``None``)."""
+    own = (
+        shell.weight_translation,
+        shell.weight_rotation,
+        shell.weight_along,
+        shell.weight_across,
+        shell.weight_axial,
+    )
+    return tuple(
+        o if given.get(k) is None else float(given[k] or 0.0)
+        for o, k in zip(own, WEIGHT_KEYS, strict=True)
+    )
+
+
 def _check_weights(weights: object) -> None:
     if not isinstance(weights, Mapping):
         raise FieldError(
@@ -325,7 +350,9 @@ def _check_weights(weights: object) -> None:
         else:
             ok = isinstance(w, (tuple, list)) and len(w) in (2, len(WEIGHT_KEYS))
             values = list(w) if ok else []
-        if not (ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in values)):
+        if not (
+            ok and all(x is None or (is_real(x) and math.isfinite(x) and x >= 0) for x in values)
+        ):
             raise FieldError(
                 ("weights", shell),
                 f"weights[{shell!r}] must be (translation, rotation) or a mapping of "

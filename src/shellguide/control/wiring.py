@@ -42,9 +42,9 @@ def build_tasks(
         )
     tasks: list[Task] = list(shell_tasks.values())
     if cfg.solver == "qp" and axial_enabled(cfg):
-        for name, task in shell_tasks.items():
-            others = list(shell_tasks.values())
-            tasks.append(AxialTask(task, shell_weights(cfg, name)["axial"], others))
+        others = list(shell_tasks.values())
+        for name, shell_task in shell_tasks.items():
+            tasks.append(AxialTask(shell_task, shell_weights(cfg, name)["axial"], others))
     posture = None
     if cfg.posture_weight > 0:
         ref = cfg.posture_reference

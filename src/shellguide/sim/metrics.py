@@ -140,7 +140,9 @@ def summarize(
         "mean_deflection_m": mean_deflection(run.deflection[head]) if head else math.nan,
         "share_at_range": share_at_range(run.deflection, ranges) if ranges else math.nan,
         "jitter_rad_s": jitter(qdot) if n else math.nan,
-        "max_psi_by_shell_deg": {k: float(v.max()) if v.size else None for k, v in by_shell.items()},
+        "max_psi_by_shell_deg": {
+            k: float(v.max()) if v.size else None for k, v in by_shell.items()
+        },
         "mean_psi_by_shell_deg": {
             k: float(v.mean()) if v.size else None for k, v in by_shell.items()
         },

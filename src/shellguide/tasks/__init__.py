@@ -14,6 +14,4 @@ from shellguide.tasks.posture import PostureTask
 from shellguide.tasks.shell import ShellTask
 from shellguide.tasks.stack import TermStack
 
-__all__ = [
-    "AxialTask",
-    "PostureTask", "ShellTask", "Task", "TaskTerm", "TermStack", "TickContext"]
+__all__ = ["AxialTask", "PostureTask", "ShellTask", "Task", "TaskTerm", "TermStack", "TickContext"]

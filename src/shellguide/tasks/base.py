@@ -156,8 +156,10 @@ class TaskTerm:
         if not self.active or self.weight == 0.0:
             return
         J = self.jacobian
-        w = self.weight if self.row_scale is None else self.weight * self.row_scale
-        WJ = J * w if self.row_scale is None else J * w[:, None]
+        if self.row_scale is None:
+            WJ = self.weight * J
+        else:
+            WJ = (self.weight * self.row_scale)[:, None] * J
         H += J.T @ WJ
         g -= WJ.T @ self.target
 

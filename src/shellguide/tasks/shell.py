@@ -72,9 +72,7 @@ class ShellTask(Task):
         direct_rotation_gain: float | None = None,
     ) -> None:
         if objective not in ("direction", "least_squares"):
-            raise ValueError(
-                f"objective must be 'direction' or 'least_squares', got {objective!r}"
-            )
+            raise ValueError(f"objective must be 'direction' or 'least_squares', got {objective!r}")
         self.shell = shell
         self.name = shell.name
         w_t = shell.weight_translation if weight_translation is None else weight_translation
@@ -136,7 +134,6 @@ class ShellTask(Task):
     ) -> None:
         """Refresh both terms from the shell Jacobian (link frame) and a sanitised reading
         (an array, or a list of Python floats as the controller hands it over)."""
-        s = self.shell
         if reading is None:
             self.deactivate()
             return
