@@ -50,7 +50,9 @@ def deadband_ramp(norm: float, deadband: float, width: float) -> tuple[float, fl
     return excess, smoothstep(excess / width)
 
 
-def along_across_rows(J_t: Array, direction: tuple[float, float], J_out: Array) -> None:
+def along_across_rows(
+    J_t: Array, direction: tuple[float, float], J_out: Array, rotation: Array | None = None
+) -> None:
     """Turn the translation rows ``J_t`` (2 x nv, shell-plane axes) into the demanded
     direction ``d = (d_x, d_y)`` (unit) and its in-plane normal ``n = (-d_y, d_x)``:
     ``J_out[0] = d^T J_t``, ``J_out[1] = n^T J_t``.
@@ -59,10 +61,15 @@ def along_across_rows(J_t: Array, direction: tuple[float, float], J_out: Array) 
     ``w_along (d.e)^2 + w_across (n.e)^2`` for the error ``e = J_t qdot - speed d``: the
     translation error along the push and across it, weighted separately. An orthogonal
     change of rows: least squares with equal weights, and every closed form, give the same
-    ``qdot`` as with ``J_t``.
+    ``qdot`` as with ``J_t``. ``rotation``: a 2 x 2 buffer to reuse (the hot path passes one).
     """
     dx, dy = direction
-    np.dot(np.array([[dx, dy], [-dy, dx]]), J_t, out=J_out)
+    R = np.empty((2, 2)) if rotation is None else rotation
+    R[0, 0] = dx
+    R[0, 1] = dy
+    R[1, 0] = -dy
+    R[1, 1] = dx
+    np.dot(R, J_t, out=J_out)
 
 
 def unsensed_rows(sensed_translation_rows: NDArray[np.intp]) -> NDArray[np.intp]:

@@ -112,6 +112,7 @@ class ShellTask(Task):
         self._row_weights = (along, across) if self.split else (1.0,) * m_t
         self._hold = 1.0 if shell.hold else 0.0
         self._raw_t = np.zeros((m_t, nv))  # unrotated rows (the split rotates them)
+        self._rotation_buffer = np.zeros((2, 2))
         self._copy_t = _BlockCopy(shell.translation_rows, self.translation.reacting)
         self._copy_r = _BlockCopy(shell.rotation_rows, self.rotation.reacting)
         self._t_index = tuple(int(i) for i in shell.translation_index)
@@ -168,7 +169,7 @@ class ShellTask(Task):
             raw = self._raw_t
             self._copy_t(J_local, raw)
             dx, dy = values[index[0]] / norm, values[index[1]] / norm
-            along_across_rows(raw, (dx, dy), term.jacobian)
+            along_across_rows(raw, (dx, dy), term.jacobian, self._rotation_buffer)
             target[0], target[1] = speed, 0.0
             return factor
         self._copy_t(J_local, term.jacobian)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator, Sequence
 from typing import overload
 
@@ -45,6 +44,10 @@ class TermStack(Sequence[TaskTerm]):
         self.row_negative_sqrt_weight = np.zeros(m)
         self.row_sqrt_weight_column = self.row_sqrt_weight[:, None]
         self._ranges: list[tuple[TaskTerm, int, int]] = []
+        #: Per-row factors (``TaskTerm.row_scale``, 1 for terms without), bound like the rows.
+        self._row_scale = np.ones(m)
+        self._row_weight = np.zeros(m)  # term weight where active, else 0
+        self._scaled = False
         start = 0
         for term in self.terms:
             if term.jacobian.shape[1] != nv:
@@ -53,32 +56,36 @@ class TermStack(Sequence[TaskTerm]):
                 )
             stop = start + term.target.shape[0]
             term.bind(self.jacobian[start:stop], self.target[start:stop])
+            if term.row_scale is not None:
+                view = self._row_scale[start:stop]
+                view[...] = term.row_scale
+                term.row_scale = view  # updated in place by the task from now on
+                self._scaled = True
             self._ranges.append((term, start, stop))
             start = stop
         self._last = [-1.0] * len(self._ranges)
 
     def refresh_weights(self) -> NDArray[np.float64]:
         """Fill and return ``row_sqrt_weight`` from the terms' weights, ``row_scale`` and
-        ``active`` flags."""
+        ``active`` flags (``sqrt(w c_i)`` per row, 0 for inactive terms)."""
         w = self.row_sqrt_weight
-        neg = self.row_negative_sqrt_weight
+        base = self._row_weight
         last = self._last
+        changed = False
         for k, (term, start, stop) in enumerate(self._ranges):
-            scale = term.row_scale
-            if scale is not None and term.active:
-                # Per-row factors change every tick (Python floats: a term has 1-3 rows).
-                base = term.weight
-                for i, c in enumerate(scale.tolist()):
-                    v = math.sqrt(base * c) if c > 0.0 else 0.0
-                    w[start + i] = v
-                    neg[start + i] = -v
-                last[k] = -1.0
-                continue
-            value = math.sqrt(term.weight) if term.active else 0.0
+            value = term.weight if term.active else 0.0
             if value != last[k]:
-                w[start:stop] = value
-                neg[start:stop] = -value
+                base[start:stop] = value
                 last[k] = value
+                changed = True
+        if self._scaled:  # row factors change every tick: three vector operations
+            np.multiply(base, self._row_scale, out=w)
+            np.sqrt(w, out=w)
+        elif changed:
+            np.sqrt(base, out=w)
+        else:
+            return w
+        np.negative(w, out=self.row_negative_sqrt_weight)
         return w
 
     def __len__(self) -> int:
