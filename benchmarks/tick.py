@@ -398,7 +398,6 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"qp/{DEFAULT_BACKEND} least_squares", robot, rec, objective="least_squares"
         )
     )
-    cases.append(controller_case("sns", robot, rec, solver="sns"))
     cases.append(controller_case("dls", robot, rec, solver="dls"))
     cases += [
         library_case(MinkTick(robot), rec),
@@ -422,6 +421,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # what the interleaving costs each of them.
     solo_labels = (f"qp/{DEFAULT_BACKEND}", "dls", "mink.solve_ik", "pink.solve_ik")
     solo_cases = [c for c in cases if c.label in solo_labels]
+    # SNS (issue 10's baseline) only alone: its ~1 ms LAPACK-heavy ticks, interleaved, shifted
+    # every other case's median by up to 2x.
+    solo_cases.append(controller_case("sns", robot, rec, solver="sns"))
     for case in solo_cases:
         run_interleaved([case], args.ticks, args.warmup)
     result["tick_solo"] = summarise(solo_cases, "dls", "mink.solve_ik")
