@@ -102,8 +102,11 @@ def test_backend_reports_an_empty_box_as_a_failure(backend: str) -> None:
     np.testing.assert_allclose(x, [0.5, 0.5, 0.5], atol=TOLERANCE)
 
 
-def _saturating_run(robot: sg.Robot, backend: str, ticks: int = 150):  # type: ignore[no-untyped-def]
-    """Controller ticks on the paper's robot with pushes large enough to hit the limits."""
+def _saturating_run(  # type: ignore[no-untyped-def]
+    robot: sg.Robot, backend: str, ticks: int = 150, shells: tuple[str, ...] = ("link3", "link5")
+):
+    """Controller ticks on the paper's robot with pushes large enough to hit the limits (one
+    shell pushed: its axial task is active; two: the axial tasks yield)."""
     ctrl = sg.Controller(robot, backend=backend)
     q = np.array([0.0, np.pi / 2, 0.0, 0.3, 0.2])
     dt = 0.004
@@ -113,16 +116,20 @@ def _saturating_run(robot: sg.Robot, backend: str, ticks: int = 150):  # type: i
             "link3": np.array([0.04 * np.cos(phase), 0.03 * np.sin(phase), 0.2 * np.sin(phase)]),
             "link5": np.array([0.03 * np.sin(phase), -0.04 * np.cos(phase), 0.1]),
         }
+        readings = {k: v for k, v in readings.items() if k in shells}
         out = ctrl.step(q, readings, dt)
         yield ctrl, out
         q = q + out.qdot * dt
 
 
+@pytest.mark.parametrize("shells", [("link3", "link5"), ("link3",)])
 @pytest.mark.parametrize("backend", INSTALLED)
-def test_controller_tick_matches_exact_solution(backend: str, paper_robot: sg.Robot) -> None:
+def test_controller_tick_matches_exact_solution(
+    backend: str, shells: tuple[str, ...], paper_robot: sg.Robot
+) -> None:
     reference = reference_for(backend)
     saturated = 0
-    for ctrl, out in _saturating_run(paper_robot, backend):
+    for ctrl, out in _saturating_run(paper_robot, backend, shells=shells):
         assert ctrl.qp is not None
         assert not out.info.fallback, out.info.fallback_reason
         assert out.info.solver == f"qp/{backend}"
@@ -130,6 +137,27 @@ def test_controller_tick_matches_exact_solution(backend: str, paper_robot: sg.Ro
         np.testing.assert_allclose(out.qdot, x_ref, atol=TOLERANCE, rtol=0)
         saturated += bool(out.info.active_limits)
     assert saturated >= 50  # most of these ticks hit a velocity or acceleration bound
+
+
+#: Back-ends exact to 1e-9 rad/s on saturated ticks (issue 10's target); osqp's ADMM stops at
+#: ~1e-9 (1.4e-9 measured by benchmarks/tick.py), so it keeps the general TOLERANCE above.
+EXACT = [b for b in ("daqp", "quadprog", "proxqp") if b in INSTALLED]
+
+
+@pytest.mark.parametrize("backend", EXACT)
+def test_default_objective_is_exact_on_saturated_ticks(backend: str, paper_robot: sg.Robot) -> None:
+    # One shell pushed: the direction split, the deadband ramps and the axial task all active.
+    reference = reference_for(backend)
+    worst, saturated = 0.0, 0
+    for ctrl, out in _saturating_run(paper_robot, backend, shells=("link3",)):
+        assert ctrl.qp is not None
+        assert "link3.axial" in out.info.active_tasks or not out.info.active_tasks
+        if out.info.active_limits:
+            x_ref = reference(ctrl.qp.H, ctrl.qp.g, ctrl.limits.lower, ctrl.limits.upper)
+            worst = max(worst, float(np.max(np.abs(out.qdot - x_ref))))
+            saturated += 1
+    assert saturated >= 50
+    assert worst <= 1e-9, worst
 
 
 def test_backends_agree_with_each_other_tick_by_tick(paper_robot: sg.Robot) -> None:
