@@ -302,5 +302,10 @@ def _resolve_shells(
             weight_axial=s.weight_axial,
             ramp_translation=s.ramp_translation,
             ramp_rotation=s.ramp_rotation,
+            stiffness_translation=s.stiffness_translation,
+            stiffness_rotation=s.stiffness_rotation,
+            damping_translation=s.damping_translation,
+            damping_rotation=s.damping_rotation,
+            mass=s.mass,
         )
     return shells

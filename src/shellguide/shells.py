@@ -99,6 +99,9 @@ class Shell:
     ramp_translation, ramp_rotation
         Width (m, rad) beyond the deadband over which a part's QP weight rises from 0 to
         full (0: a step at the deadband).
+    stiffness_translation, stiffness_rotation, damping_translation, damping_rotation, mass
+        The passive mechanism (N/m, N m/rad, N s/m, N m s/rad, kg): used only by the physics
+        simulation (:mod:`shellguide.physics`).
     """
 
     name: str
@@ -123,6 +126,11 @@ class Shell:
     weight_axial: float = 30.0
     ramp_translation: float = 1e-3
     ramp_rotation: float = 1e-2
+    stiffness_translation: float = 300.0
+    stiffness_rotation: float = 1.5
+    damping_translation: float = 3.0
+    damping_rotation: float = 0.01
+    mass: float = 0.25
     #: Indices into the reading of its translational / rotational components.
     translation_index: NDArray[np.intp] = field(init=False)
     rotation_index: NDArray[np.intp] = field(init=False)
