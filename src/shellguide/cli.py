@@ -1,10 +1,12 @@
-"""Command line: ``shellguide run | compare | reproduce``.
+"""Command line: ``shellguide run | compare | reproduce | view``.
 
 * ``shellguide run SCENARIO --out DIR [--method NAME]``: one method (default: the first).
 * ``shellguide compare SCENARIO... --out DIR``: every method each scenario lists, same input.
 * ``shellguide reproduce --out DIR``: the paper's three trajectories (Table 3) with damped
   least squares, the Jacobian transpose, the variably damped SVD, SNS, the least-squares QP
   and the default (direction-keeping) QP.
+* ``shellguide view RESULT_DIR`` / ``view --live ROBOT.yaml``: 3-D replay or live guidance in
+  a local web page (:mod:`shellguide.view.cli`, docs/view.md).
 
 Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
 file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
@@ -48,6 +50,13 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
     common.add_argument(
+        "--max-ticks",
+        type=int,
+        default=None,
+        metavar="N",
+        help="refuse scenarios of more than N control ticks (duration / dt; default 1000000)",
+    )
+    common.add_argument(
         "--physics",
         action="store_true",
         help="simulate in MuJoCo (springs, hand impedance, servos; docs/physics.md) "
@@ -87,22 +96,45 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="where the paper_trajectory*.yaml files are (default: the repository's scenarios/)",
     )
+    from shellguide.view.cli import register as register_view
+
+    register_view(sub)  # shellguide view (docs/view.md)
     return parser
 
 
 def _prepare_out(out: Path, force: bool) -> None:
-    from shellguide.io import is_nonempty_dir, remove_stale_staging
+    """Check ``--out`` before anything runs: a writable directory (created if missing),
+    without results unless ``--force``; leftovers of a killed run are removed."""
+    import shutil
+    import tempfile
 
+    from shellguide.io import STAGING_MARK, is_nonempty_dir, remove_stale_staging
+
+    if out.is_symlink() and not out.exists():
+        raise UsageError(f"--out {out}: is a symbolic link to nothing ({os.readlink(out)})")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a directory")
-    if is_nonempty_dir(out):
-        if not force:
+    try:
+        remove_stale_staging(out)
+        if is_nonempty_dir(out) and not force:
             raise UsageError(
                 f"--out {out}: directory is not empty; pass --force to replace the "
                 "results in it (or choose another directory)"
             )
-        remove_stale_staging(out)
-    out.mkdir(parents=True, exist_ok=True)
+        out.mkdir(parents=True, exist_ok=True)
+        probe = Path(tempfile.mkdtemp(prefix=f"{STAGING_MARK}probe-", dir=out))
+        try:
+            (probe / "probe").write_bytes(b"\0" * 4096)
+        finally:
+            shutil.rmtree(probe, ignore_errors=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot write results there ({_os_reason(exc)})") from None
+
+
+def _os_reason(exc: OSError) -> str:
+    """The short reason of an ``OSError`` (``Permission denied``, ``Read-only file system``)."""
+    where = f": {exc.filename}" if exc.filename else ""
+    return f"{exc.strerror}{where}" if exc.strerror else str(exc)
 
 
 #: Runs shorter than this many ticks get no progress bar.
@@ -126,6 +158,7 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 
 
 def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
+    from shellguide.guards import MAX_TICKS, repeated
     from shellguide.physics import dispatch
     from shellguide.report import format_table, write_results
     from shellguide.scenario import load_scenario
@@ -133,12 +166,12 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
 
     if args.render is not None and args.render < 0:
         raise UsageError(f"--render {args.render}: the number of frames must be >= 0")
-    scenarios = [load_scenario(p) for p in paths]  # every file checked before any work
+    max_ticks = MAX_TICKS if args.max_ticks is None else args.max_ticks
+    # every file (and --out) checked before any work
+    scenarios = [load_scenario(p, max_ticks=max_ticks) for p in paths]
     for s in scenarios:
         dispatch.check(s, args.physics)
-    names = [s.name for s in scenarios]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
+    if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}
     for s in scenarios:
@@ -182,6 +215,9 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
 
 
 def _dispatch(args: argparse.Namespace) -> int:
+    handler = getattr(args, "handler", None)
+    if handler is not None:  # sub-commands registered by subpackages (view)
+        return int(handler(args))
     if args.command == "run":
         return _run_scenarios([args.scenario], args, args.method)
     if args.command == "compare":
@@ -214,6 +250,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except MemoryError:  # e.g. --max-ticks raised beyond what the history fits in
+        if args.debug:
+            raise
+        print(
+            "shellguide: error: out of memory for this run (lower the scenario's duration / dt "
+            "or --max-ticks)",
+            file=sys.stderr,
+        )
+        return 2
+    except OSError as exc:  # e.g. the file system filled up while the results were written
+        if args.debug:
+            raise
+        print(f"shellguide: error: cannot write results ({_os_reason(exc)})", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
         return 130
