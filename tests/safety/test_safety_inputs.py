@@ -145,8 +145,24 @@ def test_out_of_range_reading_is_clamped(
     a, b = _twin_step(robot, solver, backend, prev, q, dt, {name: big}, {name: inside})
     assert f"reading_clamped:{name}" in a.info.flags
     assert f"reading_clamped:{name}" not in b.info.flags
-    np.testing.assert_allclose(a.qdot, b.qdot, rtol=0, atol=1e-9)
+    if solver in ("inverse", "pseudo_inverse") and _singular(robot, q, name):
+        # Undamped inverses at an exactly singular Jacobian return rounding noise: a 2e-12
+        # relative change of the demand moved pseudo_inverse's raw command from (2.44, -0.75)
+        # to (6.43, 3.03) at q = (0, 0, 2^-9, 0, 0). "The same command" is then not a
+        # property they have; both commands must still be safe.
+        assert_command_safe(robot, b, prev, dt, q)
+    else:
+        np.testing.assert_allclose(a.qdot, b.qdot, rtol=0, atol=1e-9)
     assert_command_safe(robot, a, prev, dt, q)
+
+
+def _singular(robot: sg.Robot, q: np.ndarray, name: str) -> bool:
+    """Whether the shell's translation Jacobian (reacting joints) is rank-deficient at ``q``
+    (smallest singular value below 1e-9 of the largest)."""
+    shell = robot.shell(name)
+    J = sg.shell_jacobian(robot, q, shell)[np.ix_(shell.translation_rows, shell.reacting)]
+    sv = np.linalg.svd(J, compute_uv=False)
+    return bool(sv[-1] < 1e-9 * max(sv[0], 1e-300))
 
 
 @pytest.mark.parametrize(("solver", "backend"), SOLVER_CASES, ids=SOLVER_IDS)

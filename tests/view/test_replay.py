@@ -54,10 +54,11 @@ def test_arrows_show_push_and_velocity(app: ReplayApp) -> None:
     k = ms.run.index(0.2)
     push, vel = ms.push["link3"], ms.velocity["link3"]
     assert push.root.visible and vel.root.visible
-    # Velocity arrow: its length is the shell point's speed times the display scale.
-    assert vel.shaft.height + vel.head_length == pytest.approx(
-        app.velocity_scale * _speed(app, ms.run.q[k], ms.run.qdot[k]), rel=1e-6
-    )
+    # Velocity arrow: its length is the shell point's speed times the display scale (a short
+    # arrow's head is cut to half its length, scene.Arrow.set).
+    length = app.velocity_scale * _speed(app, ms.run.q[k], ms.run.qdot[k])
+    head = min(vel.head_length, 0.5 * length)
+    assert vel.shaft.height + head == pytest.approx(length, rel=1e-6)
     psi = float(ms.run.psi_deg[k])
     assert vel._color == psi_color(psi)
 

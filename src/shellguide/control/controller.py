@@ -296,7 +296,7 @@ class Controller:
         try:
             with np.errstate(all="ignore"):
                 out = self.sns.solve(lower, upper)
-        except (np.linalg.LinAlgError, ValueError, ArithmeticError) as exc:
+        except Exception as exc:  # as the closed forms: any failure ends in the fallback chain
             return Decision(None, "sns", f"sns: {type(exc).__name__}: {exc}", "none"), "failed"
         if not np.all(np.isfinite(out.qdot)):
             return Decision(None, "sns", "sns returned a non-finite command", "none"), "failed"
