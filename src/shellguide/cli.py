@@ -1,12 +1,21 @@
-"""Command line: ``shellguide run | compare | reproduce | view``.
+"""Command line: ``shellguide run | compare | reproduce | validate | view | live | sim-robot``.
 
-* ``shellguide run SCENARIO --out DIR [--method NAME]``: one method (default: the first).
-* ``shellguide compare SCENARIO... --out DIR``: every method each scenario lists, same input.
-* ``shellguide reproduce --out DIR``: the paper's three trajectories (Table 3) with damped
-  least squares, the Jacobian transpose, the variably damped SVD, SNS, the least-squares QP
-  and the default (direction-keeping) QP.
+* ``shellguide run SCENARIO [--out DIR] [--method NAME] [--set KEY=VALUE]...``: one method
+  (default: the first).
+* ``shellguide compare SCENARIO... [--method NAME]... [--set KEY=VALUE]...``: every method
+  each scenario lists (or the ``--method`` ones), same input.
+* ``shellguide reproduce``: the paper's three trajectories (Table 3) with damped least
+  squares, the Jacobian transpose, the variably damped SVD, SNS, the least-squares QP and the
+  default (direction-keeping) QP.
+* ``shellguide validate FILE...``: check scenario and robot files without running anything.
 * ``shellguide view RESULT_DIR`` / ``view --live ROBOT.yaml``: 3-D replay or live guidance in
   a local web page (:mod:`shellguide.view.cli`, docs/view.md).
+* ``shellguide live ROBOT --driver URI`` and ``shellguide sim-robot SCENARIO --connect
+  HOST:PORT``: :mod:`shellguide.live.cli` (docs/live.md).
+
+``--out`` defaults to ``results``: each scenario's results go to ``<out>/<scenario name>``.
+``--set inputs.0.amplitude=0.05`` overrides any scenario field before validation
+(:mod:`shellguide.overrides`), reported under the same path as a value in the file.
 
 Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
 file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
@@ -21,16 +30,20 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from shellguide.cli_scenarios import (
+    DEFAULT_OUT,
+    UsageError,
+    formats_argument,
+    load_with_overrides,
+    prepare_default_out,
+    validate_files,
+)
 from shellguide.errors import ConfigError
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
 #: The scenario files ``reproduce`` runs (Table 3), in the repository's ``scenarios/``.
 PAPER_SCENARIOS = ("paper_trajectory1.yaml", "paper_trajectory2.yaml", "paper_trajectory3.yaml")
-
-
-class UsageError(Exception):
-    """A bad command-line argument (exit status 2)."""
 
 
 def _default_scenarios_dir() -> Path:
@@ -40,13 +53,34 @@ def _default_scenarios_dir() -> Path:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--out", required=True, type=Path, help="output directory")
+    common.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output directory; each scenario's results go to <out>/<scenario name> "
+        f"(default: {DEFAULT_OUT}/)",
+    )
     common.add_argument(
         "--force",
         action="store_true",
         help="write into a non-empty --out (each scenario's results are replaced)",
     )
-    common.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    common.add_argument("--no-plots", action="store_true", help="skip the figures")
+    common.add_argument(
+        "--format",
+        dest="formats",
+        type=formats_argument,
+        default=("png",),
+        metavar="LIST",
+        help="figure formats, comma-separated among png, svg, pdf (default: png)",
+    )
+    common.add_argument(
+        "--figure-width",
+        type=float,
+        default=7.16,
+        metavar="INCHES",
+        help="figure width: 7.16 (default) spans a two-column page, 3.5 fits one column",
+    )
     common.add_argument("--no-progress", action="store_true", help="no progress bar")
     common.add_argument("--debug", action="store_true", help="show tracebacks")
     common.add_argument(
@@ -79,11 +113,39 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.add_argument("--version", action="version", version=f"shellguide {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", parents=[common], help="run one method of a scenario")
-    run.add_argument("scenario", type=Path)
+    overrides = argparse.ArgumentParser(add_help=False)
+    overrides.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario field before validation, e.g. controller.damping=0.05 or "
+        "inputs.0.amplitude=0.05 (value read as YAML; repeatable)",
+    )
+    run = sub.add_parser("run", parents=[common, overrides], help="run one method of a scenario")
+    run.add_argument("scenario", type=Path, help="scenario file (YAML, docs/scenarios.md)")
     run.add_argument("--method", help="method name (default: the scenario's first method)")
-    cmp_ = sub.add_parser("compare", parents=[common], help="compare every method of scenarios")
-    cmp_.add_argument("scenarios", type=Path, nargs="+")
+    cmp_ = sub.add_parser(
+        "compare", parents=[common, overrides], help="compare the methods of scenarios"
+    )
+    cmp_.add_argument(
+        "scenarios", type=Path, nargs="+", help="scenario files (YAML, docs/scenarios.md)"
+    )
+    cmp_.add_argument(
+        "--method",
+        dest="methods",
+        action="append",
+        metavar="NAME",
+        help="run only this method (repeatable; default: every method of each scenario)",
+    )
+    val = sub.add_parser(
+        "validate",
+        parents=[overrides],
+        help="check scenario and robot files without running (exit 2 if any is invalid)",
+    )
+    val.add_argument("files", type=Path, nargs="+", help="scenario or robot files (YAML) to check")
+    val.add_argument("--debug", action="store_true", help="show tracebacks")
     rep = sub.add_parser(
         "reproduce",
         parents=[common],
@@ -99,6 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
     from shellguide.view.cli import register as register_view
 
     register_view(sub)  # shellguide view (docs/view.md)
+    from shellguide.live.cli import register as register_live
+
+    register_live(sub)  # live, sim-robot (docs/live.md)
     return parser
 
 
@@ -157,32 +222,41 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
     )
 
 
-def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str | None) -> int:
-    from shellguide.guards import MAX_TICKS, repeated
+def _run_scenarios(
+    paths: Sequence[Path], args: argparse.Namespace, methods: Sequence[str] | None
+) -> int:
+    from shellguide.guards import repeated
     from shellguide.physics import dispatch
     from shellguide.report import format_table, write_results
-    from shellguide.scenario import load_scenario
     from shellguide.sim.runner import RunResult
 
     if args.render is not None and args.render < 0:
         raise UsageError(f"--render {args.render}: the number of frames must be >= 0")
-    max_ticks = MAX_TICKS if args.max_ticks is None else args.max_ticks
+    overrides = getattr(args, "overrides", [])
     # every file (and --out) checked before any work
-    scenarios = [load_scenario(p, max_ticks=max_ticks) for p in paths]
+    scenarios = [load_with_overrides(p, overrides, args.max_ticks) for p in paths]
     for s in scenarios:
         dispatch.check(s, args.physics)
     if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}
+    flag = "--method"
     for s in scenarios:
-        if method is not None and method not in s.methods:
-            raise UsageError(f"--method {method!r}: scenario {s.file} has methods {s.methods}")
-        methods_of[s.name] = (
-            [method]
-            if method is not None
-            else (s.methods if args.command != "run" else s.methods[:1])
-        )
-    _prepare_out(args.out, args.force)
+        unknown = [m for m in methods or () if m not in s.methods]
+        if unknown:
+            raise UsageError(f"{flag} {unknown[0]!r}: scenario {s.file} has methods {s.methods}")
+        chosen = list(dict.fromkeys(methods)) if methods else s.methods
+        methods_of[s.name] = chosen if args.command != "run" else chosen[:1]
+    if args.out is None:
+        args.out = DEFAULT_OUT
+        prepare_default_out(args.out, [s.name for s in scenarios], args.force)
+    else:
+        _prepare_out(args.out, args.force)
+    from shellguide.plots import PlotStyle
+
+    if not 1.0 <= args.figure_width <= 20.0:
+        raise UsageError(f"--figure-width {args.figure_width}: give inches in [1, 20]")
+    style = PlotStyle(width=args.figure_width)
     t0 = time.perf_counter()
     for s in scenarios:
         results: dict[str, RunResult] = {}
@@ -201,7 +275,15 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
                 )
         messages = dispatch.notes(s, results)
         extra = dispatch.extra_files(s, results, plots=not args.no_plots, messages=messages)
-        where = write_results(args.out, s, results, plots=not args.no_plots, extra_files=extra)
+        where = write_results(
+            args.out,
+            s,
+            results,
+            plots=not args.no_plots,
+            extra_files=extra,
+            formats=args.formats,
+            style=style,
+        )
         summaries = {m: r.summary for m, r in results.items()}
         print(format_table(s.name, summaries))
         forces = dispatch.format_force_table(s.name, summaries)
@@ -216,12 +298,14 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
 
 def _dispatch(args: argparse.Namespace) -> int:
     handler = getattr(args, "handler", None)
-    if handler is not None:  # sub-commands registered by subpackages (view)
+    if handler is not None:  # sub-commands registered by subpackages (view, live)
         return int(handler(args))
     if args.command == "run":
-        return _run_scenarios([args.scenario], args, args.method)
+        return _run_scenarios([args.scenario], args, [args.method] if args.method else None)
     if args.command == "compare":
-        return _run_scenarios(args.scenarios, args, None)
+        return _run_scenarios(args.scenarios, args, args.methods)
+    if args.command == "validate":
+        return validate_files(args.files, args.overrides, debug=args.debug)
     base = args.scenarios_dir or _default_scenarios_dir()
     paths = [base / name for name in PAPER_SCENARIOS]
     missing = [str(p) for p in paths if not p.is_file()]

@@ -13,7 +13,8 @@ from __future__ import annotations
 import ast
 import math
 import operator
-from collections.abc import Callable, Mapping
+import typing
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Literal, TypeVar
 
@@ -44,6 +45,7 @@ __all__ = [
     "ShellSpec",
     "load_yaml",
     "parse_number",
+    "valid_keys",
     "validate_file",
 ]
 
@@ -108,8 +110,19 @@ PositiveNumber = Annotated[float, BeforeValidator(parse_number), Field(gt=0, all
 NonNegativeNumber = Annotated[
     float, BeforeValidator(parse_number), Field(ge=0, allow_inf_nan=False)
 ]
-Vector3 = Annotated[list[FiniteNumber], Field(min_length=3, max_length=3)]
-Interval = Annotated[list[FiniteNumber], Field(min_length=2, max_length=2)]
+
+
+def _exactly(n: int, what: str) -> Callable[[Any], Any]:
+    def check(value: Any) -> Any:
+        if isinstance(value, (list, tuple)) and len(value) != n:
+            raise ValueError(f"expected exactly {n} values {what}, got {len(value)}")
+        return value
+
+    return check
+
+
+Vector3 = Annotated[list[FiniteNumber], BeforeValidator(_exactly(3, "[x, y, z]"))]
+Interval = Annotated[list[FiniteNumber], BeforeValidator(_exactly(2, "[lower, upper]"))]
 
 DofName = Literal["tx", "ty", "tz", "rx", "ry", "rz"]
 _DEFAULT_DOFS: tuple[DofName, ...] = ("tx", "ty", "rz")
@@ -159,7 +172,7 @@ class ShellSpec(_Strict):
     name: str
     link: str
     point: Vector3 | None = None
-    axis: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    axis: Vector3 | None = None
     dofs: list[DofName] = Field(default_factory=lambda: list(_DEFAULT_DOFS), min_length=1)
     reacting_joints: list[str] | None = Field(default=None, min_length=1)
     gain_translation: PositiveNumber = 50.0
@@ -193,8 +206,8 @@ class ShellSpec(_Strict):
 
     @field_validator("axis")
     @classmethod
-    def _nonzero(cls, v: list[float]) -> list[float]:
-        if math.fsum(c * c for c in v) < 1e-12:
+    def _nonzero(cls, v: list[float] | None) -> list[float] | None:
+        if v is not None and math.fsum(c * c for c in v) < 1e-12:
             raise ValueError(f"must be a non-zero vector, got {v}")
         return v
 
@@ -205,12 +218,16 @@ class RobotFile(_Strict):
     Exactly one of ``dh`` (Table 1 rows) and ``urdf`` (a path, relative to the YAML file) is
     given. ``joints`` gives limits: for DH robots one entry per row, in order; for URDF robots
     any subset, by name, overriding the URDF (which has no acceleration limits, hence
-    ``default_acceleration_limit``).
+    ``default_acceleration_limit``). A URDF that is a tree (an arm with fingers) is made a
+    serial chain with ``tip_link`` (the chain from the root to that link is the robot) and/or
+    ``locked_joints`` (``{joint: value}``, held at that angle or position).
     """
 
     name: str = "robot"
     dh: list[DHRow] | None = Field(default=None, min_length=1)
     urdf: str | None = None
+    tip_link: str | None = None
+    locked_joints: dict[str, FiniteNumber] = Field(default_factory=dict)
     joints: list[JointSpec] = Field(default_factory=list)
     default_velocity_limit: PositiveNumber | None = None
     default_acceleration_limit: PositiveNumber | None = None
@@ -220,6 +237,8 @@ class RobotFile(_Strict):
     def _one_kinematics(self) -> RobotFile:
         if (self.dh is None) == (self.urdf is None):
             raise ValueError("give exactly one of 'dh' (a list of DH rows) and 'urdf' (a path)")
+        if self.dh is not None and (self.tip_link is not None or self.locked_joints):
+            raise ValueError("tip_link and locked_joints apply to URDF robots only (not 'dh')")
         names = [j.name for j in self.joints]
         dup = set(repeated(names))
         if dup:
@@ -275,10 +294,36 @@ def load_yaml(path: str | Path) -> Any:
 M = TypeVar("M", bound=BaseModel)
 
 
-def _describe(err: Mapping[str, Any]) -> str:
+def _submodel(annotation: Any) -> type[BaseModel] | None:
+    """The pydantic model inside ``Model | None``, ``list[Model]`` or ``dict[str, Model]``."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _submodel(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def valid_keys(model: type[BaseModel], loc: Sequence[str | int]) -> list[str]:
+    """Valid keys of the mapping that holds the last element of ``loc`` inside ``model``."""
+    current: type[BaseModel] | None = model
+    for part in loc[:-1]:
+        if current is None:
+            return []
+        if isinstance(part, str) and part in current.model_fields:
+            current = _submodel(current.model_fields[part].annotation)
+        # list indices and dict keys stay on the element model
+    return [] if current is None else list(current.model_fields)
+
+
+def _describe(err: Mapping[str, Any], model: type[BaseModel], loc: Sequence[str | int]) -> str:
     kind = err.get("type", "")
     msg = str(err.get("msg", "invalid"))
     if kind == "extra_forbidden":
+        keys = valid_keys(model, loc) if loc else []
+        if keys:
+            return f"unknown key {loc[-1]!r}; valid keys here are {keys}"
         return "unknown key (check the spelling; see docs/configuration.md for valid keys)"
     if kind == "missing":
         return "required field is missing"
@@ -314,5 +359,5 @@ def validate_file(model: type[M], data: Any, file: str | Path | None) -> M:
             loc = [
                 p for p in loc if not (isinstance(p, str) and ("[" in p or p in ("float", "str")))
             ]
-            problems.append((loc, _describe(err)))
+            problems.append((loc, _describe(err, model, loc)))
         raise ConfigError(file, problems) from None

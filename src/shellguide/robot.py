@@ -98,6 +98,18 @@ class Robot:
         pin.framesForwardKinematics(self.model, data, q)
         return data.oMf[fid].copy()
 
+    def position_limit_violations(self, q: NDArray[np.float64]) -> list[str]:
+        """``"<joint> = <q> not in [<lower>, <upper>]"`` for every joint of ``q`` outside its
+        position limits (empty when all are inside)."""
+        lo, hi = self.position_lower, self.position_upper
+        if lo is None or hi is None:
+            return []
+        return [
+            f"{self.joint_names[j]} = {q[j]:.6g} not in [{lo[j]:.6g}, {hi[j]:.6g}]"
+            for j in range(len(q))
+            if not lo[j] <= q[j] <= hi[j]
+        ]
+
     @property
     def has_position_limits(self) -> bool:
         """Whether any joint has a finite position limit."""

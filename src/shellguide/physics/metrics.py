@@ -38,7 +38,7 @@ __all__ = ["kinematic_summary", "physics_summary"]
 
 def _first_stroke(scenario: Scenario, t: np.ndarray[Any, Any]) -> np.ndarray[Any, Any] | None:
     for inp in scenario.spec.inputs:
-        if inp.shell == scenario.psi_shell and inp.frequency > 0:
+        if inp.shell == scenario.psi_shell and inp.amplitude and inp.frequency:
             end = inp.start + 0.25 / inp.frequency
             return (t > inp.start) & (t <= end + 1e-12)  # type: ignore[no-any-return]
     return None

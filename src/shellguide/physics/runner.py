@@ -79,9 +79,9 @@ def _paths(scenario: Scenario, pm: PhysicsModel, data: mujoco.MjData) -> dict[st
     out: dict[str, HandPath] = {}
     for inp in spec.inputs:
         out[inp.shell] = HarmonicPath(
-            inp.direction,
-            inp.amplitude,
-            inp.frequency,
+            inp.direction if inp.direction is not None else [1.0, 0.0, 0.0],  # rotation only
+            inp.amplitude or 0.0,
+            inp.frequency or 0.0,
             inp.start,
             inp.rotation_amplitude,
             inp.rotation_frequency,

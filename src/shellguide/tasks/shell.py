@@ -34,6 +34,9 @@ class ShellTask(Task):
     ``weight_across`` (times the translation weight): when the box binds, the QP slows the
     link down along the push rather than turning it (docs/guidance.md). The closed forms are
     invariant under this rotation of rows and ignore the weights.
+    A hold shell holds whether its reading is zero, ``None`` or left out of the readings (a
+    non-finite or stale reading, which the gate turns into ``None``, holds too: holding still
+    is the conservative answer).
 
     Parameters
     ----------
@@ -119,6 +122,7 @@ class ShellTask(Task):
         self._r_index = tuple(int(i) for i in shell.rotation_index)
         self.terms = (self.rotation, self.translation)
         self.translation_ramp = 0.0
+        self._zeros = [0.0] * shell.n_dofs
 
     def deactivate(self) -> None:
         """Make no demand this tick (no reading, or a reading that could not be used)."""
@@ -136,8 +140,11 @@ class ShellTask(Task):
         """Refresh both terms from the shell Jacobian (link frame) and a sanitised reading
         (an array, or a list of Python floats as the controller hands it over)."""
         if reading is None:
-            self.deactivate()
-            return
+            if not self.shell.hold:
+                self.deactivate()
+                return
+            # A hold shell holds whatever way "not pushed" is spelled: absent, None or zeros.
+            reading = self._zeros
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
         values = reading if isinstance(reading, list) else reading.tolist()
         if self._t_index:
