@@ -96,7 +96,7 @@ def test_braking_keeps_a_joint_near_its_position_limit_inside(tmp_path: Path) ->
 
 def _run(
     robot: sg.Robot, script: Callable[[int], dict[str, Any] | None], duration: float = 0.12,
-    **settings: Any,
+    config: sg.ControllerConfig | None = None, **settings: Any,
 ) -> tuple[LiveLoop, np.ndarray, np.ndarray]:  # fmt: skip
     # A 1 s deadline: on this shared machine a tick may be late, and an overrun brake would
     # make two runs' commands differ (the overrun policy has its own test).
@@ -104,7 +104,8 @@ def _run(
         "rate": RATE, "status_interval": 0, "spin": 0.0, "deadline": 1.0, **settings
     }  # fmt: skip
     driver = ScriptedDriver(script)
-    loop = LiveLoop(robot, LiveSettings(**opts), sg.ControllerConfig(), driver, out=io.StringIO())
+    cfg = config or sg.ControllerConfig()
+    loop = LiveLoop(robot, LiveSettings(**opts), cfg, driver, out=io.StringIO())
     loop.run(duration, StopRequest())
     cmds = np.array([c for c, _ in driver.sent])
     flags = np.array([f for _, f in driver.sent])
@@ -195,8 +196,12 @@ def test_singularity_scaling_slows_a_push_toward_it(paper_robot: sg.Robot) -> No
     def script(k: int) -> dict[str, Any]:
         return {"q": near, "readings": {"link3": (0.0, -0.01, 0.0), "link5": (0.0, 0.0, 0.0)}}
 
-    _, free, _ = _run(paper_robot, script, duration=0.06)
-    _, scaled, _ = _run(paper_robot, script, duration=0.06, singularity="scale")
+    # Sideways at this pose the link-3 point can only move by sliding along its axis, which
+    # the default QP's axial task resists, and its along weight slows it (docs/guidance.md:
+    # 0.038 rad/s here): the scaling is tested on the least-squares QP, which moves freely.
+    cfg = sg.ControllerConfig(objective="least_squares")
+    _, free, _ = _run(paper_robot, script, duration=0.06, config=cfg)
+    _, scaled, _ = _run(paper_robot, script, duration=0.06, config=cfg, singularity="scale")
     assert np.abs(free).max() > 0.05 and not scaled.any()
 
 

@@ -262,6 +262,9 @@ def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, ...]]:
             raise FieldError(
                 (shell,), f"weights[{shell!r}] must be {{{', '.join(WEIGHT_KEYS)}}}, got {w!r}"
             )
+        parts = tuple(parts)
+        while len(parts) > 2 and parts[-1] is None:  # (translation, rotation) when that is all
+            parts = parts[:-1]
         try:
             out[shell] = tuple(None if p is None else parse_number(p) for p in parts)
         except ValueError as exc:
@@ -395,7 +398,7 @@ def _check_weights(weights: object) -> None:
             values: list[Any] = list(w.values())
             ok = True
         else:
-            ok = isinstance(w, (tuple, list)) and len(w) in (2, len(WEIGHT_KEYS))
+            ok = isinstance(w, (tuple, list)) and 2 <= len(w) <= len(WEIGHT_KEYS)
             values = list(w) if ok else []
         if not (ok and all(x is None or (is_finite_real(x) and x >= 0) for x in values)):
             raise FieldError(

@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from shellguide.live.driver import Array
 from shellguide.scenario import Scenario
-from shellguide.sim.trajectory import HandInput, ShellHand
+from shellguide.sim.trajectory import ShellHand, hand_inputs
 
 __all__ = ["KinematicWorld", "PhysicsWorld", "make_world"]
 
@@ -35,9 +35,7 @@ class KinematicWorld:
 
     def __init__(self, scenario: Scenario) -> None:
         self.robot = scenario.robot
-        self.hand = ShellHand(
-            self.robot, [HandInput(**i.model_dump()) for i in scenario.spec.inputs]
-        )
+        self.hand = ShellHand(self.robot, hand_inputs(scenario.spec.inputs, scenario.recordings))
         self.q = scenario.q0.copy()
         self.qdot = np.zeros(self.robot.nv)
         self.hand.reset(self.q)
