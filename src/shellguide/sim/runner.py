@@ -261,6 +261,8 @@ def run_method(
         robot.velocity_limit,
         float(spec.psi.moving_fraction),
         _first_stroke(scenario, t),
+        ranges={s: robot.shell(s).range_translation for s in driven},
+        headline=psi_shell.name,
     )
     result.summary["label"] = _label(scenario, method)
     result.summary["solver"] = cfg.solver
