@@ -16,9 +16,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide.control.config import real_float
 from shellguide.diagnostics import Flag
 from shellguide.errors import UnknownShellError, check_shell, short_repr
+from shellguide.numbers import real_float
 
 if TYPE_CHECKING:
     from shellguide.robot import Robot
