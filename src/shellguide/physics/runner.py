@@ -38,6 +38,7 @@ from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
 from shellguide.robot import Robot
 from shellguide.scenario import Scenario
+from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.runner import RunResult
 
@@ -162,25 +163,29 @@ def run_physics(
         set(np.linspace(0, n - 1, n_frames).round().astype(int).tolist()) if n_frames else set()
     )
 
-    t: Array = dt * np.arange(1, n + 1, dtype=np.float64)
-    q_hist, qdot_hist, qvel_hist = np.empty((n, nq)), np.empty((n, nv)), np.empty((n, nv))
-    psi_all = {s: np.empty(n) for s in driven}
-    psi_hist, psi_meas, speed = psi_all[psi_shell.name], np.empty(n), np.empty(n)
-    deflection = {s: np.empty(n) for s in driven}
-    rotation = {s: np.empty(n) for s in driven}
-    spring = {s: np.empty(n) for s in driven}
-    clamps = {s: np.zeros(n, dtype=np.int64) for s in driven}
-    force = {s: np.zeros(n) for s in driven}
-    torque = {s: np.zeros(n) for s in driven}
-    stop_share = {s.shell.name: np.zeros(n) for s in mechs}
-    read_hist = {s.shell.name: np.zeros((n, len(s.qpos))) for s in mechs}
-    power = np.zeros(n)
-    limit_active = np.zeros(n, dtype=bool)
-    n_active = np.zeros(n, dtype=np.int64)
-    fallback = np.zeros(n, dtype=bool)
-    solve_time = np.empty(n)
-    solvers: list[str] = [""] * n
-    active_names: list[str] = [""] * n
+    hist = History(n)  # grows with the ticks simulated (shellguide.sim.history)
+    cols = hist.column("t")
+    hist.column("q", (nq,))
+    hist.column("qdot", (nv,))
+    hist.column("qvel", (nv,))
+    hist.column("psi_measured")
+    hist.column("speed")
+    hist.column("power", fill=0)
+    hist.column("limit_active", dtype=bool, fill=0)
+    hist.column("n_active", dtype=np.int64, fill=0)
+    hist.column("fallback", dtype=bool, fill=0)
+    hist.column("solve_time")
+    psi_all = hist.group(driven)
+    deflection = hist.group(driven)
+    rotation = hist.group(driven)
+    spring = hist.group(driven)
+    clamps = hist.group(driven, dtype=np.int64, fill=0)
+    force = hist.group(driven, fill=0)
+    torque = hist.group(driven, fill=0)
+    stop_share = hist.group((s.shell.name for s in mechs), fill=0)
+    read_hist = hist.group({s.shell.name: (len(s.qpos),) for s in mechs}, fill=0)
+    solvers: list[str] = []
+    active_names: list[str] = []
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
     frames_out: list[tuple[int, Array, Array, Array]] = []
@@ -195,6 +200,9 @@ def run_physics(
     done = n
     wall0 = time.perf_counter()
     for k in range(n):
+        hist.reserve(k)
+        t_k = dt * (k + 1)
+        cols["t"][k] = t_k
         q = d.qpos[pm.qpos].copy()
         for mech in mechs:
             r = readings[mech.shell.name]
@@ -206,7 +214,7 @@ def run_physics(
                     enc.resolution_translation if tr else enc.resolution_rotation,
                     rng,
                 )
-        q_hist[k] = q
+        cols["q"][k] = q
         for name, r in readings.items():
             read_hist[name][k] = r
         for s in driven:
@@ -220,7 +228,7 @@ def run_physics(
         out = ctrl.step(q, readings, dt)
         qdot = out.qdot
         info = out.info
-        qdot_hist[k] = qdot
+        cols["qdot"][k] = qdot
         d.ctrl[:] = qdot
         motion[:] = 0.0  # each hand's own path motion over the tick (no projections)
         for _ in range(n_sub):
@@ -249,19 +257,19 @@ def run_physics(
             else:
                 servo_force[:] = d.actuator_force
             ledger.step(h, v, qfrc_hand, qfrc_stop, servo_force, pm.dof, d.qfrc_constraint)
-            power[k] += float(qfrc_hand @ v)
+            cols["power"][k] += float(qfrc_hand @ v)
             np.subtract(v, v_prev, out=dv)
             ledger.integrator_loss(
                 m, d, dv, h, sum(st.discrete_term(v, h) for st in stops.values())
             )
-        power[k] /= n_sub
+        cols["power"][k] /= n_sub
         for s in driven:
             force[s][k] /= n_sub
             torque[s][k] /= n_sub
             clamps[s][k] = int(stop_share[s][k])
         for s in stop_share:
             stop_share[s][k] /= n_sub
-        qvel_hist[k] = d.qvel[pm.dof]
+        cols["qvel"][k] = d.qvel[pm.dof]
         pin.computeJointJacobians(robot.model, pdata, q)
         for j, sh in enumerate(driven_shells):
             jac = pin.getFrameJacobian(robot.model, pdata, sh.frame_id, pin.LOCAL_WORLD_ALIGNED)
@@ -270,20 +278,20 @@ def run_physics(
             vel = jac[:3] @ qdot
             psi_all[sh.name][k] = psi_angle(vel, direction, push, psi_def, min_speed)
             if j == psi_index:
-                speed[k] = float(np.linalg.norm(vel))
-                psi_meas[k] = psi_angle(jac[:3] @ qvel_hist[k], direction, push, psi_def, min_speed)
-        limit_active[k] = bool(info.active_limits)
-        n_active[k] = len(info.active_limits)
+                cols["speed"][k] = float(np.linalg.norm(vel))
+                measured = jac[:3] @ cols["qvel"][k]
+                cols["psi_measured"][k] = psi_angle(measured, direction, push, psi_def, min_speed)
+        cols["limit_active"][k] = bool(info.active_limits)
+        cols["n_active"][k] = len(info.active_limits)
         limit_counts.update(info.active_limits)
-        if info.active_limits:
-            active_names[k] = ";".join(info.active_limits)
+        active_names.append(";".join(info.active_limits) if info.active_limits else "")
         status_counts[info.status] += 1
-        fallback[k] = info.fallback
-        solve_time[k] = info.solve_time
-        solvers[k] = info.solver
+        cols["fallback"][k] = info.fallback
+        cols["solve_time"][k] = info.solve_time
+        solvers.append(info.solver)
         if k in frame_ticks:
             frames_out.append((k, d.qpos.copy(), d.mocap_pos.copy(), d.mocap_quat.copy()))
-        diverged = _divergence(d, bad_acc, float(phys.divergence_speed), t[k])
+        diverged = _divergence(d, bad_acc, float(phys.divergence_speed), t_k)
         if diverged is not None:
             done = k + 1
             break
@@ -295,34 +303,34 @@ def run_physics(
     if progress is not None and done < n:
         progress(n)
 
-    cut = slice(0, done)
+    hist.trim(done)
     result = PhysicsRunResult(
         method=method,
-        t=t[cut],
-        q=q_hist[cut],
+        t=cols["t"],
+        q=cols["q"],
         q_final=d.qpos[pm.qpos].copy(),
-        qdot=qdot_hist[cut],
-        psi=psi_hist[cut],
-        speed=speed[cut],
-        deflection={s: v[cut] for s, v in deflection.items()},
-        rotation={s: v[cut] for s, v in rotation.items()},
-        spring_force={s: v[cut] for s, v in spring.items()},
-        clamps={s: v[cut] for s, v in clamps.items()},
-        limit_active=limit_active[cut],
-        n_active_limits=n_active[cut],
-        fallback=fallback[cut],
-        solve_time=solve_time[cut],
-        solver=solvers[:done],
-        psi_by_shell={s: v[cut] for s, v in psi_all.items()},
-        active_limits=active_names[:done],
+        qdot=cols["qdot"],
+        psi=psi_all[psi_shell.name],
+        speed=cols["speed"],
+        deflection=deflection,
+        rotation=rotation,
+        spring_force=spring,
+        clamps=clamps,
+        limit_active=cols["limit_active"],
+        n_active_limits=cols["n_active"],
+        fallback=cols["fallback"],
+        solve_time=cols["solve_time"],
+        solver=solvers,
+        psi_by_shell=psi_all,
+        active_limits=active_names,
         wall_time=wall,
-        qvel=qvel_hist[cut],
-        psi_measured=psi_meas[cut],
-        hand_force={s: v[cut] for s, v in force.items()},
-        hand_torque={s: v[cut] for s, v in torque.items()},
-        person_power=power[cut],
-        stop_share={s: v[cut] for s, v in stop_share.items()},
-        readings={s: v[cut] for s, v in read_hist.items()},
+        qvel=cols["qvel"],
+        psi_measured=cols["psi_measured"],
+        hand_force=force,
+        hand_torque=torque,
+        person_power=cols["power"],
+        stop_share=stop_share,
+        readings=read_hist,
         energy=ledger,
         frames=frames_out,
         physics_model=pm,

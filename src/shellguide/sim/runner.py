@@ -2,8 +2,9 @@
 
 Every method of a comparison sees the same input: the same robot, initial configuration,
 sampling period and hand motion (eqs. 30-33, :class:`~shellguide.sim.trajectory.ShellHand`).
-One :class:`~shellguide.Controller` is built per method and every per-tick array is allocated
-once before the loop.
+One :class:`~shellguide.Controller` is built per method; the per-tick arrays grow with the
+ticks simulated (:class:`~shellguide.sim.history.History`: doubling, so almost no tick
+allocates).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from numpy.typing import NDArray
 from shellguide.control import Controller
 from shellguide.kinematics import RobotState
 from shellguide.scenario import Scenario
+from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.metrics import summarize
 from shellguide.sim.trajectory import ShellHand, hand_inputs
@@ -155,25 +157,27 @@ def run_method(
     psi_def = spec.psi.definition
     min_speed = float(spec.psi.min_speed)
 
-    t: Array = dt * np.arange(1, n + 1, dtype=np.float64)
-    q_hist = np.empty((n, nq))
-    qdot_hist = np.empty((n, nv))
-    psi_all = {s: np.empty(n) for s in driven}
-    psi_hist = psi_all[psi_shell.name]
-    psi_rot = {s: np.empty(n) for s in driven}
-    hand_moves = {s: np.zeros((n, 3)) for s in driven}
-    speed = np.empty(n)
-    deflection = {s: np.empty(n) for s in driven}
-    rotation = {s: np.empty(n) for s in driven}
-    force = {s: np.empty(n) for s in driven}
-    clamps = {s: np.zeros(n, dtype=np.int64) for s in driven}
-    seen = {s.name: np.empty((n, s.n_dofs)) for s in driven_shells}
-    limit_active = np.zeros(n, dtype=bool)
-    n_active = np.zeros(n, dtype=np.int64)
-    fallback = np.zeros(n, dtype=bool)
-    solve_time = np.empty(n)
-    solvers: list[str] = [""] * n
-    active_names: list[str] = [""] * n
+    # The history grows with the ticks simulated (shellguide.sim.history): a run stopped
+    # early has allocated for the ticks it ran, not for n.
+    hist = History(n)
+    cols = hist.column("t")
+    hist.column("q", (nq,))
+    hist.column("qdot", (nv,))
+    hist.column("speed")
+    hist.column("limit_active", dtype=bool, fill=0)
+    hist.column("n_active", dtype=np.int64, fill=0)
+    hist.column("fallback", dtype=bool, fill=0)
+    hist.column("solve_time")
+    psi_all = hist.group(driven)
+    psi_rot = hist.group(driven)
+    hand_moves = hist.group({s: (3,) for s in driven}, fill=0)
+    deflection = hist.group(driven)
+    rotation = hist.group(driven)
+    force = hist.group(driven)
+    clamps = hist.group(driven, dtype=np.int64, fill=0)
+    seen = hist.group({s.name: (s.n_dofs,) for s in driven_shells})
+    solvers: list[str] = []
+    active_names: list[str] = []
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
 
@@ -185,10 +189,13 @@ def run_method(
     state = RobotState(robot)  # the psi Jacobians: its own kinematics, not the hand's
     wall0 = time.perf_counter()
     for k in range(n):
+        hist.reserve(k)
         t_prev = k * dt
+        t_k = dt * (k + 1)
+        cols["t"][k] = t_k
         before = dict(hand.clamps)
-        hand.push(t_prev, t[k])  # eqs. 32/33: the hand moves the shells (frames at q)
-        q_hist[k] = q
+        hand.push(t_prev, t_k)  # eqs. 32/33: the hand moves the shells (frames at q)
+        cols["q"][k] = q
         for s in driven:
             lin, ang = hand.deflection(s)
             deflection[s][k], rotation[s][k] = lin, ang
@@ -197,7 +204,7 @@ def run_method(
         out = ctrl.step(q, readings, dt)
         qdot = out.qdot
         info = out.info
-        qdot_hist[k] = qdot
+        cols["qdot"][k] = qdot
         # psi: velocity of each driven shell's point produced by qdot, against the hand's motion.
         state.update(q)
         for sh in driven_shells:
@@ -205,7 +212,7 @@ def run_method(
             direction, push = hand.hand_direction(sh.name)
             velocity = jac[:3] @ qdot
             if sh is psi_shell:
-                speed[k] = math.sqrt(float(velocity @ velocity))
+                cols["speed"][k] = math.sqrt(float(velocity @ velocity))
             hand_moves[sh.name][k] = direction * push
             psi_all[sh.name][k] = psi_angle(velocity, direction, push, psi_def, min_speed)
             # rotation: the link's angular velocity against the axis the hand turns about
@@ -217,35 +224,36 @@ def run_method(
         hand.project(frames, q)  # eq. 33: back onto the mechanism's feasible set
         for s in driven:
             clamps[s][k] = hand.clamps[s] - before[s]
-        limit_active[k] = bool(info.active_limits)
-        n_active[k] = len(info.active_limits)
+        cols["limit_active"][k] = bool(info.active_limits)
+        cols["n_active"][k] = len(info.active_limits)
         limit_counts.update(info.active_limits)
-        if info.active_limits:
-            active_names[k] = ";".join(info.active_limits)
+        active_names.append(";".join(info.active_limits) if info.active_limits else "")
         status_counts[info.status] += 1
-        fallback[k] = info.fallback
-        solve_time[k] = info.solve_time
-        solvers[k] = info.solver
+        cols["fallback"][k] = info.fallback
+        cols["solve_time"][k] = info.solve_time
+        solvers.append(info.solver)
         if progress is not None and ((k + 1) % 100 == 0 or k + 1 == n):
             progress(k + 1)
     wall = time.perf_counter() - wall0
+    hist.trim(n)
+    t = cols["t"]
 
     result = RunResult(
         method,
         t,
-        q_hist,
+        cols["q"],
         q.copy(),
-        qdot_hist,
-        psi_hist,
-        speed,
+        cols["qdot"],
+        psi_all[psi_shell.name],
+        cols["speed"],
         deflection,
         rotation,
         force,
         clamps,
-        limit_active,
-        n_active,
-        fallback,
-        solve_time,
+        cols["limit_active"],
+        cols["n_active"],
+        cols["fallback"],
+        cols["solve_time"],
         solvers,
         psi_by_shell=psi_all,
         psi_rotation_by_shell=psi_rot,
