@@ -14,6 +14,7 @@ Tolerances, measured on this model (docs/physics.md, "Validation"):
 from __future__ import annotations
 
 import math
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -163,6 +164,27 @@ def test_diverging_simulation_stops_with_a_message(tmp_path: Path) -> None:
     assert 0 < r.t.size < 200
     assert r.summary["diverged"] == r.diverged
     assert all(not (isinstance(v, float) and not math.isfinite(v)) for v in r.summary.values())
+
+
+def test_a_run_that_diverges_early_allocated_for_the_ticks_it_ran(tmp_path: Path) -> None:
+    """Issue 9, item 8: the history grows with the ticks simulated; a 900,000-tick scenario
+    that diverges within 200 ticks used to allocate all 900,000 rows (~200 MB) first."""
+    stiff = {"hand": {"stiffness": 1e9}}
+    peaks, runs = {}, {}
+    for duration in (0.2, 900.0):
+        sc = scenario(tmp_path, duration=duration, physics=stiff)
+        tracemalloc.start()
+        try:
+            base = tracemalloc.get_traced_memory()[0]
+            runs[duration] = run_physics(sc, "dls", frames=0)
+            peaks[duration] = tracemalloc.get_traced_memory()[1] - base
+        finally:
+            tracemalloc.stop()
+    short, long = runs[0.2], runs[900.0]
+    assert long.diverged is not None and long.t.size == short.t.size < 200
+    np.testing.assert_array_equal(long.qdot, short.qdot)  # same ticks, same numbers
+    assert long.hand_force["link3"].shape == long.psi.shape == (long.t.size,)
+    assert peaks[900.0] - peaks[0.2] < 1 << 20, peaks
 
 
 def test_a_urdf_robot_runs_in_physics(tmp_path: Path) -> None:
