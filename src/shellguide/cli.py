@@ -1,9 +1,10 @@
-"""Command line: ``shellguide run | compare | reproduce``.
+"""Command line: ``shellguide run | compare | reproduce | sweep | atlas``.
 
 * ``shellguide run SCENARIO --out DIR [--method NAME]``: one method (default: the first).
 * ``shellguide compare SCENARIO... --out DIR``: every method each scenario lists, same input.
 * ``shellguide reproduce --out DIR``: the paper's three trajectories (Table 3) with damped
   least squares, the Jacobian transpose, the variably damped SVD and the QP.
+* ``shellguide sweep`` / ``shellguide atlas``: see :mod:`shellguide.sweep.cli`.
 
 Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
 file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
@@ -73,6 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="where the paper_trajectory*.yaml files are (default: the repository's scenarios/)",
     )
+    from shellguide.sweep.cli import register as register_sweep
+
+    register_sweep(sub)  # sweep, atlas (docs/sweeps.md)
     return parser
 
 
@@ -153,6 +157,9 @@ def _run_scenarios(paths: Sequence[Path], args: argparse.Namespace, method: str 
 
 
 def _dispatch(args: argparse.Namespace) -> int:
+    handler = getattr(args, "handler", None)
+    if handler is not None:  # sub-commands registered by a subpackage
+        return int(handler(args))
     if args.command == "run":
         return _run_scenarios([args.scenario], args, args.method)
     if args.command == "compare":

@@ -14,10 +14,11 @@ what would be valid.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import re
 import typing
-from collections.abc import Sequence
+from collections.abc import MutableMapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -49,7 +50,12 @@ __all__ = [
     "ShellInputSpec",
     "ShellOverride",
     "load_scenario",
+    "scenario_from_mapping",
 ]
+
+#: Robots already built, by (robot file, its bytes' digest, canonical shell overrides): lets
+#: many scenarios of one robot share the model instead of re-parsing it (sweeps).
+RobotMemo = MutableMapping[tuple[str, str, str], Robot]
 
 
 class ShellOverride(_Strict):
@@ -323,7 +329,9 @@ def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
     return ConfigError(file, [(path, msg)])
 
 
-def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
+def _load_robot(
+    spec: ScenarioFile, file: Path, memo: RobotMemo | None = None
+) -> tuple[Robot, Path, bytes]:
     robot_file = (file.parent / spec.robot).resolve()
     if not robot_file.is_file():
         raise _problem(
@@ -331,6 +339,14 @@ def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
             ["robot"],
             f"robot file not found: {robot_file} (paths are relative to the scenario file)",
         )
+    raw = robot_file.read_bytes()
+    key = (
+        str(robot_file),
+        hashlib.sha256(raw).hexdigest(),
+        json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True),
+    )
+    if memo is not None and key in memo:
+        return memo[key], robot_file, raw
     robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
     valid = [s.name for s in robot_spec.shells]
     shells = list(robot_spec.shells)
@@ -343,7 +359,10 @@ def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
         k = valid.index(name)
         shells[k] = shells[k].model_copy(update=changes)
     robot_spec = robot_spec.model_copy(update={"shells": shells})
-    return robot_from_config(robot_spec, file=robot_file), robot_file
+    robot = robot_from_config(robot_spec, file=robot_file)
+    if memo is not None:
+        memo[key] = robot
+    return robot, robot_file, raw
 
 
 def _controller_configs(
@@ -441,8 +460,35 @@ def load_scenario(path: str | Path) -> Scenario:
         Naming the file (the scenario or the robot file), the field path and what is valid.
     """
     file = Path(path)
-    spec = _validate(load_yaml(file), file)
-    robot, robot_file = _load_robot(spec, file)
+    return scenario_from_mapping(load_yaml(file), file, source=file.read_bytes())
+
+
+def scenario_from_mapping(
+    data: Any, file: str | Path, *, robots: RobotMemo | None = None, source: bytes | None = None
+) -> Scenario:
+    """Validate a scenario given as a mapping (e.g. a file's contents with overrides applied).
+
+    Parameters
+    ----------
+    data
+        The raw mapping, as :func:`shellguide.config.load_yaml` returns it.
+    file
+        Where the scenario lives: relative paths (``robot``) are resolved against it and
+        errors name it.
+    robots
+        A memo shared between calls (a ``dict`` is fine): scenarios of the same robot file
+        with the same shell overrides then reuse one :class:`Robot` (no re-parsing).
+    source
+        The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_scenario`.
+    """
+    file = Path(file)
+    spec = _validate(data, file)
+    robot, robot_file, robot_bytes = _load_robot(spec, file, robots)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
             file,
@@ -485,7 +531,9 @@ def load_scenario(path: str | Path) -> Scenario:
             f"driven shell: {[i.shell for i in spec.inputs]}",
         )
     configs = _controller_configs(spec, robot, file)
-    hashed = file.read_bytes() + robot_file.read_bytes()
+    if source is None:
+        source = json.dumps(data, sort_keys=True, default=str).encode()
+    hashed = source + robot_bytes
     if robot.urdf is not None:  # a URDF robot's kinematics live in the URDF file
         hashed += robot.urdf.read_bytes()
     digest = hashlib.sha256(hashed).hexdigest()

@@ -1,0 +1,200 @@
+"""``shellguide sweep`` and ``shellguide atlas``: registered into the main parser by
+:func:`register`.
+
+* ``shellguide sweep SWEEP.yaml --out DIR [--resume|--force] [--dry-run] [--workers N |
+  --scheduler tcp://HOST:PORT]``: run every cell, results in ``DIR/results.parquet``;
+* ``shellguide atlas DIR [--metric M] [--x AXIS] [--y AXIS]``: heat maps, distributions and
+  the table of which method wins where, in ``DIR/atlas/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import signal
+import sys
+from collections import Counter
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+__all__ = ["register"]
+
+_OWN_FILES = ("sweep.json", "sweep.yaml", "results.parquet", "timing.parquet")
+_OWN_DIRS = ("parts", "atlas")
+
+
+def _usage(msg: str) -> Exception:
+    from shellguide.cli import UsageError
+
+    return UsageError(msg)
+
+
+def register(sub: Any) -> None:
+    """Add the ``sweep`` and ``atlas`` sub-commands to ``shellguide``'s sub-parsers."""
+    sw = sub.add_parser(
+        "sweep",
+        help="run a sweep file's cells (locally or on a Dask cluster) into DIR/results.parquet",
+        description="Run every cell of a sweep file: one simulation per combination of the "
+        "axes (docs/sweeps.md).",
+    )
+    sw.add_argument("sweep", type=Path, help="the sweep file (YAML)")
+    sw.add_argument("--out", type=Path, help="output directory (required unless --dry-run)")
+    mode = sw.add_mutually_exclusive_group()
+    mode.add_argument("--resume", action="store_true", help="continue an interrupted sweep")
+    mode.add_argument("--force", action="store_true", help="replace a previous sweep in --out")
+    sw.add_argument("--dry-run", action="store_true", help="print the cells and a time estimate")
+    where = sw.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=int,
+        help="local worker processes (default: one per core; 0: in this process, no Dask)",
+    )
+    where.add_argument("--scheduler", help="address of a running Dask scheduler, tcp://HOST:PORT")
+    sw.add_argument("--chunk", type=int, help="cells per task (default: automatic, <= 32)")
+    sw.add_argument(
+        "--flush-seconds",
+        type=float,
+        default=2.0,
+        help="write finished cells to disk at least this often (default 2)",
+    )
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.add_argument("--debug", action="store_true", help="show tracebacks")
+    sw.set_defaults(handler=_sweep)
+
+    at = sub.add_parser(
+        "atlas",
+        help="heat maps and per-method distributions of a sweep's results",
+        description="Plot a metric of a finished sweep over two of its axes, per method.",
+    )
+    at.add_argument("dir", type=Path, help="a sweep's output directory")
+    at.add_argument("--metric", default=None, help="metric column (default: max psi, moving)")
+    at.add_argument("--x", default=None, help="parameter on the x axis")
+    at.add_argument("--y", default=None, help="parameter on the y axis")
+    at.add_argument(
+        "--reduce", default="max", choices=["max", "mean", "median", "min"], help="over the rest"
+    )
+    at.add_argument("--methods", nargs="+", help="methods to show (default: all)")
+    at.add_argument("--better", choices=["low", "high"], default="low", help="which wins")
+    at.add_argument("--out", type=Path, help="figure directory (default: DIR/atlas)")
+    at.add_argument("--format", nargs="+", default=["png", "svg"], choices=["png", "svg", "pdf"])
+    at.add_argument("--debug", action="store_true", help="show tracebacks")
+    at.set_defaults(handler=_atlas)
+
+
+def _prepare(args: argparse.Namespace, plan: Any) -> tuple[Path, bool]:
+    """Check ``--out`` against ``--resume``/``--force``; returns (out, resuming)."""
+    from shellguide.sweep import store
+
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        raise _usage(f"--out {out}: exists and is not a directory")
+    manifest = store.read_manifest(out) if out.is_dir() else None
+    nonempty = out.is_dir() and any(out.iterdir())
+    if manifest is not None and args.resume:
+        if manifest.get("digest") != plan.digest:
+            raise _usage(
+                f"--resume {out}: it holds sweep {manifest.get('name')!r} started from other "
+                "inputs (the sweep, scenario or robot file changed); use another --out or --force"
+            )
+        return out, True
+    if args.force and nonempty:
+        for name in _OWN_FILES:
+            (out / name).unlink(missing_ok=True)
+        for name in _OWN_DIRS:
+            shutil.rmtree(out / name, ignore_errors=True)
+        nonempty = any(out.iterdir())
+    if nonempty:
+        hint = "pass --resume to continue it or --force to replace it" if manifest else ""
+        raise _usage(
+            f"--out {out}: directory is not empty"
+            + (f" (it holds sweep {manifest.get('name')!r}; {hint})" if manifest else "")
+            + ("" if manifest else "; choose an empty or new directory")
+        )
+    return out, False
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from shellguide import __version__
+    from shellguide.sweep import store
+    from shellguide.sweep.engine import ExecOptions, SweepSetupError, execute
+    from shellguide.sweep.estimate import estimate, format_estimate
+    from shellguide.sweep.spec import load_sweep
+
+    if args.workers is not None and args.workers < 0:
+        raise _usage(f"--workers {args.workers}: must be >= 0 (0 runs in this process)")
+    if args.chunk is not None and args.chunk < 1:
+        raise _usage(f"--chunk {args.chunk}: must be >= 1")
+    if args.flush_seconds <= 0:
+        raise _usage(f"--flush-seconds {args.flush_seconds}: must be > 0")
+    if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
+        raise _usage(f"--scheduler {args.scheduler!r}: expected tcp://HOST:PORT")
+    plan = load_sweep(args.sweep)
+    if args.dry_run:
+        print(format_estimate(estimate(plan), args.workers))
+        return 0
+    if args.out is None:
+        raise _usage("--out DIR is required (except with --dry-run)")
+    out, resuming = _prepare(args, plan)
+    if not resuming:
+        store.start(out, plan, __version__)
+    done = store.done_cells(out)
+    todo = [i for i in range(plan.n_cells) if i not in done]
+    if resuming:
+        print(f"resuming {plan.name}: {len(done)} of {plan.n_cells} cells done, {len(todo)} to run")
+    writer = store.PartWriter(out, flush_s=args.flush_seconds)
+    opts = ExecOptions(args.workers, args.scheduler, args.chunk, not args.no_progress)
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        stats = execute(plan, todo, writer, opts, done_before=len(done))
+    except KeyboardInterrupt:
+        print(
+            f"shellguide: interrupted; {len(done) + writer.written} of {plan.n_cells} cells "
+            f"saved in {out}; continue with --resume",
+            file=sys.stderr,
+        )
+        return 130
+    except (SweepSetupError, OSError) as exc:
+        raise _usage(str(exc)) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    table = store.consolidate(out, plan)
+    rate = stats.ran / stats.wall_s if stats.wall_s > 0 else float("nan")
+    print(
+        f"{plan.name}: {stats.ran} cells run in {stats.wall_s:.1f} s on {stats.workers} "
+        f"worker(s) ({rate:.1f} cells/s); {table.num_rows} of {plan.n_cells} cells in "
+        f"{out / store.RESULTS}"
+    )
+    errors = [e for e in table.column("error").to_pylist() if e is not None]
+    if errors:
+        print(f"{len(errors)} cell(s) raised (see the 'error' column); most frequent:")
+        for msg, k in Counter(errors).most_common(3):
+            print(f"  {k} x {msg}")
+    return 0
+
+
+def _atlas(args: argparse.Namespace) -> int:
+    from shellguide.sweep.atlas import AtlasError, make_atlas
+
+    try:
+        written, summary = make_atlas(
+            args.dir,
+            metric=args.metric,
+            x=args.x,
+            y=args.y,
+            reduce=args.reduce,
+            methods=args.methods,
+            better=args.better,
+            out=args.out,
+            formats=tuple(args.format),
+        )
+    except AtlasError as exc:
+        raise _usage(str(exc)) from None
+    print(summary)
+    for path in written:
+        print(f"wrote {path}")
+    return 0
