@@ -76,6 +76,9 @@ def register(sub: Any) -> None:
     )
     at.add_argument("--methods", nargs="+", help="methods to show (default: all)")
     at.add_argument("--better", choices=["low", "high"], default="low", help="which wins")
+    at.add_argument(
+        "--tie", type=float, default=0.01, help="within this fraction of the best: a tie (0.01)"
+    )
     at.add_argument("--out", type=Path, help="figure directory (default: DIR/atlas)")
     at.add_argument("--format", nargs="+", default=["png", "svg"], choices=["png", "svg", "pdf"])
     at.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -189,7 +192,8 @@ def _atlas(args: argparse.Namespace) -> int:
             reduce=args.reduce,
             methods=args.methods,
             better=args.better,
-            out=args.out,
+            tie=args.tie,
+            out_dir=args.out,
             formats=tuple(args.format),
         )
     except AtlasError as exc:

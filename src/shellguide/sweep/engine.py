@@ -124,7 +124,7 @@ def _client(opts: ExecOptions) -> Iterator[Any]:
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",
-        dashboard_address=None,
+        dashboard_address=":0",  # any free port: never collides with another cluster
         silence_logs=logging.ERROR,
     )
     client = Client(cluster)

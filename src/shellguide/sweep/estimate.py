@@ -58,6 +58,11 @@ def estimate(plan: SweepPlan) -> Estimate:
         cell = next(c for c in sample if c.method == method)
         dt = float(parse_number(cell.mapping["dt"]))
         short = apply_overrides(cell.mapping, {"duration": CALIBRATION_TICKS * dt})
+        try:  # warm-up: first-call costs (imports, solver set-up) are not per tick
+            warm = apply_overrides(cell.mapping, {"duration": 10 * dt})
+            run_method(scenario_from_mapping(warm, plan.scenario_file, robots=robots), method)
+        except Exception:
+            pass
         t0 = time.perf_counter()
         try:
             scenario = scenario_from_mapping(short, plan.scenario_file, robots=robots)
