@@ -131,7 +131,8 @@ def test_a_dying_worker_loses_no_finished_cell(cluster: tuple[str, Path], tmp_pa
     victim = f"{socket.gethostname()}:{extra.pid}"
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "shellguide.cli", "sweep", str(sweep), "--out", str(out),
-           "--scheduler", address, "--chunk", "1", "--flush-seconds", "0.05", "--no-progress"]  # fmt: skip
+           "--scheduler", address, "--chunk", "1", "--flush-seconds", "0.05",
+           "--no-progress"]  # fmt: skip
     try:
         deadline = time.monotonic() + 60
         from distributed import Client

@@ -105,8 +105,20 @@ def _grid(
             buckets.setdefault((yi[yv], xi[xv]), []).append(float(val))
     grid = np.full((len(ys), len(xs)), np.nan)
     for (r, c), vals in buckets.items():
-        grid[r, c] = float(_REDUCE[reduce](np.asarray(vals)))
+        grid[r, c] = float(_REDUCE[reduce](np.asarray(vals)))  # type: ignore[operator]
     return xs, ys, grid
+
+
+def _finite(col: dict[str, list[Any]], metric: str, method: str) -> NDArray[np.float64]:
+    """The metric's finite values over the cells of ``method``."""
+    return np.asarray(
+        [
+            float(v)
+            for v, m in zip(col[metric], col["method"], strict=True)
+            if m == method and v is not None and math.isfinite(float(v))
+        ],
+        dtype=np.float64,
+    )
 
 
 def _ticks(ax: Any, xs: list[Any], ys: list[Any]) -> None:
@@ -160,18 +172,22 @@ def make_atlas(
         and (pa.types.is_floating(f.type) or pa.types.is_integer(f.type))
     ]
     if metric is None:
-        metric = next((m for m in DEFAULT_METRICS if m in table.column_names), None)
+        metric = next((m for m in DEFAULT_METRICS if m in table.column_names), "")
     if metric not in numeric_cols:
         raise AtlasError(f"--metric {metric!r}: not a numeric metric; valid: {numeric_cols}")
     x, y = _pick_axes(table, params, x, y)
-    col = {n: table.column(n).to_pylist() for n in {x, y, metric, "method", "error", "label"}}
+    wanted = [x, y, metric, "method", "error", "label"]
+    col: dict[str, list[Any]] = {
+        n: table.column(n).to_pylist() if n in table.column_names else [None] * table.num_rows
+        for n in wanted
+    }
     present = list(dict.fromkeys(col["method"]))
     chosen = list(methods) if methods else present
     unknown = [m for m in chosen if m not in present]
     if unknown:
         raise AtlasError(f"--methods {unknown}: not in this sweep; valid: {present}")
-    labels = {}
-    for m, lab in zip(col["method"], col.get("label") or [None] * len(col["method"]), strict=True):
+    labels: dict[str, Any] = {}
+    for m, lab in zip(col["method"], col["label"], strict=True):
         labels.setdefault(m, lab or m)
     dest = Path(out_dir) if out_dir is not None else out / "atlas"
     dest.mkdir(parents=True, exist_ok=True)
@@ -188,7 +204,7 @@ def make_atlas(
     fig, axes = plt.subplots(
         nrows, ncols, figsize=(3.6 * ncols + 1, 3.4 * nrows), squeeze=False, layout="constrained"
     )
-    image = None
+    image: Any = None
     for k, (ax, m) in enumerate(zip(axes.flat, chosen, strict=False)):
         image = ax.imshow(
             grids[m][2], origin="lower", aspect="auto", vmin=vmin, vmax=vmax, cmap="viridis"
@@ -205,15 +221,8 @@ def make_atlas(
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(1.6 * len(chosen) + 2, 3.6), layout="constrained")
-    data = []
-    for m in chosen:
-        vals = [
-            float(v)
-            for v, mm in zip(col[metric], col["method"], strict=True)
-            if mm == m and v is not None and math.isfinite(float(v))
-        ]
-        data.append(np.asarray(vals) if vals else np.asarray([np.nan]))
-    ok = [i for i, d in enumerate(data) if np.isfinite(d).any()]
+    data = [_finite(col, metric, m) for m in chosen]
+    ok = [i for i, d in enumerate(data) if d.size]
     if ok:
         ax.violinplot([data[i] for i in ok], positions=ok, showmedians=True)
     ax.set_xticks(range(len(chosen)), [str(labels[m]) for m in chosen], rotation=20, ha="right")
@@ -249,6 +258,7 @@ def _winners(
 ) -> tuple[str, list[Path]]:
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
 
     xs, ys = grids[chosen[0]][0], grids[chosen[0]][1]
     stack = np.stack([grids[m][2] for m in chosen])  # (methods, ny, nx)
@@ -266,7 +276,7 @@ def _winners(
     colours = [plt.get_cmap("tab10")(i % 10) for i in range(len(chosen))] + [(0.7, 0.7, 0.7, 1)]
     ax.imshow(codes, origin="lower", aspect="auto", cmap=ListedColormap(colours),
               vmin=-0.5, vmax=len(chosen) + 0.5, interpolation="nearest")  # fmt: skip
-    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours[: len(chosen)] + [colours[-1]]]
+    handles = [Patch(color=c) for c in colours]
     ax.legend(
         handles,
         [str(labels[m]) for m in chosen] + [f"tie (within {tie:.0%})"],
@@ -285,9 +295,9 @@ def _winners(
     for r, yv in enumerate(ys):
         for c, xv in enumerate(xs):
             who = "+".join(m for k, m in enumerate(chosen) if is_best[k, r, c]) or ""
-            vals = ["" if not np.isfinite(stack[k, r, c]) else repr(float(stack[k, r, c]))
-                    for k in range(len(chosen))]  # fmt: skip
-            csv.append(",".join([_fmt(xv), _fmt(yv), who, *vals]))
+            texts = ["" if not np.isfinite(stack[k, r, c]) else repr(float(stack[k, r, c]))
+                     for k in range(len(chosen))]  # fmt: skip
+            csv.append(",".join([_fmt(xv), _fmt(yv), who, *texts]))
     csv_path = dest / f"winners_{tag}.csv"
     csv_path.write_text("\n".join(csv) + "\n")
     written.append(csv_path)
@@ -303,16 +313,11 @@ def _winners(
     for k, m in enumerate(chosen):
         won = int((is_best[k] & (n_best == 1)).sum())
         tied = int((is_best[k] & (n_best > 1)).sum())
-        vals = np.asarray(
-            [float(v) for v, mm in zip(col[metric], col["method"], strict=True)
-             if mm == m and v is not None and math.isfinite(float(v))]
-        )  # fmt: skip
+        vals = _finite(col, metric, m)
         errs = sum(1 for e, mm in zip(col["error"], col["method"], strict=True) if mm == m and e)
-        stats = (
-            [f"{np.median(vals):.3g}", f"{np.percentile(vals, 90):.3g}", f"{vals.max():.3g}"]
-            if vals.size
-            else ["n/a"] * 3
-        )
+        stats = ["n/a"] * 3
+        if vals.size:
+            stats = [f"{v:.3g}" for v in (np.median(vals), np.percentile(vals, 90), vals.max())]
         lines.append(
             f"| {labels[m]} ({m}) | {won} | {tied} | " + " | ".join(stats) + f" | {errs} |"
         )
