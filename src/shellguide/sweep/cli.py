@@ -143,16 +143,21 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.out is None:
         raise _usage("--out DIR is required (except with --dry-run)")
     out, resuming = _prepare(args, plan)
-    if not resuming:
-        store.start(out, plan, __version__)
-    done = store.done_cells(out)
-    todo = [i for i in range(plan.n_cells) if i not in done]
-    if resuming:
-        print(f"resuming {plan.name}: {len(done)} of {plan.n_cells} cells done, {len(todo)} to run")
     writer = store.PartWriter(out, flush_s=args.flush_seconds)
-    opts = ExecOptions(args.workers, args.scheduler, args.chunk, not args.no_progress)
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    done: set[int] = set()
+    previous = signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: save first
     try:
+        if not resuming:
+            store.start(out, plan, __version__)
+        done = store.done_cells(out)
+        todo = [i for i in range(plan.n_cells) if i not in done]
+        if resuming:
+            print(
+                f"resuming {plan.name}: {len(done)} of {plan.n_cells} cells done, "
+                f"{len(todo)} to run",
+                flush=True,
+            )
+        opts = ExecOptions(args.workers, args.scheduler, args.chunk, not args.no_progress)
         stats = execute(plan, todo, writer, opts, done_before=len(done))
     except KeyboardInterrupt:
         print(

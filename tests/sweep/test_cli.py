@@ -1,0 +1,129 @@
+"""``shellguide sweep`` / ``shellguide atlas`` on the command line: dry run, errors (exit 2),
+and a sweep killed mid-way then resumed giving the same table, recomputing nothing done."""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from shellguide.cli import main
+from shellguide.sweep import store
+
+from .conftest import ROOT, write_sweep
+
+
+def _axes() -> dict:
+    return {"push": {"linear": [0, 360], "n": 6, "endpoint": False}, "method": ["dls", "qp"]}
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_dry_run_counts_cells_and_estimates(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["sweep", str(ROOT / "sweeps" / "minimal.yaml"), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "cells: 4 = controller.damping (2) x method (2)" in out
+    assert "ticks per cell: 2000" in out
+    assert re.search(r"estimate: \d+ s on one core, \d+ s on \d+ workers", out)
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (["--workers", "-1"], r"--workers -1: must be >= 0"),
+        (["--scheduler", "127.0.0.1:8786"], r"--scheduler '127.0.0.1:8786': expected tcp://"),
+        ([], r"--out DIR is required"),
+    ],
+)
+def test_bad_arguments_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], match: str
+) -> None:
+    sweep = write_sweep(tmp_path, _axes())
+    assert main(["sweep", str(sweep), *args]) == 2
+    err = capsys.readouterr().err
+    assert re.search(match, err), err
+
+
+def test_bad_sweep_file_exits_2_naming_the_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    sweep = write_sweep(tmp_path, {"controller.damping": [-0.5]})
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"{sweep.resolve()}: axes.controller.damping: value -0.5" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_out_guards(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    sweep = write_sweep(tmp_path, {"method": ["dls"]})
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "0", "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "0"]) == 2
+    assert "holds sweep 'sweep'; pass --resume" in capsys.readouterr().err
+    # a finished sweep resumed runs nothing
+    assert main(["sweep", str(sweep), "--out", str(out), "--resume", "--workers", "0"]) == 0
+    assert "1 of 1 cells done, 0 to run" in capsys.readouterr().out
+    other = write_sweep(tmp_path, {"method": ["qp"]})
+    assert main(["sweep", str(other), "--out", str(out), "--resume", "--workers", "0"]) == 2
+    assert "started from other inputs" in capsys.readouterr().err
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("keep")
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "mine"), "--force"]) == 2
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "keep"  # --force deletes only ours
+
+
+def test_kill_then_resume_is_bit_identical(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    sweep = write_sweep(tmp_path, _axes(), set={"duration": 0.1})
+    ref = tmp_path / "ref"
+    assert main(["sweep", str(sweep), "--out", str(ref), "--workers", "0", "--no-progress"]) == 0
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "shellguide.cli", "sweep", str(sweep), "--out", str(out),
+           "--workers", "0", "--chunk", "1", "--flush-seconds", "0.001", "--no-progress"]  # fmt: skip
+    run = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(list((out / "parts").glob("results-*"))) < 2:
+        time.sleep(0.005)
+    run.send_signal(signal.SIGKILL)
+    run.wait()
+    done = len(store.done_cells(out))
+    assert 2 <= done < 12, "the kill should land mid-sweep"
+    assert not (out / store.RESULTS).exists()
+    capsys.readouterr()
+    assert main(["sweep", str(sweep), "--out", str(out), "--resume", "--workers", "0"]) == 0
+    text = capsys.readouterr().out
+    assert f"{done} of 12 cells done, {12 - done} to run" in text
+    assert f"sweep: {12 - done} cells run" in text  # nothing done is recomputed
+    assert _sha(out / store.RESULTS) == _sha(ref / store.RESULTS)
+    assert pq.read_table(out / store.TIMING).num_rows == 12
+    assert not list((out / "parts").iterdir())
+
+
+def test_sigterm_saves_and_exits_130(tmp_path: Path) -> None:
+    sweep = write_sweep(tmp_path, _axes(), set={"duration": 0.1})
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "shellguide.cli", "sweep", str(sweep), "--out", str(out),
+           "--workers", "0", "--chunk", "1", "--flush-seconds", "0.2", "--no-progress"]  # fmt: skip
+    run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list((out / "parts").glob("results-*")):
+        time.sleep(0.005)
+    before = len(store.done_cells(out))
+    run.send_signal(signal.SIGTERM)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == 130, err
+    found = re.search(r"interrupted; (\d+) of 12 cells saved in .*; continue with --resume", err)
+    assert found, err
+    saved = int(found.group(1))
+    assert saved == len(store.done_cells(out)) >= before >= 1  # buffered rows flushed on exit
