@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test bench lint soak clean
+.PHONY: install demo test bench bench-sweep lint soak clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,10 @@ test: $(STAMP)
 BENCH_ARGS ?=
 bench: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
+
+# Sweep throughput (docs/sweeps.md): the 1,008-cell paper atlas in-process, on 1 and 2 workers.
+bench-sweep: $(STAMP)
+	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.sweep --json results/bench_sweep.json $(BENCH_ARGS)
 
 # The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
 soak: $(STAMP)

@@ -143,3 +143,11 @@ def test_errors_name_the_sweep_field(tmp_path: Path, axes: dict, top: dict, matc
     message = str(info.value)
     assert message.startswith(str(path.resolve()))
     assert "\n" not in message
+
+
+def test_optional_methods_are_skipped_until_registered(tmp_path: Path) -> None:
+    plan = load_sweep(write_sweep(tmp_path, {"method": ["dls", "not_yet?", "qp?"]}))
+    assert plan.method_axis.values == ("dls", "qp")
+    assert plan.method_axis.skipped == ("not_yet",)
+    with pytest.raises(ConfigError, match=r"axes\.method: none of the optional methods"):
+        load_sweep(write_sweep(tmp_path, {"method": ["not_yet?"]}))

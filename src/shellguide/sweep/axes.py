@@ -91,9 +91,10 @@ class MethodChoice:
 
 @dataclass(frozen=True)
 class MethodAxis(Axis):
-    """The methods to run (column ``method``)."""
+    """The methods to run (column ``method``); ``skipped``: optional ones not registered."""
 
     choices: tuple[MethodChoice, ...] = ()
+    skipped: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -137,6 +137,8 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
         raise _usage(f"--scheduler {args.scheduler!r}: expected tcp://HOST:PORT")
     plan = load_sweep(args.sweep)
+    if plan.method_axis.skipped:
+        print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
     if args.dry_run:
         print(format_estimate(estimate(plan), args.workers))
         return 0

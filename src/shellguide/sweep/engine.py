@@ -32,6 +32,10 @@ Pair = tuple[dict[str, Any], dict[str, Any]]
 
 __all__ = ["ExecOptions", "ExecStats", "SweepSetupError", "execute", "split_chunks"]
 
+#: Worker settings of the local cluster: the statistical profiler samples every task's stack
+#: every 10 ms (GIL time taken from the cells); a sweep does not need it.
+LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
 #: Largest chunk chosen automatically (cells); a chunk is the work lost with a dead worker.
 MAX_CHUNK = 32
 
@@ -118,15 +122,18 @@ def _client(opts: ExecOptions) -> Iterator[Any]:
         finally:
             client.close()
         return
+    import dask
+
     n = opts.workers if opts.workers is not None else (os.cpu_count() or 1)
-    cluster = LocalCluster(
-        n_workers=n,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=":0",  # any free port: never collides with another cluster
-        silence_logs=logging.ERROR,
-    )
+    with dask.config.set(LOCAL_WORKER_CONFIG):
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=":0",  # any free port: never collides with another cluster
+            silence_logs=logging.ERROR,
+        )
     client = Client(cluster)
     try:
         yield client

@@ -14,7 +14,7 @@ N}`` or ``{log: [a, b], n: N}``), or one of the special axes:
 
 * ``method``: names of the scenario's methods or of any registered strategy
   (:data:`shellguide.SOLVERS`), or ``all`` for every registered strategy; default: every
-  method of the scenario;
+  method of the scenario; ``NAME?`` is optional (skipped while not registered);
 * ``pose``: ``{grid: {joint2: VALUES, ...}}`` (one axis per joint named, the others keep the
   scenario's ``initial_q``) or ``{random: N, seed: S, within: {joint: [lo, hi]}}`` (N poses
   drawn uniformly inside the position limits, or [-pi, pi] for a joint without);
@@ -117,6 +117,12 @@ def _methods(ld: _Loader, raw: Any, data: Mapping[str, Any]) -> MethodAxis:
         names = list(raw)
     else:
         raise ld.fail(["axes", "method"], f"expected a list of method names or 'all', got {raw!r}")
+    # NAME? is optional: run it where it is registered, skip it elsewhere (e.g. a strategy
+    # that lands later: the same sweep file then includes it without an edit)
+    skipped = [n[:-1] for n in names if n.endswith("?") and n[:-1] not in set(own) | set(registry)]
+    names = [n.removesuffix("?") for n in names if n.removesuffix("?") not in skipped]
+    if not names:
+        raise ld.fail(["axes", "method"], f"none of the optional methods {skipped} is registered")
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise ld.fail(["axes", "method"], f"repeated methods {dup}")
@@ -133,7 +139,7 @@ def _methods(ld: _Loader, raw: Any, data: Mapping[str, Any]) -> MethodAxis:
                 f"unknown method {n!r}; valid: the scenario's methods {list(own)}, "
                 f"the registered strategies {registry}, or 'all'",
             )
-    return MethodAxis("method", tuple(names), choices=tuple(choices))
+    return MethodAxis("method", tuple(names), choices=tuple(choices), skipped=tuple(skipped))
 
 
 def _values(ld: _Loader, where: list[str | int], spec: Any) -> list[Any]:

@@ -73,7 +73,7 @@ def describe_error(exc: BaseException) -> str:
 def run_cell(plan: SweepPlan, index: int, robots: RobotMemo | None = None) -> tuple[Row, Row]:
     """Run cell ``index``; returns its result row and its timing row."""
     worker = f"{socket.gethostname()}:{os.getpid()}"
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     cell = plan.cell(index)
     row: Row = {"cell": index, **cell.params}
     timing: Row = {"cell": index, "worker": worker}
@@ -87,6 +87,7 @@ def run_cell(plan: SweepPlan, index: int, robots: RobotMemo | None = None) -> tu
         row["error"] = None
         timing.update({k: result.summary.get(k) for k in TIMING_METRICS})
     timing["cell_time_s"] = time.perf_counter() - t0
+    timing["cpu_time_s"] = time.process_time() - c0  # the whole process: with its threads
     return row, timing
 
 
