@@ -35,8 +35,9 @@ def swept(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_files_and_winners_match_the_table(swept: Path, tmp_path: Path) -> None:
     written, summary = make_atlas(
-        swept, x="q0.joint2", y="push_deg", reduce="max", tie=0.0, out_dir=tmp_path, formats=("png",)
-    )
+        swept, x="q0.joint2", y="push_deg", reduce="max", tie=0.0, out_dir=tmp_path,
+        formats=("png",),
+    )  # fmt: skip
     names = {p.name for p in written}
     tag = "max_psi_first_stroke_deg__q0.joint2__push_deg"
     assert {f"heatmap_{tag}.png", f"winners_{tag}.png", f"winners_{tag}.csv"} <= names

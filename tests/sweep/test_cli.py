@@ -90,7 +90,8 @@ def test_kill_then_resume_is_bit_identical(
     assert main(["sweep", str(sweep), "--out", str(ref), "--workers", "0", "--no-progress"]) == 0
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "shellguide.cli", "sweep", str(sweep), "--out", str(out),
-           "--workers", "0", "--chunk", "1", "--flush-seconds", "0.001", "--no-progress"]  # fmt: skip
+           "--workers", "0", "--chunk", "1", "--flush-seconds", "0.001",
+           "--no-progress"]  # fmt: skip
     run = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and len(list((out / "parts").glob("results-*"))) < 2:

@@ -102,6 +102,7 @@ def format_estimate(est: Estimate, workers: int | None) -> str:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     return "\n".join(
         [
+            f"cells: {est.n_cells} = {axes}",
             f"ticks per cell: {est.mean_ticks:.0f} (mean)",
             f"cost per tick here: {costs}; per cell setup {est.cell_overhead_s * 1e3:.1f} ms",
             f"estimate: {_duration(est.core_seconds)} on one core, "
