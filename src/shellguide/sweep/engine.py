@@ -16,7 +16,6 @@ import contextlib
 import logging
 import math
 import os
-import sys
 import time
 import uuid
 from collections import deque
@@ -25,6 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from shellguide.sweep.plan import SweepPlan
+from shellguide.sweep.progress import Progress
 from shellguide.sweep.store import PartWriter
 from shellguide.sweep.worker import describe_error, run_chunk
 
@@ -42,9 +42,13 @@ MAX_CHUNK = 32
 
 @dataclass(frozen=True)
 class ExecOptions:
-    """How to run: ``workers`` (None: one per core; 0: this process), ``scheduler``
-    (``tcp://HOST:PORT`` of a running cluster), ``chunk`` (cells per task; None: automatic),
-    ``progress`` (a bar on stderr), ``connect_timeout`` (s to wait for a worker)."""
+    """How to run.
+
+    ``workers``: None one per core, 0 in this process; ``scheduler``: ``tcp://HOST:PORT`` of a
+    running cluster; ``chunk``: cells per task (None: automatic); ``progress``: a bar on a
+    terminal, a status line every 30 s elsewhere; ``connect_timeout``: seconds to wait for a
+    worker.
+    """
 
     workers: int | None = None
     scheduler: str | None = None
@@ -78,22 +82,6 @@ def split_chunks(todo: Sequence[int], size: int) -> list[list[int]]:
 def _auto_chunk(n_todo: int, workers: int) -> int:
     """About 16 chunks per worker, at most :data:`MAX_CHUNK` cells each."""
     return max(1, min(MAX_CHUNK, math.ceil(n_todo / (16 * max(workers, 1)))))
-
-
-def _bar(total: int, initial: int, desc: str, enabled: bool) -> Any:
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        initial=initial,
-        desc=desc,
-        unit="cell",
-        file=sys.stderr,
-        disable=None if enabled else True,  # None: off when stderr is not a terminal
-        mininterval=0.5,
-        smoothing=0.05,
-        dynamic_ncols=True,
-    )
 
 
 def _error_rows(plan: SweepPlan, cells: Sequence[int], message: str) -> list[Pair]:
@@ -204,14 +192,14 @@ def execute(
     """
     stats = ExecStats()
     t0 = time.perf_counter()
-    bar = _bar(plan.n_cells, done_before, plan.name, opts.progress)
+    bar = Progress(plan.n_cells, done_before, plan.name, opts.progress)
 
     def take(pairs: list[Pair]) -> None:
         writer.add(pairs)
+        errors = sum(1 for row, _ in pairs if row.get("error") is not None)
         stats.ran += len(pairs)
-        stats.errors += sum(1 for row, _ in pairs if row.get("error") is not None)
-        bar.update(len(pairs))
-        bar.set_postfix(errors=stats.errors, workers=stats.workers, refresh=False)
+        stats.errors += errors
+        bar.update(len(pairs), errors, stats.workers)
 
     try:
         if opts.workers == 0 and opts.scheduler is None:
