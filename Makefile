@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: install demo test bench bench-sweep lint soak clean
+.PHONY: install demo test bench bench-sweep atlas lint soak clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,11 @@ bench: $(STAMP)
 # Sweep throughput (docs/sweeps.md): the 1,008-cell paper atlas in-process, on 1 and 2 workers.
 bench-sweep: $(STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.sweep --json results/bench_sweep.json $(BENCH_ARGS)
+
+# The paper atlas of docs/sweeps.md (about 2-3 min on 2 cores): sweep, then the figures.
+atlas: $(STAMP)
+	$(VENV)/bin/shellguide sweep sweeps/atlas_paper.yaml --out results/atlas_paper --force
+	$(VENV)/bin/shellguide atlas results/atlas_paper --x q0.joint2 --y push_deg --out docs/figures/atlas --format png
 
 # The full ten-minute (600,000-tick) closed-loop run; make test runs one simulated minute.
 soak: $(STAMP)
