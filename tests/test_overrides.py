@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from tests.helpers import ROOT
 
 from shellguide.config import load_yaml
 from shellguide.errors import ConfigError
@@ -14,8 +15,6 @@ from shellguide.overrides import (
     set_path,
 )
 from shellguide.scenario import scenario_from_mapping
-
-from .conftest import ROOT
 
 SCENARIO = ROOT / "scenarios" / "paper_trajectory2.yaml"
 
@@ -80,9 +79,9 @@ def test_scenario_schema_judges_overridden_values() -> None:
     raw = load_yaml(SCENARIO)
     ok = scenario_from_mapping(apply_overrides(raw, {"controller.damping": 0.02}), SCENARIO)
     assert all(cfg.damping == 0.02 for cfg in ok.configs.values())
-    with pytest.raises(ConfigError, match=r"controller\.damping: .*greater than or equal to 0"):
+    with pytest.raises(ConfigError, match=r"controller\.damping: damping must be a finite num"):
         scenario_from_mapping(apply_overrides(raw, {"controller.damping": -1}), SCENARIO)
-    with pytest.raises(ConfigError, match=r"controller\.dampin: unknown key 'dampin'"):
+    with pytest.raises(ConfigError, match=r"controller\.dampin: unknown controller param"):
         scenario_from_mapping(apply_overrides(raw, {"controller.dampin": 1}), SCENARIO)
 
 

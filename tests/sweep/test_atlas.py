@@ -8,12 +8,11 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from tests.sweep.helpers import write_sweep
 
 from shellguide.cli import main
 from shellguide.sweep import store
 from shellguide.sweep.atlas import AtlasError, make_atlas
-
-from .conftest import write_sweep
 
 
 @pytest.fixture(scope="module")

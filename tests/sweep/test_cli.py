@@ -13,11 +13,10 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from tests.sweep.helpers import ROOT, write_sweep
 
 from shellguide.cli import main
 from shellguide.sweep import store
-
-from .conftest import ROOT, write_sweep
 
 
 def _axes() -> dict:

@@ -17,12 +17,11 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from tests.sweep.helpers import write_sweep
 
 from shellguide.sweep import store
 from shellguide.sweep.engine import ExecOptions, execute, split_chunks
 from shellguide.sweep.spec import load_sweep
-
-from .conftest import write_sweep
 
 DASK = Path(sys.executable).with_name("dask")
 

@@ -6,13 +6,12 @@ import math
 from pathlib import Path
 
 import pytest
+from tests.sweep.helpers import ROOT, write_sweep
 
 import shellguide
 from shellguide.errors import ConfigError
 from shellguide.scenario import scenario_from_mapping
 from shellguide.sweep.spec import load_sweep, registered_methods
-
-from .conftest import ROOT, write_sweep
 
 
 def test_minimal_sweep_file_of_the_issue() -> None:
@@ -101,9 +100,13 @@ def test_methods_come_from_the_registry(tmp_path: Path) -> None:
             {"controller.damping": [-1]},
             {},
             r"axes\.controller\.damping: value -1\.?0? is rejected "
-            r"by the scenario: controller\.damping: .*greater than or equal to 0",
+            r"by the scenario: controller\.damping: damping must be a finite number >= 0",
         ),
-        ({"controller.dampin": [1]}, {}, r"axes\.controller\.dampin: .*unknown key 'dampin'"),
+        (
+            {"controller.dampin": [1]},
+            {},
+            r"axes\.controller\.dampin: .*unknown controller parameter\(s\) \['dampin'\]; valid",
+        ),
         ({"inputs.4.amplitude": [1]}, {}, r"axes\.inputs\.4\.amplitude: .*index 4 out of range"),
         ({"method": ["nope"]}, {}, r"axes\.method: unknown method 'nope'.*registered"),
         (

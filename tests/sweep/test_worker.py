@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tests.sweep.helpers import write_sweep
+
 from shellguide.scenario import scenario_from_mapping
 from shellguide.sim.runner import run_method
 from shellguide.sweep.spec import load_sweep
 from shellguide.sweep.worker import TIMING_METRICS, flatten_summary, run_cell, run_chunk
-
-from .conftest import write_sweep
 
 
 def test_row_is_the_run_summary_of_the_cell(tmp_path: Path) -> None:

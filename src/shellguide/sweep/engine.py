@@ -66,6 +66,7 @@ class ExecStats:
     wall_s: float = 0.0
     workers: int = 0
     resplit_chunks: int = 0
+    resubmitted: int = 0
 
 
 def split_chunks(todo: Sequence[int], size: int) -> list[list[int]]:
@@ -239,9 +240,11 @@ def _run_dask(
     chunk_of: dict[str, list[int]] = {}
     last_check = time.monotonic()
 
+    count = iter(range(1 << 62))
+
     def submit() -> None:
         chunk = queue.popleft()
-        key = f"sweep-cells-{chunk[0]}-{len(chunk)}-{tag}"
+        key = f"sweep-cells-{chunk[0]}-{len(chunk)}-{tag}-{next(count)}"
         fut = client.submit(run_chunk, plan_f, chunk, key=key, pure=False)
         chunk_of[fut.key] = chunk
         pending.add(fut)
@@ -255,6 +258,9 @@ def _run_dask(
         chunk = chunk_of.pop(fut.key)
         if fut.status == "finished":
             take(fut.result())
+        elif fut.status != "error":  # lost or cancelled with its worker, never computed
+            stats.resubmitted += 1
+            queue.appendleft(chunk)
         else:
             exc = fut.exception()
             if isinstance(exc, KilledWorker) and len(chunk) > 1:

@@ -1,4 +1,4 @@
-"""Helpers for the sweep tests: tiny sweep files written to tmp_path."""
+"""Helpers for the sweep tests (imported as ``tests.sweep.helpers``): tiny sweep files."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from tests.helpers import ROOT, SCENARIOS
 
-ROOT = Path(__file__).resolve().parents[2]
-SCENARIOS = ROOT / "scenarios"
+__all__ = ["ROOT", "SCENARIOS", "write_sweep"]
 
 
 def write_sweep(tmp: Path, axes: dict[str, Any], **top: Any) -> Path:
