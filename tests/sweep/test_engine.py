@@ -1,6 +1,6 @@
-"""Dask execution: bit-identical tables in-process, on a LocalCluster and on a loopback
-cluster (a ``dask scheduler`` and ``dask worker`` processes started here), and no finished
-cell lost when a worker dies mid-sweep."""
+"""Dask execution: bit-identical tables in-process, on a LocalCluster (one of whose workers is
+killed mid-sweep: no finished cell lost) and on a loopback cluster (a ``dask scheduler`` and
+two ``dask worker`` processes started here)."""
 
 from __future__ import annotations
 
@@ -8,12 +8,13 @@ import hashlib
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pyarrow.parquet as pq
 import pytest
@@ -97,12 +98,41 @@ def test_split_chunks_keeps_runs_consecutive() -> None:
     assert split_chunks([0, 1, 2, 5, 6, 9], 2) == [[0, 1], [2], [5, 6], [9]]
 
 
-def test_local_cluster_is_bit_identical(reference: tuple[Path, Path], tmp_path: Path) -> None:
+@dataclass
+class _KillingWriter(store.PartWriter):
+    """Kills (SIGKILL) the first worker process whose cell reaches the client, mid-sweep."""
+
+    victim: int | None = None
+    victim_cells: list[int] = field(default_factory=list)
+    delivered_at_kill: int = 0
+
+    def add(self, pairs: Iterable[tuple[dict[str, Any], dict[str, Any]]]) -> None:
+        pairs = list(pairs)
+        super().add(pairs)
+        if self.victim is None:
+            self.victim = int(pairs[0][1]["worker"].rsplit(":", 1)[1])
+            self.victim_cells = [t["cell"] for _, t in pairs]
+            self.delivered_at_kill = self.written + len(self.rows)
+            os.kill(self.victim, signal.SIGKILL)  # the nanny starts a new one, later
+
+
+def test_local_cluster_identical_and_a_dying_worker_loses_nothing(
+    reference: tuple[Path, Path], tmp_path: Path
+) -> None:
     sweep, ref = reference
-    got = _run(load_sweep(sweep), tmp_path / "out", ExecOptions(workers=2, chunk=2, progress=False))
-    assert _sha(got) == _sha(ref)
-    workers = set(pq.read_table(tmp_path / "out" / store.TIMING).column("worker").to_pylist())
-    assert len(workers) == 2  # both processes ran cells
+    plan = load_sweep(sweep)
+    out = tmp_path / "out"
+    store.start(out, plan, "test")
+    writer = _KillingWriter(out, flush_s=0.0)
+    opts = ExecOptions(workers=2, chunk=1, progress=False)  # the default path: a LocalCluster
+    stats = execute(plan, list(range(plan.n_cells)), writer, opts)
+    store.consolidate(out, plan)
+    assert writer.victim is not None and writer.delivered_at_kill < plan.n_cells
+    assert stats.ran == plan.n_cells
+    table = pq.read_table(out / store.RESULTS)
+    assert set(writer.victim_cells) <= set(table.column("cell").to_pylist())
+    assert table.column("error").null_count == plan.n_cells
+    assert _sha(out / store.RESULTS) == _sha(ref)  # bit-identical despite the death
 
 
 def test_loopback_cluster_is_bit_identical(
@@ -116,44 +146,3 @@ def test_loopback_cluster_is_bit_identical(
     assert _sha(got) == _sha(ref)
     table = pq.read_table(got)
     assert table.num_rows == 18 and table.column("error").null_count == 18
-
-
-def test_a_dying_worker_loses_no_finished_cell(cluster: tuple[str, Path], tmp_path: Path) -> None:
-    address, tmp = cluster
-    sweep = write_sweep(
-        tmp_path,
-        {"push": {"linear": [0, 360], "n": 12, "endpoint": False}, "method": ["dls", "qp"]},
-        set={"duration": 0.15},
-    )
-    ref = _run(load_sweep(sweep), tmp_path / "ref", ExecOptions(workers=0, progress=False))
-    extra = _worker(address, tmp, dict(os.environ))
-    victim = f"{socket.gethostname()}:{extra.pid}"
-    out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "shellguide.cli", "sweep", str(sweep), "--out", str(out),
-           "--scheduler", address, "--chunk", "1", "--flush-seconds", "0.05",
-           "--no-progress"]  # fmt: skip
-    try:
-        deadline = time.monotonic() + 60
-        from distributed import Client
-
-        with Client(address) as c:
-            c.wait_for_workers(3, timeout=60)
-        run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-        finished_by_victim: list[int] = []
-        while not finished_by_victim and time.monotonic() < deadline:
-            for part in sorted((out / "parts").glob("timing-*.parquet")):
-                t = pq.read_table(part).to_pylist()
-                finished_by_victim += [r["cell"] for r in t if r["worker"] == victim]
-            time.sleep(0.02)
-        assert finished_by_victim, "the extra worker never finished a cell"
-        on_disk = store.done_cells(out)
-        extra.send_signal(signal.SIGKILL)  # dies mid-sweep, with cells in flight
-        output = run.communicate(timeout=120)[0].decode()
-    finally:
-        extra.kill()
-        extra.wait()
-    assert run.returncode == 0, output
-    assert len(on_disk) < 24, "the sweep ended before the worker was killed"
-    table = pq.read_table(out / store.RESULTS)
-    assert set(finished_by_victim) <= set(table.column("cell").to_pylist())
-    assert _sha(out / store.RESULTS) == _sha(ref)

@@ -203,7 +203,9 @@ def execute(
         bar.update(len(pairs), errors, stats.workers)
 
     try:
-        if opts.workers == 0 and opts.scheduler is None:
+        if not todo:  # a finished sweep resumed: no cluster to start
+            pass
+        elif opts.workers == 0 and opts.scheduler is None:
             stats.workers = 1
             for chunk in split_chunks(todo, opts.chunk or MAX_CHUNK):
                 take(run_chunk(plan, chunk))
