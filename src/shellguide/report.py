@@ -21,7 +21,7 @@ import json
 import math
 import platform
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
@@ -123,8 +123,11 @@ def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[s
 def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
     """One row per tick: time, q, qdot, psi, speed, per-shell deflection/force/clamps, limits.
 
-    The last two columns are text: the solver that produced the command and the active
-    bounds (``joint2:acceleration_upper;...``, empty when none).
+    Per driven shell, ``reading_<shell>_<dof>`` are the reading the controller saw (shell
+    frame, the shell's DOF order); they come after the per-shell deflection columns and were
+    added for ``shellguide view`` (older directories lack them). The last two columns are
+    text: the solver that produced the command and the active bounds
+    (``joint2:acceleration_upper;...``, empty when none).
     """
     robot = scenario.robot
     cols: list[tuple[str, np.ndarray[Any, Any]]] = [("t", result.t)]
@@ -143,6 +146,11 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
             (f"spring_force_{s}", result.spring_force[s]),
             (f"clamps_{s}", result.clamps[s]),
         ]
+    for s, seen in result.readings.items():  # unless a subclass already lists them in extra
+        dofs = robot.shell(s).dofs
+        names = [f"reading_{s}_{dof}" for dof in dofs]
+        cols += [(n, seen[:, i]) for i, n in enumerate(names) if n not in result.extra]
+    cols += list(result.extra.items())
     cols += [
         ("n_active_limits", result.n_active_limits),
         ("fallback", result.fallback.astype(int)),
@@ -234,10 +242,12 @@ def write_results(
     *,
     plots: bool = True,
     command: Sequence[str] | None = None,
+    extra_files: Callable[[Path], None] | None = None,
 ) -> Path:
     """Write one scenario's results under ``out_dir/<scenario name>`` (all or nothing).
 
-    Returns the scenario's result directory.
+    ``extra_files(stage)`` may add files to the staged directory (the physics simulation's
+    force plots and pictures). Returns the scenario's result directory.
     """
     final = Path(out_dir) / scenario.name
     summaries = {name: r.summary for name, r in results.items()}
@@ -247,6 +257,8 @@ def write_results(
         if plots:
             _plot_psi(scenario, results, stage / "psi.png")
             _plot_velocities(scenario, results, stage / "joint_velocities.png")
+        if extra_files is not None:
+            extra_files(stage)
         atomic_write_text(
             stage / "metadata.json",
             json.dumps(metadata(scenario, command), indent=2, default=_json_default),

@@ -38,7 +38,9 @@ from shellguide.config import (
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.guards import MAX_TICKS, repeated, ticks_problem
 from shellguide.loading import robot_from_config
+from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot
 
 __all__ = [
@@ -70,6 +72,11 @@ class ShellOverride(_Strict):
     hold: bool | None = None
     weight_translation: NonNegativeNumber | None = None
     weight_rotation: NonNegativeNumber | None = None
+    stiffness_translation: PositiveNumber | None = None
+    stiffness_rotation: PositiveNumber | None = None
+    damping_translation: NonNegativeNumber | None = None
+    damping_rotation: NonNegativeNumber | None = None
+    mass: PositiveNumber | None = None
 
 
 class ShellInputSpec(_Strict):
@@ -150,16 +157,15 @@ class ScenarioFile(_Strict):
     controller: dict[str, Any] = Field(default_factory=dict)
     methods: list[MethodSpec] = Field(min_length=1)
     psi: PsiSpec = Field(default_factory=PsiSpec)
+    # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
+    simulation: Literal["kinematic", "physics"] = "kinematic"
+    physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
-        names = [m.name for m in self.methods]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
+        if dup := repeated([m.name for m in self.methods]):
             raise ValueError(f"method names must be unique, repeated: {dup}")
-        shells = [i.shell for i in self.inputs]
-        dup = sorted({n for n in shells if shells.count(n) > 1})
-        if dup:
+        if dup := repeated([i.shell for i in self.inputs]):
             raise ValueError(f"each shell may have one input entry, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
@@ -363,8 +369,8 @@ def _controller_configs(
     return configs
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file and the robot it names.
+def load_scenario(path: str | Path, *, max_ticks: int = MAX_TICKS) -> Scenario:
+    """Load and validate a scenario file (at most ``max_ticks`` ticks) and its robot.
 
     Raises
     ------
@@ -372,11 +378,18 @@ def load_scenario(path: str | Path) -> Scenario:
         Naming the file (the scenario or the robot file), the field path and what is valid.
     """
     file = Path(path)
-    return scenario_from_mapping(load_yaml(file), file, source=file.read_bytes())
+    return scenario_from_mapping(
+        load_yaml(file), file, source=file.read_bytes(), max_ticks=max_ticks
+    )
 
 
 def scenario_from_mapping(
-    data: Any, file: str | Path, *, robots: RobotMemo | None = None, source: bytes | None = None
+    data: Any,
+    file: str | Path,
+    *,
+    robots: RobotMemo | None = None,
+    source: bytes | None = None,
+    max_ticks: int = MAX_TICKS,
 ) -> Scenario:
     """Validate a scenario given as a mapping (e.g. a file's contents with overrides applied).
 
@@ -392,6 +405,8 @@ def scenario_from_mapping(
         with the same shell overrides then reuse one :class:`Robot` (no re-parsing).
     source
         The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
+    max_ticks
+        As :func:`load_scenario`.
 
     Raises
     ------
@@ -400,6 +415,8 @@ def scenario_from_mapping(
     """
     file = Path(file)
     spec = _validate(data, file)
+    if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
+        raise _problem(file, ["duration"], too_long)
     robot, robot_file, robot_bytes = _load_robot(spec, file, robots)
     if len(spec.initial_q) != robot.nq:
         raise _problem(

@@ -71,12 +71,18 @@ class RunResult:
         Per tick, what produced the command (``StepInfo.solver``).
     active_limits
         Per tick, the active bounds (``StepInfo.active_limits``) joined by ``;``.
+    readings
+        Per driven shell: the reading the controller saw each tick (N x the shell's DOFs, in
+        its DOF order, shell frame); what ``shellguide view`` draws the push from.
     limit_counts, status_counts
         Ticks each bound was active; ticks per solver status.
     summary
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
         Wall-clock seconds of the simulation loop.
+    extra
+        Further per-tick series (e.g. the physics simulation's forces), written as CSV columns
+        in this order.
     """
 
     method: str
@@ -97,10 +103,12 @@ class RunResult:
     solver: list[str]
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
     active_limits: list[str] = field(default_factory=list)
+    readings: dict[str, Array] = field(default_factory=dict)
     limit_counts: Counter[str] = field(default_factory=Counter)
     status_counts: Counter[str] = field(default_factory=Counter)
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
+    extra: dict[str, Array] = field(default_factory=dict)
 
 
 def run_method(
@@ -147,6 +155,7 @@ def run_method(
     rotation = {s: np.empty(n) for s in driven}
     force = {s: np.empty(n) for s in driven}
     clamps = {s: np.zeros(n, dtype=np.int64) for s in driven}
+    seen = {s.name: np.empty((n, s.n_dofs)) for s in driven_shells}
     limit_active = np.zeros(n, dtype=bool)
     n_active = np.zeros(n, dtype=np.int64)
     fallback = np.zeros(n, dtype=bool)
@@ -172,6 +181,7 @@ def run_method(
             lin, ang = hand.deflection(s)
             deflection[s][k], rotation[s][k] = lin, ang
             force[s][k] = hand.spring_force(s)[0]
+            seen[s][k] = readings[s]
         out = ctrl.step(q, readings, dt)
         qdot = out.qdot
         info = out.info
@@ -222,6 +232,7 @@ def run_method(
         solvers,
         psi_by_shell=psi_all,
         active_limits=active_names,
+        readings=seen,
         wall_time=wall,
     )
     result.limit_counts, result.status_counts = limit_counts, status_counts
