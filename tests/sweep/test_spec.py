@@ -154,3 +154,10 @@ def test_optional_methods_are_skipped_until_registered(tmp_path: Path) -> None:
     assert plan.method_axis.skipped == ("not_yet",)
     with pytest.raises(ConfigError, match=r"axes\.method: none of the optional methods"):
         load_sweep(write_sweep(tmp_path, {"method": ["not_yet?"]}))
+
+
+def test_max_ticks_is_enforced_like_load_scenario(tmp_path: Path) -> None:
+    path = write_sweep(tmp_path, {"duration": [0.04, 0.5]})
+    with pytest.raises(ConfigError, match=r"axes\.duration: value 0\.5 .*duration: .*100"):
+        load_sweep(path, max_ticks=100)
+    assert load_sweep(path, max_ticks=500).max_ticks == 500

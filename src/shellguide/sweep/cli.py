@@ -58,6 +58,13 @@ def register(sub: Any) -> None:
         default=2.0,
         help="write finished cells to disk at least this often (default 2)",
     )
+    sw.add_argument(
+        "--max-ticks",
+        type=int,
+        default=None,
+        metavar="N",
+        help="refuse cells of more than N control ticks (duration / dt; default 1000000)",
+    )
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.add_argument("--debug", action="store_true", help="show tracebacks")
     sw.set_defaults(handler=_sweep)
@@ -123,6 +130,7 @@ def _terminate(signum: int, frame: FrameType | None) -> None:
 
 def _sweep(args: argparse.Namespace) -> int:
     from shellguide import __version__
+    from shellguide.guards import MAX_TICKS
     from shellguide.sweep import store
     from shellguide.sweep.engine import ExecOptions, SweepSetupError, execute
     from shellguide.sweep.estimate import estimate, format_estimate
@@ -136,7 +144,9 @@ def _sweep(args: argparse.Namespace) -> int:
         raise _usage(f"--flush-seconds {args.flush_seconds}: must be > 0")
     if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
         raise _usage(f"--scheduler {args.scheduler!r}: expected tcp://HOST:PORT")
-    plan = load_sweep(args.sweep)
+    if args.max_ticks is not None and args.max_ticks < 1:
+        raise _usage(f"--max-ticks {args.max_ticks}: must be >= 1")
+    plan = load_sweep(args.sweep, max_ticks=args.max_ticks or MAX_TICKS)
     if plan.method_axis.skipped:
         print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
     if args.dry_run:

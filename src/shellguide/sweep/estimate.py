@@ -60,7 +60,8 @@ def estimate(plan: SweepPlan) -> Estimate:
         short = apply_overrides(cell.mapping, {"duration": CALIBRATION_TICKS * dt})
         try:  # warm-up: first-call costs (imports, solver set-up) are not per tick
             warm = apply_overrides(cell.mapping, {"duration": 10 * dt})
-            run_method(scenario_from_mapping(warm, plan.scenario_file, robots=robots), method)
+            warm_scenario = scenario_from_mapping(warm, plan.scenario_file, robots=robots)
+            run_method(warm_scenario, method)
         except Exception:
             pass
         t0 = time.perf_counter()

@@ -13,6 +13,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from shellguide.guards import MAX_TICKS
 from shellguide.overrides import apply_overrides
 from shellguide.sweep.axes import Axis, MethodAxis, MethodChoice, product_size
 
@@ -75,6 +76,8 @@ class SweepPlan:
     files
         ``(path, sha256)`` of the files a worker reads (the robot file, its URDF): a cluster's
         workers must see the same files at the same paths.
+    max_ticks
+        The most control ticks a cell may have (``--max-ticks``, as ``shellguide run``'s).
     """
 
     name: str
@@ -84,6 +87,7 @@ class SweepPlan:
     axes: tuple[Axis, ...]
     digest: str
     files: tuple[tuple[str, str], ...] = ()
+    max_ticks: int = MAX_TICKS
 
     @property
     def n_cells(self) -> int:

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -40,6 +41,7 @@ import numpy as np
 
 from shellguide.config import load_yaml
 from shellguide.errors import ConfigError
+from shellguide.guards import MAX_TICKS
 from shellguide.overrides import OverrideError, apply_overrides, parse_path
 from shellguide.robot import Robot
 from shellguide.scenario import RobotMemo, scenario_from_mapping
@@ -72,8 +74,9 @@ def registered_methods() -> list[str]:
 class _Loader:
     """State of one load: the files, the base mapping, a robot memo for the checks."""
 
-    def __init__(self, file: Path) -> None:
+    def __init__(self, file: Path, max_ticks: int) -> None:
         self.file = file
+        self.max_ticks = max_ticks
         self.robots: RobotMemo = {}
 
     def fail(self, where: Sequence[str | int], msg: str) -> ConfigError:
@@ -86,11 +89,15 @@ class _Loader:
         overrides: Sequence[tuple[str, Any]],
         where: Sequence[str | int],
         what: str,
+        max_ticks: int | None = None,
     ) -> Any:
         """Validate ``base`` + ``overrides`` with the scenario schema; errors under ``where``."""
+        limit = self.max_ticks if max_ticks is None else max_ticks
         try:
             mapping = apply_overrides(method_mapping(base, choice), overrides)
-            return scenario_from_mapping(mapping, self.scenario_file, robots=self.robots)
+            return scenario_from_mapping(
+                mapping, self.scenario_file, robots=self.robots, max_ticks=limit
+            )
         except OverrideError as exc:
             raise self.fail(where, f"{what}: {exc}") from None
         except ConfigError as exc:
@@ -250,8 +257,9 @@ def _path_axis(ld: _Loader, key: str, spec: Any) -> PathAxis:
     return PathAxis(key, tuple(_values(ld, ["axes", key], spec)))
 
 
-def load_sweep(path: str | Path) -> SweepPlan:
-    """Load and validate a sweep file (see the module docstring).
+def load_sweep(path: str | Path, *, max_ticks: int = MAX_TICKS) -> SweepPlan:
+    """Load and validate a sweep file (see the module docstring); cells of more than
+    ``max_ticks`` control ticks are refused (as :func:`shellguide.scenario.load_scenario`).
 
     Raises
     ------
@@ -259,7 +267,7 @@ def load_sweep(path: str | Path) -> SweepPlan:
         Naming the sweep file, the field (``axes.<key>``...) and what would be valid.
     """
     file = Path(path).resolve()
-    ld = _Loader(file)
+    ld = _Loader(file, max_ticks)
     data = load_yaml(file)
     if not isinstance(data, dict):
         raise ld.fail([], f"expected a mapping at the top level, got {type(data).__name__}")
@@ -294,7 +302,8 @@ def load_sweep(path: str | Path) -> SweepPlan:
             parse_path(str(key))
         except OverrideError as exc:
             raise ld.fail(["set", str(key)], str(exc)) from None
-    ld.check(raw, first, [], ["scenario"], "the scenario file")  # the file alone
+    # the file alone (its duration may be long: ``set`` can shorten it)
+    ld.check(raw, first, [], ["scenario"], "the scenario file", max_ticks=sys.maxsize)
     base_map = apply_overrides(raw, {str(k): v for k, v in fixed.items()})
     scenario = ld.check(base_map, first, [], ["set"], "the fixed overrides")
     for choice in methods.choices[1:]:
@@ -333,5 +342,12 @@ def load_sweep(path: str | Path) -> SweepPlan:
     needed = [scenario.robot_file] + ([scenario.robot.urdf] if scenario.robot.urdf else [])
     files = tuple((str(f), hashlib.sha256(Path(f).read_bytes()).hexdigest()) for f in needed)
     return SweepPlan(
-        name, str(file), str(ld.scenario_file), base_map, tuple(axes), digest.hexdigest(), files
+        name,
+        str(file),
+        str(ld.scenario_file),
+        base_map,
+        tuple(axes),
+        digest.hexdigest(),
+        files,
+        max_ticks,
     )

@@ -78,7 +78,9 @@ def run_cell(plan: SweepPlan, index: int, robots: RobotMemo | None = None) -> tu
     row: Row = {"cell": index, **cell.params}
     timing: Row = {"cell": index, "worker": worker}
     try:
-        scenario = scenario_from_mapping(cell.mapping, plan.scenario_file, robots=robots)
+        scenario = scenario_from_mapping(
+            cell.mapping, plan.scenario_file, robots=robots, max_ticks=plan.max_ticks
+        )
         result = run_method(scenario, cell.method)
     except Exception as exc:  # recorded, the sweep goes on
         row["error"] = describe_error(exc)
