@@ -12,7 +12,6 @@ Run from the repository root::
 from __future__ import annotations
 
 import argparse
-import copy
 import math
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -23,6 +22,7 @@ import yaml
 
 from shellguide.config import load_yaml
 from shellguide.io import atomic_write_text
+from shellguide.overrides import apply_overrides  # re-exported: the one dotted-path module
 from shellguide.scenario import load_scenario
 from shellguide.sim.runner import compare
 
@@ -45,22 +45,6 @@ VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("hand holds rotation", {"inputs.0.hold_rotation": True}),
     ("psi signed", {"psi.definition": "direction"}),
 )
-
-
-def apply_overrides(data: dict[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:
-    """A copy of a scenario mapping with ``{"a.b.0.c": value}`` set (missing maps created)."""
-    out = copy.deepcopy(data)
-    for path, value in overrides.items():
-        node: Any = out
-        parts = path.split(".")
-        for part in parts[:-1]:
-            node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
-        last = parts[-1]
-        if isinstance(node, list):
-            node[int(last)] = value
-        else:
-            node[last] = value
-    return out
 
 
 def run_variants(
