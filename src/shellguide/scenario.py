@@ -15,10 +15,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
-import typing
 from collections.abc import Mapping, MutableMapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -34,11 +32,13 @@ from shellguide.config import (
     Vector3,
     _Strict,
     load_yaml,
+    valid_keys,
     validate_file,
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.guards import MAX_TICKS, repeated, ticks_problem
+from shellguide.input_spec import ShellInputSpec, read_recordings
 from shellguide.loading import robot_from_config
 from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot
@@ -77,40 +77,6 @@ class ShellOverride(_Strict):
     damping_translation: NonNegativeNumber | None = None
     damping_rotation: NonNegativeNumber | None = None
     mass: PositiveNumber | None = None
-
-
-class ShellInputSpec(_Strict):
-    """A person moving one shell (eq. 30): ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
-
-    ``direction`` is ``u_d`` in the shell frame (the link frame moved to the shell point, z
-    along the link axis); it must lie in the plane perpendicular to the axis. The optional
-    rotation input turns the shell about the link axis by ``R sin(2 pi f_r (t - start))``.
-    ``stiffness_*`` (N/m, N m/rad) only turn the deflection into a reported spring force.
-    """
-
-    shell: str
-    direction: Vector3
-    amplitude: NonNegativeNumber
-    frequency: NonNegativeNumber
-    start: NonNegativeNumber = 0.0
-    rotation_amplitude: NonNegativeNumber = 0.0
-    rotation_frequency: NonNegativeNumber | None = None
-    stiffness_translation: NonNegativeNumber | None = None
-    stiffness_rotation: NonNegativeNumber | None = None
-    hold_rotation: bool = False
-
-    @model_validator(mode="after")
-    def _in_plane(self) -> ShellInputSpec:
-        x, y, z = self.direction
-        norm = math.sqrt(x * x + y * y + z * z)
-        if norm < 1e-12:
-            raise ValueError("direction must be a non-zero vector [x, y, z] in the shell frame")
-        if abs(z) > 1e-9 * norm:
-            raise ValueError(
-                f"direction must be perpendicular to the link axis (the shell frame's z): "
-                f"its z component must be 0, got {list(self.direction)}"
-            )
-        return self
 
 
 class MethodSpec(_Strict):
@@ -165,8 +131,6 @@ class ScenarioFile(_Strict):
     def _check(self) -> ScenarioFile:
         if dup := repeated([m.name for m in self.methods]):
             raise ValueError(f"method names must be unique, repeated: {dup}")
-        if dup := repeated([i.shell for i in self.inputs]):
-            raise ValueError(f"each shell may have one input entry, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
                 f"duration ({self.duration} s) must be at least one tick dt ({self.dt} s)"
@@ -195,7 +159,10 @@ class Scenario:
     psi_shell
         The shell whose psi is reported.
     sha256
-        Hash of the scenario file's bytes followed by the robot file's (and its URDF's).
+        Hash of the scenario file's bytes followed by the robot file's (and its URDF's and
+        recorded inputs').
+    recordings
+        The columns of each recorded input's CSV file, by input index.
     """
 
     spec: ScenarioFile
@@ -206,6 +173,7 @@ class Scenario:
     configs: dict[str, ControllerConfig]
     psi_shell: str
     sha256: str
+    recordings: Mapping[int, Mapping[str, NDArray[np.float64]]] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -216,6 +184,11 @@ class Scenario:
     def n_ticks(self) -> int:
         """Number of control ticks, ``round(duration / dt)``."""
         return max(1, round(self.spec.duration / self.spec.dt))
+
+    @property
+    def driven_shells(self) -> list[str]:
+        """The shells with at least one input, in file order."""
+        return list(dict.fromkeys(i.shell for i in self.spec.inputs))
 
     @property
     def methods(self) -> list[str]:
@@ -229,29 +202,6 @@ class Scenario:
         return self.configs[name]
 
 
-def _submodel(annotation: Any) -> type[_Strict] | None:
-    """The pydantic model inside ``Model | None``, ``list[Model]`` or ``dict[str, Model]``."""
-    if isinstance(annotation, type) and issubclass(annotation, _Strict):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _submodel(arg)
-        if found is not None:
-            return found
-    return None
-
-
-def _valid_keys(loc: Sequence[str | int]) -> list[str]:
-    """Valid keys of the mapping that holds the last element of ``loc``."""
-    model: type[_Strict] | None = ScenarioFile
-    for part in loc[:-1]:
-        if model is None:
-            return []
-        if isinstance(part, str) and part in model.model_fields:
-            model = _submodel(model.model_fields[part].annotation)
-        # list indices and dict keys stay on the element model
-    return [] if model is None else list(model.model_fields)
-
-
 def _validate(data: Any, file: Path) -> ScenarioFile:
     """:func:`validate_file`, with unknown keys reported with the valid ones."""
     try:
@@ -260,7 +210,7 @@ def _validate(data: Any, file: Path) -> ScenarioFile:
         problems: list[tuple[Sequence[str | int], str]] = []
         for loc, msg in exc.locations:
             if msg.startswith("unknown key") and loc:
-                keys = _valid_keys(loc)
+                keys = valid_keys(ScenarioFile, loc)
                 msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
             problems.append((loc, msg))
         raise ConfigError(file, problems) from None
@@ -272,7 +222,7 @@ def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
 
 def _load_robot(
     spec: ScenarioFile, file: Path, memo: RobotMemo | None = None
-) -> tuple[Robot, Path, bytes]:
+) -> tuple[Robot, Path]:
     robot_file = (file.parent / spec.robot).resolve()
     if not robot_file.is_file():
         raise _problem(
@@ -280,14 +230,13 @@ def _load_robot(
             ["robot"],
             f"robot file not found: {robot_file} (paths are relative to the scenario file)",
         )
-    raw = robot_file.read_bytes()
     key = (
         str(robot_file),
-        hashlib.sha256(raw).hexdigest(),
+        hashlib.sha256(robot_file.read_bytes()).hexdigest(),
         json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True),
     )
     if memo is not None and key in memo:
-        return memo[key], robot_file, raw
+        return memo[key], robot_file
     robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
     valid = [s.name for s in robot_spec.shells]
     shells = list(robot_spec.shells)
@@ -301,7 +250,7 @@ def _load_robot(
     robot = robot_from_config(robot_spec, file=robot_file)
     if memo is not None:
         memo[key] = robot
-    return robot, robot_file, raw
+    return robot, robot_file
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -391,22 +340,24 @@ def scenario_from_mapping(
     source: bytes | None = None,
     max_ticks: int = MAX_TICKS,
 ) -> Scenario:
-    """Validate a scenario given as a mapping (e.g. a file's contents with overrides applied).
+    """Validate a scenario given as a mapping (e.g. a file's contents with ``--set`` overrides
+    applied, :mod:`shellguide.overrides`).
 
     Parameters
     ----------
     data
         The raw mapping, as :func:`shellguide.config.load_yaml` returns it.
     file
-        Where the scenario lives: relative paths (``robot``) are resolved against it and
-        errors name it.
+        Where the scenario lives: relative paths (``robot``, recorded inputs) are resolved
+        against it and errors name it.
     robots
         A memo shared between calls (a ``dict`` is fine): scenarios of the same robot file
-        with the same shell overrides then reuse one :class:`Robot` (no re-parsing).
+        (same bytes) with the same shell overrides then reuse one :class:`Robot` instead of
+        re-parsing and rebuilding it (the sweep's cells).
     source
         The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
     max_ticks
-        As :func:`load_scenario`.
+        The most ticks ``duration / dt`` may give (a run must fit in memory).
 
     Raises
     ------
@@ -417,7 +368,7 @@ def scenario_from_mapping(
     spec = _validate(data, file)
     if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
         raise _problem(file, ["duration"], too_long)
-    robot, robot_file, robot_bytes = _load_robot(spec, file, robots)
+    robot, robot_file = _load_robot(spec, file, robots)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
             file,
@@ -426,38 +377,35 @@ def scenario_from_mapping(
             f"{list(robot.joint_names)}), got {len(spec.initial_q)}",
         )
     q0 = np.asarray(spec.initial_q, dtype=np.float64)
-    if (
-        robot.position_lower is not None
-        and robot.position_upper is not None
-        and (np.any(q0 < robot.position_lower) or np.any(q0 > robot.position_upper))
-    ):
-        raise _problem(
-            file,
-            ["initial_q"],
-            "outside the robot's joint position limits "
-            f"[{robot.position_lower.tolist()}, {robot.position_upper.tolist()}]",
-        )
+    if bad := robot.position_limit_violations(q0):
+        msg = "outside the robot's joint position limits: " + "; ".join(bad)
+        raise _problem(file, ["initial_q"], msg)
     valid_shells = list(robot.shells)
     for i, inp in enumerate(spec.inputs):
         if inp.shell not in valid_shells:
             raise _problem(
                 file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells)
             )
-    psi_shell = spec.psi.shell if spec.psi.shell is not None else spec.inputs[0].shell
+    recordings = read_recordings(spec.inputs, file)
+    driven = list(dict.fromkeys(i.shell for i in spec.inputs))
+    psi_shell = spec.psi.shell if spec.psi.shell is not None else driven[0]
     if psi_shell not in valid_shells:
         raise _problem(file, ["psi", "shell"], unknown_shell_message(psi_shell, valid_shells))
-    if psi_shell not in [i.shell for i in spec.inputs]:
+    if psi_shell not in driven:
         raise _problem(
             file,
             ["psi", "shell"],
-            f"shell {psi_shell!r} has no input; psi needs a "
-            f"driven shell: {[i.shell for i in spec.inputs]}",
+            f"shell {psi_shell!r} has no input; psi needs a driven shell: {driven}",
         )
     configs = _controller_configs(spec, robot, file)
     if source is None:
         source = json.dumps(data, sort_keys=True, default=str).encode()
-    hashed = source + robot_bytes
+    hashed = source + robot_file.read_bytes()
     if robot.urdf is not None:  # a URDF robot's kinematics live in the URDF file
         hashed += robot.urdf.read_bytes()
+    for i in sorted(recordings):
+        hashed += (file.parent / str(spec.inputs[i].file)).read_bytes()
     digest = hashlib.sha256(hashed).hexdigest()
-    return Scenario(spec, file, robot_file, robot, q0, configs, psi_shell, digest)
+    return Scenario(
+        spec, file, robot_file, robot, q0, configs, psi_shell, digest, recordings=recordings
+    )

@@ -84,7 +84,7 @@ def test_out_guards(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
 def test_kill_then_resume_is_bit_identical(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    sweep = write_sweep(tmp_path, _axes(), set={"duration": 0.1})
+    sweep = write_sweep(tmp_path, _axes(), set={"duration": 0.2})
     ref = tmp_path / "ref"
     assert main(["sweep", str(sweep), "--out", str(ref), "--workers", "0", "--no-progress"]) == 0
     out = tmp_path / "out"
@@ -111,7 +111,8 @@ def test_kill_then_resume_is_bit_identical(
 
 
 def test_sigterm_saves_and_exits_130(tmp_path: Path) -> None:
-    sweep = write_sweep(tmp_path, _axes(), set={"duration": 0.1})
+    axes = {"push": {"linear": [0, 360], "n": 24, "endpoint": False}, "method": ["dls", "qp"]}
+    sweep = write_sweep(tmp_path, axes, set={"duration": 0.3})  # 48 cells, seconds of work
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "shellguide.cli", "sweep", str(sweep), "--out", str(out),
            "--workers", "0", "--chunk", "1", "--flush-seconds", "0.2", "--no-progress"]  # fmt: skip
@@ -123,7 +124,7 @@ def test_sigterm_saves_and_exits_130(tmp_path: Path) -> None:
     run.send_signal(signal.SIGTERM)
     _, err = run.communicate(timeout=60)
     assert run.returncode == 130, err
-    found = re.search(r"interrupted; (\d+) of 12 cells saved in .*; continue with --resume", err)
+    found = re.search(r"interrupted; (\d+) of 48 cells saved in .*; continue with --resume", err)
     assert found, err
     saved = int(found.group(1))
     assert saved == len(store.done_cells(out)) >= before >= 1  # buffered rows flushed on exit

@@ -25,7 +25,7 @@ _OWN_DIRS = ("parts", "atlas")
 
 
 def _usage(msg: str) -> Exception:
-    from shellguide.cli import UsageError
+    from shellguide.cli_scenarios import UsageError
 
     return UsageError(msg)
 
@@ -171,6 +171,7 @@ def _sweep(args: argparse.Namespace) -> int:
             )
         opts = ExecOptions(args.workers, args.scheduler, args.chunk, not args.no_progress)
         stats = execute(plan, todo, writer, opts, done_before=len(done))
+        table = store.consolidate(out, plan)  # atomic: an interrupt leaves the parts
     except KeyboardInterrupt:
         print(
             f"shellguide: interrupted; {len(done) + writer.written} of {plan.n_cells} cells "
@@ -182,7 +183,6 @@ def _sweep(args: argparse.Namespace) -> int:
         raise _usage(str(exc)) from None
     finally:
         signal.signal(signal.SIGTERM, previous)
-    table = store.consolidate(out, plan)
     rate = stats.ran / stats.wall_s if stats.wall_s > 0 else float("nan")
     print(
         f"{plan.name}: {stats.ran} cells run in {stats.wall_s:.1f} s on {stats.workers} "
