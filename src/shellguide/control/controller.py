@@ -35,7 +35,7 @@ from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
 from shellguide.control.result import StepInfo, StepResult
-from shellguide.control.wiring import build_limits, build_tasks, label_caches
+from shellguide.control.wiring import build_limits, build_tasks, label_caches, sns_levels
 from shellguide.diagnostics import Flag
 from shellguide.errors import ConcurrentStepError, short_repr
 from shellguide.kinematics import ShellKinematics
@@ -43,6 +43,7 @@ from shellguide.limits import Limit
 from shellguide.robot import Robot
 from shellguide.solvers.backends import QPBackend
 from shellguide.solvers.qp import QPSolver
+from shellguide.solvers.sns import SNSSolver
 from shellguide.tasks import ShellTask, Task, TermStack, TickContext
 
 __all__ = ["SOLVERS", "Controller"]
@@ -58,9 +59,10 @@ class Controller:
     robot
         The robot (see :func:`shellguide.load_robot`).
     solver
-        Shortcut for ``config.solver``: ``"qp"`` (default) or a closed-form strategy,
-        ``inverse``, ``pseudo_inverse``, ``dls``, ``jacobian_transpose``, ``svd``,
-        ``damped_svd``, ``variable_damping_svd``, ``sdls``.
+        Shortcut for ``config.solver``: ``"qp"`` (default; ``objective`` chooses its shell
+        objective, docs/guidance.md), ``"sns"`` (Saturation in the Null Space, Flacco et al.
+        2015) or a closed-form strategy, ``inverse``, ``pseudo_inverse``, ``dls``,
+        ``jacobian_transpose``, ``svd``, ``damped_svd``, ``variable_damping_svd``, ``sdls``.
     config
         A :class:`ControllerConfig`; keyword arguments override its fields (every field is
         documented in docs/api.md and in ``help(shellguide.ControllerConfig)``).
@@ -117,6 +119,9 @@ class Controller:
                 time_budget=cfg.time_budget,
                 objective_tasks=[t for t in self.tasks if t.has_objective],
             )
+        self.sns: SNSSolver | None = None
+        if cfg.solver == "sns":
+            self.sns = SNSSolver(sns_levels(self.shell_tasks, self.tasks), cfg.damping)
         self._solver_label = self.qp.label if self.qp is not None else cfg.solver
         self.gate = InputGate(robot, cfg.input_timeout)
         self.qdot_prev = np.zeros(nv)
@@ -231,6 +236,8 @@ class Controller:
             answer = self.qp.solve(self._stack, lower, upper, self.qdot_prev, self._command)
             status, iterations = answer.status, answer.iterations
             decision = Decision(answer.x, self._solver_label, answer.reason, "none")
+        elif self.sns is not None:
+            decision, status = self._solve_sns(lower, upper)
         else:
             assert self.chain.primary is not None
             decision = self.chain.closed_form(self.chain.primary, lower, upper)
@@ -281,6 +288,20 @@ class Controller:
                 mask |= bit
             bit <<= 1
         return mask
+
+    def _solve_sns(self, lower: Array, upper: Array) -> tuple[Decision, str]:
+        """SNS's answer (status ``scaled`` when a task was scaled down), or a reason for the
+        fallback chain when it is not finite."""
+        assert self.sns is not None
+        try:
+            with np.errstate(all="ignore"):
+                out = self.sns.solve(lower, upper)
+        except Exception as exc:  # as the closed forms: any failure ends in the fallback chain
+            return Decision(None, "sns", f"sns: {type(exc).__name__}: {exc}", "none"), "failed"
+        if not np.all(np.isfinite(out.qdot)):
+            return Decision(None, "sns", "sns returned a non-finite command", "none"), "failed"
+        status = "scaled" if any(s < 1.0 for s in out.scales) else "solved"
+        return Decision(out.qdot, "sns", None, "none"), status
 
     def _clip(self, qdot: Array | None, lower: Array, upper: Array, clipped: bool) -> Array:
         """The command clipped exactly into the box (rest's nearest point for ``None``),
