@@ -6,9 +6,10 @@ import math
 from pathlib import Path
 
 import pytest
-from tests.sweep.helpers import ROOT, write_sweep
+from tests.sweep.helpers import ROOT, SCENARIOS, write_sweep
 
 import shellguide
+from shellguide.config import load_yaml
 from shellguide.errors import ConfigError
 from shellguide.scenario import scenario_from_mapping
 from shellguide.sweep.spec import load_sweep, registered_methods
@@ -90,7 +91,9 @@ def test_methods_come_from_the_registry(tmp_path: Path) -> None:
     # no method axis: the scenario's methods, innermost
     plan = load_sweep(write_sweep(tmp_path, {"controller.damping": [0.1, 0.2]}))
     assert plan.param_columns == ["controller.damping", "method"]
-    assert plan.n_cells == 2 * 4
+    own = [m["name"] for m in load_yaml(SCENARIOS / "paper_trajectory1.yaml")["methods"]]
+    assert list(plan.method_axis.values) == own
+    assert plan.n_cells == 2 * len(own)
 
 
 @pytest.mark.parametrize(
