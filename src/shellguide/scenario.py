@@ -55,9 +55,7 @@ __all__ = [
     "scenario_from_mapping",
 ]
 
-#: Robots already built, by (robot file, its bytes' digest, canonical shell overrides): lets
-#: many scenarios of one robot share the model instead of re-parsing it (sweeps).
-RobotMemo = MutableMapping[tuple[str, str, str], Robot]
+RobotMemo = MutableMapping[tuple[str, str, str], Robot]  #: by file, its digest, shell overrides
 
 
 class ShellOverride(_Strict):
@@ -221,9 +219,7 @@ def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
     return ConfigError(file, [(path, msg)])
 
 
-def _load_robot(
-    spec: ScenarioFile, file: Path, memo: RobotMemo | None = None
-) -> tuple[Robot, Path]:
+def _load_robot(spec: ScenarioFile, file: Path, memo: RobotMemo | None) -> tuple[Robot, Path]:
     robot_file = (file.parent / spec.robot).resolve()
     if not robot_file.is_file():
         raise _problem(
@@ -231,11 +227,8 @@ def _load_robot(
             ["robot"],
             f"robot file not found: {robot_file} (paths are relative to the scenario file)",
         )
-    key = (
-        str(robot_file),
-        hashlib.sha256(robot_file.read_bytes()).hexdigest(),
-        json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True),
-    )
+    overrides = json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True)
+    key = (str(robot_file), hashlib.sha256(robot_file.read_bytes()).hexdigest(), overrides)
     if memo is not None and key in memo:
         return memo[key], robot_file
     robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
@@ -348,9 +341,8 @@ def scenario_from_mapping(
         Where the scenario lives: relative paths (``robot``, recorded inputs) are resolved
         against it and errors name it.
     robots
-        A memo shared between calls (a ``dict`` is fine): scenarios of the same robot file
-        (same bytes) with the same shell overrides then reuse one :class:`Robot` instead of
-        re-parsing and rebuilding it (the sweep's cells).
+        A memo shared between calls (a ``dict``): scenarios of one robot file (same bytes) and
+        shell overrides then share one :class:`Robot`, not re-parsed (the sweep's cells).
     source
         The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
     max_ticks
