@@ -11,7 +11,7 @@ TEST_STAMP := $(VENV)/.installed-test
 PHYSICS_STAMP := $(VENV)/.installed-physics
 DEV_STAMP := $(VENV)/.installed-dev
 
-.PHONY: install demo test test-long test-browser browser bench bench-view bench-live lint soak clean physics physics-bench physics-figure
+.PHONY: install demo test test-long test-browser browser bench bench-view bench-live bench-sweep atlas lint soak clean physics physics-bench physics-figure
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -62,6 +62,15 @@ test-browser: $(TEST_STAMP) browser
 BENCH_ARGS ?=
 bench: $(DEV_STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
+
+# Sweep throughput (docs/sweeps.md): the 1,008-cell paper atlas in-process, on 1 and 2 workers.
+bench-sweep: $(DEV_STAMP)
+	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.sweep --json results/bench_sweep.json $(BENCH_ARGS)
+
+# The paper atlas of docs/sweeps.md (about 2-3 min on 2 cores): sweep, then the figures.
+atlas: $(DEMO_STAMP)
+	$(VENV)/bin/shellguide sweep sweeps/atlas_paper.yaml --out results/atlas_paper --force
+	$(VENV)/bin/shellguide atlas results/atlas_paper --x q0.joint2 --y push_deg --out docs/figures/atlas --format png
 
 # The live loop's target: 1 kHz for 10 s against sim-robot on loopback (docs/live.md).
 bench-live: $(STAMP)

@@ -1,4 +1,5 @@
-"""Command line: ``shellguide run | compare | reproduce | validate | view | live | sim-robot``.
+"""Command line: ``shellguide run | compare | reproduce | validate | view | live | sim-robot |
+sweep | atlas``.
 
 * ``shellguide run SCENARIO [--out DIR] [--method NAME] [--set KEY=VALUE]...``: one method
   (default: the first).
@@ -12,6 +13,8 @@
   a local web page (:mod:`shellguide.view.cli`, docs/view.md).
 * ``shellguide live ROBOT --driver URI`` and ``shellguide sim-robot SCENARIO --connect
   HOST:PORT``: :mod:`shellguide.live.cli` (docs/live.md).
+* ``shellguide sweep SWEEP.yaml --out DIR`` and ``shellguide atlas DIR``:
+  :mod:`shellguide.sweep.cli` (docs/sweeps.md).
 
 ``--out`` defaults to ``results``: each scenario's results go to ``<out>/<scenario name>``.
 ``--set inputs.0.amplitude=0.05`` overrides any scenario field before validation
@@ -164,6 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
     from shellguide.live.cli import register as register_live
 
     register_live(sub)  # live, sim-robot (docs/live.md)
+    from shellguide.sweep.cli import register as register_sweep
+
+    register_sweep(sub)  # sweep, atlas (docs/sweeps.md)
     return parser
 
 
@@ -298,7 +304,7 @@ def _run_scenarios(
 
 def _dispatch(args: argparse.Namespace) -> int:
     handler = getattr(args, "handler", None)
-    if handler is not None:  # sub-commands registered by subpackages (view, live)
+    if handler is not None:  # sub-commands registered by subpackages (view, live, sweep)
         return int(handler(args))
     if args.command == "run":
         return _run_scenarios([args.scenario], args, [args.method] if args.method else None)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -54,6 +54,8 @@ __all__ = [
     "load_scenario",
     "scenario_from_mapping",
 ]
+
+RobotMemo = MutableMapping[tuple[str, str, str], Robot]  #: by file, its digest, shell overrides
 
 
 class ShellOverride(_Strict):
@@ -217,7 +219,7 @@ def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
     return ConfigError(file, [(path, msg)])
 
 
-def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
+def _load_robot(spec: ScenarioFile, file: Path, memo: RobotMemo | None) -> tuple[Robot, Path]:
     robot_file = (file.parent / spec.robot).resolve()
     if not robot_file.is_file():
         raise _problem(
@@ -225,6 +227,10 @@ def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
             ["robot"],
             f"robot file not found: {robot_file} (paths are relative to the scenario file)",
         )
+    overrides = json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True)
+    key = (str(robot_file), hashlib.sha256(robot_file.read_bytes()).hexdigest(), overrides)
+    if memo is not None and key in memo:
+        return memo[key], robot_file
     robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
     valid = [s.name for s in robot_spec.shells]
     shells = list(robot_spec.shells)
@@ -235,7 +241,10 @@ def _load_robot(spec: ScenarioFile, file: Path) -> tuple[Robot, Path]:
         k = valid.index(name)
         shells[k] = shells[k].model_copy(update=changes)
     robot_spec = robot_spec.model_copy(update={"shells": shells})
-    return robot_from_config(robot_spec, file=robot_file), robot_file
+    robot = robot_from_config(robot_spec, file=robot_file)
+    if memo is not None:
+        memo[key] = robot
+    return robot, robot_file
 
 
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -317,7 +326,7 @@ def scenario_from_mapping(
     data: Any,
     file: str | Path,
     *,
-    robots: dict[Any, Robot] | None = None,
+    robots: RobotMemo | None = None,
     source: bytes | None = None,
     max_ticks: int = MAX_TICKS,
 ) -> Scenario:
@@ -332,7 +341,8 @@ def scenario_from_mapping(
         Where the scenario lives: relative paths (``robot``, recorded inputs) are resolved
         against it and errors name it.
     robots
-        Accepted for the sweep runner's robot memo (unused here).
+        A memo shared between calls (a ``dict``): scenarios of one robot file (same bytes) and
+        shell overrides then share one :class:`Robot`, not re-parsed (the sweep's cells).
     source
         The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
     max_ticks
@@ -347,7 +357,7 @@ def scenario_from_mapping(
     spec = _validate(data, file)
     if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
         raise _problem(file, ["duration"], too_long)
-    robot, robot_file = _load_robot(spec, file)
+    robot, robot_file = _load_robot(spec, file, robots)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
             file,
