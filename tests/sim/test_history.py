@@ -99,3 +99,14 @@ def test_an_empty_history() -> None:
     cols = h.column("x", (4,))
     h.trim(0)
     assert cols["x"].shape == (0, 4)
+
+
+def test_a_history_larger_than_the_machine_is_refused_up_front() -> None:
+    h = History(limit=10**13)
+    h.column("q", (5,))
+    assert h.row_bytes() == 40
+    with pytest.raises(MemoryError, match=r"history of 10000000000000 ticks needs 4e\+05 GB"):
+        h.check_fits()
+    small = History(limit=1000)
+    small.column("q", (5,))
+    small.check_fits(extra_row_bytes=16)  # 56 kB: fits

@@ -186,6 +186,7 @@ def run_physics(
     read_hist = hist.group({s.shell.name: (len(s.qpos),) for s in mechs}, fill=0)
     solvers: list[str] = []
     active_names: list[str] = []
+    hist.check_fits(extra_row_bytes=16)  # the two lists: a pointer per tick each
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
     frames_out: list[tuple[int, Array, Array, Array]] = []

@@ -22,6 +22,7 @@ mappings when it grows them.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable, Mapping
 from typing import Any
 
@@ -123,6 +124,28 @@ class History:
             self._add(out, key, tuple(shape), dtype, fill)
         return out
 
+    def row_bytes(self) -> int:
+        """Bytes one row takes over all series."""
+        return sum(
+            target[key].dtype.itemsize * _size(target[key]) for target, key, _ in self._slots
+        )
+
+    def check_fits(self, extra_row_bytes: int = 0) -> None:
+        """Raise :class:`MemoryError` if ``limit`` rows can never fit in this machine's memory.
+
+        The history is held in memory until the run ends, so a run whose full history (plus
+        ``extra_row_bytes`` per row held elsewhere, e.g. per-tick lists) exceeds the physical
+        memory would fail only after hours; this refuses it before the first tick. A run that
+        fits physically but not in the memory free at the time still fails when it grows.
+        """
+        total = _physical_memory()
+        need = self.limit * (self.row_bytes() + extra_row_bytes)
+        if total is not None and need > total:
+            raise MemoryError(
+                f"the history of {self.limit} ticks needs {need / 1e9:.3g} GB, more than this "
+                f"machine's {total / 1e9:.3g} GB of memory (lower duration / dt)"
+            )
+
     def reserve(self, k: int) -> None:
         """Make row ``k`` writable in every series (grows by doubling, up to ``limit``)."""
         if k < self.capacity:
@@ -152,3 +175,16 @@ class History:
         for target, key, _ in self._slots:
             target[key] = target[key][:rows]
         self.capacity = rows
+
+
+def _size(array: NDArray[Any]) -> int:
+    """Elements per row of a series."""
+    return int(np.prod(array.shape[1:], dtype=np.int64))
+
+
+def _physical_memory() -> int | None:
+    """This machine's physical memory in bytes (``None`` where the OS does not say)."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, OSError, ValueError):
+        return None

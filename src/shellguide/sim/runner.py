@@ -178,6 +178,7 @@ def run_method(
     seen = hist.group({s.name: (s.n_dofs,) for s in driven_shells})
     solvers: list[str] = []
     active_names: list[str] = []
+    hist.check_fits(extra_row_bytes=16)  # the two lists: a pointer per tick each
     limit_counts: Counter[str] = Counter()
     status_counts: Counter[str] = Counter()
 
