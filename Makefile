@@ -68,12 +68,12 @@ bench-sweep: $(DEV_STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.sweep --json results/bench_sweep.json $(BENCH_ARGS)
 
 # The paper atlas of docs/sweeps.md (about 2-3 min on 2 cores): sweep, then the figures.
-atlas: $(DEMO_STAMP)
+atlas: $(TEST_STAMP)
 	$(VENV)/bin/shellguide sweep sweeps/atlas_paper.yaml --out results/atlas_paper --force
 	$(VENV)/bin/shellguide atlas results/atlas_paper --x q0.joint2 --y push_deg --out docs/figures/atlas --format png
 
 # The live loop's target: 1 kHz for 10 s against sim-robot on loopback (docs/live.md).
-bench-live: $(STAMP)
+bench-live: $(DEV_STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.live_loopback --json results/bench_live.json $(BENCH_ARGS)
 
 # First frame of a replay and live-mode rates, measured in headless chromium (docs/view.md).

@@ -52,6 +52,27 @@ def test_bad_arguments_exit_2(
     assert re.search(match, err), err
 
 
+@pytest.mark.parametrize("command", ["sweep", "atlas"])
+def test_missing_sweep_extra_is_one_line_naming_it(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    command: str,
+) -> None:
+    """``make demo`` installs neither Dask nor pyarrow: the command names the extra."""
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "pyarrow" else real(name, *a)
+    )
+    target = write_sweep(tmp_path, _axes()) if command == "sweep" else tmp_path
+    assert main([command, str(target), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"shellguide {command} needs pyarrow: pip install 'shellguide[sweep]'" in err
+    assert len(err.strip().splitlines()) == 1
+
+
 def test_bad_sweep_file_exits_2_naming_the_field(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

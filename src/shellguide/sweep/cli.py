@@ -24,6 +24,19 @@ _OWN_FILES = ("sweep.json", "sweep.yaml", "results.parquet", "timing.parquet")
 _OWN_DIRS = ("parts", "atlas")
 
 
+def _require_sweep_extra(command: str) -> None:
+    """One line naming the extra when Dask or pyarrow is not installed (``make demo``'s
+    install has neither)."""
+    import importlib.util
+
+    missing = [m for m in ("distributed", "pyarrow") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise _usage(
+            f"shellguide {command} needs {' and '.join(missing)}: "
+            "pip install 'shellguide[sweep]' (or make install)"
+        )
+
+
 def _usage(msg: str) -> Exception:
     from shellguide.cli_scenarios import UsageError
 
@@ -129,6 +142,7 @@ def _terminate(signum: int, frame: FrameType | None) -> None:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    _require_sweep_extra("sweep")
     from shellguide import __version__
     from shellguide.guards import MAX_TICKS
     from shellguide.sweep import store
@@ -198,6 +212,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _atlas(args: argparse.Namespace) -> int:
+    _require_sweep_extra("atlas")
     from shellguide.sweep.atlas import AtlasError, make_atlas
 
     try:
