@@ -8,7 +8,9 @@ with ``C = diag(cost)``. A task with ``cost = sqrt(w)``, ``alpha = 1``, ``e = -t
 same rows and zeroed non-reacting columns of ``J`` as shellguide's term, and ``damping =
 lambda^2``, gives ``dt^2`` times shellguide's objective: the same minimiser. mink and pink have
 velocity limits (``|dq| <= v_max dt``) but no acceleration limits; the benchmark checks their
-answers against shellguide's QP restricted to the velocity box on the same inputs.
+answers against shellguide's QP restricted to the velocity box on the same inputs. On a robot
+with position limits both also get their ``ConfigurationLimit`` (gain 0.5, shellguide's
+``position_limit_gain``), the counterpart of shellguide's position box.
 """
 
 from __future__ import annotations
@@ -108,7 +110,13 @@ class MinkTick:
 
     label = "mink.solve_ik"
 
-    def __init__(self, robot: sg.Robot, damping: float = 0.1, solver: str = "daqp") -> None:
+    def __init__(
+        self,
+        robot: sg.Robot,
+        damping: float = 0.1,
+        solver: str = "daqp",
+        position_gain: float = 0.5,
+    ) -> None:
         import mink
         import mujoco
 
@@ -119,6 +127,8 @@ class MinkTick:
         self.tasks = [_mink_task(mink, spec) for spec in self.specs]
         velocities = {name: robot.velocity_limit[i] for i, name in enumerate(robot.joint_names)}
         self.limits = [mink.VelocityLimit(self.mj_model, velocities)]
+        if robot.has_position_limits:  # mink's counterpart of shellguide's PositionLimit
+            self.limits.append(mink.ConfigurationLimit(self.mj_model, gain=position_gain))
         self.damping = damping
         self.solver = solver
         self._solve_ik = mink.solve_ik
@@ -163,9 +173,15 @@ class PinkTick:
 
     label = "pink.solve_ik"
 
-    def __init__(self, robot: sg.Robot, damping: float = 0.1, solver: str = "daqp") -> None:
+    def __init__(
+        self,
+        robot: sg.Robot,
+        damping: float = 0.1,
+        solver: str = "daqp",
+        position_gain: float = 0.5,
+    ) -> None:
         import pink
-        from pink.limits import VelocityLimit
+        from pink.limits import ConfigurationLimit, VelocityLimit
 
         self.robot = robot
         model = robot.model
@@ -173,6 +189,8 @@ class PinkTick:
         self.specs = term_specs(robot)
         self.tasks = [_pink_task(pink, spec) for spec in self.specs]
         self.limits = [VelocityLimit(model, robot.velocity_limit)]
+        if robot.has_position_limits:  # pink's counterpart of shellguide's PositionLimit
+            self.limits.append(ConfigurationLimit(model, config_limit_gain=position_gain))
         self.damping = damping
         self.solver = solver
         self._solve_ik = pink.solve_ik

@@ -1,0 +1,139 @@
+"""The floor: a hand-written Pinocchio + daqp tick of shellguide's QP, with no checks.
+
+What a competent user would write by hand for exactly the benchmark's problem (issue 12):
+``computeJointJacobians``, one ``getFrameJacobian`` per shell, the task rows and reacting
+columns selected, the deadbands, ``H = A^T A + lambda^2 I`` and ``f = -A^T b`` (``A = sqrt(w)
+J``, ``b = sqrt(w) gain reading``), the acceleration and velocity box (and the position box of
+:class:`shellguide.limits.PositionLimit` where the robot has position limits, for joints
+inside them), and one ``daqp.solve``. No input checks, no range clamp (the recorded readings
+are within range: :func:`benchmarks.baselines.within_range`), no flags or diagnostics, no
+fallback, no acceptance test of the answer. :func:`floor_agreement` checks that it commands
+what ``Controller.step`` commands on the same recording.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import daqp
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+import shellguide as sg
+from benchmarks.baselines import term_specs
+from benchmarks.scenarios import Recording
+
+__all__ = ["FloorTick", "floor_agreement"]
+
+Array = NDArray[np.float64]
+
+
+class FloorTick:
+    """The floor tick (see the module docstring); ``step`` returns the command.
+
+    Parameters
+    ----------
+    robot
+        The robot; its position limits are used if it has them.
+    damping
+        ``lambda^2`` (shellguide's default 0.1).
+    position_gain
+        ``ControllerConfig.position_limit_gain`` (default 0.5).
+    """
+
+    label = "floor: pinocchio+daqp"
+
+    def __init__(self, robot: sg.Robot, damping: float = 0.1, position_gain: float = 0.5) -> None:
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.nv = nv = robot.nv
+        self.damping = damping
+        self.v_max = robot.velocity_limit.copy()
+        self.a_max = robot.acceleration_limit.copy()
+        self.qdot = np.zeros(nv)
+        self.A_empty = np.zeros((0, nv))
+        self.sense = np.zeros(nv, dtype=np.int32)
+        # Per shell: frame id and its parts (rows, reading index, sqrt(w) * column mask,
+        # sqrt(w) * gain, deadband), in shellguide's term order.
+        self.shells: list[tuple[int, str, list[tuple[Any, ...]]]] = []
+        for spec in term_specs(robot):
+            if not self.shells or self.shells[-1][1] != spec.shell.name:
+                self.shells.append((spec.shell.frame_id, spec.shell.name, []))
+            self.shells[-1][2].append(
+                (
+                    spec.rows,
+                    spec.index.tolist(),
+                    spec.sqrt_weight * spec.mask,
+                    spec.sqrt_weight * spec.gain,
+                    spec.deadband,
+                )
+            )
+        self.position = robot.position_lower is not None
+        if self.position:
+            assert robot.position_lower is not None and robot.position_upper is not None
+            self.q_min, self.q_max = robot.position_lower, robot.position_upper
+            self.gain = position_gain
+
+    def reset(self) -> None:
+        """Start from rest."""
+        self.qdot[:] = 0.0
+
+    def step(self, q: Array, readings: dict[str, Array | None], dt: float) -> Array:
+        """One tick: kinematics, task rows, H and f, the box, daqp."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        rows_a: list[Array] = []
+        rows_b: list[float] = []
+        for frame_id, name, parts in self.shells:
+            r = readings.get(name)
+            if r is None:
+                continue
+            values = r.tolist()
+            J = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL)
+            for rows, index, scaled_mask, scaled_gain, deadband in parts:
+                part = [values[i] for i in index]
+                if math.sqrt(sum(v * v for v in part)) > deadband:
+                    rows_a.append(J[rows] * scaled_mask)
+                    rows_b.extend(scaled_gain * v for v in part)
+        if not rows_a:  # no demand: the point of the box nearest rest
+            x = np.zeros(self.nv)
+        else:
+            A = np.vstack(rows_a)
+            H = A.T @ A
+            H.flat[:: self.nv + 1] += self.damping
+            f = -(A.T @ np.array(rows_b))
+        a_dt = self.a_max * dt
+        lower = np.maximum(self.qdot - a_dt, -self.v_max)
+        upper = np.minimum(self.qdot + a_dt, self.v_max)
+        if self.position:  # PositionLimit's box for joints inside their limits
+            up, lo = self.q_max - q, self.q_min - q
+            brake_up = np.maximum(np.sqrt(2.0 * self.a_max * up) - 0.5 * a_dt, 0.0)
+            brake_lo = np.maximum(np.sqrt(-2.0 * self.a_max * lo) - 0.5 * a_dt, 0.0)
+            step_up = np.maximum(self.gain * up / dt, self.qdot - a_dt)
+            step_lo = np.minimum(self.gain * lo / dt, self.qdot + a_dt)
+            np.minimum(upper, np.minimum(step_up, brake_up), out=upper)
+            np.maximum(lower, np.maximum(step_lo, -brake_lo), out=lower)
+        if rows_a:
+            x = daqp.solve(H, f, self.A_empty, upper, lower, self.sense)[0]
+        else:
+            x = np.clip(x, lower, upper)
+        self.qdot = x
+        return x
+
+
+def floor_agreement(
+    robot: sg.Robot, rec: Recording, floor: FloorTick | None = None
+) -> dict[str, float]:
+    """Worst difference (rad/s) between the floor's and ``Controller.step``'s (default QP)
+    commands over the recording, each in its own closed loop of previous commands."""
+    ctrl = sg.Controller(robot)
+    floor = floor or FloorTick(robot)
+    floor.reset()
+    worst = 0.0
+    for q, readings in zip(rec.q, rec.readings, strict=True):
+        a = ctrl.step(q, readings, rec.dt).qdot
+        b = floor.step(q, readings, rec.dt)
+        worst = max(worst, float(np.max(np.abs(a - b))))
+    return {"floor_worst_difference_rad_s": worst, "ticks": float(len(rec))}
