@@ -23,6 +23,8 @@ from abc import ABC, abstractmethod
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide import fastpath
+
 __all__ = ["AccelerationLimit", "Limit", "LimitSet", "PositionLimit", "VelocityLimit"]
 
 #: Gap (rad/s) between two boxes below which :class:`LimitSet` does not report a conflict.
@@ -59,6 +61,26 @@ class Limit(ABC):
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
         """Fill ``self.lower`` and ``self.upper`` for this tick."""
+
+    #: Whether :meth:`contains` can ever say ``True`` (``LimitSet`` asks only such limits).
+    has_fast_path: bool = False
+
+    def contains(
+        self,
+        q: NDArray[np.float64],
+        dt: float,
+        lower: NDArray[np.float64],
+        upper: NDArray[np.float64],
+    ) -> bool:
+        """Whether this tick's box certainly contains ``[lower, upper]`` with room to spare
+        (every bound more than 1e-6 rad/s beyond it), for every joint.
+
+        :class:`LimitSet` then skips the limit this tick: intersecting with it would change
+        nothing and flag nothing, and no bound of it can be active. Its ``lower``/``upper``
+        then keep the values of the last tick it was evaluated. ``False`` (the default) is
+        always correct; a limit overriding this sets :attr:`has_fast_path`.
+        """
+        return False
 
 
 class VelocityLimit(Limit):
@@ -126,6 +148,12 @@ class PositionLimit(Limit):
         pushed, but the box contains rest, so the robot never moves by itself next to a
         person. ``True``: the box points back inside, so the joint returns at up to ``gain``
         of its excess per tick even with no demand (mink's behaviour).
+    speed_bound
+        Optional (nv,): speeds (rad/s) the box of the limits before this one usually stays
+        within (the velocity limit). It enables :meth:`contains`: a joint farther from both
+        its limits than the distance from which this box admits more than ``speed_bound``
+        cannot make this limit bind, so :class:`LimitSet` skips its evaluation when every
+        joint is that far and the current box is within ``speed_bound``.
     """
 
     name = "position"
@@ -137,6 +165,7 @@ class PositionLimit(Limit):
         a_max: NDArray[np.float64],
         gain: float = 0.5,
         return_inside: bool = False,
+        speed_bound: NDArray[np.float64] | None = None,
     ) -> None:
         super().__init__(len(q_min))
         if not 0.0 < gain <= 1.0:
@@ -146,6 +175,77 @@ class PositionLimit(Limit):
         self.a_max = np.asarray(a_max, dtype=np.float64)
         self.gain = gain
         self.return_inside = return_inside
+        self.has_fast_path = speed_bound is not None
+        self._speed: list[float] = []
+        if speed_bound is not None:
+            speed = np.asarray(speed_bound, dtype=np.float64)
+            if speed.shape != self.q_min.shape or not np.all(speed >= 0.0):
+                raise ValueError(f"speed_bound must be {len(q_min)} speeds >= 0, got {speed!r}")
+            self._speed = speed.tolist()
+        self._far_dt: float | None = None
+        self._far_lower: list[float] = []
+        self._far_upper: list[float] = []
+
+    def far_distance(self, dt: float) -> NDArray[np.float64]:
+        """Per joint, a distance to a limit from which this box admits at least
+        ``speed_bound + 1e-6`` rad/s towards it (and any speed away from it).
+
+        Towards a limit at distance ``d >= 0`` the bound is at least ``min(gain d / dt,
+        braking speed(d))`` (the step bound is raised, never lowered, to ``qdot_prev - a dt``),
+        which grows with ``d``; the distance is found from the braking bound's closed form and
+        then checked (and grown until it holds) with :meth:`_braking_speed` itself.
+        """
+        speed = np.asarray(self._speed, dtype=np.float64) * (1.0 + 1e-9) + 1e-6
+        a = self.a_max
+        with np.errstate(invalid="ignore", over="ignore"):  # a huge dt: an infinite distance
+            # Both sampled forms of the braking bound are met from here (sqrt(2ad) - a dt / 2
+            # and the continuous stopping distance after the tick, v dt + v^2 / (2a)).
+            d = np.maximum((speed + a * dt) ** 2 / (2.0 * a), speed * dt / self.gain)
+            d = d * (1 + 1e-6)
+            for _ in range(60):
+                short = ~(self._braking_speed(d, dt) >= speed) | ~(self.gain * d / dt >= speed)
+                if not short.any():
+                    break
+                d = np.where(short, 2.0 * d, d)
+            else:  # a braking bound that never reaches the speed: never skip
+                d[:] = np.inf
+        return np.asarray(np.where(np.isnan(d), np.inf, d), dtype=np.float64)
+
+    def contains(
+        self,
+        q: NDArray[np.float64],
+        dt: float,
+        lower: NDArray[np.float64],
+        upper: NDArray[np.float64],
+    ) -> bool:
+        """``True`` when every joint is farther than :meth:`far_distance` from both its limits
+        and ``[lower, upper]`` is within ``speed_bound`` (see :meth:`Limit.contains`).
+
+        Python floats: a few joints, where NumPy's per-call cost dominates. A non-finite
+        ``q`` fails the comparison (the general path handles it).
+        """
+        if not (self.has_fast_path and fastpath.ENABLED):
+            return False
+        if dt != self._far_dt:
+            d = self.far_distance(dt)
+            with np.errstate(invalid="ignore"):  # inf - inf: no limit on either side
+                self._far_lower = np.where(
+                    np.isfinite(self.q_min), self.q_min + d, -np.inf
+                ).tolist()
+                self._far_upper = np.where(np.isfinite(self.q_max), self.q_max - d, np.inf).tolist()
+            self._far_dt = dt
+        for x, far_lo, far_up, lo, up, v in zip(
+            q.tolist(),
+            self._far_lower,
+            self._far_upper,
+            lower.tolist(),
+            upper.tolist(),
+            self._speed,
+            strict=True,
+        ):
+            if not (far_lo < x < far_up and -v <= lo and up <= v):
+                return False
+        return True
 
     def _braking_speed(self, d: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
         """Largest speed ``v >= 0`` from which braking at ``a_max`` per tick stops within ``d``.
@@ -202,7 +302,9 @@ class LimitSet:
     """Intersect limits in priority order into one box (see the module docstring).
 
     After :meth:`compute`, ``lower``/``upper`` hold the box and ``conflicts`` names, for each
-    limit that could not be met by some joint, the joints' indices.
+    limit that could not be met by some joint, the joints' indices. A limit whose
+    :meth:`Limit.contains` says it cannot bind this tick is not evaluated (``evaluated``
+    lists the limits that were): the box, the conflicts and the active bounds are the same.
     """
 
     def __init__(self, limits: list[Limit]) -> None:
@@ -221,6 +323,11 @@ class LimitSet:
         self._above = np.zeros(nv, dtype=bool)
         self._below = np.zeros(nv, dtype=bool)
         self._gap = np.zeros(nv)
+        #: The limits evaluated by the last :meth:`compute` (all, unless some were skipped).
+        self.evaluated: tuple[Limit, ...] = tuple(limits)
+        self._all = self.evaluated
+        self._fast = tuple(lim.has_fast_path for lim in limits)
+        self._evaluated: dict[int, tuple[Limit, ...]] = {}
 
     def compute(self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float) -> None:
         """Compute the combined box for this tick."""
@@ -229,7 +336,17 @@ class LimitSet:
         box = self.bounds
         current_lower: NDArray[np.float64] | None = None
         current_upper = self.upper
-        for lim in self.limits:
+        skipped, bit = 0, 1  # bit mask of the limits skipped this tick
+        for lim, fast in zip(self.limits, self._fast, strict=True):
+            if (
+                fast
+                and current_lower is not None
+                and lim.contains(q, dt, current_lower, current_upper)
+            ):
+                skipped |= bit
+                bit <<= 1
+                continue
+            bit <<= 1
             lim.compute_bounds(q, qdot_prev, dt)
             bounds = lim.bounds
             if lim.lower.base is not bounds or lim.upper.base is not bounds:
@@ -271,6 +388,15 @@ class LimitSet:
         if current_lower is not self.lower and current_lower is not None:
             np.copyto(self.lower, current_lower)
             np.copyto(self.upper, current_upper)
+        if not skipped:
+            self.evaluated = self._all
+        else:
+            evaluated = self._evaluated.get(skipped)
+            if evaluated is None:
+                evaluated = self._evaluated[skipped] = tuple(
+                    lim for k, lim in enumerate(self.limits) if not skipped >> k & 1
+                )
+            self.evaluated = evaluated
 
     def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str, str]]:
         """``(joint index, limit name, "lower"|"upper")`` for every bound ``qdot`` touches."""
@@ -280,7 +406,7 @@ class LimitSet:
         for j, x in enumerate(qdot.tolist()):
             if not (x <= lower[j] + tol or x >= upper[j] - tol):
                 continue
-            for lim in self.limits:
+            for lim in self.evaluated:  # a skipped limit is far from every bound
                 if abs(x - float(lim.upper[j])) <= tol:
                     out.append((j, lim.name, "upper"))
                 elif abs(x - float(lim.lower[j])) <= tol:

@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate
-from shellguide.control.result import StepInfo, StepResult
+from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches
 from shellguide.diagnostics import Flag
 from shellguide.kinematics import ShellKinematics
@@ -200,20 +200,21 @@ class Controller:
             decision = self.chain.recover(decision.reason, lower, upper)
         solve_time = time.perf_counter() - t0
         qdot = self._clip(decision.qdot, lower, upper, decision.qdot is self._command)
-        info = StepInfo(
-            solver=decision.label,
-            requested=self._solver_label,
-            status=status,
-            fallback=decision.reason is not None,
-            fallback_reason=decision.reason,
-            limiter=decision.limiter,
-            active_limits=self._labels.active_bounds(self.limits.active(qdot)),
-            flags=tuple(flags),
-            active_tasks=self._labels.active_tasks(mask),
-            solve_time=solve_time,
-            iterations=iterations,
+        # StepInfo's fields in order; the StepResult makes the StepInfo when it is read.
+        fields = (
+            decision.label,  # solver
+            self._solver_label,  # requested
+            status,
+            decision.reason is not None,  # fallback
+            decision.reason,  # fallback_reason
+            decision.limiter,
+            self._labels.active_bounds(self.limits.active(qdot)),  # active_limits
+            tuple(flags),
+            self._labels.active_tasks(mask),
+            solve_time,
+            iterations,
         )
-        return StepResult(qdot, info)
+        return StepResult(qdot, fields=fields)
 
     # ------------------------------------------------------------------ the tick's stages
     def _limit_box(self, q: Array, dt: float, flags: list[Flag]) -> tuple[Array, Array]:

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from shellguide import fastpath
 from shellguide.control.config import is_real
 from shellguide.diagnostics import Flag
 from shellguide.errors import UnknownShellError, check_shell
@@ -30,6 +31,7 @@ Array = NDArray[np.float64]
 
 _READING_FLAGS = ("no_reading", "reading_nonfinite", "reading_stale", "reading_clamped")
 INPUT_TIMEOUT = Flag("input_timeout")
+_F64 = np.dtype(np.float64)
 Q_NONFINITE = Flag("q_nonfinite")
 
 
@@ -57,6 +59,7 @@ class InputGate:
         self.shells = robot.shells
         self.clock = 0.0
         self.last_fresh: dict[str, float] = {}
+        self._q_shape = (robot.nq,)
         self._inputs = [
             (
                 name,
@@ -112,6 +115,16 @@ class InputGate:
         return q_finite
 
     def _check_q_dt(self, q: ArrayLike, dt: float) -> Array:
+        if (  # fast path: already a float64 array of the right shape (the usual call)
+            type(q) is np.ndarray
+            and q.dtype is _F64
+            and q.shape == self._q_shape
+            and type(dt) is float
+            and fastpath.ENABLED
+        ):
+            if not (math.isfinite(dt) and dt > 0):
+                raise ValueError(f"dt must be a finite number of seconds > 0, got {dt!r}")
+            return q
         nq = self.robot.nq
         q_arr = real_array(q)
         if q_arr is None:
@@ -154,7 +167,7 @@ class InputGate:
         range) or ``None``; whether the input timed out altogether."""
         if readings is None:
             readings = {}
-        if not isinstance(readings, Mapping):
+        if type(readings) is not dict and not isinstance(readings, Mapping):  # (dict: fast)
             raise ValueError(
                 "readings must be a mapping of shell name to reading, "
                 f"got {type(readings).__name__}"
@@ -164,6 +177,7 @@ class InputGate:
             if name not in shells:
                 raise UnknownShellError(name, shells, "readings")
         timeout, clock = self.timeout, self.clock
+        fast = fastpath.ENABLED
         fresh: dict[str, float] = {}  # committed only once every reading has been accepted
         for name, shell, shape, t_index, r_index, texts in self._inputs:
             value = readings.get(name)
@@ -171,19 +185,23 @@ class InputGate:
                 store[name] = None
                 flags.append(texts["no_reading"])
                 continue
-            r = real_array(value, copy=True)
-            if r is None:
-                raise ValueError(
-                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, "
-                    f"got {value!r}"
-                )
-            if r.shape != shape:
-                raise ValueError(
-                    f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
-                    f"{list(shell.dofs)}, got shape {r.shape}"
-                )
-            # Python floats: a reading has a handful of entries, where NumPy calls cost more.
-            values = r.tolist()
+            r: Array | None = None
+            if fast and type(value) is np.ndarray and value.dtype is _F64 and value.shape == shape:
+                values = value.tolist()  # fast path: the usual float64 array (not copied)
+            else:
+                r = real_array(value, copy=True)
+                if r is None:
+                    raise ValueError(
+                        f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)}, "
+                        f"got {value!r}"
+                    )
+                if r.shape != shape:
+                    raise ValueError(
+                        f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
+                        f"{list(shell.dofs)}, got shape {r.shape}"
+                    )
+                # Python floats: a reading has a handful of entries, where NumPy calls cost more.
+                values = r.tolist()
             if not all(map(math.isfinite, values)):
                 store[name] = None
                 flags.append(texts["reading_nonfinite"])
@@ -200,6 +218,8 @@ class InputGate:
                 # math.hypot: no overflow for readings near 1e300
                 norm = math.hypot(*[values[i] for i in t_index])
                 if norm > shell.range_translation:
+                    if r is None:  # the fast path's reading: clamp a copy, as the general path
+                        r = np.array(values, dtype=np.float64)
                     ti = shell.translation_index
                     r[ti] = r[ti] * (shell.range_translation / norm)
                     clamped = True
@@ -207,11 +227,14 @@ class InputGate:
                 limit = shell.range_rotation
                 for i in r_index:
                     if abs(values[i]) > limit:
+                        if r is None:
+                            r = np.array(values, dtype=np.float64)
                         ri = shell.rotation_index
                         r[ri] = np.clip(r[ri], -limit, limit)
                         clamped = True
                         break
             if clamped:
+                assert r is not None
                 flags.append(texts["reading_clamped"])
                 values = r.tolist()
             store[name] = values

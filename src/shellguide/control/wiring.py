@@ -77,6 +77,8 @@ def build_limits(robot: Robot, cfg: ControllerConfig, extra: Sequence[Limit]) ->
                 robot.acceleration_limit,
                 cfg.position_limit_gain,
                 cfg.position_limit_return,
+                # the common case (no joint near a limit) skips the position box (exactly)
+                speed_bound=robot.velocity_limit,
             )
         )
     for lim in extra:

@@ -83,6 +83,11 @@ class QPBackend(ABC):
     """A QP solver for ``min 1/2 x^T H x + g^T x, lb <= x <= ub``."""
 
     name: str
+    #: ``True`` when :meth:`solve` does no NumPy floating-point arithmetic itself (only a
+    #: compiled solver's calls), so that no NumPy warning or ``np.seterr`` error can come from
+    #: it: :class:`~shellguide.solvers.qp.QPSolver` then skips the ``np.errstate`` guard
+    #: around the call (a guard costs as much as three small NumPy calls).
+    numpy_free: bool = False
 
     @abstractmethod
     def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
@@ -103,6 +108,7 @@ class DaqpBackend(QPBackend):
     """
 
     name = "daqp"
+    numpy_free = True  # daqp's own update/solve calls and a dict lookup
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import daqp

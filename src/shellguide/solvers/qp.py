@@ -25,6 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide import fastpath
 from shellguide.solvers.backends import (
     DIRECT_BACKENDS,
     DaqpBackend,
@@ -59,6 +60,8 @@ Array = NDArray[np.float64]
 
 #: Back-ends with a direct (non-qpsolvers) implementation.
 BACKENDS = DIRECT_BACKENDS
+
+_F64 = np.dtype(np.float64)
 
 #: Minimum diagonal regularisation of H, so that the QP stays strictly convex with zero damping.
 MIN_REGULARISATION = 1e-9
@@ -140,9 +143,13 @@ class QPSolver:
         """
         t0 = time.perf_counter()
         self.build(stack)
+        backend = self.backend
         try:
-            with np.errstate(all="ignore"):
-                result = self.backend.solve(self.H, self.g, lower, upper, x0)
+            if backend.numpy_free and fastpath.ENABLED:
+                result = backend.solve(self.H, self.g, lower, upper, x0)
+            else:
+                with np.errstate(all="ignore"):
+                    result = backend.solve(self.H, self.g, lower, upper, x0)
         except Exception as exc:  # a back-end failure is a status, never a crash
             reason = f"{self.label} raised {type(exc).__name__}: {exc}"
             return QPResult(None, reason, None, time.perf_counter() - t0, reason)
@@ -156,7 +163,7 @@ class QPSolver:
             result.reason = result.status
         elif not (
             type(raw) is np.ndarray
-            and raw.dtype == np.float64
+            and raw.dtype is _F64  # (the canonical float64 dtype; anything else: general checks)
             and raw.shape == out.shape
             and self.time_budget is None
             and self._clip_within_tolerance(raw, lower, upper, out)
