@@ -109,8 +109,9 @@ class FloorTick:
         upper = np.minimum(self.qdot + a_dt, self.v_max)
         if self.position:  # PositionLimit's box for joints inside their limits
             up, lo = self.q_max - q, self.q_min - q
-            brake_up = np.maximum(np.sqrt(2.0 * self.a_max * up) - 0.5 * a_dt, 0.0)
-            brake_lo = np.maximum(np.sqrt(-2.0 * self.a_max * lo) - 0.5 * a_dt, 0.0)
+            # braking bound: v dt + v^2 / (2a) <= d, i.e. v = hypot(a dt, sqrt(2ad)) - a dt
+            brake_up = np.hypot(a_dt, np.sqrt(2.0 * self.a_max * up)) - a_dt
+            brake_lo = np.hypot(a_dt, np.sqrt(-2.0 * self.a_max * lo)) - a_dt
             step_up = np.maximum(self.gain * up / dt, self.qdot - a_dt)
             step_lo = np.minimum(self.gain * lo / dt, self.qdot + a_dt)
             np.minimum(upper, np.minimum(step_up, brake_up), out=upper)

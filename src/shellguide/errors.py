@@ -24,6 +24,43 @@ class ShellguideError(Exception):
     """Base class of shellguide's own exceptions."""
 
 
+class ConcurrentStepError(ShellguideError, RuntimeError):
+    """A :class:`~shellguide.control.Controller` was used from two threads at once.
+
+    One controller keeps per-tick state (its buffers, the previous command, the back-end's
+    workspace): use one controller per thread, or serialise the calls yourself.
+    """
+
+
+#: Longest offending value an error message repeats (longer ones are cut in the middle).
+MAX_VALUE_CHARS = 80
+
+
+def short_repr(value: object, limit: int = MAX_VALUE_CHARS) -> str:
+    """``repr(value)`` cut to about ``limit`` characters (``'[1, 2, ... (100000 chars)]'``),
+    never raising (an unprintable value or an int over Python's digit limit is described)."""
+    try:
+        text = repr(value)
+    except Exception as exc:  # a __repr__ that raises, int beyond sys.get_int_max_str_digits
+        return f"<{type(value).__name__}: unprintable ({type(exc).__name__})>"
+    if len(text) <= limit:
+        return text
+    half = max(limit // 2 - 10, 8)
+    return f"{text[:half]} ... {text[-half:]} ({len(text)} chars)"
+
+
+#: Longest problem message a :class:`ConfigError` line shows (an offending value of 100 kB
+#: would otherwise be repeated whole).
+MAX_MESSAGE_CHARS = 1000
+
+
+def _cut(text: str, limit: int = MAX_MESSAGE_CHARS) -> str:
+    if len(text) <= limit:
+        return text
+    half = limit // 2 - 20
+    return f"{text[:half]} ... {text[-half:]} ({len(text)} chars)"
+
+
 def format_field_path(path: Iterable[str | int]) -> str:
     """Render a field path such as ``("shells", 0, "gain")`` as ``shells[0].gain``."""
     out = ""
@@ -54,7 +91,7 @@ class ConfigError(ShellguideError, ValueError):
         self.locations = [(tuple(p), msg) for p, msg in problems]
         self.problems = [(format_field_path(p), msg) for p, msg in problems]
         where = self.file if self.file is not None else "<config>"
-        lines = [f"{where}: {field}: {msg}" for field, msg in self.problems]
+        lines = [f"{where}: {field}: {_cut(msg)}" for field, msg in self.problems]
         super().__init__("\n".join(lines))
 
 

@@ -37,7 +37,9 @@ from shellguide.config import (
 )
 from shellguide.control import ControllerConfig
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.guards import MAX_TICKS, repeated, ticks_problem
 from shellguide.loading import robot_from_config
+from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot
 
 __all__ = [
@@ -64,6 +66,11 @@ class ShellOverride(_Strict):
     hold: bool | None = None
     weight_translation: NonNegativeNumber | None = None
     weight_rotation: NonNegativeNumber | None = None
+    stiffness_translation: PositiveNumber | None = None
+    stiffness_rotation: PositiveNumber | None = None
+    damping_translation: NonNegativeNumber | None = None
+    damping_rotation: NonNegativeNumber | None = None
+    mass: PositiveNumber | None = None
 
 
 class ShellInputSpec(_Strict):
@@ -144,16 +151,15 @@ class ScenarioFile(_Strict):
     controller: dict[str, Any] = Field(default_factory=dict)
     methods: list[MethodSpec] = Field(min_length=1)
     psi: PsiSpec = Field(default_factory=PsiSpec)
+    # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
+    simulation: Literal["kinematic", "physics"] = "kinematic"
+    physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
-        names = [m.name for m in self.methods]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
+        if dup := repeated([m.name for m in self.methods]):
             raise ValueError(f"method names must be unique, repeated: {dup}")
-        shells = [i.shell for i in self.inputs]
-        dup = sorted({n for n in shells if shells.count(n) > 1})
-        if dup:
+        if dup := repeated([i.shell for i in self.inputs]):
             raise ValueError(f"each shell may have one input entry, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
@@ -344,8 +350,8 @@ def _controller_configs(
     return configs
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file and the robot it names.
+def load_scenario(path: str | Path, *, max_ticks: int = MAX_TICKS) -> Scenario:
+    """Load and validate a scenario file (at most ``max_ticks`` ticks) and its robot.
 
     Raises
     ------
@@ -354,6 +360,8 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     file = Path(path)
     spec = _validate(load_yaml(file), file)
+    if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
+        raise _problem(file, ["duration"], too_long)
     robot, robot_file = _load_robot(spec, file)
     if len(spec.initial_q) != robot.nq:
         raise _problem(
