@@ -136,9 +136,7 @@ class InputGate:
             and fastpath.ENABLED
         ):
             if not (math.isfinite(dt) and dt > 0):
-                raise ValueError(
-                    f"dt must be a finite number of seconds > 0, got {short_repr(dt)}"
-                )
+                raise ValueError(f"dt must be a finite number of seconds > 0, got {short_repr(dt)}")
             return q, dt
         nq = self.robot.nq
         q_arr = real_array(q)
