@@ -360,7 +360,8 @@ class LimitSet:
             # Intersection: clip both of the limit's bounds to the current box, i.e.
             # clip(x, lower, upper) = min(max(x, lower), upper); where the intersection is
             # empty, it collapses onto the nearest point of the current box.
-            clipped = self._clipped
+            # (Straight into the box while the current box is still the first limit's.)
+            clipped = self._clipped if current_lower is self.lower else box
             np.maximum(bounds, current_lower, out=clipped)
             np.minimum(clipped, current_upper, out=clipped)
             # The intersection is empty where the limit's lower bound is above the current
@@ -386,7 +387,8 @@ class LimitSet:
                 np.logical_or(above, below, out=above)
                 if np.count_nonzero(above):
                     self.conflicts[lim.name] = np.flatnonzero(above)
-            np.copyto(box, clipped)
+            if clipped is not box:
+                np.copyto(box, clipped)
             current_lower, current_upper = self.lower, self.upper
         if current_lower is not self.lower and current_lower is not None:
             np.copyto(self.lower, current_lower)

@@ -228,7 +228,9 @@ class Controller:
         if mask == 0:
             decision, status = Decision(None, "rest", None, "none"), "no demand"
         elif self.qp is not None:
-            answer = self.qp.solve(self._stack, lower, upper, self.qdot_prev, self._command)
+            answer = self.qp.solve(
+                self._stack, lower, upper, self.qdot_prev, self._command, self.limits.bounds
+            )
             status, iterations = answer.status, answer.iterations
             decision = Decision(answer.x, self._solver_label, answer.reason, "none")
         else:

@@ -88,6 +88,9 @@ class QPBackend(ABC):
     #: it: :class:`~shellguide.solvers.qp.QPSolver` then skips the ``np.errstate`` guard
     #: around the call (a guard costs as much as three small NumPy calls).
     numpy_free: bool = False
+    #: ``False`` when :meth:`solve` never reads ``x0`` (its own warm start): it then gets
+    #: ``None`` instead of a copy of the previous command.
+    reads_x0: bool = True
 
     @abstractmethod
     def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
@@ -109,6 +112,7 @@ class DaqpBackend(QPBackend):
 
     name = "daqp"
     numpy_free = True  # daqp's own update/solve calls and a dict lookup
+    reads_x0 = False  # warm-started from its own previous active set
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import daqp

@@ -113,8 +113,9 @@ class QPSolver:
         self._slack_upper = np.zeros(nv)
         # What the back-end receives: copies of the box and of x0, so that a back-end writing
         # into its arguments cannot widen the box the answer is then checked and clipped to.
-        self._lb = np.zeros(nv)
-        self._ub = np.zeros(nv)
+        self._box = np.zeros((2, nv))
+        self._lb = self._box[0]
+        self._ub = self._box[1]
         self._x0 = np.zeros(nv)
 
     def build(self, stack: TermStack) -> None:
@@ -139,22 +140,38 @@ class QPSolver:
             task.add_objective(H, g)
 
     def solve(
-        self, stack: TermStack, lower: Array, upper: Array, x0: Array | None, out: Array
+        self,
+        stack: TermStack,
+        lower: Array,
+        upper: Array,
+        x0: Array | None,
+        out: Array,
+        box: Array | None = None,
     ) -> QPResult:
         """Build and solve this tick's QP; never raises for a back-end failure.
+
+        ``box``, if given, is ``[lower; upper]`` as one (2, nv) array whose rows are
+        ``lower`` and ``upper`` (:attr:`shellguide.limits.LimitSet.bounds`): the back-end's
+        copy of the box is then made in one call.
 
         On acceptance (``result.accepted``), ``out`` holds the solution clipped to the box and
         ``result.x`` is ``out``; otherwise ``result.reason`` says why it was rejected.
         """
         t0 = time.perf_counter()
         self.build(stack)
-        lb, ub = self._lb, self._ub
-        np.copyto(lb, lower)
-        np.copyto(ub, upper)
-        if x0 is not None:
-            np.copyto(self._x0, x0)
-            x0 = self._x0
         backend = self.backend
+        lb, ub = self._lb, self._ub
+        if box is not None:
+            np.copyto(self._box, box)  # both rows in one copy
+        else:
+            np.copyto(lb, lower)
+            np.copyto(ub, upper)
+        if x0 is not None:
+            if backend.reads_x0 or not fastpath.ENABLED:
+                np.copyto(self._x0, x0)
+                x0 = self._x0
+            else:  # the back-end ignores the warm start: it gets none
+                x0 = None
         try:
             if backend.numpy_free and fastpath.ENABLED:
                 result = backend.solve(self.H, self.g, lb, ub, x0)
@@ -232,9 +249,13 @@ class QPSolver:
         if not np.count_nonzero(d):
             return True
         tol = self.bound_tolerance
-        with np.errstate(over="ignore", invalid="ignore"):  # a garbage x overflows d.d: inf
-            if float(d @ d) <= tol * tol:
-                return True
+        # d.d on Python floats: no NumPy call, and a garbage x gives inf or nan without a
+        # warning (no np.errstate, which costs as much as three small NumPy calls)
+        total = 0.0
+        for v in d.tolist():
+            total += v * v
+        if total <= tol * tol:
+            return True
         below, above = self._slack, self._slack_upper  # lower - tol <= x <= upper + tol
         np.subtract(lower, x, out=below)
         np.subtract(x, upper, out=above)
