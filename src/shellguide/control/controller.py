@@ -132,6 +132,7 @@ class Controller:
             for name, task in self.shell_tasks.items()
         ]
         self._other_tasks = [t for t in self.tasks if not isinstance(t, ShellTask)]
+        self._term_bits = tuple((term, 1 << k) for k, term in enumerate(self.terms))
         # One tick at a time: a second thread entering step/reset is refused, not serialised
         # (its caller holds a command that would be computed from a moving state).
         self._busy = threading.Lock()
@@ -202,11 +203,13 @@ class Controller:
             (a ``RuntimeError``) when another thread is inside ``step`` or ``reset`` of this
             controller (docs/safety.md, "Threads").
         """
-        self._enter("step")
+        busy = self._busy
+        if not busy.acquire(False):  # (inline: this is every tick)
+            self._enter("step")
         try:
             return self._tick(q, readings, dt, now, stamps)
         finally:
-            self._busy.release()
+            busy.release()
 
     def _tick(
         self,
@@ -261,8 +264,9 @@ class Controller:
         """This tick's box; a limit the previous command cannot reach is flagged per joint."""
         lim = self.limits
         lim.compute(q, self.qdot_prev, dt)  # position limits ignore joints with unknown q
-        for name, joints in lim.conflicts.items():
-            flags.extend(self._labels.unreachable(name, j) for j in joints.tolist())
+        if lim.conflicts:
+            for name, joints in lim.conflicts.items():
+                flags.extend(self._labels.unreachable(name, j) for j in joints.tolist())
         return lim.lower, lim.upper
 
     def _update_tasks(self, ctx: TickContext, q_finite: bool) -> int:
@@ -278,11 +282,10 @@ class Controller:
         else:
             for task in self.tasks:
                 task.deactivate()
-        mask, bit = 0, 1
-        for term in self.terms:
+        mask = 0
+        for term, bit in self._term_bits:
             if term.active:
                 mask |= bit
-            bit <<= 1
         return mask
 
     def _clip(self, qdot: Array | None, lower: Array, upper: Array, clipped: bool) -> Array:

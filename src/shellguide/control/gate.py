@@ -10,7 +10,8 @@ input at all, a non-finite ``q``) are handled and reported as
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import operator
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -79,6 +80,7 @@ class InputGate:
                 tuple(shell.translation_index.tolist()),
                 tuple(shell.rotation_index.tolist()),
                 {kind: Flag(kind, name) for kind in _READING_FLAGS},
+                _picker(shell.translation_index.tolist()),
             )
             for name, shell in robot.shells.items()
         ]
@@ -108,7 +110,7 @@ class InputGate:
             On a programming error (see the module docstring); the clock is then unchanged.
         """
         q_arr, dt = self._check_q_dt(q, dt)
-        now_value = self._check_now(now)
+        now_value = None if now is None else self._check_now(now)
         stamp_values = None if stamps is None else self._check_stamps(stamps)
         previous = self.clock
         self.clock = self.clock + dt if now_value is None else now_value
@@ -201,7 +203,7 @@ class InputGate:
         timeout, clock = self.timeout, self.clock
         fast = fastpath.ENABLED
         fresh: dict[str, float] = {}  # committed only once every reading has been accepted
-        for name, shell, shape, t_index, r_index, texts in self._inputs:
+        for name, shell, shape, t_index, r_index, texts, t_pick in self._inputs:
             value = readings.get(name)
             if value is None:
                 store[name] = None
@@ -242,7 +244,7 @@ class InputGate:
             clamped = False
             if t_index:
                 # math.hypot: no overflow for readings near 1e300
-                norm = math.hypot(*[values[i] for i in t_index])
+                norm = math.hypot(*t_pick(values))
                 if norm > shell.range_translation:
                     if r is None:  # the fast path's reading: clamp a copy, as the general path
                         r = np.array(values, dtype=np.float64)
@@ -272,6 +274,13 @@ class InputGate:
             newest = max((t for t in last_fresh.values() if t <= clock), default=-math.inf)
             return clock - newest > timeout
         return False
+
+
+def _picker(index: list[int]) -> Callable[[list[float]], tuple[float, ...]]:
+    """``values -> tuple(values[i] for i in index)`` as one C call (``operator.itemgetter``)."""
+    if len(index) <= 1:  # (itemgetter needs an index and returns a bare value for one)
+        return lambda values: tuple(values[i] for i in index)
+    return operator.itemgetter(*index)  # type: ignore[return-value]
 
 
 _BOOLEANS = (bool, np.bool_)
