@@ -36,10 +36,21 @@ __all__ = ["HEADLINE_CASES", "IIWA_ROBOT", "ROBOTS", "headline", "headline_cases
 
 IIWA_ROBOT = ROOT / "tests" / "data" / "robot_iiwa7.yaml"
 
-#: (key, robot file, initial configuration: None for neutral + 0.3 rad).
+
+def _near_upper_limits(robot: sg.Robot) -> Any:
+    """0.2 rad below every upper position limit: the position box is evaluated on every tick
+    of trajectory 2 from there and binds on about half of them."""
+    assert robot.position_upper is not None
+    return robot.position_upper - 0.2
+
+
+#: (key, robot file, initial configuration: an array, None for neutral + 0.3 rad, or a
+#: function of the robot). The targets are on the first two; the third shows the cost of the
+#: position box where it cannot be skipped (no fast path: joints near their limits).
 ROBOTS: tuple[tuple[str, Path, Any], ...] = (
     ("paper5", PAPER_ROBOT, Q0),
     ("iiwa7", IIWA_ROBOT, None),
+    ("iiwa7-near", IIWA_ROBOT, _near_upper_limits),
 )
 
 QP, DLS, MINK, PINK, FLOOR = "qp/daqp", "dls", MinkTick.label, PinkTick.label, FloorTick.label
@@ -49,6 +60,8 @@ HEADLINE_CASES = (QP, DLS, MINK, PINK, FLOOR)
 
 def recording(robot: sg.Robot, q0: Any, n: int) -> Recording:
     """Trajectory 2 recorded in closed loop (the readings stay within the shells' range)."""
+    if callable(q0):
+        q0 = q0(robot)
     rec = record(robot, "trajectory2", *TABLE3["trajectory2"], n, q0=q0)
     assert all(
         within_range(robot.shell(name), r)
@@ -71,14 +84,21 @@ def headline_cases(robot: sg.Robot, rec: Recording) -> list[Case]:
 
 
 def _share_saturated(robot: sg.Robot, rec: Recording) -> dict[str, float]:
-    """Shares of ticks on which the QP's command touches any bound, a position bound."""
+    """Shares of ticks on which the QP's command touches any bound, a position bound, and on
+    which every limit was evaluated (none skipped by a fast path)."""
     ctrl = sg.Controller(robot)
-    touched = position = 0
+    touched = position = evaluated = 0
     for q, readings in zip(rec.q, rec.readings, strict=True):
         bounds = ctrl.step(q, readings, rec.dt).info.active_limits
         touched += bool(bounds)
         position += any(b.limit == "position" for b in bounds)
-    return {"saturated_share": touched / len(rec), "position_bound_share": position / len(rec)}
+        evaluated += len(ctrl.limits.evaluated) == len(ctrl.limits.limits)
+    n = len(rec)
+    return {
+        "saturated_share": touched / n,
+        "position_bound_share": position / n,
+        "all_limits_evaluated_share": evaluated / n,
+    }
 
 
 def headline(
@@ -119,18 +139,21 @@ def print_headline(results: Sequence[dict[str, Any]]) -> None:
     """The headline table: per robot, each case's median and the three ratios."""
     print("\n## headline (fixed case set, interleaved; median us, ratios of medians)")
     print(
-        f"{'robot':8s} {'load':>10s} "
+        f"{'robot':10s} {'load':>10s} "
         + " ".join(f"{c.split()[0].split(':')[0]:>10s}" for c in HEADLINE_CASES)
         + f" {'QP/floor':>9s} {'mink/QP':>8s} {'pink/QP':>8s} {'floor err':>10s}"
+        + f" {'saturated':>9s} {'pos.bound':>9s} {'pos.box':>8s}"
     )
     for res in results:
         median = {r["label"]: r["median_us"] for r in res["rows"]}
         load = f"{res['load_average_before'][0]:.1f}-{res['load_average_after'][0]:.1f}"
         print(
-            f"{res['robot']:8s} {load:>10s} "
+            f"{res['robot']:10s} {load:>10s} "
             + " ".join(f"{median[c]:10.1f}" for c in HEADLINE_CASES)
             + f" {res['qp_over_floor']:9.2f} {res['mink_over_qp']:8.2f}"
             f" {res['pink_over_qp']:8.2f} {res['floor_worst_difference_rad_s']:10.1e}"
+            f" {res['saturated_share']:9.0%} {res['position_bound_share']:9.0%}"
+            f" {res['all_limits_evaluated_share'] if res['position_limits'] else 0.0:8.0%}"
         )
 
 
