@@ -9,8 +9,10 @@ shellguide/limits/position.py, element by element, with the C library's sqrt and
 from libc.math cimport sqrt, hypot, isfinite, INFINITY, isnan
 
 
-def position_box(double[::1] q, double[::1] qdot_prev, double dt, double[::1] q_min,
-                 double[::1] q_max, double[::1] a_max, double gain, bint return_inside,
+def position_box(const double[::1] q, const double[::1] qdot_prev, double dt,
+                 const double[::1] q_min,
+                 const double[::1] q_max, const double[::1] a_max, double gain,
+                 bint return_inside,
                  double[::1] lower, double[::1] upper):
     cdef Py_ssize_t j, n = q.shape[0]
     cdef double up, lo, a_dt, v, brake_up, brake_lo, step_up, step_lo, u, l, d

@@ -8,7 +8,15 @@ from abc import ABC, abstractmethod
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["AccelerationLimit", "Limit", "VelocityLimit", "check_positive"]
+__all__ = ["AccelerationLimit", "Limit", "VelocityLimit", "check_positive", "frozen"]
+
+
+def frozen(values: object) -> NDArray[np.float64]:
+    """A read-only float64 copy of ``values`` (a limit's parameters: the constants a limit
+    caches from them would go stale if they were changed in place)."""
+    out = np.array(values, dtype=np.float64)
+    out.flags.writeable = False
+    return out
 
 
 class Limit(ABC):
@@ -71,7 +79,7 @@ class VelocityLimit(Limit):
 
     def __init__(self, v_max: NDArray[np.float64]) -> None:
         super().__init__(len(v_max))
-        self.v_max = np.asarray(v_max, dtype=np.float64)
+        self.v_max = frozen(v_max)
         check_positive("v_max", self.v_max)
         np.negative(self.v_max, out=self.lower)
         self.upper[:] = self.v_max
@@ -90,19 +98,20 @@ class AccelerationLimit(Limit):
 
     def __init__(self, a_max: NDArray[np.float64]) -> None:
         super().__init__(len(a_max))
-        self.a_max = np.asarray(a_max, dtype=np.float64)
+        self.a_max = frozen(a_max)
         check_positive("a_max", self.a_max)
         self._signed_step = np.zeros((2, len(a_max)))  # [-a_max dt; a_max dt]
         self._dt: float | None = None
+        self._for = self.a_max
 
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
         """Centre the box on the previous command."""
-        if dt != self._dt:
+        if dt != self._dt or self._for is not self.a_max:  # (a_max reassigned: recompute)
             np.multiply(self.a_max, dt, out=self._signed_step[1])
             np.negative(self._signed_step[1], out=self._signed_step[0])
-            self._dt = dt
+            self._dt, self._for = dt, self.a_max
         # qdot_prev + (-a dt) is exactly qdot_prev - a dt in IEEE arithmetic.
         np.add(qdot_prev, self._signed_step, out=self.bounds)
 

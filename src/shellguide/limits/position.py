@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide import fastpath
-from shellguide.limits.base import Limit
+from shellguide.limits.base import Limit, frozen
 
 __all__ = ["PositionLimit"]
 
@@ -52,23 +52,77 @@ class PositionLimit(Limit):
         speed_bound: NDArray[np.float64] | None = None,
     ) -> None:
         super().__init__(len(q_min))
-        if not 0.0 < gain <= 1.0:
-            raise ValueError(f"gain must be in (0, 1], got {gain}")
-        self.q_min = np.asarray(q_min, dtype=np.float64)
-        self.q_max = np.asarray(q_max, dtype=np.float64)
-        self.a_max = np.asarray(a_max, dtype=np.float64)
-        self.gain = gain
+        n = len(q_min)
+        # _both_sides' constants and work arrays (the constants follow the parameters: see
+        # _parameters_changed)
+        self._sign = np.array([[1.0], [-1.0]])
+        self._a_dt = np.zeros(n)
+        self._w, self._t, self._b, self._r = (np.zeros((2, n)) for _ in range(4))
+        self._in = np.zeros((2, n), dtype=bool)
+        self._far_lower: list[float] = []
+        self._far_upper: list[float] = []
+        self._q_min = self._q_max = self._a_max = frozen(q_min)
+        self._gain = 0.5
+        self.q_min, self.q_max, self.a_max, self.gain = q_min, q_max, a_max, gain
         self.return_inside = return_inside
         self.has_fast_path = speed_bound is not None
         self._speed: list[float] = []
         if speed_bound is not None:
             speed = np.asarray(speed_bound, dtype=np.float64)
             if speed.shape != self.q_min.shape or not np.all(speed >= 0.0):
-                raise ValueError(f"speed_bound must be {len(q_min)} speeds >= 0, got {speed!r}")
+                raise ValueError(f"speed_bound must be {n} speeds >= 0, got {speed!r}")
             self._speed = speed.tolist()
+
+    # The parameters are read-only copies: the cached constants derived from them (the far
+    # distances of contains, _both_sides' constants) are refreshed whenever one is assigned,
+    # and an in-place change, which would leave them stale, raises instead.
+    @property
+    def q_min(self) -> NDArray[np.float64]:
+        """Lower position limits (read-only; assign a new array to change them)."""
+        return self._q_min
+
+    @q_min.setter
+    def q_min(self, value: NDArray[np.float64]) -> None:
+        self._q_min = frozen(value)
+        self._parameters_changed()
+
+    @property
+    def q_max(self) -> NDArray[np.float64]:
+        """Upper position limits (read-only; assign a new array to change them)."""
+        return self._q_max
+
+    @q_max.setter
+    def q_max(self, value: NDArray[np.float64]) -> None:
+        self._q_max = frozen(value)
+        self._parameters_changed()
+
+    @property
+    def a_max(self) -> NDArray[np.float64]:
+        """Acceleration limits of the braking bound (read-only; assign to change them)."""
+        return self._a_max
+
+    @a_max.setter
+    def a_max(self, value: NDArray[np.float64]) -> None:
+        self._a_max = frozen(value)
+        self._parameters_changed()
+
+    @property
+    def gain(self) -> float:
+        """Fraction of the remaining distance one tick may cover, in (0, 1]."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: float) -> None:
+        if not 0.0 < value <= 1.0:
+            raise ValueError(f"gain must be in (0, 1], got {value}")
+        self._gain = float(value)
+        self._parameters_changed()
+
+    def _parameters_changed(self) -> None:
+        self._limits2 = np.array([self._q_max, self._q_min])
+        self._two_a = 2.0 * self._a_max
         self._far_dt: float | None = None
-        self._far_lower: list[float] = []
-        self._far_upper: list[float] = []
+        self._both_dt: float | None = None
 
     def far_distance(self, dt: float) -> NDArray[np.float64]:
         """Per joint, a distance to a limit from which this box admits at least
@@ -131,6 +185,40 @@ class PositionLimit(Limit):
                 return False
         return True
 
+    def _both_sides(
+        self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
+    ) -> bool:
+        """The first part of :meth:`compute_bounds` with both sides in one (2, nv) array,
+        the lower side negated (``-lo``, ``-step_lo``, ...): the same operations on the same
+        floats (a negation is exact, ``-min(a, b) = max(-a, -b)`` with NumPy's tie rule), in
+        18 NumPy calls instead of 36. Whether every joint is finite and inside its limits.
+        """
+        if dt != self._both_dt:
+            np.multiply(self.a_max, dt, out=self._a_dt)
+            self._both_dt = dt
+        a_dt, w, t, b, r, inside = self._a_dt, self._w, self._t, self._b, self._r, self._in
+        sign = self._sign
+        np.subtract(self._limits2, q, out=w)
+        np.multiply(w, sign, out=w)  # [up; -lo]
+        # braking speeds of both sides (_braking_speed's operations)
+        np.maximum(w, 0.0, out=b)
+        np.multiply(self._two_a, b, out=b)
+        np.sqrt(b, out=b)
+        np.hypot(a_dt, b, out=b)
+        np.subtract(b, a_dt, out=b)
+        np.fmax(b, 0.0, out=b)  # [brake_up; -brake_lo]
+        # step bounds, raised towards qdot_prev -+ a dt inside the limits
+        np.multiply(w, self.gain, out=t)
+        np.divide(t, dt, out=t)  # [step_up; -step_lo]
+        np.multiply(qdot_prev, sign, out=r)
+        np.subtract(r, a_dt, out=r)  # [qdot_prev - a dt; -(qdot_prev + a dt)]
+        np.greater_equal(w, 0.0, out=inside)  # [up >= 0; lo <= 0]
+        np.maximum(t, r, out=t, where=inside)
+        np.minimum(t, b, out=t)  # [upper; -lower]
+        np.copyto(self.upper, t[0])
+        np.negative(t[1], out=self.lower)
+        return bool(np.count_nonzero(inside) == inside.size)
+
     def _braking_speed(self, d: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
         """Largest speed ``v >= 0`` this tick such that the distance left after the tick still
         covers the continuous stopping distance: ``d - v dt >= v^2 / (2 a_max)``.
@@ -157,6 +245,13 @@ class PositionLimit(Limit):
         (where it would, the braking bound alone keeps the joint inside); beyond a limit the
         box forbids moving further out, and points back inside if ``return_inside``.
         """
+        if fastpath.ENABLED:
+            with np.errstate(invalid="ignore", over="ignore"):
+                inside = self._both_sides(q, qdot_prev, dt)
+            if inside:  # every joint finite and inside its limits: nothing below applies
+                return
+            self._beyond_or_unknown(q)
+            return
         with np.errstate(invalid="ignore", over="ignore"):
             up = self.q_max - q
             lo = self.q_min - q
@@ -169,6 +264,11 @@ class PositionLimit(Limit):
             step_lo = np.where(lo <= 0.0, np.minimum(step_lo, qdot_prev + a_dt), step_lo)
             np.minimum(step_up, brake_up, out=self.upper)
             np.maximum(step_lo, brake_lo, out=self.lower)
+        self._beyond_or_unknown(q)
+
+    def _beyond_or_unknown(self, q: NDArray[np.float64]) -> None:
+        """The corrections of :meth:`compute_bounds` for joints beyond a limit, without a
+        limit, or with an unknown position."""
         # Beyond a limit the step back inside can exceed the (conservative) braking bound
         # towards the opposite limit (a range of a few a_max dt^2): the step back
         # wins, it cannot reach the opposite limit this tick. The box is never inverted.
