@@ -45,6 +45,7 @@ def check_physics(scenario: Scenario) -> None:
                     )
                 ],
             )
+    _check_inputs(scenario)
     n = scenario.robot.nv
     for field in ("kv", "force_limit", "armature"):
         value = getattr(phys.servo, field)
@@ -56,6 +57,34 @@ def check_physics(scenario: Scenario) -> None:
                         ["physics", "servo", field],
                         f"needs one value or {n} (one per joint "
                         f"{list(scenario.robot.joint_names)}), got {len(value)}",
+                    )
+                ],
+            )
+
+
+def _check_inputs(scenario: Scenario) -> None:
+    """MuJoCo's hand follows one eq. 30 path per shell (or a ``physics.paths`` world path):
+    the kinematic scenario language's other kinds are named with what to write instead."""
+    spec, file = scenario.spec, scenario.file
+    seen: set[str] = set()
+    for i, inp in enumerate(spec.inputs):
+        if inp.shell in spec.physics.paths:
+            continue  # the world path replaces the input in MuJoCo
+        problem = None
+        if inp.type != "harmonic" or inp.frame != "shell":
+            problem = f"a {inp.frame}-frame {inp.type} input"
+        elif inp.shell in seen:
+            problem = f"a second input on shell {inp.shell!r}"
+        seen.add(inp.shell)
+        if problem is not None:
+            raise ConfigError(
+                file,
+                [
+                    (
+                        ["inputs", i],
+                        f"physics runs take one harmonic shell-frame input (eq. 30) per shell, "
+                        f"got {problem}; give physics.paths.{inp.shell} (a straight or "
+                        "waypoints world path) instead",
                     )
                 ],
             )
