@@ -19,15 +19,14 @@ tolerance, within the time budget) is decided next to the solve, by
 from __future__ import annotations
 
 import importlib.util
-from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.errors import BackendNotInstalledError
+from shellguide.solvers.protocol import QPBackend, QPResult
 
 __all__ = [
     "DIRECT_BACKENDS",
@@ -45,60 +44,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
-
-@dataclass(slots=True)
-class QPResult:
-    """What one solve produced.
-
-    Attributes
-    ----------
-    x
-        The solution (nv,), or ``None`` when the solver found none.
-    status
-        ``"solved"`` or why not (the solver's own words).
-    iterations
-        Iterations the solver reports, ``None`` if it does not say.
-    solve_time
-        Seconds spent in the solve (filled by :class:`~shellguide.solvers.qp.QPSolver`).
-    reason
-        Set by :class:`~shellguide.solvers.qp.QPSolver` when the answer was rejected (no
-        solution, malformed, non-finite, out of the box, over the time budget); ``None`` when
-        it was accepted.
-    """
-
-    x: Any
-    status: str
-    iterations: int | None = None
-    solve_time: float = 0.0
-    reason: str | None = None
-
-    @property
-    def accepted(self) -> bool:
-        """Whether the answer may be commanded."""
-        return self.reason is None and self.x is not None
-
-
-class QPBackend(ABC):
-    """A QP solver for ``min 1/2 x^T H x + g^T x, lb <= x <= ub``."""
-
-    name: str
-    #: ``True`` when :meth:`solve` does no NumPy floating-point arithmetic itself (only a
-    #: compiled solver's calls), so that no NumPy warning or ``np.seterr`` error can come from
-    #: it: :class:`~shellguide.solvers.qp.QPSolver` then skips the ``np.errstate`` guard
-    #: around the call (a guard costs as much as three small NumPy calls).
-    numpy_free: bool = False
-    #: ``False`` when :meth:`solve` never reads ``x0`` (its own warm start): it then gets
-    #: ``None`` instead of a copy of the previous command.
-    reads_x0: bool = True
-
-    @abstractmethod
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
-        """Solve in place of the previous tick's problem (warm start from ``x0`` if given).
-
-        A back-end may raise or return garbage: :class:`~shellguide.solvers.qp.QPSolver`
-        turns that into a rejected answer, never into a crash or an unchecked command.
-        """
 
 
 class DaqpBackend(QPBackend):
@@ -121,6 +66,7 @@ class DaqpBackend(QPBackend):
         self._model: Any = None
         self._A = np.zeros((0, nv))
         self.settings = {"primal_tol": 1e-10, **settings}
+        self._primal_tol = float(self.settings["primal_tol"])
 
     def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         model = self._model
@@ -141,7 +87,8 @@ class DaqpBackend(QPBackend):
         if exitflag < 1:
             self._model = None
             return QPResult(None, f"daqp exitflag {exitflag}")
-        return QPResult(x, "solved", iterations)
+        # exit flag >= 1: primal feasible to primal_tol (a dual active-set method stops there)
+        return QPResult(x, "solved", iterations, within=self._primal_tol)
 
 
 class ProxqpBackend(QPBackend):

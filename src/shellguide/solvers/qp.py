@@ -19,6 +19,7 @@ exactly) and, if a time budget is set, in time. A back-end that raises is a reje
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 
@@ -198,8 +199,23 @@ class QPSolver:
             except Exception as exc:
                 result.status = f"unprintable status ({type(exc).__name__})"
         raw = result.x
+        within = result.within
         if raw is None:
             result.reason = result.status
+        elif (  # the back-end certifies the box: clip it in, check it finite
+            within is not None
+            and type(raw) is np.ndarray
+            and raw.dtype is _F64
+            and raw.shape == out.shape
+            and self.time_budget is None
+            and fastpath.ENABLED
+            and type(within) is float
+            and within <= self.bound_tolerance
+        ):
+            np.maximum(raw, lower, out=out)
+            np.minimum(out, upper, out=out)
+            if not math.isfinite(sum(out.tolist())):  # a nan or inf survives the clip
+                result.reason = self._rejection(raw, lower, upper, out, t0)
         elif not (
             type(raw) is np.ndarray
             and raw.dtype is _F64  # (the canonical float64 dtype; anything else: general checks)
