@@ -27,7 +27,9 @@ class Limit(ABC):
     #: Whether ``lower > upper`` can happen for this limit (a position limit's box is inverted
     #: for a joint beyond it). :class:`LimitSet` uses it to skip an exact test: the
     #: intersection with a box that cannot be inverted is empty only where it collapses to a
-    #: point. Leave it ``True`` unless ``lower <= upper`` always holds.
+    #: point. Leave it ``True`` unless ``lower <= upper`` always holds (a limit may also set
+    #: it per tick in ``compute_bounds``, as :class:`PositionLimit` does when every joint is
+    #: inside its limits).
     may_invert: bool = True
 
     def __init__(self, nv: int) -> None:

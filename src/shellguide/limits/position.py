@@ -248,10 +248,14 @@ class PositionLimit(Limit):
         if fastpath.ENABLED:
             with np.errstate(invalid="ignore", over="ignore"):
                 inside = self._both_sides(q, qdot_prev, dt)
+            # Inside its limits a joint's box holds rest (upper >= 0 >= lower): this tick's box
+            # cannot be inverted, so LimitSet's cheaper empty-intersection test applies.
+            self.may_invert = not inside
             if inside:  # every joint finite and inside its limits: nothing below applies
                 return
             self._beyond_or_unknown(q)
             return
+        self.may_invert = True
         with np.errstate(invalid="ignore", over="ignore"):
             up = self.q_max - q
             lo = self.q_min - q
