@@ -70,11 +70,61 @@ class FloorTick:
                     spec.deadband,
                 )
             )
+        # The QP's default shell objective: "direction" (with the axial rows) once it exists.
+        self.direction = getattr(sg.ControllerConfig(), "objective", "") == "direction"
+        self.direction_shells = [
+            (shell, np.isin(np.arange(nv), shell.reacting).astype(np.float64))
+            for shell in robot.shells.values()
+        ]
         self.position = robot.position_lower is not None
         if self.position:
             assert robot.position_lower is not None and robot.position_upper is not None
             self.q_min, self.q_max = robot.position_lower, robot.position_upper
             self.gain = position_gain
+
+    def _direction_rows(
+        self, readings: dict[str, Array | None], rows_a: list[Array], rows_b: list[float]
+    ) -> None:
+        """The ``direction`` objective's rows (docs/guidance.md), for ``tx, ty, rz`` shells:
+        per shell the rotation (deadband ramp), the translation turned along and across the
+        push (ramped, weighted ``w_along``/``w_across``), then per shell the axial row (the
+        link-axis velocity of the shell point, yielding to the other shells' pushes)."""
+        model, data = self.model, self.data
+        ramps: list[float] = []
+        axial_rows: list[Array] = []
+        for shell, mask in self.direction_shells:
+            r = readings.get(shell.name)
+            J = pin.getFrameJacobian(model, data, shell.frame_id, pin.LOCAL)
+            axial_rows.append(J[2])
+            if r is None:
+                ramps.append(0.0)
+                continue
+            tx, ty, rz = r.tolist()
+            excess, ramp = _ramp(abs(rz), shell.deadband_rotation, shell.ramp_rotation)
+            if excess > 0.0:
+                sw = math.sqrt(shell.weight_rotation * ramp)
+                rows_a.append(J[5] * mask * sw)
+                rows_b.append(sw * rz * (shell.gain_rotation * excess / abs(rz)))
+            norm = math.hypot(tx, ty)
+            excess, ramp = _ramp(norm, shell.deadband_translation, shell.ramp_translation)
+            ramps.append(ramp if excess > 0.0 else 0.0)
+            if excess > 0.0:
+                dx, dy = tx / norm, ty / norm
+                along = (dx * J[0] + dy * J[1]) * mask
+                across = (dx * J[1] - dy * J[0]) * mask
+                w = shell.weight_translation * ramp
+                s_along = math.sqrt(w * shell.weight_along)
+                s_across = math.sqrt(w * shell.weight_across)
+                rows_a += [along * s_along, across * s_across]
+                rows_b += [s_along * shell.gain_translation * excess, 0.0]
+        for k, (shell, _) in enumerate(self.direction_shells):
+            ramp = ramps[k]
+            for j, other in enumerate(ramps):
+                if j != k:
+                    ramp *= 1.0 - other
+            if ramp > 0.0 and shell.weight_axial > 0.0:
+                rows_a.append(axial_rows[k] * math.sqrt(shell.weight_axial * ramp))
+                rows_b.append(0.0)
 
     def reset(self) -> None:
         """Start from rest."""
@@ -86,21 +136,24 @@ class FloorTick:
         pin.computeJointJacobians(model, data, q)
         rows_a: list[Array] = []
         rows_b: list[float] = []
-        for frame_id, name, parts in self.shells:
-            r = readings.get(name)
-            if r is None:
-                continue
-            values = r.tolist()
-            J = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL)
-            for rows, index, scaled_mask, scaled_gain, deadband in parts:
-                part = [values[i] for i in index]
-                if math.sqrt(sum(v * v for v in part)) > deadband:
-                    rows_a.append(J[rows] * scaled_mask)
-                    rows_b.extend(scaled_gain * v for v in part)
+        if self.direction:
+            self._direction_rows(readings, rows_a, rows_b)
+        else:
+            for frame_id, name, parts in self.shells:
+                r = readings.get(name)
+                if r is None:
+                    continue
+                values = r.tolist()
+                J = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL)
+                for rows, index, scaled_mask, scaled_gain, deadband in parts:
+                    part = [values[i] for i in index]
+                    if math.sqrt(sum(v * v for v in part)) > deadband:
+                        rows_a.append(J[rows] * scaled_mask)
+                        rows_b.extend(scaled_gain * v for v in part)
         if not rows_a:  # no demand: the point of the box nearest rest
             x = np.zeros(self.nv)
         else:
-            A = np.vstack(rows_a)
+            A = np.vstack(rows_a)  # (1-D rows stack as rows too)
             H = A.T @ A
             H.flat[:: self.nv + 1] += self.damping
             f = -(A.T @ np.array(rows_b))
@@ -122,6 +175,18 @@ class FloorTick:
             x = np.clip(x, lower, upper)
         self.qdot = x
         return x
+
+
+def _smoothstep(x: float) -> float:
+    return 0.0 if x <= 0.0 else 1.0 if x >= 1.0 else x * x * (3.0 - 2.0 * x)
+
+
+def _ramp(norm: float, deadband: float, width: float) -> tuple[float, float]:
+    """``(excess, weight factor)`` of a reading part (docs/guidance.md's deadband ramp)."""
+    excess = norm - deadband
+    if not excess > 0.0:
+        return 0.0, 0.0
+    return excess, (1.0 if width <= 0.0 else _smoothstep(excess / width))
 
 
 def floor_agreement(
