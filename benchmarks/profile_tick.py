@@ -1,4 +1,6 @@
-"""Where a ``Controller.step`` spends its time, part by part: ``python -m benchmarks.profile_tick``.
+"""Where a ``Controller.step`` spends its time, part by part.
+
+``python -m benchmarks.profile_tick [ticks] [out.json]``.
 
 Each part of one controller is wrapped in a timer (a Python call layer of ~0.1 µs each, so
 the instrumented tick is slower than the plain one; the shares are of the instrumented tick)
@@ -19,9 +21,11 @@ The median of each part over the ticks is reported, with its share of the sum of
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -120,16 +124,19 @@ def main() -> int:
     import threadpoolctl
 
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
+    out: dict[str, Any] = {}
     with threadpoolctl.threadpool_limits(1):
         for key, path, q0 in ROBOTS:
             robot = sg.load_robot(path)
-            res = profile_controller(robot, recording(robot, q0, n))
+            res = out[key] = profile_controller(robot, recording(robot, q0, n))
             print(
                 f"\n## {key}: plain tick {res['plain_tick_us']:.1f} µs, instrumented"
                 f" {res['instrumented_total_us']:.1f} µs (medians)"
             )
             for p in PARTS:
                 print(f"  {p:20s} {res['parts_us'][p]:6.2f} µs  {100 * res['shares'][p]:5.1f} %")
+    if len(sys.argv) > 2:  # a JSON file for the record
+        Path(sys.argv[2]).write_text(json.dumps(out, indent=2) + "\n", encoding="utf-8")
     return 0
 
 
