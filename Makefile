@@ -11,7 +11,7 @@ TEST_STAMP := $(VENV)/.installed-test
 PHYSICS_STAMP := $(VENV)/.installed-physics
 DEV_STAMP := $(VENV)/.installed-dev
 
-.PHONY: install demo test test-long test-browser browser bench bench-view lint soak clean physics physics-bench physics-figure
+.PHONY: install demo test test-long test-browser browser bench bench-view bench-live lint soak clean physics physics-bench physics-figure
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -62,6 +62,10 @@ test-browser: $(TEST_STAMP) browser
 BENCH_ARGS ?=
 bench: $(DEV_STAMP)
 	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.tick --json results/bench_tick.json $(BENCH_ARGS)
+
+# The live loop's target: 1 kHz for 10 s against sim-robot on loopback (docs/live.md).
+bench-live: $(STAMP)
+	env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $(PY) -m benchmarks.live_loopback --json results/bench_live.json $(BENCH_ARGS)
 
 # First frame of a replay and live-mode rates, measured in headless chromium (docs/view.md).
 bench-view: $(DEV_STAMP) browser

@@ -1,4 +1,4 @@
-"""Command line: ``shellguide run | compare | reproduce | validate | view``.
+"""Command line: ``shellguide run | compare | reproduce | validate | view | live | sim-robot``.
 
 * ``shellguide run SCENARIO [--out DIR] [--method NAME] [--set KEY=VALUE]...``: one method
   (default: the first).
@@ -9,6 +9,8 @@
 * ``shellguide validate FILE...``: check scenario and robot files without running anything.
 * ``shellguide view RESULT_DIR`` / ``view --live ROBOT.yaml``: 3-D replay or live guidance in
   a local web page (:mod:`shellguide.view.cli`, docs/view.md).
+* ``shellguide live ROBOT --driver URI`` and ``shellguide sim-robot SCENARIO --connect
+  HOST:PORT``: :mod:`shellguide.live.cli` (docs/live.md).
 
 ``--out`` defaults to ``results``: each scenario's results go to ``<out>/<scenario name>``.
 ``--set inputs.0.amplitude=0.05`` overrides any scenario field before validation
@@ -158,6 +160,9 @@ def build_parser() -> argparse.ArgumentParser:
     from shellguide.view.cli import register as register_view
 
     register_view(sub)  # shellguide view (docs/view.md)
+    from shellguide.live.cli import register as register_live
+
+    register_live(sub)  # live, sim-robot (docs/live.md)
     return parser
 
 
@@ -292,7 +297,7 @@ def _run_scenarios(
 
 def _dispatch(args: argparse.Namespace) -> int:
     handler = getattr(args, "handler", None)
-    if handler is not None:  # sub-commands registered by subpackages (view)
+    if handler is not None:  # sub-commands registered by subpackages (view, live)
         return int(handler(args))
     if args.command == "run":
         return _run_scenarios([args.scenario], args, [args.method] if args.method else None)
