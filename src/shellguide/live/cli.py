@@ -19,7 +19,7 @@ __all__ = ["make_driver", "register"]
 
 
 def _usage(message: str) -> Exception:
-    from shellguide.cli import UsageError
+    from shellguide.cli_scenarios import UsageError
 
     return UsageError(message)
 
