@@ -69,8 +69,9 @@ def qp_accuracy(
 
 
 def library_agreement(robot: sg.Robot, rec: Recording) -> dict[str, float]:
-    """Worst difference of mink's and pink's velocities from shellguide's QP with their box."""
-    ctrl = sg.Controller(robot)
+    """Worst difference of mink's and pink's velocities from shellguide's least-squares QP
+    (the objective they can express) with their box."""
+    ctrl = sg.Controller(robot, objective="least_squares")
     assert ctrl.qp is not None
     ticks = {"mink": MinkTick(robot), "pink": PinkTick(robot)}
     worst = dict.fromkeys(ticks, 0.0)

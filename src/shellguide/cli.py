@@ -5,7 +5,8 @@
 * ``shellguide compare SCENARIO... [--method NAME]... [--set KEY=VALUE]...``: every method
   each scenario lists (or the ``--method`` ones), same input.
 * ``shellguide reproduce``: the paper's three trajectories (Table 3) with damped least
-  squares, the Jacobian transpose, the variably damped SVD and the QP.
+  squares, the Jacobian transpose, the variably damped SVD, SNS, the least-squares QP and the
+  default (direction-keeping) QP.
 * ``shellguide validate FILE...``: check scenario and robot files without running anything.
 * ``shellguide view RESULT_DIR`` / ``view --live ROBOT.yaml``: 3-D replay or live guidance in
   a local web page (:mod:`shellguide.view.cli`, docs/view.md).
@@ -149,7 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
         "reproduce",
         parents=[common],
         help="the paper's three trajectories (Table 3) with dls, Jacobian "
-        "transpose, variably damped SVD and the QP",
+        "transpose, variably damped SVD, SNS, the least-squares QP and the default QP",
     )
     rep.add_argument(
         "--scenarios-dir",

@@ -36,6 +36,7 @@ from shellguide.config import (
     validate_file,
 )
 from shellguide.control import ControllerConfig
+from shellguide.control.config import resolve_shell_weights, shell_weights
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.guards import MAX_TICKS, repeated, ticks_problem
 from shellguide.input_spec import ShellInputSpec, read_recordings
@@ -292,11 +293,7 @@ def _controller_configs(
             msg = f"needs {robot.nq} joint angles (one per joint {list(robot.joint_names)})"
             raise _problem(file, [*where, "posture_reference"], f"{msg}, got {len(ref)}")
         resolved = {  # a part left out keeps the robot file's weight for that shell
-            s: (
-                robot.shell(s).weight_translation if w_t is None else w_t,
-                robot.shell(s).weight_rotation if w_r is None else w_r,
-            )
-            for s, (w_t, w_r) in cfg.weights.items()
+            s: resolve_shell_weights(robot.shell(s), shell_weights(cfg, s)) for s in cfg.weights
         }
         configs[m.name] = replace(cfg, weights=resolved)
     return configs

@@ -21,6 +21,7 @@ from pydantic import Field, model_validator
 
 from shellguide.config import NonNegativeNumber, PositiveNumber, _Strict, load_yaml, validate_file
 from shellguide.control import ControllerConfig
+from shellguide.control.config import resolve_shell_weights, shell_weights
 from shellguide.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.robot import Robot
 
@@ -127,14 +128,13 @@ def load_live_config(
         raise ConfigError(path, [(("controller", *exc.path), str(exc))]) from None
     if robot is not None:
         weights = {}
-        for shell, (w_t, w_r) in controller.weights.items():
+        for shell in controller.weights:
             if shell not in robot.shells:
                 msg = unknown_shell_message(shell, list(robot.shells))
                 raise ConfigError(path, [(("controller", "weights", shell), msg)])
-            s = robot.shells[shell]
-            weights[shell] = (
-                s.weight_translation if w_t is None else w_t,
-                s.weight_rotation if w_r is None else w_r,
-            )
+            # every part (translation, rotation, along, across, axial) the file leaves out
+            # keeps the robot file's weight
+            given = shell_weights(controller, shell)
+            weights[shell] = resolve_shell_weights(robot.shells[shell], given)
         controller = replace(controller, weights=weights)
     return spec.live, controller
