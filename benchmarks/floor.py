@@ -3,7 +3,9 @@
 What a competent user would write by hand for exactly the benchmark's problem (issue 12):
 ``computeJointJacobians``, one ``getFrameJacobian`` per shell, the task rows and reacting
 columns selected, the deadbands, ``H = A^T A + lambda^2 I`` and ``f = -A^T b`` (``A = sqrt(w)
-J``, ``b = sqrt(w) gain reading``), the acceleration and velocity box (and the position box of
+J``, ``b = sqrt(w) t``; with the QP's default ``direction`` objective, docs/guidance.md, the
+rows of the deadband ramps, the translation turned along and across the push and the axial
+rows), the acceleration and velocity box (and the position box of
 :class:`shellguide.limits.PositionLimit` where the robot has position limits, for joints
 inside them), and one ``daqp.solve``. No input checks, no range clamp (the recorded readings
 are within range: :func:`benchmarks.baselines.within_range`), no flags or diagnostics, no
