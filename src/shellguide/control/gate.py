@@ -10,12 +10,14 @@ input at all, a non-finite ``q``) are handled and reported as
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+import operator
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from shellguide import fastpath
 from shellguide.diagnostics import Flag
 from shellguide.errors import UnknownShellError, check_shell, short_repr
 from shellguide.numbers import real_float
@@ -41,6 +43,7 @@ _READING_FLAGS = (
 #: at ``reset()``) is flagged ``reading_future`` and the reading makes no demand.
 FUTURE_TOLERANCE = 1e-3
 INPUT_TIMEOUT = Flag("input_timeout")
+_F64 = np.dtype(np.float64)
 Q_NONFINITE = Flag("q_nonfinite")
 
 
@@ -68,6 +71,7 @@ class InputGate:
         self.shells = robot.shells
         self.clock = 0.0
         self.last_fresh: dict[str, float] = {}
+        self._q_shape = (robot.nq,)
         self._inputs = [
             (
                 name,
@@ -76,6 +80,7 @@ class InputGate:
                 tuple(shell.translation_index.tolist()),
                 tuple(shell.rotation_index.tolist()),
                 {kind: Flag(kind, name) for kind in _READING_FLAGS},
+                _picker(shell.translation_index.tolist()),
             )
             for name, shell in robot.shells.items()
         ]
@@ -105,7 +110,7 @@ class InputGate:
             On a programming error (see the module docstring); the clock is then unchanged.
         """
         q_arr, dt = self._check_q_dt(q, dt)
-        now_value = self._check_now(now)
+        now_value = None if now is None else self._check_now(now)
         stamp_values = None if stamps is None else self._check_stamps(stamps)
         previous = self.clock
         self.clock = self.clock + dt if now_value is None else now_value
@@ -125,6 +130,16 @@ class InputGate:
         return q_finite
 
     def _check_q_dt(self, q: ArrayLike, dt: float) -> tuple[Array, float]:
+        if (  # fast path: already a float64 array of the right shape (the usual call)
+            type(q) is np.ndarray
+            and q.dtype is _F64
+            and q.shape == self._q_shape
+            and type(dt) is float
+            and fastpath.ENABLED
+        ):
+            if not (math.isfinite(dt) and dt > 0):
+                raise ValueError(f"dt must be a finite number of seconds > 0, got {short_repr(dt)}")
+            return q, dt
         nq = self.robot.nq
         q_arr = real_array(q)
         if q_arr is None:
@@ -176,7 +191,7 @@ class InputGate:
         range) or ``None``; whether the input timed out altogether."""
         if readings is None:
             readings = {}
-        if not isinstance(readings, Mapping):
+        if type(readings) is not dict and not isinstance(readings, Mapping):  # (dict: fast)
             raise ValueError(
                 "readings must be a mapping of shell name to reading, "
                 f"got {type(readings).__name__}"
@@ -186,26 +201,31 @@ class InputGate:
             if name not in shells:
                 raise UnknownShellError(name, shells, "readings")
         timeout, clock = self.timeout, self.clock
+        fast = fastpath.ENABLED
         fresh: dict[str, float] = {}  # committed only once every reading has been accepted
-        for name, shell, shape, t_index, r_index, texts in self._inputs:
+        for name, shell, shape, t_index, r_index, texts, t_pick in self._inputs:
             value = readings.get(name)
             if value is None:
                 store[name] = None
                 flags.append(texts["no_reading"])
                 continue
-            r = real_array(value, copy=True)
-            if r is None:
-                raise ValueError(
-                    f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)} "
-                    f"(real: no booleans, strings or complex), got {short_repr(value)}"
-                )
-            if r.shape != shape:
-                raise ValueError(
-                    f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
-                    f"{list(shell.dofs)}, got shape {r.shape}"
-                )
-            # Python floats: a reading has a handful of entries, where NumPy calls cost more.
-            values = r.tolist()
+            r: Array | None = None
+            if fast and type(value) is np.ndarray and value.dtype is _F64 and value.shape == shape:
+                values = value.tolist()  # fast path: the usual float64 array (not copied)
+            else:
+                r = real_array(value, copy=True)
+                if r is None:
+                    raise ValueError(
+                        f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)} "
+                        f"(real: no booleans, strings or complex), got {short_repr(value)}"
+                    )
+                if r.shape != shape:
+                    raise ValueError(
+                        f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
+                        f"{list(shell.dofs)}, got shape {r.shape}"
+                    )
+                # Python floats: a reading has a handful of entries, where NumPy calls cost more.
+                values = r.tolist()
             if not all(map(math.isfinite, values)):
                 store[name] = None
                 flags.append(texts["reading_nonfinite"])
@@ -224,8 +244,10 @@ class InputGate:
             clamped = False
             if t_index:
                 # math.hypot: no overflow for readings near 1e300
-                norm = math.hypot(*[values[i] for i in t_index])
+                norm = math.hypot(*t_pick(values))
                 if norm > shell.range_translation:
+                    if r is None:  # the fast path's reading: clamp a copy, as the general path
+                        r = np.array(values, dtype=np.float64)
                     ti = shell.translation_index
                     r[ti] = r[ti] * (shell.range_translation / norm)
                     clamped = True
@@ -233,11 +255,14 @@ class InputGate:
                 limit = shell.range_rotation
                 for i in r_index:
                     if abs(values[i]) > limit:
+                        if r is None:
+                            r = np.array(values, dtype=np.float64)
                         ri = shell.rotation_index
                         r[ri] = np.clip(r[ri], -limit, limit)
                         clamped = True
                         break
             if clamped:
+                assert r is not None
                 flags.append(texts["reading_clamped"])
                 values = r.tolist()
             store[name] = values
@@ -249,6 +274,13 @@ class InputGate:
             newest = max((t for t in last_fresh.values() if t <= clock), default=-math.inf)
             return clock - newest > timeout
         return False
+
+
+def _picker(index: list[int]) -> Callable[[list[float]], tuple[float, ...]]:
+    """``values -> tuple(values[i] for i in index)`` as one C call (``operator.itemgetter``)."""
+    if len(index) <= 1:  # (itemgetter needs an index and returns a bare value for one)
+        return lambda values: tuple(values[i] for i in index)
+    return operator.itemgetter(*index)  # type: ignore[return-value]
 
 
 _BOOLEANS = (bool, np.bool_)

@@ -19,12 +19,14 @@ exactly) and, if a time budget is set, in time. A back-end that raises is a reje
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide import fastpath
 from shellguide.solvers.backends import (
     DIRECT_BACKENDS,
     DaqpBackend,
@@ -59,6 +61,8 @@ Array = NDArray[np.float64]
 
 #: Back-ends with a direct (non-qpsolvers) implementation.
 BACKENDS = DIRECT_BACKENDS
+
+_F64 = np.dtype(np.float64)
 
 #: Minimum diagonal regularisation of H, so that the QP stays strictly convex with zero damping.
 MIN_REGULARISATION = 1e-9
@@ -110,8 +114,9 @@ class QPSolver:
         self._slack_upper = np.zeros(nv)
         # What the back-end receives: copies of the box and of x0, so that a back-end writing
         # into its arguments cannot widen the box the answer is then checked and clipped to.
-        self._lb = np.zeros(nv)
-        self._ub = np.zeros(nv)
+        self._box = np.zeros((2, nv))
+        self._lb = self._box[0]
+        self._ub = self._box[1]
         self._x0 = np.zeros(nv)
 
     def build(self, stack: TermStack) -> None:
@@ -136,24 +141,44 @@ class QPSolver:
             task.add_objective(H, g)
 
     def solve(
-        self, stack: TermStack, lower: Array, upper: Array, x0: Array | None, out: Array
+        self,
+        stack: TermStack,
+        lower: Array,
+        upper: Array,
+        x0: Array | None,
+        out: Array,
+        box: Array | None = None,
     ) -> QPResult:
         """Build and solve this tick's QP; never raises for a back-end failure.
+
+        ``box``, if given, is ``[lower; upper]`` as one (2, nv) array whose rows are
+        ``lower`` and ``upper`` (:attr:`shellguide.limits.LimitSet.bounds`): the back-end's
+        copy of the box is then made in one call.
 
         On acceptance (``result.accepted``), ``out`` holds the solution clipped to the box and
         ``result.x`` is ``out``; otherwise ``result.reason`` says why it was rejected.
         """
         t0 = time.perf_counter()
         self.build(stack)
+        backend = self.backend
         lb, ub = self._lb, self._ub
-        np.copyto(lb, lower)
-        np.copyto(ub, upper)
+        if box is not None:
+            np.copyto(self._box, box)  # both rows in one copy
+        else:
+            np.copyto(lb, lower)
+            np.copyto(ub, upper)
         if x0 is not None:
-            np.copyto(self._x0, x0)
-            x0 = self._x0
+            if backend.reads_x0 or not fastpath.ENABLED:
+                np.copyto(self._x0, x0)
+                x0 = self._x0
+            else:  # the back-end ignores the warm start: it gets none
+                x0 = None
         try:
-            with np.errstate(all="ignore"):
-                result = self.backend.solve(self.H, self.g, lb, ub, x0)
+            if backend.numpy_free and fastpath.ENABLED:
+                result = backend.solve(self.H, self.g, lb, ub, x0)
+            else:
+                with np.errstate(all="ignore"):
+                    result = backend.solve(self.H, self.g, lb, ub, x0)
             if not isinstance(result, QPResult):
                 reason = f"{self.label} returned {type(result).__name__}, expected a QPResult"
                 return QPResult(None, reason, None, time.perf_counter() - t0, reason)
@@ -174,11 +199,26 @@ class QPSolver:
             except Exception as exc:
                 result.status = f"unprintable status ({type(exc).__name__})"
         raw = result.x
+        within = result.within
         if raw is None:
             result.reason = result.status
+        elif (  # the back-end certifies the box: clip it in, check it finite
+            within is not None
+            and type(raw) is np.ndarray
+            and raw.dtype is _F64
+            and raw.shape == out.shape
+            and self.time_budget is None
+            and fastpath.ENABLED
+            and type(within) is float
+            and within <= self.bound_tolerance
+        ):
+            np.maximum(raw, lower, out=out)
+            np.minimum(out, upper, out=out)
+            if not math.isfinite(sum(out.tolist())):  # a nan or inf survives the clip
+                result.reason = self._rejection(raw, lower, upper, out, t0)
         elif not (
             type(raw) is np.ndarray
-            and raw.dtype == np.float64
+            and raw.dtype is _F64  # (the canonical float64 dtype; anything else: general checks)
             and raw.shape == out.shape
             and self.time_budget is None
             and self._clip_within_tolerance(raw, lower, upper, out)
@@ -225,9 +265,13 @@ class QPSolver:
         if not np.count_nonzero(d):
             return True
         tol = self.bound_tolerance
-        with np.errstate(over="ignore", invalid="ignore"):  # a garbage x overflows d.d: inf
-            if float(d @ d) <= tol * tol:
-                return True
+        # d.d on Python floats: no NumPy call, and a garbage x gives inf or nan without a
+        # warning (no np.errstate, which costs as much as three small NumPy calls)
+        total = 0.0
+        for v in d.tolist():
+            total += v * v
+        if total <= tol * tol:
+            return True
         below, above = self._slack, self._slack_upper  # lower - tol <= x <= upper + tol
         np.subtract(lower, x, out=below)
         np.subtract(x, upper, out=above)
