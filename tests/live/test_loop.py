@@ -21,7 +21,7 @@ import shellguide as sg
 from shellguide.live import protocol as proto
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
-from shellguide.live.driver import Driver, RobotState
+from shellguide.live.driver import Driver, DriverState
 from shellguide.live.loop import LiveLoop
 from shellguide.live.signals import StopRequest
 
@@ -31,7 +31,7 @@ RATE = 200.0
 
 
 class ScriptedDriver(Driver):
-    """Returns ``script(k)`` (a dict of RobotState fields, or None: nothing new) at poll k."""
+    """Returns ``script(k)`` (a dict of DriverState fields, or None: nothing new) at poll k."""
 
     def __init__(self, script: Callable[[int], dict[str, Any] | None]) -> None:
         self.counters: Counter[str] = Counter()
@@ -42,7 +42,7 @@ class ScriptedDriver(Driver):
     def open(self) -> None:
         pass
 
-    def poll(self, now: float) -> RobotState | None:
+    def poll(self, now: float) -> DriverState | None:
         fields = self.script(self.k)
         self.k += 1
         if fields is None:
@@ -55,7 +55,7 @@ class ScriptedDriver(Driver):
         age = fields.pop("age", 0.0)  # how long ago it was received
         base.update(fields)
         base["received"] = now - age
-        return RobotState(**base)
+        return DriverState(**base)
 
     def send(self, qdot: np.ndarray, flags: int, ack_seq: int, now: float) -> bool:
         self.sent.append((qdot.copy(), flags))

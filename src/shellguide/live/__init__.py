@@ -12,8 +12,8 @@ See docs/live.md.
 """
 
 from shellguide.live.config import LiveSettings, load_live_config
-from shellguide.live.driver import Driver, RobotState
+from shellguide.live.driver import Driver, DriverState
 from shellguide.live.loop import LiveLoop
 from shellguide.live.protocol import Layout
 
-__all__ = ["Driver", "Layout", "LiveLoop", "LiveSettings", "RobotState", "load_live_config"]
+__all__ = ["Driver", "DriverState", "Layout", "LiveLoop", "LiveSettings", "load_live_config"]

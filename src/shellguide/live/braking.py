@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from shellguide.control import Controller
 from shellguide.live.conditioning import brake_step, clip_to_box
-from shellguide.live.driver import Array, RobotState
+from shellguide.live.driver import Array, DriverState
 from shellguide.robot import Robot
 
 __all__ = ["Braking", "controller_box"]
@@ -60,7 +60,7 @@ class Braking:
             rest = not cmd.any()
         return rest
 
-    def advance(self, state: RobotState | None, sent: Array) -> None:
+    def advance(self, state: DriverState | None, sent: Array) -> None:
         """After a tick: restart from a new state's ``q``, then advance by the command sent."""
         if not self.robot.has_position_limits:
             return

@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Driver", "RobotState"]
+__all__ = ["Driver", "DriverState"]
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True)
-class RobotState:
+class DriverState:
     """One fresh state of the robot, as the loop sees it.
 
     Attributes
@@ -72,7 +72,7 @@ class Driver(ABC):
         """Acquire the connection (bind the socket, start the process...)."""
 
     @abstractmethod
-    def poll(self, now: float) -> RobotState | None:
+    def poll(self, now: float) -> DriverState | None:
         """The newest fresh state received since the last call, or ``None``; never blocks."""
 
     def prefetch(self, now: float) -> None:  # noqa: B027 (optional hook, no-op by default)

@@ -27,7 +27,7 @@ from shellguide.live.braking import Braking, controller_box
 from shellguide.live.conditioning import LowPass, clip_to_box
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
-from shellguide.live.driver import Array, Driver, RobotState
+from shellguide.live.driver import Array, Driver, DriverState
 from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
 from shellguide.live.stats import TickStats
@@ -116,7 +116,7 @@ class LiveLoop:
             if settings.singularity == "scale"
             else None
         )
-        self.last: RobotState | None = None
+        self.last: DriverState | None = None
         self.braking = Braking(robot, self.ctrl, self.period)
         self.reason: str | None = "state_timeout"  # nothing received yet
         self.end_reason = "duration"
@@ -254,7 +254,7 @@ class LiveLoop:
         return not self.cmd.any()
 
     # ------------------------------------------------------------------ pieces
-    def _watchdog(self, now: float, last: RobotState | None, stopping: bool) -> str | None:
+    def _watchdog(self, now: float, last: DriverState | None, stopping: bool) -> str | None:
         if stopping:
             return "shutdown"
         if last is None or now - last.received > self.settings.state_timeout:
@@ -264,7 +264,7 @@ class LiveLoop:
         return None
 
     def _readings(
-        self, now: float, last: RobotState, out: dict[str, tuple[float, ...] | None]
+        self, now: float, last: DriverState, out: dict[str, tuple[float, ...] | None]
     ) -> int:
         """Fill ``out`` with the (filtered) readings, ``None`` (no demand) for a stale one;
         the number of shells with a fresh, finite reading.
@@ -337,7 +337,7 @@ class LiveLoop:
         self,
         t0_now: float,
         t: float,
-        last: RobotState | None,
+        last: DriverState | None,
         readings: dict[str, tuple[float, ...] | None],
         result: Any,
         reason: str | None,

@@ -14,7 +14,7 @@ from urllib.parse import urlsplit
 
 import numpy as np
 
-from shellguide.live.driver import Array, Driver, RobotState
+from shellguide.live.driver import Array, Driver, DriverState
 from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout, State
 from shellguide.live.sequencing import SequenceGate
 
@@ -137,7 +137,7 @@ class UdpDriver(Driver):
                 c["superseded"] += 1
             self._best = (state, peer, now)
 
-    def poll(self, now: float) -> RobotState | None:
+    def poll(self, now: float) -> DriverState | None:
         """Drain pending datagrams (at most :data:`MAX_READS_PER_POLL`); the newest fresh one
         since the last poll (``received``: when it was read from the socket)."""
         self.prefetch(now)
@@ -151,7 +151,7 @@ class UdpDriver(Driver):
             readings[name] = best.readings[a:b]
             age = best.stamp - best.reading_stamps[i]
             ages[name] = age if math.isfinite(age) else math.inf
-        return RobotState(
+        return DriverState(
             best.seq,
             best.session,
             received,
