@@ -8,12 +8,14 @@ from __future__ import annotations
 import csv
 import io
 import math
+import time
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from tests.live.support import qdot_of
 
@@ -226,3 +228,60 @@ def test_log_rows_record_what_the_loop_did(paper_robot: sg.Robot, tmp_path: Path
     assert float(driving[0]["deflection_link3"]) == pytest.approx(0.06)
     sent = np.array([c for c, _ in driver.sent[:-1]])
     assert np.allclose(qdot_of(rows, list(paper_robot.joint_names)), sent, rtol=1e-8, atol=1e-12)
+
+
+class KinematicDriver(Driver):
+    """A robot that follows each command exactly from the moment it is sent (real time) and
+    reports its state only on every ``every``-th poll, with a constant push on ``shell``."""
+
+    def __init__(self, robot: sg.Robot, q0: np.ndarray, shell: str, every: int) -> None:
+        self.counters: Counter[str] = Counter()
+        self.robot, self.q, self.every = robot, q0.copy(), every
+        self.readings = {n: (0.03, 0.0, 0.0) if n == shell else (0.0,) * 3 for n in robot.shells}
+        self.cmd, self.t, self.k = np.zeros(robot.nv), time.perf_counter(), 0
+        self.overshoot = -math.inf  # max over time and joints of the distance beyond a limit
+        self.sent: list[tuple[np.ndarray, int]] = []
+
+    def _move(self, now: float) -> None:
+        self.q = pin.integrate(self.robot.model, self.q, self.cmd * max(0.0, now - self.t))
+        self.t = now
+        over = np.maximum(self.q - self.robot.position_upper, self.robot.position_lower - self.q)
+        self.overshoot = max(self.overshoot, float(over.max()))
+
+    def open(self) -> None:
+        pass
+
+    def poll(self, now: float) -> DriverState | None:
+        self._move(now)
+        self.k += 1
+        if (self.k - 1) % self.every:
+            return None
+        ages = dict.fromkeys(self.readings, 0.0)
+        return DriverState(
+            self.k, 1, now, self.q.copy(), self.cmd.copy(), self.readings, ages, False
+        )
+
+    def send(self, qdot: np.ndarray, flags: int, ack_seq: int, now: float) -> bool:
+        self._move(time.perf_counter())
+        self.cmd = qdot.copy()
+        self.sent.append((qdot.copy(), flags))
+        return True
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("every", [2, 5])
+def test_position_limits_hold_when_states_arrive_every_few_ticks(every: int) -> None:
+    """The review's case: the 7-DOF robot, the QP, a constant push that drives joint_a2 into
+    its upper limit. With the box built at the last received q, joint_a2 crossed it by 0.47 /
+    3.2 mrad (a state every 2 / 5 ticks, 1 kHz), by 3.0 / 14.9 mrad here (200 Hz); at the
+    dead-reckoned q no joint crosses."""
+    robot = sg.load_robot(Path(__file__).resolve().parents[1] / "data" / "robot_iiwa7.yaml")
+    q0 = np.array([0.0, robot.position_upper[1] - 0.15, 0.0, -1.2, 0.0, 0.5, 0.0])
+    driver = KinematicDriver(robot, q0, "upper_arm", every)
+    settings = LiveSettings(rate=RATE, status_interval=0, spin=0.0, deadline=1.0)
+    loop = LiveLoop(robot, settings, sg.ControllerConfig(), driver, out=io.StringIO())
+    loop.run(0.6, StopRequest())
+    assert driver.q[1] > robot.position_upper[1] - 0.01  # it was driven up to the limit
+    assert driver.overshoot <= 1e-9

@@ -50,6 +50,8 @@ class Braking:
         self.a_max = np.asarray(robot.acceleration_limit, dtype=np.float64)
         #: Dead-reckoned configuration (robots with position limits only).
         self.q_est: Array | None = None
+        #: When (loop clock) ``q_est`` is the robot's configuration.
+        self.t_est = 0.0
 
     def step(self, cmd: Array, sent: Array) -> bool:
         """Replace ``cmd`` (the previous command, ``sent``) by one braking step; at rest?"""
@@ -60,12 +62,21 @@ class Braking:
             rest = not cmd.any()
         return rest
 
-    def advance(self, state: DriverState | None, sent: Array) -> None:
-        """After a tick: restart from a new state's ``q``, then advance by the command sent."""
-        if not self.robot.has_position_limits:
-            return
-        if state is not None:
+    def restart(self, state: DriverState, now: float) -> None:
+        """A fresh state, polled at ``now``: the estimate restarts from its ``q`` (its age
+        before the poll, at most the busy-wait, is neglected)."""
+        if self.robot.has_position_limits:
             self.q_est = state.q.copy()
-        if self.q_est is not None:
-            step = sent * self.period
+            self.t_est = now
+
+    def hold(self, sent: Array, until: float) -> None:
+        """Advance the estimate to ``until`` (loop clock) under ``sent``, the command in
+        effect since the estimate's time: a late or skipped tick is reckoned over the time
+        that really passed, not one period."""
+        if self.q_est is None:
+            return
+        elapsed = until - self.t_est
+        if elapsed > 0.0:
+            step = sent * elapsed
             self.q_est = np.asarray(pin.integrate(self.robot.model, self.q_est, step))
+            self.t_est = until

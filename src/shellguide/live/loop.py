@@ -187,7 +187,7 @@ class LiveLoop:
             state = self.driver.poll(time.perf_counter())
             if state is not None:
                 self.last = state
-                self.braking.advance(state, np.zeros(self.robot.nv))
+                self.braking.restart(state, time.perf_counter())
                 return True
             time.sleep(self.period)
         return False
@@ -199,7 +199,12 @@ class LiveLoop:
         state = self.driver.poll(now)
         if state is not None:
             self.last = state
+            self.braking.restart(state, now)
         last = self.last
+        # The controller's position box is a braking bound that assumes q is current: on a
+        # robot with position limits it gets the dead-reckoned q (the last state's q advanced
+        # by the commands sent since), not the last received one.
+        self.braking.hold(self.sent, now)
         reason = self._watchdog(now, last, stopping)
         readings: dict[str, tuple[float, ...] | None] = {}
         scales = [1.0] * len(self.shells)
@@ -209,10 +214,11 @@ class LiveLoop:
             if not self._readings(now, last, readings):
                 reason = "reading_timeout"
             else:
+                q = last.q if self.braking.q_est is None else self.braking.q_est
                 if self.scaler is not None:
-                    readings = self.scaler.scale(last.q, readings)
+                    readings = self.scaler.scale(q, readings)
                     scales = [self.scaler.factors[n] for n in self.shells]
-                result = self.ctrl.step(last.q, readings, self.period)
+                result = self.ctrl.step(q, readings, self.period)
                 candidate = result.qdot
                 synced = True
                 if self.command_filter is not None:
@@ -241,10 +247,10 @@ class LiveLoop:
         if not forced:
             step = np.max(np.abs(self.cmd - self.sent) / (self.a_max * self.period))
             self.max_step_ratio = max(self.max_step_ratio, float(step))
+        self.braking.hold(self.sent, time.perf_counter())  # the old command until now
         self.sent[:] = self.cmd
         self.driver.send(self.cmd, flags, ack, now)
         t_sent = time.perf_counter()
-        self.braking.advance(state, self.sent)
         self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
         if self.log is not None:
             self._log(
