@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
 
-from tests.live.support import ROBOT, write_config
+from tests.live.support import ROBOT, wait_until_driving, write_config
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -35,3 +37,34 @@ def test_live_against_sim_robot_no_lost_or_reordered_command(tmp_path: Path) -> 
     assert max(abs(a - b) for a, b in zip(sim["final_q"], q0, strict=True)) > 0.01
     assert not any(sim["final_qdot"])
     assert "sim-robot" in proc.stdout
+
+
+def test_ctrl_c_to_the_process_group_reaches_the_loop_and_sim_robot_ends_on_final(
+    tmp_path: Path,
+) -> None:
+    """A terminal's Ctrl-C is SIGINT to the whole foreground process group: sim-robot, in its
+    own session, must not die with it but receive the braking steps and exit on FINAL."""
+    cfg = write_config(tmp_path / "live.yaml", rate=250)
+    scenario = ROOT / "scenarios" / "two_shells.yaml"
+    summary, log = tmp_path / "summary.json", tmp_path / "live.csv"
+    cmd = [
+        sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
+        "--driver", f"sim://{scenario}", "--config", str(cfg), "--summary", str(summary),
+        "--log", str(log),
+    ]  # fmt: skip
+    # The run is the leader of its own process group, as a shell's foreground job is.
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    try:
+        wait_until_driving(log)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    assert "SIGINT: braking to rest" in err
+    sim = json.loads(summary.read_text())["sim_robot"]
+    assert sim["end"] == "final", sim  # not "SIGINT": it was not in the signalled group
+    assert not any(sim["final_qdot"])

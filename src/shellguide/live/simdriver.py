@@ -48,7 +48,12 @@ class SimDriver(UdpDriver):
             sys.executable, "-m", "shellguide.cli", "sim-robot", str(self.scenario),
             "--connect", f"{host}:{port}", "--stats", str(self._stats_file), "--quiet",
         ]  # fmt: skip
-        self._proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, text=True)
+        # Its own session: a Ctrl-C at the terminal (SIGINT to the whole foreground process
+        # group) must reach only the loop, which brakes to rest and then sends the FINAL
+        # command the simulated robot exits on; a sim-robot killed with it would miss them.
+        self._proc = subprocess.Popen(
+            cmd, stdout=subprocess.DEVNULL, text=True, start_new_session=True
+        )
 
     def describe(self) -> str:
         return f"sim://{self.scenario} via {super().describe()}"
