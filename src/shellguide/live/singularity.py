@@ -1,16 +1,25 @@
 """Singularity-proximity scaling of the shell readings (MoveIt Servo's scheme).
 
 For each pushed shell, ``kappa`` is the condition number of its task Jacobian
-``W_i = S_i J_i R_i`` (eq. 23: the shell's DOF rows, its reacting joints' columns). The shell's
-reading is multiplied by::
+``W_i = S_i J_i R_i`` (eq. 23: the shell's DOF rows, its reacting joints' columns). The factor
+is MoveIt Servo's::
 
     s(kappa) = 1                                            kappa <= lower
              = 1 - (kappa - lower) / (hard - lower)          lower < kappa < hard
              = 0                                            kappa >= hard
 
-which scales its demanded link twist ``t = gain * reading`` by the same factor before the
-controller sees it, so the controller's hard limits still hold exactly (MoveIt Servo scales the
-Cartesian command before its inverse kinematics in the same way).
+and it multiplies the shell's demanded link twist before the controller sees it, so the
+controller's hard limits still hold exactly (MoveIt Servo scales the Cartesian command before
+its inverse kinematics in the same way). Each part of the reading (translation, rotation)
+demands ``gain * (|r| - deadband)`` along ``r / |r|`` (:func:`shellguide.shaping.deadband_ramp`),
+so scaling the reading by ``s`` would cut the demand by more than ``s``; the scaler scales the
+part's *excess* beyond its deadband instead (:func:`scale_demand`)::
+
+    r' = r (d + s (|r| - d)) / |r|          |r| > d     (r' = r within the deadband)
+
+after the controller's clamp to the shell's range, so the demanded twist is exactly ``s`` times
+the unscaled one. ``r'`` is continuous in ``r`` (it tends to ``r`` at the deadband) and in ``s``;
+within its ramp width the part's QP weight follows the scaled excess too.
 
 With ``approach_only`` (MoveIt Servo's default behaviour) the factor applies in proportion to
 how much the push moves toward the singularity: the joint motion the push asks for,
@@ -32,8 +41,9 @@ from numpy.typing import NDArray
 
 from shellguide.kinematics import ShellKinematics, selected_reduced_jacobian
 from shellguide.robot import Robot
+from shellguide.shells import Shell
 
-__all__ = ["SingularityScaler", "scale_factor"]
+__all__ = ["SingularityScaler", "scale_demand", "scale_factor"]
 
 Array = NDArray[np.float64]
 
@@ -48,6 +58,36 @@ def scale_factor(kappa: float, lower: float, hard: float) -> float:
     if not kappa < hard:
         return 0.0
     return 1.0 - (kappa - lower) / (hard - lower)
+
+
+def scale_demand(reading: tuple[float, ...], s: float, shell: Shell) -> tuple[float, ...]:
+    """``reading`` with each part's excess beyond its deadband scaled by ``s`` (see above).
+
+    The translation part is first clamped to ``range_translation`` (on its norm) and the
+    rotation part to ``range_rotation`` (per DOF), as the controller does, so that the demand
+    the controller computes from the result is ``s`` times the one from ``reading``."""
+    out = list(reading)
+    parts = (
+        (shell.translation_index, shell.deadband_translation, shell.range_translation, True),
+        (shell.rotation_index, shell.deadband_rotation, shell.range_rotation, False),
+    )
+    for index, deadband, limit, on_norm in parts:
+        if index.size == 0:
+            continue
+        part = np.array([out[i] for i in index])
+        if on_norm:
+            norm = float(np.linalg.norm(part))
+            if norm > limit:
+                part *= limit / norm
+        else:
+            np.clip(part, -limit, limit, out=part)
+        norm = float(np.linalg.norm(part))
+        if not norm > deadband:
+            continue  # no demand to scale: the reading is left as it is
+        part *= (deadband + s * (norm - deadband)) / norm
+        for i, v in zip(index.tolist(), part.tolist(), strict=True):
+            out[i] = v
+    return tuple(out)
 
 
 class SingularityScaler:
@@ -84,7 +124,8 @@ class SingularityScaler:
     def scale(
         self, q: Array, readings: Mapping[str, tuple[float, ...] | None]
     ) -> dict[str, tuple[float, ...] | None]:
-        """The readings with each shell's factor applied (``None`` and zero left alone)."""
+        """The readings with each shell's factor applied to its demand (:func:`scale_demand`;
+        ``None`` and zero left alone)."""
         self._kin.update(q)
         out: dict[str, tuple[float, ...] | None] = {}
         for name, reading in readings.items():
@@ -101,7 +142,7 @@ class SingularityScaler:
                 w = self._approach(q, name, W, np.asarray(reading))
                 s = 1.0 - w * (1.0 - s)
             self.factors[name] = s
-            out[name] = reading if s == 1.0 else tuple(s * r for r in reading)
+            out[name] = reading if s == 1.0 else scale_demand(reading, s, shell)
         return out
 
     def _approach(self, q: Array, name: str, W: Array, reading: Array) -> float:
@@ -131,5 +172,5 @@ def _condition(W: Array) -> float:
     sv = np.linalg.svd(W, compute_uv=False)
     if sv.size == 0 or not np.all(np.isfinite(sv)):
         return math.inf
-    smin = float(sv[-1]) if W.shape[0] <= W.shape[1] else float(sv[min(W.shape) - 1])
+    smin = float(sv[-1])  # the smallest of the min(m, n) singular values, either shape
     return math.inf if smin <= 0.0 else float(sv[0]) / smin
