@@ -230,6 +230,25 @@ def test_log_rows_record_what_the_loop_did(paper_robot: sg.Robot, tmp_path: Path
     assert np.allclose(qdot_of(rows, list(paper_robot.joint_names)), sent, rtol=1e-8, atol=1e-12)
 
 
+def test_a_restarted_sender_restarts_the_controller_from_the_measured_velocity(
+    paper_robot: sg.Robot,
+) -> None:
+    """A new session at poll 20 (tick 19) whose robot moves at ``measured``: the first command
+    to it is within one acceleration step of ``measured``, not of the command the old session
+    got (before: the controller kept that one, and jumped relative to the new robot)."""
+    measured = np.array([-0.8, -0.6, 0.0, 0.0, 0.9])
+
+    def script(k: int) -> dict[str, Any]:
+        return {"session": 2, "qdot": measured} if k >= 20 else {}
+
+    _, cmds, _ = _run(paper_robot, script, duration=0.15)
+    a_dt = paper_robot.acceleration_limit / RATE
+    assert np.any(np.abs(cmds[18] - measured) > 2 * a_dt)  # the old session's command
+    assert np.all(np.abs(cmds[19] - measured) <= a_dt * (1 + 1e-9))
+    assert np.abs(cmds[19]).max() > 0  # and it drives the new robot
+    assert np.all(np.abs(np.diff(cmds[19:-1], axis=0)) <= a_dt * (1 + 1e-9))
+
+
 class KinematicDriver(Driver):
     """A robot that follows each command exactly from the moment it is sent (real time) and
     reports its state only on every ``every``-th poll, with a constant push on ``shell``."""

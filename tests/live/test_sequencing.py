@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections import Counter
 
-from shellguide.live.sequencing import SequenceGate
+from shellguide.live.sequencing import SequenceGate, sender_restarted
 
 
 def _gate() -> tuple[SequenceGate, Counter[str]]:
@@ -59,3 +59,9 @@ def test_new_session_resyncs_at_once_and_the_old_one_is_retired() -> None:
     assert not g.accept(1, 1002, 10.0, 10.0)  # ... even much later
     assert c["stale_session"] == 2
     assert g.accept(2, 2, 10.0, 10.0)
+
+
+def test_sender_restarted_on_a_new_session_or_a_seq_not_above_the_last() -> None:
+    assert not sender_restarted(7, 10, 7, 11)
+    assert sender_restarted(7, 10, 8, 11)  # new session
+    assert sender_restarted(7, 10, 7, 3)  # same session, lower seq (accepted after the timeout)

@@ -28,6 +28,7 @@ from shellguide.live.conditioning import LowPass, clip_to_box
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
 from shellguide.live.driver import Array, Driver, DriverState
+from shellguide.live.sequencing import sender_restarted
 from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
 from shellguide.live.stats import TickStats
@@ -198,6 +199,10 @@ class LiveLoop:
         lateness = now - t_sched
         state = self.driver.poll(now)
         if state is not None:
+            if self.last is not None and sender_restarted(
+                self.last.session, self.last.seq, state.session, state.seq
+            ):
+                self._resync(state)
             self.last = state
             self.braking.restart(state, now)
         last = self.last
@@ -299,6 +304,19 @@ class LiveLoop:
                     filters[name].reset()
             out[name] = reading
         return usable
+
+    def _resync(self, state: DriverState) -> None:
+        """The robot's sender restarted: the previous command went to the old process, so
+        the controller (and braking, and the command filter) restart from the velocity the
+        robot measures now (at rest if it is not ``nv`` finite numbers)."""
+        qdot = np.asarray(state.qdot, dtype=np.float64)
+        if qdot.shape != (self.robot.nv,) or not np.all(np.isfinite(qdot)):
+            qdot = np.zeros(self.robot.nv)
+        self.ctrl.reset(qdot)
+        self.cmd[:] = qdot
+        self.sent[:] = qdot
+        if self.command_filter is not None:
+            self.command_filter.reset(qdot)
 
     def _set_command(self, candidate: Array, synced: bool) -> None:
         self.cmd[:] = candidate

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections import Counter, deque
 
-__all__ = ["SequenceGate"]
+__all__ = ["SequenceGate", "sender_restarted"]
 
 #: How many retired sessions are remembered.
 RETIRED_SESSIONS = 16
@@ -72,3 +72,13 @@ class SequenceGate:
         self.last_accept = now
         c["accepted"] += 1
         return True
+
+
+def sender_restarted(session: int, seq: int, new_session: int, new_seq: int) -> bool:
+    """Whether an accepted message ``(new_session, new_seq)`` after ``(session, seq)`` comes
+    from a restarted sender (a resync: a new session, or a ``seq`` not above the last one).
+
+    The loop then restarts from the robot's measured velocity (``Controller.reset``): its
+    previous command was sent to the old process, and acceleration limits relative to it
+    would be relative to a command the new one never got."""
+    return new_session != session or new_seq <= seq
