@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import signal
 import socket
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
+from tests.live.support import write_config
 
+import shellguide as sg
 from shellguide.cli import main
+from shellguide.live.cli import make_driver
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = str(ROOT / "configs" / "robot_5dof.yaml")
@@ -81,3 +87,36 @@ def test_log_that_cannot_be_written(tmp_path: Path, capsys: pytest.CaptureFixtur
     target.mkdir()
     err = _fails(capsys, "live", ROBOT, "--driver", "udp://127.0.0.1:0", "--log", str(target))
     assert f"--log {target}: cannot write it" in err
+
+
+def test_listening_beyond_loopback_warns_in_one_line(tmp_path: Path) -> None:
+    """Like ``shellguide view --host``: a UDP port other machines can reach is said once."""
+    cfg = write_config(tmp_path / "live.yaml")
+    cmd = [sys.executable, "-m", "shellguide.cli", "live", ROBOT, "--driver", "udp://0.0.0.0:0"]
+    proc = subprocess.Popen([*cmd, "--config", str(cfg)], stderr=subprocess.PIPE, text=True)
+    assert proc.stderr is not None
+    lines = []
+    try:
+        for line in proc.stderr:
+            lines.append(line)
+            if "waiting for the robot" in line:
+                break
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        proc.communicate(timeout=20)
+    warnings = [x for x in lines if "warning" in x]
+    assert len(warnings) == 1, lines
+    assert warnings[0].startswith("live: warning: listening on udp://0.0.0.0:")
+    assert "no authentication" in warnings[0] and "network you trust" in warnings[0]
+    assert proc.returncode == 0
+
+
+def test_loopback_and_sim_drivers_do_not_warn() -> None:
+    robot = sg.load_robot(ROBOT)
+    for uri in (
+        "udp://127.0.0.1:0",
+        "udp://localhost:0",
+        f"sim://{ROOT}/scenarios/two_shells.yaml",
+    ):
+        assert make_driver(uri, robot, 0.02).exposure_warning() is None
+    assert make_driver("udp://10.0.0.5:0", robot, 0.02).exposure_warning() is not None

@@ -131,6 +131,9 @@ def run_live_command(args: argparse.Namespace) -> int:
             driver.open()
         except OSError as exc:
             raise _usage(f"--driver {args.driver}: {exc}") from None
+        warning = driver.exposure_warning()
+        if warning:
+            print(warning, file=sys.stderr, flush=True)
         log = None
         try:
             if args.log is not None:

@@ -91,6 +91,10 @@ class Driver(ABC):
         """One line for the status output (where it listens, what it talks to)."""
         return type(self).__name__
 
+    def exposure_warning(self) -> str | None:
+        """A one-line warning if other machines can reach the connection, else ``None``."""
+        return None
+
     def report(self) -> dict[str, Any]:
         """Extra facts for the closing summary (e.g. the simulated robot's own counts)."""
         return {}

@@ -14,6 +14,7 @@ from urllib.parse import urlsplit
 
 import numpy as np
 
+from shellguide.exposure import exposure_warning
 from shellguide.live.driver import Array, Driver, DriverState
 from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout, State
 from shellguide.live.sequencing import SequenceGate
@@ -105,6 +106,16 @@ class UdpDriver(Driver):
     def describe(self) -> str:
         host, port = self.address
         return f"udp://{host}:{port}"
+
+    def exposure_warning(self) -> str | None:
+        """The one-line warning when other machines can reach the port (not loopback)."""
+        return exposure_warning(
+            "live",
+            self.describe(),
+            self.host,
+            "can send STATE datagrams, take over the robot and read its commands (the "
+            "protocol has no authentication)",
+        )
 
     def prefetch(self, now: float) -> None:
         """Receive and decode what has arrived (called while the loop waits for its tick)."""

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import ipaddress
 import socket
 from typing import Any
 
+from shellguide.exposure import exposure_warning as _exposure_warning
 from shellguide.view.errors import ViewError
 
 __all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "exposure_warning", "free_port", "start_server"]
@@ -21,24 +21,14 @@ def free_port(host: str = DEFAULT_HOST) -> int:
         return int(s.getsockname()[1])
 
 
-def is_loopback(host: str) -> bool:
-    """Whether ``host`` only accepts connections from this machine."""
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False
-
-
 def exposure_warning(host: str) -> str | None:
     """The warning printed when the page is reachable from other machines, else None."""
-    if is_loopback(host):
-        return None
-    return (
-        f"shellguide view: warning: listening on {host}: anyone who can reach this address "
+    return _exposure_warning(
+        "shellguide view",
+        host,
+        host,
         "can open the page without a password, see the robot and, in --live mode, drive the "
-        "simulated controller; use it only on a network you trust (default: 127.0.0.1)"
+        "simulated controller",
     )
 
 
