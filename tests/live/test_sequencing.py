@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 
-from shellguide.live.sequencing import SequenceGate, sender_restarted
+import numpy as np
+
+from shellguide.live.driver import DriverState
+from shellguide.live.sequencing import SequenceGate, restart_velocity, sender_restarted
 
 
 def _gate() -> tuple[SequenceGate, Counter[str]]:
@@ -65,3 +69,17 @@ def test_sender_restarted_on_a_new_session_or_a_seq_not_above_the_last() -> None
     assert not sender_restarted(7, 10, 7, 11)
     assert sender_restarted(7, 10, 8, 11)  # new session
     assert sender_restarted(7, 10, 7, 3)  # same session, lower seq (accepted after the timeout)
+
+
+def test_restart_velocity_is_the_measured_one_checked() -> None:
+    def state(session: int, seq: int, qdot: list[float]) -> DriverState:
+        q = np.zeros(2)
+        return DriverState(seq, session, 0.0, q, np.array(qdot), {}, {}, False)
+
+    old = state(1, 5, [0.0, 0.0])
+    assert (
+        restart_velocity(None, old, 2) is None
+        and restart_velocity(old, state(1, 6, [1, 1]), 2) is None
+    )
+    assert restart_velocity(old, state(2, 1, [0.3, -0.1]), 2).tolist() == [0.3, -0.1]  # type: ignore[union-attr]
+    assert restart_velocity(old, state(2, 1, [math.nan, 0.0]), 2).tolist() == [0.0, 0.0]  # type: ignore[union-attr]

@@ -28,7 +28,7 @@ from shellguide.live.conditioning import LowPass, clip_to_box
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
 from shellguide.live.driver import Array, Driver, DriverState
-from shellguide.live.sequencing import sender_restarted
+from shellguide.live.sequencing import restart_velocity
 from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
 from shellguide.live.stats import TickStats
@@ -199,17 +199,13 @@ class LiveLoop:
         lateness = now - t_sched
         state = self.driver.poll(now)
         if state is not None:
-            if self.last is not None and sender_restarted(
-                self.last.session, self.last.seq, state.session, state.seq
-            ):
-                self._resync(state)
+            restart = restart_velocity(self.last, state, self.robot.nv)
+            if restart is not None:
+                self._resync(restart)
             self.last = state
             self.braking.restart(state, now)
         last = self.last
-        # The controller's position box is a braking bound that assumes q is current: on a
-        # robot with position limits it gets the dead-reckoned q (the last state's q advanced
-        # by the commands sent since), not the last received one.
-        self.braking.hold(self.sent, now)
+        self.braking.hold(self.sent, now)  # dead-reckoned q: the box assumes q is current
         reason = self._watchdog(now, last, stopping)
         readings: dict[str, tuple[float, ...] | None] = {}
         scales = [1.0] * len(self.shells)
@@ -305,13 +301,8 @@ class LiveLoop:
             out[name] = reading
         return usable
 
-    def _resync(self, state: DriverState) -> None:
-        """The robot's sender restarted: the previous command went to the old process, so
-        the controller (and braking, and the command filter) restart from the velocity the
-        robot measures now (at rest if it is not ``nv`` finite numbers)."""
-        qdot = np.asarray(state.qdot, dtype=np.float64)
-        if qdot.shape != (self.robot.nv,) or not np.all(np.isfinite(qdot)):
-            qdot = np.zeros(self.robot.nv)
+    def _resync(self, qdot: Array) -> None:
+        """The sender restarted: controller, braking and filter restart from ``qdot``."""
         self.ctrl.reset(qdot)
         self.cmd[:] = qdot
         self.sent[:] = qdot

@@ -19,7 +19,11 @@ from __future__ import annotations
 
 from collections import Counter, deque
 
-__all__ = ["SequenceGate", "sender_restarted"]
+import numpy as np
+
+from shellguide.live.driver import Array, DriverState
+
+__all__ = ["SequenceGate", "restart_velocity", "sender_restarted"]
 
 #: How many retired sessions are remembered.
 RETIRED_SESSIONS = 16
@@ -82,3 +86,15 @@ def sender_restarted(session: int, seq: int, new_session: int, new_seq: int) -> 
     previous command was sent to the old process, and acceleration limits relative to it
     would be relative to a command the new one never got."""
     return new_session != session or new_seq <= seq
+
+
+def restart_velocity(last: DriverState | None, state: DriverState, nv: int) -> Array | None:
+    """``None`` unless ``state`` comes from a restarted sender (:func:`sender_restarted`);
+    then the velocity to restart from: its measured ``qdot`` (at rest if that is not ``nv``
+    finite numbers)."""
+    if last is None or not sender_restarted(last.session, last.seq, state.session, state.seq):
+        return None
+    qdot: Array = np.array(state.qdot, dtype=np.float64)
+    if qdot.shape != (nv,) or not np.all(np.isfinite(qdot)):
+        return np.zeros(nv)
+    return qdot
