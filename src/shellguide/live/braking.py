@@ -4,9 +4,10 @@
 joint that needs longest to stop at its acceleration limit. The others then decelerate less
 than they could, and one close to a position limit may need more: on a robot with position
 limits the step is clipped to the controller's box (acceleration, velocity, position) at the
-dead-reckoned configuration, the last state's ``q`` advanced by the commands sent since. The
-box's position bound is itself a braking bound within the acceleration limits, so the clipped
-step stays inside every limit.
+dead-reckoned configuration, the last state's ``q`` advanced by the commands sent since (each
+held from when it was sent, over the time that really passed). The box's position bound is
+itself a braking bound within the acceleration limits, so the clipped step stays inside every
+limit; for the same reason the loop gives the controller that configuration on every tick.
 """
 
 from __future__ import annotations
