@@ -22,6 +22,8 @@ FlagKind = Literal[
     "input_timeout",
     "q_nonfinite",
     "unreachable",
+    "task_failed",
+    "limit_failed",
 ]
 
 #: Every flag kind, in the order docs/api.md documents them.
@@ -34,6 +36,8 @@ FLAG_KINDS: tuple[str, ...] = (
     "input_timeout",
     "q_nonfinite",
     "unreachable",
+    "task_failed",
+    "limit_failed",
 )
 
 

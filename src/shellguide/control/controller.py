@@ -229,7 +229,7 @@ class Controller:
         ctx = self.context
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
         lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
-        mask = self._update_tasks(ctx, q_finite)
+        mask = self._update_tasks(ctx, q_finite, flags)
         t0 = time.perf_counter()
         status, iterations = "solved", None
         decision: Decision
@@ -274,18 +274,25 @@ class Controller:
         if lim.conflicts:
             for name, joints in lim.conflicts.items():
                 flags.extend(self._labels.unreachable(name, j) for j in joints.tolist())
+        if lim.failed:  # a user limit that raised or gave NaN: no constraint this tick
+            flags.extend(Flag("limit_failed", name) for name in lim.failed)
         return lim.lower, lim.upper
 
-    def _update_tasks(self, ctx: TickContext, q_finite: bool) -> int:
+    def _update_tasks(self, ctx: TickContext, q_finite: bool, flags: list[Flag]) -> int:
         """Kinematics at ``q`` and every task updated (deactivated on a non-finite ``q``);
-        the bit mask of the active terms."""
+        the bit mask of the active terms. A task whose ``update`` raises is deactivated for
+        this tick and flagged ``task_failed:<name>``: it makes no demand."""
         if q_finite:
             self.kinematics.update(ctx.q)
             readings = ctx.readings
             for update_from, jacobian, name in self._shell_updates:
                 update_from(jacobian, readings.get(name))
             for task in self._other_tasks:
-                task.update(ctx)
+                try:
+                    task.update(ctx)
+                except Exception:  # a user task must not take the tick down (docs/safety.md)
+                    task.deactivate()
+                    flags.append(Flag("task_failed", task.name))
         else:
             for task in self.tasks:
                 task.deactivate()

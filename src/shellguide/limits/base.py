@@ -31,6 +31,11 @@ class Limit(ABC):
     #: it per tick in ``compute_bounds``, as :class:`PositionLimit` does when every joint is
     #: inside its limits).
     may_invert: bool = True
+    #: Whether :class:`LimitSet` may take this limit's bounds as they come. ``False`` (the
+    #: default, so for every user limit): a ``compute_bounds`` that raises, or bounds that are
+    #: NaN, make that limit no constraint this tick, reported in ``LimitSet.failed``
+    #: (``limit_failed:<name>``): its box could not be trusted, the others still hold.
+    trusted: bool = False
 
     def __init__(self, nv: int) -> None:
         #: ``[lower; upper]`` (2 x nv); ``lower`` and ``upper`` are views of its rows, so that
@@ -77,6 +82,7 @@ class VelocityLimit(Limit):
     """``-v_max <= qdot <= v_max``."""
 
     name = "velocity"
+    trusted = True
     may_invert = False
 
     def __init__(self, v_max: NDArray[np.float64]) -> None:
@@ -96,6 +102,7 @@ class AccelerationLimit(Limit):
     """``qdot_prev - a_max dt <= qdot <= qdot_prev + a_max dt``."""
 
     name = "acceleration"
+    trusted = True
     may_invert = False
 
     def __init__(self, a_max: NDArray[np.float64]) -> None:

@@ -33,6 +33,8 @@ class LimitSet:
         self.limits = limits
         nv = len(limits[0].lower)
         self.conflicts: dict[str, NDArray[np.intp]] = {}
+        #: Names of the untrusted (user) limits that raised or gave NaN bounds last tick.
+        self.failed: list[str] = []
         # [lower; upper] as one array (lower/upper are views of it), and work arrays: a tick
         # allocates nothing here when no limit conflicts.
         self.bounds = np.zeros((2, nv))
@@ -62,6 +64,8 @@ class LimitSet:
         """Compute the combined box for this tick."""
         if self.conflicts:
             self.conflicts = {}
+        if self.failed:
+            self.failed = []
         box = self.bounds
         current_lower: NDArray[np.float64] | None = None
         current_upper = self.upper
@@ -79,10 +83,17 @@ class LimitSet:
                 bit <<= 1
                 continue
             bit <<= 1
-            lim.compute_bounds(q, qdot_prev, dt)
-            bounds = lim.bounds
-            if lim.lower.base is not bounds or lim.upper.base is not bounds:
-                bounds = lim.bounds_array()
+            if lim.trusted:
+                lim.compute_bounds(q, qdot_prev, dt)
+                bounds = lim.bounds
+                if lim.lower.base is not bounds or lim.upper.base is not bounds:
+                    bounds = lim.bounds_array()
+            else:
+                untrusted = self._checked_bounds(lim, q, qdot_prev, dt)
+                if untrusted is None:  # no constraint this tick: reported, not evaluated
+                    skipped |= bit >> 1
+                    continue
+                bounds = untrusted
             if current_lower is None:
                 current_lower, current_upper = bounds[0], bounds[1]
                 continue
@@ -131,6 +142,22 @@ class LimitSet:
                     lim for k, lim in enumerate(self.limits) if not skipped >> k & 1
                 )
             self.evaluated = evaluated
+
+    def _checked_bounds(
+        self, lim: Limit, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
+    ) -> NDArray[np.float64] | None:
+        """An untrusted (user) limit's ``[lower; upper]``, or ``None`` (recorded in
+        :attr:`failed`) when its ``compute_bounds`` raised or its bounds are not a (2, nv)
+        array of numbers: that limit is no constraint this tick, the others still hold."""
+        try:
+            lim.compute_bounds(q, qdot_prev, dt)
+            bounds = np.asarray(lim.bounds_array(), dtype=np.float64)
+            if bounds.shape == self.bounds.shape and not np.isnan(bounds).any():
+                return bounds
+        except Exception:  # a user limit must not take the tick down (docs/safety.md)
+            pass
+        self.failed.append(lim.name)
+        return None
 
     def _acceleration_velocity(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float

@@ -41,6 +41,7 @@ class PositionLimit(Limit):
     """
 
     name = "position"
+    trusted = True
 
     def __init__(
         self,

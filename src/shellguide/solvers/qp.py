@@ -159,7 +159,11 @@ class QPSolver:
         ``result.x`` is ``out``; otherwise ``result.reason`` says why it was rejected.
         """
         t0 = time.perf_counter()
-        self.build(stack)
+        try:  # a user task's add_objective runs here: its failure is a rejected answer too
+            self.build(stack)
+        except Exception as exc:
+            reason = f"building the QP raised {type(exc).__name__}: {_message(exc)}"
+            return QPResult(None, reason, None, time.perf_counter() - t0, reason)
         backend = self.backend
         lb, ub = self._lb, self._ub
         if box is not None:
