@@ -6,7 +6,8 @@ Two policies, chosen by the controller's ``limiter`` parameter:
   "the joints' acceleration and speed are also limited"). It changes the command's direction.
 * ``"scale"``: multiply the whole command by the largest single factor ``s`` in [0, 1] that puts
   it inside the box, which keeps its direction; where no such factor exists (the box excludes
-  the origin's ray, e.g. right after a fast motion), fall back to clipping.
+  the origin's ray, e.g. right after a fast motion), clip the command scaled by the factor
+  its upper-side bounds allow (continuous across the switch).
 """
 
 from __future__ import annotations
@@ -27,28 +28,37 @@ def clip_to_box(x: Array, lower: Array, upper: Array, out: Array | None = None) 
     return np.asarray(np.clip(x, lower, upper, out=out))
 
 
-def scale_factor(x: Array, lower: Array, upper: Array) -> float | None:
-    """Largest ``s`` in [0, 1] with ``lower <= s x <= upper``, or ``None`` if there is none."""
-    lo_s, hi_s = 0.0, 1.0
+def _scale_bounds(x: Array, lower: Array, upper: Array) -> tuple[float, bool]:
+    """``(hi_s, feasible)``: the largest ``s`` in [0, 1] meeting every bound that ``s x``
+    approaches from inside, and whether it meets all of them (``lower <= hi_s x <= upper``)."""
+    lo_s, hi_s, feasible = 0.0, 1.0, True
     for xj, lj, uj in zip(x.tolist(), lower.tolist(), upper.tolist(), strict=True):
         if xj > 0.0:
             lo_s, hi_s = max(lo_s, lj / xj), min(hi_s, uj / xj)
         elif xj < 0.0:
             lo_s, hi_s = max(lo_s, uj / xj), min(hi_s, lj / xj)
         elif not lj <= 0.0 <= uj:
-            return None
-        if lo_s > hi_s:
-            return None
-    return hi_s
+            feasible = False
+    return max(hi_s, 0.0), feasible and lo_s <= hi_s
+
+
+def scale_factor(x: Array, lower: Array, upper: Array) -> float | None:
+    """Largest ``s`` in [0, 1] with ``lower <= s x <= upper``, or ``None`` if there is none."""
+    hi_s, feasible = _scale_bounds(x, lower, upper)
+    return hi_s if feasible else None
 
 
 def scale_to_box(x: Array, lower: Array, upper: Array) -> tuple[Array, bool]:
-    """Direction-keeping scaling; returns ``(command, scaled)``; ``scaled`` is False on fallback."""
-    s = scale_factor(x, lower, upper)
-    if s is None:
-        return clip_to_box(x, lower, upper), False
+    """Direction-keeping scaling; returns ``(command, scaled)``; ``scaled`` is False on fallback.
+
+    Where no single factor fits (the box excludes the ray through the origin), the command is
+    ``clip(hi_s x)``, with ``hi_s`` the factor the upper-side bounds allow: at the switch
+    ``hi_s x`` is inside the box, so the command is continuous in ``x`` across it (clipping
+    ``x`` itself there jumped: 0.5 rad/s for a 1e-4 change, found in review).
+    """
+    hi_s, feasible = _scale_bounds(x, lower, upper)
     # Scaling is exact in theory; clip the last ulp so the box holds to the bit.
-    return clip_to_box(s * x, lower, upper), True
+    return clip_to_box(hi_s * x, lower, upper), feasible
 
 
 def limit_to_box(
