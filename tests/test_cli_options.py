@@ -121,3 +121,11 @@ def test_kinematic_runs_need_no_mujoco(write_scenario, tmp_path: Path, monkeypat
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-plots"]) == 0
     assert main(["run", str(path), "--out", str(tmp_path / "p"), "--physics"]) == 2
     assert "shellguide[physics]" in capsys.readouterr().err
+
+
+def test_bad_set_value_is_blamed_on_the_command_line(capsys, write_scenario) -> None:  # type: ignore[no-untyped-def]
+    """A wrong value given with --set is reported with its --set, not as the file's."""
+    path = write_scenario(scenario_dict())
+    assert main(["validate", str(path), "--set", "controller.damping=-1"]) == 2
+    err = capsys.readouterr().err
+    assert "controller.damping" in err and "(from --set controller.damping=-1)" in err

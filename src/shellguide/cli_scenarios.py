@@ -65,7 +65,23 @@ def load_with_overrides(
     except OverrideError as exc:
         raise UsageError(f"--set {exc}") from None
     source = path.read_bytes() + repr(pairs).encode()
-    return scenario_from_mapping(changed, path, source=source, max_ticks=limit)
+    try:
+        return scenario_from_mapping(changed, path, source=source, max_ticks=limit)
+    except ConfigError as exc:
+        raise _blame_overrides(exc, assignments) from None
+
+
+def _blame_overrides(exc: ConfigError, assignments: Sequence[str]) -> ConfigError:
+    """The same problems, each one at or below a ``--set`` path saying so: the value that is
+    wrong is on the command line, not in the file."""
+    from shellguide.overrides import parse_path
+
+    paths = [(tuple(parse_path(a.partition("=")[0])), a) for a in assignments]
+    problems = []
+    for loc, msg in exc.locations:
+        given = [a for p, a in paths if tuple(loc[: len(p)]) == p]
+        problems.append((loc, f"{msg} (from --set {given[-1]})" if given else msg))
+    return ConfigError(exc.file, problems)
 
 
 def prepare_default_out(out: Path, names: Sequence[str], force: bool) -> None:
