@@ -86,7 +86,7 @@ bench-view: $(DEV_STAMP) browser
 test-long: $(TEST_STAMP)
 	SHELLGUIDE_LONG=1 SHELLGUIDE_SOAK_TICKS=60000 $(PY) -m pytest -q tests/safety
 
-# The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 4 methods.
+# The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 6 methods.
 physics: $(PHYSICS_STAMP)
 	$(VENV)/bin/shellguide reproduce --physics --out results/physics --force
 
