@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
-from shellguide.control.result import StepInfo, StepResult
+from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, sns_levels
 from shellguide.diagnostics import Flag
 from shellguide.errors import ConcurrentStepError, short_repr
@@ -137,6 +137,7 @@ class Controller:
             for name, task in self.shell_tasks.items()
         ]
         self._other_tasks = [t for t in self.tasks if not isinstance(t, ShellTask)]
+        self._term_bits = tuple((term, 1 << k) for k, term in enumerate(self.terms))
         # One tick at a time: a second thread entering step/reset is refused, not serialised
         # (its caller holds a command that would be computed from a moving state).
         self._busy = threading.Lock()
@@ -207,11 +208,13 @@ class Controller:
             (a ``RuntimeError``) when another thread is inside ``step`` or ``reset`` of this
             controller (docs/safety.md, "Threads").
         """
-        self._enter("step")
+        busy = self._busy
+        if not busy.acquire(False):  # (inline: this is every tick)
+            self._enter("step")
         try:
             return self._tick(q, readings, dt, now, stamps)
         finally:
-            self._busy.release()
+            busy.release()
 
     def _tick(
         self,
@@ -226,14 +229,16 @@ class Controller:
         ctx = self.context
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
         lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
-        mask = self._update_tasks(ctx, q_finite)
+        mask = self._update_tasks(ctx, q_finite, flags)
         t0 = time.perf_counter()
         status, iterations = "solved", None
         decision: Decision
         if mask == 0:
             decision, status = Decision(None, "rest", None, "none"), "no demand"
         elif self.qp is not None:
-            answer = self.qp.solve(self._stack, lower, upper, self.qdot_prev, self._command)
+            answer = self.qp.solve(
+                self._stack, lower, upper, self.qdot_prev, self._command, self.limits.bounds
+            )
             status, iterations = answer.status, answer.iterations
             decision = Decision(answer.x, self._solver_label, answer.reason, "none")
         elif self.sns is not None:
@@ -245,48 +250,56 @@ class Controller:
             decision = self.chain.recover(decision.reason, lower, upper)
         solve_time = time.perf_counter() - t0
         qdot = self._clip(decision.qdot, lower, upper, decision.qdot is self._command)
-        info = StepInfo(
-            solver=decision.label,
-            requested=self._solver_label,
-            status=status,
-            fallback=decision.reason is not None,
-            fallback_reason=decision.reason,
-            limiter=decision.limiter,
-            active_limits=self._labels.active_bounds(self.limits.active(qdot)),
-            flags=tuple(flags),
-            active_tasks=self._labels.active_tasks(mask),
-            solve_time=solve_time,
-            iterations=iterations,
+        # StepInfo's fields in order; the StepResult makes the StepInfo when it is read.
+        fields = (
+            decision.label,  # solver
+            self._solver_label,  # requested
+            status,
+            decision.reason is not None,  # fallback
+            decision.reason,  # fallback_reason
+            decision.limiter,
+            self._labels.active_bounds(self.limits.active(qdot)),  # active_limits
+            tuple(flags),
+            self._labels.active_tasks(mask),
+            solve_time,
+            iterations,
         )
-        return StepResult(qdot, info)
+        return StepResult(qdot, fields=fields)
 
     # ------------------------------------------------------------------ the tick's stages
     def _limit_box(self, q: Array, dt: float, flags: list[Flag]) -> tuple[Array, Array]:
         """This tick's box; a limit the previous command cannot reach is flagged per joint."""
         lim = self.limits
         lim.compute(q, self.qdot_prev, dt)  # position limits ignore joints with unknown q
-        for name, joints in lim.conflicts.items():
-            flags.extend(self._labels.unreachable(name, j) for j in joints.tolist())
+        if lim.conflicts:
+            for name, joints in lim.conflicts.items():
+                flags.extend(self._labels.unreachable(name, j) for j in joints.tolist())
+        if lim.failed:  # a user limit that raised or gave NaN: no constraint this tick
+            flags.extend(Flag("limit_failed", name) for name in lim.failed)
         return lim.lower, lim.upper
 
-    def _update_tasks(self, ctx: TickContext, q_finite: bool) -> int:
+    def _update_tasks(self, ctx: TickContext, q_finite: bool, flags: list[Flag]) -> int:
         """Kinematics at ``q`` and every task updated (deactivated on a non-finite ``q``);
-        the bit mask of the active terms."""
+        the bit mask of the active terms. A task whose ``update`` raises is deactivated for
+        this tick and flagged ``task_failed:<name>``: it makes no demand."""
         if q_finite:
             self.kinematics.update(ctx.q)
             readings = ctx.readings
             for update_from, jacobian, name in self._shell_updates:
                 update_from(jacobian, readings.get(name))
             for task in self._other_tasks:
-                task.update(ctx)
+                try:
+                    task.update(ctx)
+                except Exception:  # a user task must not take the tick down (docs/safety.md)
+                    task.deactivate()
+                    flags.append(Flag("task_failed", task.name))
         else:
             for task in self.tasks:
                 task.deactivate()
-        mask, bit = 0, 1
-        for term in self.terms:
+        mask = 0
+        for term, bit in self._term_bits:
             if term.active:
                 mask |= bit
-            bit <<= 1
         return mask
 
     def _solve_sns(self, lower: Array, upper: Array) -> tuple[Decision, str]:

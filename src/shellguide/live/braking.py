@@ -4,9 +4,10 @@
 joint that needs longest to stop at its acceleration limit. The others then decelerate less
 than they could, and one close to a position limit may need more: on a robot with position
 limits the step is clipped to the controller's box (acceleration, velocity, position) at the
-dead-reckoned configuration, the last state's ``q`` advanced by the commands sent since. The
-box's position bound is itself a braking bound within the acceleration limits, so the clipped
-step stays inside every limit.
+dead-reckoned configuration, the last state's ``q`` advanced by the commands sent since (each
+held from when it was sent, over the time that really passed). The box's position bound is
+itself a braking bound within the acceleration limits, so the clipped step stays inside every
+limit; for the same reason the loop gives the controller that configuration on every tick.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import pinocchio as pin
 
 from shellguide.control import Controller
 from shellguide.live.conditioning import brake_step, clip_to_box
-from shellguide.live.driver import Array, RobotState
+from shellguide.live.driver import Array, DriverState
 from shellguide.robot import Robot
 
 __all__ = ["Braking", "controller_box"]
@@ -50,6 +51,8 @@ class Braking:
         self.a_max = np.asarray(robot.acceleration_limit, dtype=np.float64)
         #: Dead-reckoned configuration (robots with position limits only).
         self.q_est: Array | None = None
+        #: When (loop clock) ``q_est`` is the robot's configuration.
+        self.t_est = 0.0
 
     def step(self, cmd: Array, sent: Array) -> bool:
         """Replace ``cmd`` (the previous command, ``sent``) by one braking step; at rest?"""
@@ -60,12 +63,21 @@ class Braking:
             rest = not cmd.any()
         return rest
 
-    def advance(self, state: RobotState | None, sent: Array) -> None:
-        """After a tick: restart from a new state's ``q``, then advance by the command sent."""
-        if not self.robot.has_position_limits:
-            return
-        if state is not None:
+    def restart(self, state: DriverState, now: float) -> None:
+        """A fresh state, polled at ``now``: the estimate restarts from its ``q`` (its age
+        before the poll, at most the busy-wait, is neglected)."""
+        if self.robot.has_position_limits:
             self.q_est = state.q.copy()
-        if self.q_est is not None:
-            step = sent * self.period
+            self.t_est = now
+
+    def hold(self, sent: Array, until: float) -> None:
+        """Advance the estimate to ``until`` (loop clock) under ``sent``, the command in
+        effect since the estimate's time: a late or skipped tick is reckoned over the time
+        that really passed, not one period."""
+        if self.q_est is None:
+            return
+        elapsed = until - self.t_est
+        if elapsed > 0.0:
+            step = sent * elapsed
             self.q_est = np.asarray(pin.integrate(self.robot.model, self.q_est, step))
+            self.t_est = until

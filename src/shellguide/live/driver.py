@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Driver", "RobotState"]
+__all__ = ["Driver", "DriverState"]
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True, slots=True)
-class RobotState:
+class DriverState:
     """One fresh state of the robot, as the loop sees it.
 
     Attributes
@@ -72,7 +72,7 @@ class Driver(ABC):
         """Acquire the connection (bind the socket, start the process...)."""
 
     @abstractmethod
-    def poll(self, now: float) -> RobotState | None:
+    def poll(self, now: float) -> DriverState | None:
         """The newest fresh state received since the last call, or ``None``; never blocks."""
 
     def prefetch(self, now: float) -> None:  # noqa: B027 (optional hook, no-op by default)
@@ -90,6 +90,10 @@ class Driver(ABC):
     def describe(self) -> str:
         """One line for the status output (where it listens, what it talks to)."""
         return type(self).__name__
+
+    def exposure_warning(self) -> str | None:
+        """A one-line warning if other machines can reach the connection, else ``None``."""
+        return None
 
     def report(self) -> dict[str, Any]:
         """Extra facts for the closing summary (e.g. the simulated robot's own counts)."""

@@ -27,7 +27,8 @@ from shellguide.live.braking import Braking, controller_box
 from shellguide.live.conditioning import LowPass, clip_to_box
 from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
-from shellguide.live.driver import Array, Driver, RobotState
+from shellguide.live.driver import Array, Driver, DriverState
+from shellguide.live.sequencing import restart_velocity
 from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
 from shellguide.live.stats import TickStats
@@ -116,7 +117,7 @@ class LiveLoop:
             if settings.singularity == "scale"
             else None
         )
-        self.last: RobotState | None = None
+        self.last: DriverState | None = None
         self.braking = Braking(robot, self.ctrl, self.period)
         self.reason: str | None = "state_timeout"  # nothing received yet
         self.end_reason = "duration"
@@ -187,7 +188,7 @@ class LiveLoop:
             state = self.driver.poll(time.perf_counter())
             if state is not None:
                 self.last = state
-                self.braking.advance(state, np.zeros(self.robot.nv))
+                self.braking.restart(state, time.perf_counter())
                 return True
             time.sleep(self.period)
         return False
@@ -198,8 +199,13 @@ class LiveLoop:
         lateness = now - t_sched
         state = self.driver.poll(now)
         if state is not None:
+            restart = restart_velocity(self.last, state, self.robot.nv)
+            if restart is not None:
+                self._resync(restart)
             self.last = state
+            self.braking.restart(state, now)
         last = self.last
+        self.braking.hold(self.sent, now)  # dead-reckoned q: the box assumes q is current
         reason = self._watchdog(now, last, stopping)
         readings: dict[str, tuple[float, ...] | None] = {}
         scales = [1.0] * len(self.shells)
@@ -209,10 +215,11 @@ class LiveLoop:
             if not self._readings(now, last, readings):
                 reason = "reading_timeout"
             else:
+                q = last.q if self.braking.q_est is None else self.braking.q_est
                 if self.scaler is not None:
-                    readings = self.scaler.scale(last.q, readings)
+                    readings = self.scaler.scale(q, readings)
                     scales = [self.scaler.factors[n] for n in self.shells]
-                result = self.ctrl.step(last.q, readings, self.period)
+                result = self.ctrl.step(q, readings, self.period)
                 candidate = result.qdot
                 synced = True
                 if self.command_filter is not None:
@@ -241,10 +248,10 @@ class LiveLoop:
         if not forced:
             step = np.max(np.abs(self.cmd - self.sent) / (self.a_max * self.period))
             self.max_step_ratio = max(self.max_step_ratio, float(step))
+        self.braking.hold(self.sent, time.perf_counter())  # the old command until now
         self.sent[:] = self.cmd
         self.driver.send(self.cmd, flags, ack, now)
         t_sent = time.perf_counter()
-        self.braking.advance(state, self.sent)
         self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
         if self.log is not None:
             self._log(
@@ -254,7 +261,7 @@ class LiveLoop:
         return not self.cmd.any()
 
     # ------------------------------------------------------------------ pieces
-    def _watchdog(self, now: float, last: RobotState | None, stopping: bool) -> str | None:
+    def _watchdog(self, now: float, last: DriverState | None, stopping: bool) -> str | None:
         if stopping:
             return "shutdown"
         if last is None or now - last.received > self.settings.state_timeout:
@@ -264,7 +271,7 @@ class LiveLoop:
         return None
 
     def _readings(
-        self, now: float, last: RobotState, out: dict[str, tuple[float, ...] | None]
+        self, now: float, last: DriverState, out: dict[str, tuple[float, ...] | None]
     ) -> int:
         """Fill ``out`` with the (filtered) readings, ``None`` (no demand) for a stale one;
         the number of shells with a fresh, finite reading.
@@ -293,6 +300,14 @@ class LiveLoop:
                     filters[name].reset()
             out[name] = reading
         return usable
+
+    def _resync(self, qdot: Array) -> None:
+        """The sender restarted: controller, braking and filter restart from ``qdot``."""
+        self.ctrl.reset(qdot)
+        self.cmd[:] = qdot
+        self.sent[:] = qdot
+        if self.command_filter is not None:
+            self.command_filter.reset(qdot)
 
     def _set_command(self, candidate: Array, synced: bool) -> None:
         self.cmd[:] = candidate
@@ -337,7 +352,7 @@ class LiveLoop:
         self,
         t0_now: float,
         t: float,
-        last: RobotState | None,
+        last: DriverState | None,
         readings: dict[str, tuple[float, ...] | None],
         result: Any,
         reason: str | None,

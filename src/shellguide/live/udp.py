@@ -14,7 +14,8 @@ from urllib.parse import urlsplit
 
 import numpy as np
 
-from shellguide.live.driver import Array, Driver, RobotState
+from shellguide.exposure import exposure_warning
+from shellguide.live.driver import Array, Driver, DriverState
 from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout, State
 from shellguide.live.sequencing import SequenceGate
 
@@ -106,6 +107,16 @@ class UdpDriver(Driver):
         host, port = self.address
         return f"udp://{host}:{port}"
 
+    def exposure_warning(self) -> str | None:
+        """The one-line warning when other machines can reach the port (not loopback)."""
+        return exposure_warning(
+            "live",
+            self.describe(),
+            self.host,
+            "can send STATE datagrams, take over the robot and read its commands (the "
+            "protocol has no authentication)",
+        )
+
     def prefetch(self, now: float) -> None:
         """Receive and decode what has arrived (called while the loop waits for its tick)."""
         sock = self._sock
@@ -137,7 +148,7 @@ class UdpDriver(Driver):
                 c["superseded"] += 1
             self._best = (state, peer, now)
 
-    def poll(self, now: float) -> RobotState | None:
+    def poll(self, now: float) -> DriverState | None:
         """Drain pending datagrams (at most :data:`MAX_READS_PER_POLL`); the newest fresh one
         since the last poll (``received``: when it was read from the socket)."""
         self.prefetch(now)
@@ -151,7 +162,7 @@ class UdpDriver(Driver):
             readings[name] = best.readings[a:b]
             age = best.stamp - best.reading_stamps[i]
             ages[name] = age if math.isfinite(age) else math.inf
-        return RobotState(
+        return DriverState(
             best.seq,
             best.session,
             received,

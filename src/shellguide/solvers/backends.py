@@ -19,15 +19,14 @@ tolerance, within the time budget) is decided next to the solve, by
 from __future__ import annotations
 
 import importlib.util
-from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.errors import BackendNotInstalledError
+from shellguide.solvers.protocol import QPBackend, QPResult
 
 __all__ = [
     "DIRECT_BACKENDS",
@@ -47,52 +46,6 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-@dataclass(slots=True)
-class QPResult:
-    """What one solve produced.
-
-    Attributes
-    ----------
-    x
-        The solution (nv,), or ``None`` when the solver found none.
-    status
-        ``"solved"`` or why not (the solver's own words).
-    iterations
-        Iterations the solver reports, ``None`` if it does not say.
-    solve_time
-        Seconds spent in the solve (filled by :class:`~shellguide.solvers.qp.QPSolver`).
-    reason
-        Set by :class:`~shellguide.solvers.qp.QPSolver` when the answer was rejected (no
-        solution, malformed, non-finite, out of the box, over the time budget); ``None`` when
-        it was accepted.
-    """
-
-    x: Any
-    status: str
-    iterations: int | None = None
-    solve_time: float = 0.0
-    reason: str | None = None
-
-    @property
-    def accepted(self) -> bool:
-        """Whether the answer may be commanded."""
-        return self.reason is None and self.x is not None
-
-
-class QPBackend(ABC):
-    """A QP solver for ``min 1/2 x^T H x + g^T x, lb <= x <= ub``."""
-
-    name: str
-
-    @abstractmethod
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
-        """Solve in place of the previous tick's problem (warm start from ``x0`` if given).
-
-        A back-end may raise or return garbage: :class:`~shellguide.solvers.qp.QPSolver`
-        turns that into a rejected answer, never into a crash or an unchecked command.
-        """
-
-
 class DaqpBackend(QPBackend):
     """DAQP through its own API; box bounds as simple bounds (no constraint rows).
 
@@ -103,6 +56,8 @@ class DaqpBackend(QPBackend):
     """
 
     name = "daqp"
+    numpy_free = True  # daqp's own update/solve calls and a dict lookup
+    reads_x0 = False  # warm-started from its own previous active set
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import daqp
@@ -111,6 +66,7 @@ class DaqpBackend(QPBackend):
         self._model: Any = None
         self._A = np.zeros((0, nv))
         self.settings = {"primal_tol": 1e-10, **settings}
+        self._primal_tol = float(self.settings["primal_tol"])
 
     def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
         model = self._model
@@ -131,7 +87,8 @@ class DaqpBackend(QPBackend):
         if exitflag < 1:
             self._model = None
             return QPResult(None, f"daqp exitflag {exitflag}")
-        return QPResult(x, "solved", iterations)
+        # exit flag >= 1: primal feasible to primal_tol (a dual active-set method stops there)
+        return QPResult(x, "solved", iterations, within=self._primal_tol)
 
 
 class ProxqpBackend(QPBackend):
