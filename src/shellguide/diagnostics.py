@@ -9,7 +9,7 @@ and reused every tick.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, get_args
 
 __all__ = ["FLAG_KINDS", "ActiveBound", "Flag", "FlagKind"]
 
@@ -26,19 +26,8 @@ FlagKind = Literal[
     "limit_failed",
 ]
 
-#: Every flag kind, in the order docs/api.md documents them.
-FLAG_KINDS: tuple[str, ...] = (
-    "no_reading",
-    "reading_nonfinite",
-    "reading_stale",
-    "reading_future",
-    "reading_clamped",
-    "input_timeout",
-    "q_nonfinite",
-    "unreachable",
-    "task_failed",
-    "limit_failed",
-)
+#: Every flag kind, in the order docs/api.md documents them (the values of :data:`FlagKind`).
+FLAG_KINDS: tuple[str, ...] = get_args(FlagKind)
 
 
 class Flag(str):
