@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,6 +40,7 @@ from shellguide.scenario import Scenario
 from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.runner import RunResult
+from shellguide.sim.steplog import StepLog
 
 __all__ = ["PhysicsRunResult", "run_physics"]
 
@@ -171,10 +171,7 @@ def run_physics(
     hist.column("psi_measured")
     hist.column("speed")
     hist.column("power", fill=0)
-    hist.column("limit_active", dtype=bool, fill=0)
-    hist.column("n_active", dtype=np.int64, fill=0)
-    hist.column("fallback", dtype=bool, fill=0)
-    hist.column("solve_time")
+    log = StepLog(hist)  # limit_active, n_active, fallback, solve_time
     psi_all = hist.group(driven)
     deflection = hist.group(driven)
     rotation = hist.group(driven)
@@ -184,11 +181,7 @@ def run_physics(
     torque = hist.group(driven, fill=0)
     stop_share = hist.group((s.shell.name for s in mechs), fill=0)
     read_hist = hist.group({s.shell.name: (len(s.qpos),) for s in mechs}, fill=0)
-    solvers: list[str] = []
-    active_names: list[str] = []
-    hist.check_fits(extra_row_bytes=16)  # the two lists: a pointer per tick each
-    limit_counts: Counter[str] = Counter()
-    status_counts: Counter[str] = Counter()
+    hist.check_fits(extra_row_bytes=16)  # the log's two lists: a pointer per tick each
     frames_out: list[tuple[int, Array, Array, Array]] = []
     qfrc_hand = np.zeros(m.nv)
     qfrc_stop = np.zeros(m.nv)
@@ -282,14 +275,7 @@ def run_physics(
                 cols["speed"][k] = float(np.linalg.norm(vel))
                 measured = jac[:3] @ cols["qvel"][k]
                 cols["psi_measured"][k] = psi_angle(measured, direction, push, psi_def, min_speed)
-        cols["limit_active"][k] = bool(info.active_limits)
-        cols["n_active"][k] = len(info.active_limits)
-        limit_counts.update(info.active_limits)
-        active_names.append(";".join(info.active_limits) if info.active_limits else "")
-        status_counts[info.status] += 1
-        cols["fallback"][k] = info.fallback
-        cols["solve_time"][k] = info.solve_time
-        solvers.append(info.solver)
+        log.record(k, info)
         if k in frame_ticks:
             frames_out.append((k, d.qpos.copy(), d.mocap_pos.copy(), d.mocap_quat.copy()))
         diverged = _divergence(d, bad_acc, float(phys.divergence_speed), t_k)
@@ -321,9 +307,9 @@ def run_physics(
         n_active_limits=cols["n_active"],
         fallback=cols["fallback"],
         solve_time=cols["solve_time"],
-        solver=solvers,
+        solver=log.solvers,
         psi_by_shell=psi_all,
-        active_limits=active_names,
+        active_limits=log.active_names,
         wall_time=wall,
         qvel=cols["qvel"],
         psi_measured=cols["psi_measured"],
@@ -338,7 +324,7 @@ def run_physics(
         diverged=diverged,
     )
     result.extra = _columns(robot, result)
-    result.summary = kinematic_summary(scenario, result, limit_counts, status_counts)
+    result.summary = kinematic_summary(scenario, result, log.limit_counts, log.status_counts)
     result.summary.update(physics_summary(scenario, result))
     _json_safe(result.summary)
     return result

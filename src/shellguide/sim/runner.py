@@ -26,6 +26,7 @@ from shellguide.scenario import Scenario
 from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.metrics import summarize
+from shellguide.sim.steplog import StepLog
 from shellguide.sim.trajectory import ShellHand, hand_inputs
 
 __all__ = ["RunResult", "compare", "run_method"]
@@ -164,10 +165,7 @@ def run_method(
     hist.column("q", (nq,))
     hist.column("qdot", (nv,))
     hist.column("speed")
-    hist.column("limit_active", dtype=bool, fill=0)
-    hist.column("n_active", dtype=np.int64, fill=0)
-    hist.column("fallback", dtype=bool, fill=0)
-    hist.column("solve_time")
+    log = StepLog(hist)  # limit_active, n_active, fallback, solve_time
     psi_all = hist.group(driven)
     psi_rot = hist.group(driven)
     hand_moves = hist.group({s: (3,) for s in driven}, fill=0)
@@ -176,11 +174,7 @@ def run_method(
     force = hist.group(driven)
     clamps = hist.group(driven, dtype=np.int64, fill=0)
     seen = hist.group({s.name: (s.n_dofs,) for s in driven_shells})
-    solvers: list[str] = []
-    active_names: list[str] = []
-    hist.check_fits(extra_row_bytes=16)  # the two lists: a pointer per tick each
-    limit_counts: Counter[str] = Counter()
-    status_counts: Counter[str] = Counter()
+    hist.check_fits(extra_row_bytes=16)  # the log's two lists: a pointer per tick each
 
     hand = ShellHand(robot, hand_inputs(spec.inputs, scenario.recordings))
     q = scenario.q0.copy()
@@ -225,14 +219,7 @@ def run_method(
         hand.project(frames, q)  # eq. 33: back onto the mechanism's feasible set
         for s in driven:
             clamps[s][k] = hand.clamps[s] - before[s]
-        cols["limit_active"][k] = bool(info.active_limits)
-        cols["n_active"][k] = len(info.active_limits)
-        limit_counts.update(info.active_limits)
-        active_names.append(";".join(info.active_limits) if info.active_limits else "")
-        status_counts[info.status] += 1
-        cols["fallback"][k] = info.fallback
-        cols["solve_time"][k] = info.solve_time
-        solvers.append(info.solver)
+        log.record(k, info)
         if progress is not None and ((k + 1) % 100 == 0 or k + 1 == n):
             progress(k + 1)
     wall = time.perf_counter() - wall0
@@ -255,16 +242,16 @@ def run_method(
         cols["n_active"],
         cols["fallback"],
         cols["solve_time"],
-        solvers,
+        log.solvers,
         psi_by_shell=psi_all,
         psi_rotation_by_shell=psi_rot,
         hand_move=hand_moves[psi_shell.name],
         hand_move_by_shell=hand_moves,
-        active_limits=active_names,
+        active_limits=log.active_names,
         readings=seen,
         wall_time=wall,
     )
-    result.limit_counts, result.status_counts = limit_counts, status_counts
+    result.limit_counts, result.status_counts = log.limit_counts, log.status_counts
     result.summary = summarize(
         result,
         robot.velocity_limit,
