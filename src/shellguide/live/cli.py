@@ -15,13 +15,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from shellguide.cli_scenarios import UsageError
+
 __all__ = ["make_driver", "register"]
-
-
-def _usage(message: str) -> Exception:
-    from shellguide.cli_scenarios import UsageError
-
-    return UsageError(message)
 
 
 def register(sub: Any) -> None:
@@ -74,7 +70,7 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
     try:
         layout = layout_of(robot)
     except ValueError as exc:  # a robot too large for one datagram
-        raise _usage(f"{robot.source}: {exc}") from None
+        raise UsageError(f"{robot.source}: {exc}") from None
     common: dict[str, Any] = {
         "layout": layout,
         "shells": tuple(robot.shells),
@@ -85,7 +81,7 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
         try:
             host, port = parse_udp_uri(uri)
         except ValueError as exc:
-            raise _usage(f"--driver {exc}") from None
+            raise UsageError(f"--driver {exc}") from None
         return UdpDriver(host, port, **common)
     if uri.startswith("sim://"):
         from shellguide.scenario import load_scenario
@@ -98,13 +94,13 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
             robot.nv,
             [s.n_dofs for s in robot.shells.values()],
         ) or list(sim.shells) != list(robot.shells):
-            raise _usage(
+            raise UsageError(
                 f"--driver {uri}: the scenario's robot ({sim.nq} joints, shells "
                 f"{list(sim.shells)}) does not match {robot.source} ({robot.nq} joints, "
                 f"shells {list(robot.shells)})"
             )
         return SimDriver(path, **common)
-    raise _usage(f"--driver {uri!r}: expected udp://HOST:PORT or sim://SCENARIO.yaml")
+    raise UsageError(f"--driver {uri!r}: expected udp://HOST:PORT or sim://SCENARIO.yaml")
 
 
 def run_live_command(args: argparse.Namespace) -> int:
@@ -116,12 +112,12 @@ def run_live_command(args: argparse.Namespace) -> int:
     from shellguide.live.signals import StopRequest, stop_on_signals
 
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
-        raise _usage(f"--duration {args.duration}: must be a number of seconds > 0")
+        raise UsageError(f"--duration {args.duration}: must be a number of seconds > 0")
     if args.rate is not None and not (math.isfinite(args.rate) and 0 < args.rate <= 20000):
-        raise _usage(f"--rate {args.rate}: must be a rate in Hz in (0, 20000]")
+        raise UsageError(f"--rate {args.rate}: must be a rate in Hz in (0, 20000]")
     for opt, path in (("--log", args.log), ("--summary", args.summary)):
         if path is not None and not path.parent.resolve().is_dir():
-            raise _usage(f"{opt} {path}: directory {path.parent} does not exist")
+            raise UsageError(f"{opt} {path}: directory {path.parent} does not exist")
     robot = load_robot(args.robot)
     settings, config = load_live_config(args.config, robot, rate=args.rate)
     driver = make_driver(args.driver, robot, settings.state_timeout)
@@ -130,7 +126,7 @@ def run_live_command(args: argparse.Namespace) -> int:
         try:
             driver.open()
         except OSError as exc:
-            raise _usage(f"--driver {args.driver}: {exc}") from None
+            raise UsageError(f"--driver {args.driver}: {exc}") from None
         warning = driver.exposure_warning()
         if warning:
             print(warning, file=sys.stderr, flush=True)
@@ -140,7 +136,9 @@ def run_live_command(args: argparse.Namespace) -> int:
                 try:
                     log = TickLog(args.log, robot, settings.log_flush)
                 except OSError as exc:
-                    raise _usage(f"--log {args.log}: cannot write it ({exc.strerror})") from None
+                    raise UsageError(
+                        f"--log {args.log}: cannot write it ({exc.strerror})"
+                    ) from None
             loop = LiveLoop(robot, settings, config, driver, log)
             print(
                 f"live: {driver.describe()} rate {settings.rate:g} Hz, "
@@ -159,7 +157,9 @@ def run_live_command(args: argparse.Namespace) -> int:
             args.summary.write_text(json.dumps(summary, indent=2) + "\n")
         except OSError as exc:  # the run is over and the robot at rest: say so, exit 2
             print(_format_summary(summary))
-            raise _usage(f"--summary {args.summary}: cannot write it ({exc.strerror})") from None
+            raise UsageError(
+                f"--summary {args.summary}: cannot write it ({exc.strerror})"
+            ) from None
     print(_format_summary(summary))
     return 0
 
@@ -191,11 +191,11 @@ def run_sim_robot(args: argparse.Namespace) -> int:
 
     host, _, port_text = args.connect.rpartition(":")
     if not host or not port_text.isdigit() or not 0 < int(port_text) < 65536:
-        raise _usage(f"--connect {args.connect!r}: expected HOST:PORT, e.g. 127.0.0.1:47000")
+        raise UsageError(f"--connect {args.connect!r}: expected HOST:PORT, e.g. 127.0.0.1:47000")
     for opt in ("max_wait", "idle_timeout"):
         value = getattr(args, opt)
         if not (math.isfinite(value) and value > 0):
-            raise _usage(f"--{opt.replace('_', '-')} {value}: must be seconds > 0")
+            raise UsageError(f"--{opt.replace('_', '-')} {value}: must be seconds > 0")
     scenario = load_scenario(args.scenario)
     from shellguide.physics import dispatch
 

@@ -18,6 +18,8 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from shellguide.cli_scenarios import UsageError
+
 __all__ = ["register"]
 
 _OWN_FILES = ("sweep.json", "sweep.yaml", "results.parquet", "timing.parquet")
@@ -31,16 +33,10 @@ def _require_sweep_extra(command: str) -> None:
 
     missing = [m for m in ("distributed", "pyarrow") if importlib.util.find_spec(m) is None]
     if missing:
-        raise _usage(
+        raise UsageError(
             f"shellguide {command} needs {' and '.join(missing)}: "
             "pip install 'shellguide[sweep]' (or make install)"
         )
-
-
-def _usage(msg: str) -> Exception:
-    from shellguide.cli_scenarios import UsageError
-
-    return UsageError(msg)
 
 
 def register(sub: Any) -> None:
@@ -111,12 +107,12 @@ def _prepare(args: argparse.Namespace, plan: Any) -> tuple[Path, bool]:
 
     out: Path = args.out
     if out.exists() and not out.is_dir():
-        raise _usage(f"--out {out}: exists and is not a directory")
+        raise UsageError(f"--out {out}: exists and is not a directory")
     manifest = store.read_manifest(out) if out.is_dir() else None
     nonempty = out.is_dir() and any(out.iterdir())
     if manifest is not None and args.resume:
         if manifest.get("digest") != plan.digest:
-            raise _usage(
+            raise UsageError(
                 f"--resume {out}: it holds sweep {manifest.get('name')!r} started from other "
                 "inputs (the sweep, scenario or robot file changed); use another --out or --force"
             )
@@ -129,7 +125,7 @@ def _prepare(args: argparse.Namespace, plan: Any) -> tuple[Path, bool]:
         nonempty = any(out.iterdir())
     if nonempty:
         hint = "pass --resume to continue it or --force to replace it" if manifest else ""
-        raise _usage(
+        raise UsageError(
             f"--out {out}: directory is not empty"
             + (f" (it holds sweep {manifest.get('name')!r}; {hint})" if manifest else "")
             + ("" if manifest else "; choose an empty or new directory")
@@ -151,15 +147,15 @@ def _sweep(args: argparse.Namespace) -> int:
     from shellguide.sweep.spec import load_sweep
 
     if args.workers is not None and args.workers < 0:
-        raise _usage(f"--workers {args.workers}: must be >= 0 (0 runs in this process)")
+        raise UsageError(f"--workers {args.workers}: must be >= 0 (0 runs in this process)")
     if args.chunk is not None and args.chunk < 1:
-        raise _usage(f"--chunk {args.chunk}: must be >= 1")
+        raise UsageError(f"--chunk {args.chunk}: must be >= 1")
     if args.flush_seconds <= 0:
-        raise _usage(f"--flush-seconds {args.flush_seconds}: must be > 0")
+        raise UsageError(f"--flush-seconds {args.flush_seconds}: must be > 0")
     if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
-        raise _usage(f"--scheduler {args.scheduler!r}: expected tcp://HOST:PORT")
+        raise UsageError(f"--scheduler {args.scheduler!r}: expected tcp://HOST:PORT")
     if args.max_ticks is not None and args.max_ticks < 1:
-        raise _usage(f"--max-ticks {args.max_ticks}: must be >= 1")
+        raise UsageError(f"--max-ticks {args.max_ticks}: must be >= 1")
     plan = load_sweep(args.sweep, max_ticks=args.max_ticks or MAX_TICKS)
     if plan.method_axis.skipped:
         print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
@@ -167,7 +163,7 @@ def _sweep(args: argparse.Namespace) -> int:
         print(format_estimate(estimate(plan), args.workers))
         return 0
     if args.out is None:
-        raise _usage("--out DIR is required (except with --dry-run)")
+        raise UsageError("--out DIR is required (except with --dry-run)")
     out, resuming = _prepare(args, plan)
     writer = store.PartWriter(out, flush_s=args.flush_seconds)
     done: set[int] = set()
@@ -194,7 +190,7 @@ def _sweep(args: argparse.Namespace) -> int:
         )
         return 130
     except (SweepSetupError, OSError) as exc:
-        raise _usage(str(exc)) from None
+        raise UsageError(str(exc)) from None
     finally:
         signal.signal(signal.SIGTERM, previous)
     rate = stats.ran / stats.wall_s if stats.wall_s > 0 else float("nan")
@@ -229,7 +225,7 @@ def _atlas(args: argparse.Namespace) -> int:
             formats=tuple(args.format),
         )
     except AtlasError as exc:
-        raise _usage(str(exc)) from None
+        raise UsageError(str(exc)) from None
     print(summary)
     for path in written:
         print(f"wrote {path}")
