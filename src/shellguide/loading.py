@@ -283,33 +283,12 @@ def _resolve_shells(
                 )
         else:
             direct = int(model.joints[parent_joint].idx_v) if parent_joint > 0 else None
-        shells[s.name] = Shell(
-            name=s.name,
-            link=s.link,
+        shells[s.name] = Shell.from_spec(
+            s,
             frame_id=int(fid),
             point=point,
             axis=axis,
-            dofs=tuple(s.dofs),
             reacting=np.asarray(reacting, dtype=np.intp),
-            gain_translation=s.gain_translation,
-            gain_rotation=s.gain_rotation,
-            range_translation=s.range_translation,
-            range_rotation=s.range_rotation,
-            deadband_translation=s.deadband_translation,
-            deadband_rotation=s.deadband_rotation,
-            hold=s.hold,
             direct_rotation_joint=direct,
-            weight_translation=s.weight_translation,
-            weight_rotation=s.weight_rotation,
-            weight_along=s.weight_along,
-            weight_across=s.weight_across,
-            weight_axial=s.weight_axial,
-            ramp_translation=s.ramp_translation,
-            ramp_rotation=s.ramp_rotation,
-            stiffness_translation=s.stiffness_translation,
-            stiffness_rotation=s.stiffness_rotation,
-            damping_translation=s.damping_translation,
-            damping_rotation=s.damping_rotation,
-            mass=s.mass,
         )
     return shells

@@ -22,14 +22,14 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, create_model, model_validator
+from pydantic.fields import FieldInfo
 
 from shellguide.config import (
     FiniteNumber,
-    NonNegativeNumber,
     PositiveNumber,
     RobotFile,
-    Vector3,
+    ShellSpec,
     _Strict,
     load_yaml,
     valid_keys,
@@ -58,24 +58,30 @@ __all__ = [
 RobotMemo = MutableMapping[tuple[str, str, str], Robot]  #: by file, its digest, shell overrides
 
 
-class ShellOverride(_Strict):
-    """Scenario-level changes to one shell of the robot file (``None`` keeps the robot's value)."""
+#: The fields of a robot file's shell a scenario may not change (what identifies it).
+SHELL_IDENTITY = ("name", "link")
 
-    point: Vector3 | None = None
-    gain_translation: PositiveNumber | None = None
-    gain_rotation: PositiveNumber | None = None
-    range_translation: PositiveNumber | None = None
-    range_rotation: PositiveNumber | None = None
-    deadband_translation: NonNegativeNumber | None = None
-    deadband_rotation: NonNegativeNumber | None = None
-    hold: bool | None = None
-    weight_translation: NonNegativeNumber | None = None
-    weight_rotation: NonNegativeNumber | None = None
-    stiffness_translation: PositiveNumber | None = None
-    stiffness_rotation: PositiveNumber | None = None
-    damping_translation: NonNegativeNumber | None = None
-    damping_rotation: NonNegativeNumber | None = None
-    mass: PositiveNumber | None = None
+
+def _optional(info: FieldInfo) -> tuple[Any, None]:
+    """A :class:`ShellSpec` field's type and constraints, made optional (default ``None``)."""
+    inner = Annotated[(info.annotation, *info.metadata)] if info.metadata else info.annotation
+    return (inner | None, None)
+
+
+#: Scenario-level changes to one shell of the robot file (``None`` keeps the robot's value):
+#: every field of :class:`~shellguide.config.ShellSpec` but its name and link, made optional,
+#: so that a field added to the robot-file schema can be overridden without another edit.
+#: The merged shell is validated by ``ShellSpec`` itself.
+ShellOverride: type[_Strict] = create_model(
+    "ShellOverride",
+    __base__=_Strict,
+    __doc__="Scenario-level changes to one shell of the robot file (None keeps its value).",
+    **{  # type: ignore[call-overload]
+        name: _optional(info)
+        for name, info in ShellSpec.model_fields.items()
+        if name not in SHELL_IDENTITY
+    },
+)
 
 
 class MethodSpec(_Strict):
@@ -239,7 +245,12 @@ def _load_robot(spec: ScenarioFile, file: Path, memo: RobotMemo | None) -> tuple
             raise _problem(file, ["shells", name], unknown_shell_message(name, valid))
         changes = {k: v for k, v in override.model_dump().items() if v is not None}
         k = valid.index(name)
-        shells[k] = shells[k].model_copy(update=changes)
+        try:
+            shells[k] = ShellSpec.model_validate({**shells[k].model_dump(), **changes})
+        except ValidationError as exc:  # (a change each field accepts, jointly invalid)
+            error = exc.errors()[0]
+            where = ["shells", name, *error["loc"]]
+            raise _problem(file, where, str(error["msg"])) from None
     robot_spec = robot_spec.model_copy(update={"shells": shells})
     robot = robot_from_config(robot_spec, file=robot_file)
     if memo is not None:

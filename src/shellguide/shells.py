@@ -15,10 +15,14 @@ and radians.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from shellguide.config import ShellSpec
 
 __all__ = ["DOF_ROWS", "Shell", "reduction_matrix", "selection_matrix"]
 
@@ -119,18 +123,18 @@ class Shell:
     deadband_rotation: float
     hold: bool
     direct_rotation_joint: int | None
-    weight_translation: float = 1.0
-    weight_rotation: float = 1.0
-    weight_along: float = 0.25
-    weight_across: float = 1.0
-    weight_axial: float = 30.0
-    ramp_translation: float = 1e-3
-    ramp_rotation: float = 1e-2
-    stiffness_translation: float = 300.0
-    stiffness_rotation: float = 1.5
-    damping_translation: float = 3.0
-    damping_rotation: float = 0.01
-    mass: float = 0.25
+    weight_translation: float
+    weight_rotation: float
+    weight_along: float
+    weight_across: float
+    weight_axial: float
+    ramp_translation: float
+    ramp_rotation: float
+    stiffness_translation: float
+    stiffness_rotation: float
+    damping_translation: float
+    damping_rotation: float
+    mass: float
     #: Indices into the reading of its translational / rotational components.
     translation_index: NDArray[np.intp] = field(init=False)
     rotation_index: NDArray[np.intp] = field(init=False)
@@ -150,6 +154,31 @@ class Shell:
             self, "rotation_rows", _int_array([DOF_ROWS[self.dofs[i]] for i in r_idx])
         )
 
+    @classmethod
+    def from_spec(
+        cls,
+        spec: ShellSpec,
+        *,
+        frame_id: int,
+        point: NDArray[np.float64],
+        axis: NDArray[np.float64],
+        reacting: NDArray[np.intp],
+        direct_rotation_joint: int | None,
+    ) -> Shell:
+        """The runtime shell of a robot file's ``spec`` (its defaults are the schema's, the
+        only place they are written): every number and flag is the spec's field of the same
+        name; the rest is what resolving the spec against the model gave."""
+        resolved = {
+            "frame_id": frame_id,
+            "point": point,
+            "axis": axis,
+            "reacting": reacting,
+            "direct_rotation_joint": direct_rotation_joint,
+            "dofs": tuple(spec.dofs),
+        }
+        copied = {name: getattr(spec, name) for name in _SPEC_FIELDS if name not in resolved}
+        return cls(**copied, **resolved)
+
     @property
     def n_dofs(self) -> int:
         """Number of sensed DOFs (length of a reading), the paper's ell_i."""
@@ -162,3 +191,7 @@ class Shell:
     def reduction_matrix(self, nv: int) -> NDArray[np.float64]:
         """R of eq. 22 for this shell."""
         return reduction_matrix(self.reacting.tolist(), nv)
+
+
+#: The fields a :class:`Shell` is constructed with (all but the derived index arrays).
+_SPEC_FIELDS = tuple(f.name for f in fields(Shell) if f.init)

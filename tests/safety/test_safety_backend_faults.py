@@ -11,6 +11,7 @@ import pytest
 from tests.safety.support import assert_command_safe, rest_command, robot_variant
 
 import shellguide as sg
+from shellguide.solvers.strategy import ClosedFormStrategy
 from shellguide.solvers.backends import QPBackend, QPResult
 
 DT = 1e-3
@@ -109,12 +110,12 @@ def test_strategy_raising_anything_ends_in_rest(
     one gives the fallback, a failing fallback gives rest (before issue 9 they escaped)."""
     robot = robot_variant("paper")
     ctrl = sg.Controller(robot, solver="sdls")
-    assert ctrl.closed_form is not None
+    assert isinstance(ctrl.strategy, ClosedFormStrategy)
 
     def broken(*args: Any, **kwargs: Any) -> None:
         raise error
 
-    monkeypatch.setattr(ctrl.closed_form, "solve", broken)
+    monkeypatch.setattr(ctrl.strategy.solver, "solve", broken)
     if where == "fallback":
         monkeypatch.setattr(ctrl.fallback_solver, "solve", broken)
     prev = np.array([1.0, -1.0, 0.01, 0.0, 3.0])

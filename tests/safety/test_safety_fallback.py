@@ -24,6 +24,7 @@ from tests.safety.support import (
 )
 
 import shellguide as sg
+from shellguide.solvers.strategy import ClosedFormStrategy
 from shellguide.solvers import backends
 from shellguide.solvers.backends import QPBackend, QPResult, available_backends
 
@@ -205,12 +206,12 @@ def test_failing_fallback_gives_rest(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_fallback_that_returns_nan_gives_rest(monkeypatch: pytest.MonkeyPatch) -> None:
     robot = robot_variant("paper")
     ctrl = sg.Controller(robot, solver="sdls")
-    assert ctrl.closed_form is not None
+    assert isinstance(ctrl.strategy, ClosedFormStrategy)
 
     def nan_solve(groups: Any, out: np.ndarray) -> None:
         out[:] = np.nan
 
-    monkeypatch.setattr(ctrl.closed_form, "solve", nan_solve)
+    monkeypatch.setattr(ctrl.strategy.solver, "solve", nan_solve)
     monkeypatch.setattr(ctrl.fallback_solver, "solve", nan_solve)
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert out.info.solver == "rest"
@@ -276,12 +277,12 @@ def test_closed_form_numerical_exception_falls_back(
     the fallback, flagged."""
     robot = robot_variant("paper")
     ctrl = sg.Controller(robot, solver="variable_damping_svd")
-    assert ctrl.closed_form is not None
+    assert isinstance(ctrl.strategy, ClosedFormStrategy)
 
     def failing(*args: Any, **kwargs: Any) -> None:
         raise exc
 
-    monkeypatch.setattr(ctrl.closed_form, "solve", failing)
+    monkeypatch.setattr(ctrl.strategy.solver, "solve", failing)
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert out.info.fallback and out.info.solver == "dls"
     assert type(exc).__name__ in (out.info.fallback_reason or "") or str(exc) in (

@@ -19,8 +19,8 @@ import numpy as np
 
 from shellguide.errors import FieldError, short_repr
 from shellguide.numbers import is_finite_real, is_real, real_float
-from shellguide.solvers.closed_form import STRATEGIES
 from shellguide.solvers.limiting import LIMITERS
+from shellguide.solvers.strategy import STRATEGIES
 
 if TYPE_CHECKING:
     from shellguide.shells import Shell
@@ -38,8 +38,9 @@ __all__ = [
     "shell_weights",
 ]
 
-#: Every value ``solver=`` accepts: the QP, Saturation in the Null Space, the closed forms.
-SOLVERS: tuple[str, ...] = ("qp", "sns", *sorted(STRATEGIES))
+#: Every value ``solver=`` accepts: the QP, Saturation in the Null Space, the closed forms
+#: (the registry :data:`shellguide.solvers.strategy.STRATEGIES`, in its order).
+SOLVERS: tuple[str, ...] = tuple(STRATEGIES)
 
 #: The QP's objectives (docs/guidance.md).
 OBJECTIVES: tuple[str, ...] = ("direction", "least_squares")
@@ -48,7 +49,7 @@ OBJECTIVES: tuple[str, ...] = ("direction", "least_squares")
 WEIGHT_KEYS: tuple[str, ...] = ("translation", "rotation", "along", "across", "axial")
 
 _TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective")
-_NEVER_FAILING = sorted(set(STRATEGIES) - {"inverse", "pseudo_inverse"})
+_NEVER_FAILING = sorted(name for name, spec in STRATEGIES.items() if spec.never_fails)
 
 
 @dataclass(frozen=True)
@@ -161,13 +162,14 @@ class ControllerConfig:
             )
         if self.axial is not None and not isinstance(self.axial, (bool, np.bool_)):
             raise FieldError(("axial",), f"axial must be true, false or null, got {self.axial!r}")
-        if self.posture_weight > 0 and self.solver != "qp":
+        whole_body = self.solver in STRATEGIES and STRATEGIES[self.solver].whole_body
+        if self.posture_weight > 0 and not whole_body:
             raise FieldError(
                 ("posture_weight",),
                 f"posture_weight > 0 needs solver='qp': the closed-form strategy "
                 f"{self.solver!r} has no posture term",
             )
-        if self.solver == "qp" and isinstance(self.backend, str):
+        if whole_body and isinstance(self.backend, str):
             from shellguide.solvers.backends import available_backends
 
             if self.backend not in available_backends():

@@ -11,7 +11,8 @@ Fallback chain (``StepInfo.fallback`` says when it was used):
 1. the requested solver (the QP on its back-end, or a closed-form strategy followed by the
    limiter);
 2. if it fails (a back-end error, an infeasible or inaccurate QP, a singular matrix for
-   ``inverse``/``pseudo_inverse``, a non-finite result, or the QP over its time budget): the
+   ``inverse``/``pseudo_inverse``, a non-finite result, or the QP or SNS over its time
+   budget): the
    fallback closed-form strategy (default damped least squares), limited to the box;
 3. if that fails too: no demand, i.e. the command in the box closest to rest (the robot
    decelerates as fast as its acceleration limits allow).
@@ -35,15 +36,13 @@ from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
 from shellguide.control.result import StepResult
-from shellguide.control.wiring import build_limits, build_tasks, label_caches, sns_levels
+from shellguide.control.wiring import build_limits, build_tasks, label_caches, strategy_inputs
 from shellguide.diagnostics import Flag
 from shellguide.errors import ConcurrentStepError, short_repr
 from shellguide.kinematics import ShellKinematics
 from shellguide.limits import Limit
 from shellguide.robot import Robot
-from shellguide.solvers.backends import QPBackend
-from shellguide.solvers.qp import QPSolver
-from shellguide.solvers.sns import SNSSolver
+from shellguide.solvers.strategy import STRATEGIES, Status, Strategy
 from shellguide.tasks import ShellTask, Task, TermStack, TickContext
 
 __all__ = ["SOLVERS", "Controller"]
@@ -105,27 +104,15 @@ class Controller:
         self.terms = [term for task in self.tasks for term in task.terms]
         self._stack = TermStack(self.terms)  # the QP's stacked rows (terms bound to them)
         self.limits = build_limits(robot, cfg, limits)
-        groups = [task.terms for task in self.tasks if task.closed_form]
-        self.chain = FallbackChain(cfg, nv, groups)
-        self.closed_form, self.fallback_solver = self.chain.primary, self.chain.fallback
-        self.qp: QPSolver | None = None
-        if cfg.solver == "qp":
-            backend: str | QPBackend = cfg.backend
-            self.qp = QPSolver(
-                nv,
-                backend,
-                cfg.damping,
-                bound_tolerance=cfg.bound_tolerance,
-                time_budget=cfg.time_budget,
-                objective_tasks=[t for t in self.tasks if t.has_objective],
-            )
-        self.sns: SNSSolver | None = None
-        if cfg.solver == "sns":
-            self.sns = SNSSolver(sns_levels(self.shell_tasks, self.tasks), cfg.damping)
-        self._solver_label = self.qp.label if self.qp is not None else cfg.solver
-        self.gate = InputGate(robot, cfg.input_timeout)
         self.qdot_prev = np.zeros(nv)
         self._command = np.zeros(nv)
+        inputs = strategy_inputs(cfg, nv, self, self.limits.bounds)
+        #: This controller's strategy (``config.solver`` looked up in the registry).
+        self.strategy: Strategy = STRATEGIES[cfg.solver].make(inputs)
+        self.chain = FallbackChain(cfg.fallback, inputs)
+        self.fallback_solver = self.chain.fallback.solver
+        self._solver_label = self.strategy.label
+        self.gate = InputGate(robot, cfg.input_timeout)
         self.context = TickContext(
             nv, robot.neutral(), self.qdot_prev, jacobians=self.kinematics.jacobians
         )
@@ -231,21 +218,11 @@ class Controller:
         lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
         mask = self._update_tasks(ctx, q_finite, flags)
         t0 = time.perf_counter()
-        status, iterations = "solved", None
-        decision: Decision
         if mask == 0:
-            decision, status = Decision(None, "rest", None, "none"), "no demand"
-        elif self.qp is not None:
-            answer = self.qp.solve(
-                self._stack, lower, upper, self.qdot_prev, self._command, self.limits.bounds
-            )
-            status, iterations = answer.status, answer.iterations
-            decision = Decision(answer.x, self._solver_label, answer.reason, "none")
-        elif self.sns is not None:
-            decision, status = self._solve_sns(lower, upper)
+            decision = Decision(None, "rest", None, "none", Status.NO_DEMAND)
         else:
-            assert self.chain.primary is not None
-            decision = self.chain.closed_form(self.chain.primary, lower, upper)
+            decision = self.strategy.solve(lower, upper)
+        status, iterations = decision.status, decision.iterations
         if decision.reason is not None:
             decision = self.chain.recover(decision.reason, lower, upper)
         solve_time = time.perf_counter() - t0
@@ -301,20 +278,6 @@ class Controller:
             if term.active:
                 mask |= bit
         return mask
-
-    def _solve_sns(self, lower: Array, upper: Array) -> tuple[Decision, str]:
-        """SNS's answer (status ``scaled`` when a task was scaled down), or a reason for the
-        fallback chain when it is not finite."""
-        assert self.sns is not None
-        try:
-            with np.errstate(all="ignore"):
-                out = self.sns.solve(lower, upper)
-        except Exception as exc:  # as the closed forms: any failure ends in the fallback chain
-            return Decision(None, "sns", f"sns: {type(exc).__name__}: {exc}", "none"), "failed"
-        if not np.all(np.isfinite(out.qdot)):
-            return Decision(None, "sns", "sns returned a non-finite command", "none"), "failed"
-        status = "scaled" if any(s < 1.0 for s in out.scales) else "solved"
-        return Decision(out.qdot, "sns", None, "none"), status
 
     def _clip(self, qdot: Array | None, lower: Array, upper: Array, clipped: bool) -> Array:
         """The command clipped exactly into the box (rest's nearest point for ``None``),

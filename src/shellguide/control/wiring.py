@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from shellguide.control.config import ControllerConfig, shell_weights
 from shellguide.control.gate import real_array
@@ -12,9 +14,22 @@ from shellguide.diagnostics import ActiveBound, Flag
 from shellguide.errors import FieldError, check_shell
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
 from shellguide.robot import Robot
+from shellguide.solvers.closed_form import ClosedFormParameters
+from shellguide.solvers.strategy import STRATEGIES, StrategyInputs
 from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm
 
-__all__ = ["Labels", "axial_enabled", "build_limits", "build_tasks", "label_caches", "sns_levels"]
+if TYPE_CHECKING:
+    from shellguide.control.controller import Controller
+
+__all__ = [
+    "Labels",
+    "axial_enabled",
+    "build_limits",
+    "build_tasks",
+    "label_caches",
+    "sns_levels",
+    "strategy_inputs",
+]
 
 
 def build_tasks(
@@ -26,7 +41,8 @@ def build_tasks(
         check_shell(weighted, robot.shells, "weights")
     shell_tasks: dict[str, ShellTask] = {}
     # The objective shapes the QP's rows only (closed forms and SNS are invariant to it).
-    objective = cfg.objective if cfg.solver == "qp" else "least_squares"
+    whole_body = STRATEGIES[cfg.solver].whole_body
+    objective = cfg.objective if whole_body else "least_squares"
     for name, shell in robot.shells.items():
         w = shell_weights(cfg, name)
         shell_tasks[name] = ShellTask(
@@ -41,7 +57,7 @@ def build_tasks(
             direct_rotation_gain=cfg.direct_rotation_gain,
         )
     tasks: list[Task] = list(shell_tasks.values())
-    if cfg.solver == "qp" and axial_enabled(cfg):
+    if whole_body and axial_enabled(cfg):
         others = list(shell_tasks.values())
         for name, shell_task in shell_tasks.items():
             tasks.append(AxialTask(shell_task, shell_weights(cfg, name)["axial"], others))
@@ -87,6 +103,32 @@ def sns_levels(shell_tasks: dict[str, ShellTask], tasks: Sequence[Task]) -> list
         if task.closed_form and not isinstance(task, ShellTask):
             levels.extend(task.terms)
     return levels
+
+
+def strategy_inputs(
+    cfg: ControllerConfig, nv: int, ctrl: Controller, box: NDArray[np.float64]
+) -> StrategyInputs:
+    """What the registry's factories build ``ctrl``'s strategy and fallback from."""
+    tasks = ctrl.tasks
+    return StrategyInputs(
+        nv=nv,
+        stack=ctrl._stack,
+        groups=[task.terms for task in tasks if task.closed_form],
+        levels=sns_levels(ctrl.shell_tasks, tasks),
+        objective_tasks=[t for t in tasks if t.has_objective],
+        qdot_prev=ctrl.qdot_prev,
+        box=box,
+        out=ctrl._command,
+        closed_form=ClosedFormParameters(
+            cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max
+        ),
+        split_rotation_translation=cfg.split_rotation_translation,
+        limiter=cfg.limiter,
+        backend=cfg.backend,
+        damping=cfg.damping,
+        bound_tolerance=cfg.bound_tolerance,
+        time_budget=cfg.time_budget,
+    )
 
 
 def build_limits(robot: Robot, cfg: ControllerConfig, extra: Sequence[Limit]) -> LimitSet:

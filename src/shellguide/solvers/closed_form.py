@@ -18,7 +18,7 @@ from shellguide.errors import SingularMatrixError
 from shellguide.tasks import TaskTerm
 
 __all__ = [
-    "STRATEGIES",
+    "CLOSED_FORMS",
     "ClosedFormParameters",
     "ClosedFormSolver",
     "damped_least_squares",
@@ -230,8 +230,9 @@ class ClosedFormParameters:
 
 Strategy = Callable[[Array, Array, ClosedFormParameters], Array]
 
-#: Strategies by name, as the controller's ``solver=`` accepts them.
-STRATEGIES: dict[str, Strategy] = {
+#: The closed forms by name, as the controller's ``solver=`` accepts them (every strategy,
+#: these and the QP and SNS, is in :data:`shellguide.solvers.strategy.STRATEGIES`).
+CLOSED_FORMS: dict[str, Strategy] = {
     "inverse": lambda W, t, p: inverse(W, t),
     "pseudo_inverse": lambda W, t, p: pseudo_inverse(W, t),
     "dls": lambda W, t, p: damped_least_squares(W, t, p.damping),
@@ -253,12 +254,12 @@ class ClosedFormSolver:
     """
 
     def __init__(self, strategy: str, params: ClosedFormParameters, *, split: bool = True) -> None:
-        if strategy not in STRATEGIES:
+        if strategy not in CLOSED_FORMS:
             raise ValueError(
-                f"unknown closed-form strategy {strategy!r}; valid: {sorted(STRATEGIES)}"
+                f"unknown closed-form strategy {strategy!r}; valid: {sorted(CLOSED_FORMS)}"
             )
         self.name = strategy
-        self.strategy = STRATEGIES[strategy]
+        self.strategy = CLOSED_FORMS[strategy]
         self.params = params
         self.split = split
 

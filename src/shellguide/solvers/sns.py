@@ -31,6 +31,7 @@ out and the caller's final clip to the box decides.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -39,9 +40,13 @@ from numpy.typing import NDArray
 
 from shellguide.tasks.base import TaskTerm
 
-__all__ = ["SNSResult", "SNSSolver", "sns", "task_scaling_factor"]
+__all__ = ["OverBudgetError", "SNSResult", "SNSSolver", "sns", "task_scaling_factor"]
 
 Array = NDArray[np.float64]
+
+
+class OverBudgetError(Exception):
+    """:func:`sns` passed its ``deadline`` (checked before each saturation step)."""
 
 
 @dataclass(frozen=True)
@@ -124,6 +129,7 @@ def sns(
     *,
     damping: float = 0.0,
     rcond: float = 1e-9,
+    deadline: float | None = None,
 ) -> SNSResult:
     """Joint velocity of a task stack under a joint box, by Saturation in the Null Space.
 
@@ -139,11 +145,19 @@ def sns(
         ``lambda^2`` of the task pseudo-inverses (0: exact pseudo-inverse).
     rcond
         Relative singular-value threshold for ranks and null spaces.
+    deadline
+        Optional ``time.perf_counter()`` value: checked before every saturation step of every
+        task (each costs a few SVDs), so that a large stack stops within one step of it.
 
     Returns
     -------
     SNSResult
         ``qdot``, the per-task scales and saturated joints.
+
+    Raises
+    ------
+    OverBudgetError
+        When ``deadline`` passed before the stack was solved.
     """
     lower = np.asarray(lower, dtype=np.float64)
     upper = np.asarray(upper, dtype=np.float64)
@@ -162,7 +176,7 @@ def sns(
                 f"sns: a task Jacobian must be (m, {nv}) with an (m,) velocity; "
                 f"got {J.shape} and {xdot.shape}"
             )
-        qdot, s, sat = _sns_task(J, xdot, qdot, higher, lower, upper, damping, rcond)
+        qdot, s, sat = _sns_task(J, xdot, qdot, higher, lower, upper, damping, rcond, deadline)
         scales.append(s)
         saturated_all.append(sat)
         higher = np.vstack([higher, J])
@@ -178,6 +192,7 @@ def _sns_task(
     upper: Array,
     damping: float,
     rcond: float,
+    deadline: float | None = None,
 ) -> tuple[Array, float, tuple[int, ...]]:
     """One level of the stack: ``(qdot, s, saturated joints)``."""
     nv = lower.shape[0]
@@ -187,6 +202,8 @@ def _sns_task(
     best: tuple[float, Array, tuple[int, ...]] | None = None
     saturated: list[int] = []
     for _ in range(nv + 1):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise OverBudgetError
         S = np.eye(nv)[~free]
         C = np.vstack([J_higher, S])
         c = np.concatenate([np.zeros(J_higher.shape[0]), bound_value[~free] - q_higher[~free]])
@@ -250,11 +267,14 @@ class SNSSolver:
         self.last: SNSResult | None = None
         self.restarted = False
 
-    def solve(self, lower: Array, upper: Array) -> SNSResult:
-        """This tick's answer (``last`` keeps it for diagnostics)."""
+    def solve(self, lower: Array, upper: Array, deadline: float | None = None) -> SNSResult:
+        """This tick's answer (``last`` keeps it for diagnostics); ``deadline`` as
+        :func:`sns`'s (:class:`OverBudgetError` once it has passed)."""
         active = [t for t in self.levels if t.active]
         jacobians = [t.jacobian for t in active]
-        out = sns(jacobians, [t.target for t in active], lower, upper, damping=self.damping)
+        damping = self.damping
+        out = sns(jacobians, [t.target for t in active], lower, upper, damping=damping,
+                  deadline=deadline)
         self.restarted = False
         tol = 1e-9
         if np.any(out.qdot < lower - tol) or np.any(out.qdot > upper + tol):
@@ -264,7 +284,8 @@ class SNSSolver:
                 [t.target - t.jacobian @ rest for t in active],
                 lower - rest,
                 upper - rest,
-                damping=self.damping,
+                damping=damping,
+                deadline=deadline,
             )
             out = SNSResult(shifted.qdot + rest, shifted.scales, shifted.saturated)
             self.restarted = True
