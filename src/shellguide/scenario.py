@@ -18,7 +18,7 @@ import json
 from collections.abc import Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -64,24 +64,30 @@ SHELL_IDENTITY = ("name", "link")
 
 def _optional(info: FieldInfo) -> tuple[Any, None]:
     """A :class:`ShellSpec` field's type and constraints, made optional (default ``None``)."""
-    inner = Annotated[(info.annotation, *info.metadata)] if info.metadata else info.annotation
+    annotated: Any = Annotated
+    inner: Any = info.annotation
+    if info.metadata:
+        inner = annotated[tuple([inner, *info.metadata])]
     return (inner | None, None)
 
 
-#: Scenario-level changes to one shell of the robot file (``None`` keeps the robot's value):
-#: every field of :class:`~shellguide.config.ShellSpec` but its name and link, made optional,
-#: so that a field added to the robot-file schema can be overridden without another edit.
-#: The merged shell is validated by ``ShellSpec`` itself.
-ShellOverride: type[_Strict] = create_model(
-    "ShellOverride",
-    __base__=_Strict,
-    __doc__="Scenario-level changes to one shell of the robot file (None keeps its value).",
-    **{  # type: ignore[call-overload]
-        name: _optional(info)
-        for name, info in ShellSpec.model_fields.items()
-        if name not in SHELL_IDENTITY
-    },
-)
+if TYPE_CHECKING:
+    ShellOverride = _Strict
+else:
+    #: Scenario-level changes to one shell of the robot file (``None`` keeps the robot's
+    #: value): every field of :class:`~shellguide.config.ShellSpec` but its name and link,
+    #: made optional, so that a field added to the robot-file schema can be overridden
+    #: without another edit. The merged shell is validated by ``ShellSpec`` itself.
+    ShellOverride = create_model(
+        "ShellOverride",
+        __base__=_Strict,
+        __doc__="Scenario-level changes to one shell of the robot file (None keeps its value).",
+        **{
+            name: _optional(info)
+            for name, info in ShellSpec.model_fields.items()
+            if name not in SHELL_IDENTITY
+        },
+    )
 
 
 class MethodSpec(_Strict):

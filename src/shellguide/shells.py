@@ -14,9 +14,9 @@ and radians.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,7 +24,10 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:
     from shellguide.config import ShellSpec
 
-__all__ = ["DOF_ROWS", "Shell", "reduction_matrix", "selection_matrix"]
+__all__ = ["DOF_ROWS", "WEIGHT_KEYS", "Shell", "reduction_matrix", "selection_matrix"]
+
+#: The per-shell weights a controller's ``weights`` entry may set, in tuple order.
+WEIGHT_KEYS: tuple[str, ...] = ("translation", "rotation", "along", "across", "axial")
 
 #: Row of each DOF in a twist ordered [linear; angular] (shellguide's internal convention).
 DOF_ROWS: dict[str, int] = {"tx": 0, "ty": 1, "tz": 2, "rx": 3, "ry": 4, "rz": 5}
@@ -168,7 +171,7 @@ class Shell:
         """The runtime shell of a robot file's ``spec`` (its defaults are the schema's, the
         only place they are written): every number and flag is the spec's field of the same
         name; the rest is what resolving the spec against the model gave."""
-        resolved = {
+        resolved: dict[str, Any] = {
             "frame_id": frame_id,
             "point": point,
             "axis": axis,
@@ -176,8 +179,24 @@ class Shell:
             "direct_rotation_joint": direct_rotation_joint,
             "dofs": tuple(spec.dofs),
         }
-        copied = {name: getattr(spec, name) for name in _SPEC_FIELDS if name not in resolved}
+        copied: dict[str, Any] = {name: getattr(spec, name) for name in _SPEC_FIELDS if name not in resolved}
         return cls(**copied, **resolved)
+
+    def resolved_weights(self, given: Mapping[str, float | None]) -> tuple[float, ...]:
+        """``(translation, rotation, along, across, axial)``: ``given``'s weight where it sets
+        one, this shell's (the robot file's) where it leaves it out or gives ``None`` (the
+        one place a per-shell weight is resolved)."""
+        own = (
+            self.weight_translation,
+            self.weight_rotation,
+            self.weight_along,
+            self.weight_across,
+            self.weight_axial,
+        )
+        return tuple(
+            o if given.get(k) is None else float(given[k] or 0.0)
+            for o, k in zip(own, WEIGHT_KEYS, strict=True)
+        )
 
     @property
     def n_dofs(self) -> int:

@@ -11,8 +11,8 @@ import pytest
 from tests.safety.support import assert_command_safe, rest_command, robot_variant
 
 import shellguide as sg
-from shellguide.solvers.strategy import ClosedFormStrategy
 from shellguide.solvers.backends import QPBackend, QPResult
+from shellguide.solvers.strategy import ClosedFormStrategy
 
 DT = 1e-3
 Q0 = np.array([0.2, math.pi / 2, 0.1, 0.3, 0.2])

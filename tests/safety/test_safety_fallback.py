@@ -24,9 +24,9 @@ from tests.safety.support import (
 )
 
 import shellguide as sg
-from shellguide.solvers.strategy import ClosedFormStrategy
 from shellguide.solvers import backends
 from shellguide.solvers.backends import QPBackend, QPResult, available_backends
+from shellguide.solvers.strategy import ClosedFormStrategy
 
 
 class FakeBackend(QPBackend):

@@ -104,7 +104,9 @@ def test_qp_under_saturation_holds_every_limit_exactly(paper_robot, rng, backend
         # same optimum as an exact active-set solution of the same QP
         assert isinstance(ctrl.strategy, QPStrategy)
         lo, hi = ctrl.limits.lower, ctrl.limits.upper
-        exact = qpsolvers.solve_qp(ctrl.strategy.qp.H, ctrl.strategy.qp.g, lb=lo, ub=hi, solver="quadprog")
+        exact = qpsolvers.solve_qp(
+            ctrl.strategy.qp.H, ctrl.strategy.qp.g, lb=lo, ub=hi, solver="quadprog"
+        )
         np.testing.assert_allclose(qd, exact, atol=1e-6, err_msg=backend)
     assert saturated == 20  # every case saturates: the test exercises the constraints
 

@@ -12,8 +12,8 @@ import pytest
 import quadprog
 
 import shellguide as sg
-from shellguide.solvers.strategy import QPStrategy
 from shellguide.solvers.qp import BACKENDS, QPSolver, available_backends, make_backend
+from shellguide.solvers.strategy import QPStrategy
 from shellguide.tasks import TaskTerm, TermStack
 
 #: Required agreement with the exact solution (rad/s): the shipped defaults must meet it.
@@ -134,7 +134,9 @@ def test_controller_tick_matches_exact_solution(
         assert isinstance(ctrl.strategy, QPStrategy)
         assert not out.info.fallback, out.info.fallback_reason
         assert out.info.solver == f"qp/{backend}"
-        x_ref = reference(ctrl.strategy.qp.H, ctrl.strategy.qp.g, ctrl.limits.lower, ctrl.limits.upper)
+        x_ref = reference(
+            ctrl.strategy.qp.H, ctrl.strategy.qp.g, ctrl.limits.lower, ctrl.limits.upper
+        )
         np.testing.assert_allclose(out.qdot, x_ref, atol=TOLERANCE, rtol=0)
         saturated += bool(out.info.active_limits)
     assert saturated >= 50  # most of these ticks hit a velocity or acceleration bound
@@ -154,7 +156,9 @@ def test_default_objective_is_exact_on_saturated_ticks(backend: str, paper_robot
         assert isinstance(ctrl.strategy, QPStrategy)
         assert "link3.axial" in out.info.active_tasks or not out.info.active_tasks
         if out.info.active_limits:
-            x_ref = reference(ctrl.strategy.qp.H, ctrl.strategy.qp.g, ctrl.limits.lower, ctrl.limits.upper)
+            x_ref = reference(
+                ctrl.strategy.qp.H, ctrl.strategy.qp.g, ctrl.limits.lower, ctrl.limits.upper
+            )
             worst = max(worst, float(np.max(np.abs(out.qdot - x_ref))))
             saturated += 1
     assert saturated >= 50

@@ -19,6 +19,7 @@ import numpy as np
 
 from shellguide.errors import FieldError, short_repr
 from shellguide.numbers import is_finite_real, is_real, real_float
+from shellguide.shells import WEIGHT_KEYS
 from shellguide.solvers.limiting import LIMITERS
 from shellguide.solvers.strategy import STRATEGIES
 
@@ -28,6 +29,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "OBJECTIVES",
+    "ObjectiveName",
     "SOLVERS",
     "WEIGHT_KEYS",
     "ControllerConfig",
@@ -43,10 +45,9 @@ __all__ = [
 SOLVERS: tuple[str, ...] = tuple(STRATEGIES)
 
 #: The QP's objectives (docs/guidance.md).
-OBJECTIVES: tuple[str, ...] = ("direction", "least_squares")
+ObjectiveName = Literal["direction", "least_squares"]
+OBJECTIVES: tuple[ObjectiveName, ...] = ("direction", "least_squares")
 
-#: The per-shell weights a ``weights`` entry may set, in tuple order.
-WEIGHT_KEYS: tuple[str, ...] = ("translation", "rotation", "along", "across", "axial")
 
 _TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective")
 _NEVER_FAILING = sorted(name for name, spec in STRATEGIES.items() if spec.never_fails)
@@ -120,7 +121,7 @@ class ControllerConfig:
     """
 
     solver: str = "qp"
-    objective: str = "direction"
+    objective: ObjectiveName = "direction"
     axial: bool | None = None
     backend: str | QPBackend = "daqp"
     damping: float = 0.1
@@ -342,18 +343,8 @@ def _check_numbers(cfg: ControllerConfig) -> None:
 
 def resolve_shell_weights(shell: Shell, given: Mapping[str, float | None]) -> tuple[float, ...]:
     """``(translation, rotation, along, across, axial)`` of ``shell`` with the robot file's
-    weight for every part ``given`` leaves out (``None``)."""
-    own = (
-        shell.weight_translation,
-        shell.weight_rotation,
-        shell.weight_along,
-        shell.weight_across,
-        shell.weight_axial,
-    )
-    return tuple(
-        o if given.get(k) is None else float(given[k] or 0.0)
-        for o, k in zip(own, WEIGHT_KEYS, strict=True)
-    )
+    weight for every part ``given`` leaves out (``None``): :meth:`Shell.resolved_weights`."""
+    return shell.resolved_weights(given)
 
 
 def _check_weights(weights: object) -> None:

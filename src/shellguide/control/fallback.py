@@ -10,9 +10,8 @@ the chain's steps).
 
 from __future__ import annotations
 
-from numpy.typing import NDArray
-
 import numpy as np
+from numpy.typing import NDArray
 
 from shellguide.solvers.strategy import Answer, ClosedFormStrategy, StrategyInputs
 

@@ -17,7 +17,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide import fastpath
 from shellguide.diagnostics import Flag
 from shellguide.errors import UnknownShellError, check_shell, short_repr
 from shellguide.numbers import real_float
@@ -130,23 +129,19 @@ class InputGate:
         return q_finite
 
     def _check_q_dt(self, q: ArrayLike, dt: float) -> tuple[Array, float]:
-        if (  # fast path: already a float64 array of the right shape (the usual call)
-            type(q) is np.ndarray
-            and q.dtype is _F64
-            and q.shape == self._q_shape
-            and type(dt) is float
-            and fastpath.ENABLED
-        ):
-            if not (math.isfinite(dt) and dt > 0):
-                raise ValueError(f"dt must be a finite number of seconds > 0, got {short_repr(dt)}")
-            return q, dt
+        # A float64 array of the right shape and a float dt (the usual call) are used as
+        # they are; anything else is converted and checked.
         nq = self.robot.nq
-        q_arr = real_array(q)
-        if q_arr is None:
-            raise ValueError(f"q must be an array of {nq} real numbers, got {short_repr(q)}")
-        if q_arr.shape != (nq,):
-            raise ValueError(f"q must have shape ({nq},), got shape {q_arr.shape}")
-        value = real_float(dt)
+        if type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._q_shape:
+            q_arr: Array = q
+        else:
+            checked = real_array(q)
+            if checked is None:
+                raise ValueError(f"q must be an array of {nq} real numbers, got {short_repr(q)}")
+            if checked.shape != (nq,):
+                raise ValueError(f"q must have shape ({nq},), got shape {checked.shape}")
+            q_arr = checked
+        value = dt if type(dt) is float else real_float(dt)
         if value is None:
             raise ValueError(f"dt must be a number of seconds > 0, got {short_repr(dt)}")
         if not (math.isfinite(value) and value > 0):
@@ -201,7 +196,6 @@ class InputGate:
             if name not in shells:
                 raise UnknownShellError(name, shells, "readings")
         timeout, clock = self.timeout, self.clock
-        fast = fastpath.ENABLED
         fresh: dict[str, float] = {}  # committed only once every reading has been accepted
         for name, shell, shape, t_index, r_index, texts, t_pick in self._inputs:
             value = readings.get(name)
@@ -210,8 +204,8 @@ class InputGate:
                 flags.append(texts["no_reading"])
                 continue
             r: Array | None = None
-            if fast and type(value) is np.ndarray and value.dtype is _F64 and value.shape == shape:
-                values = value.tolist()  # fast path: the usual float64 array (not copied)
+            if type(value) is np.ndarray and value.dtype is _F64 and value.shape == shape:
+                values = value.tolist()  # the usual float64 array: read, not copied
             else:
                 r = real_array(value, copy=True)
                 if r is None:
@@ -246,7 +240,7 @@ class InputGate:
                 # math.hypot: no overflow for readings near 1e300
                 norm = math.hypot(*t_pick(values))
                 if norm > shell.range_translation:
-                    if r is None:  # the fast path's reading: clamp a copy, as the general path
+                    if r is None:  # a float64 array read as it is: clamp a copy
                         r = np.array(values, dtype=np.float64)
                     ti = shell.translation_index
                     r[ti] = r[ti] * (shell.range_translation / norm)

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.diagnostics import ActiveBound, Flag
+from shellguide.solvers.limiting import LimiterName
 
 __all__ = ["StepInfo", "StepResult"]
 
@@ -26,7 +27,9 @@ class StepInfo:
     requested
         The solver that was asked for.
     status
-        The solver's status text (``"solved"`` or why it failed).
+        A :class:`~shellguide.solvers.strategy.Status` (``"solved"``, ``"scaled"``,
+        ``"no demand"``, ``"failed"``; a ``str``), or a QP back-end's own words for why it
+        did not solve (``"daqp exitflag -1"``).
     fallback
         Whether the command came from the fallback chain.
     fallback_reason
@@ -56,7 +59,7 @@ class StepInfo:
     status: str
     fallback: bool
     fallback_reason: str | None
-    limiter: str
+    limiter: LimiterName
     active_limits: tuple[ActiveBound, ...]
     flags: tuple[Flag, ...]
     active_tasks: tuple[str, ...]
@@ -70,7 +73,7 @@ class StepInfo:
         status: str,
         fallback: bool,
         fallback_reason: str | None,
-        limiter: str,
+        limiter: LimiterName,
         active_limits: tuple[ActiveBound, ...],
         flags: tuple[Flag, ...],
         active_tasks: tuple[str, ...],

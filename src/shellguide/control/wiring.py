@@ -119,9 +119,7 @@ def strategy_inputs(
         qdot_prev=ctrl.qdot_prev,
         box=box,
         out=ctrl._command,
-        closed_form=ClosedFormParameters(
-            cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max
-        ),
+        closed_form=ClosedFormParameters(cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max),
         split_rotation_translation=cfg.split_rotation_translation,
         limiter=cfg.limiter,
         backend=cfg.backend,

@@ -5,17 +5,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide import fastpath
-from shellguide.limits.base import AccelerationLimit, Limit, VelocityLimit
+from shellguide.limits.base import Limit
 
 __all__ = ["CONFLICT_TOLERANCE", "LimitSet"]
 
 #: Gap (rad/s) between two boxes below which :class:`LimitSet` does not report a conflict.
 CONFLICT_TOLERANCE = 1e-9
-
-#: Up to this many joints, the usual head of the list (acceleration, then velocity) is
-#: intersected on Python floats: one loop instead of five NumPy calls of fixed cost.
-PAIR_MAX_JOINTS = 16
 
 
 class LimitSet:
@@ -52,13 +47,6 @@ class LimitSet:
         self._fast = tuple(lim.has_fast_path for lim in limits)
         self._evaluated: dict[int, tuple[Limit, ...]] = {}
         self._items = tuple(zip(limits, self._fast, strict=True))
-        self._pair = (
-            len(limits) >= 2
-            and type(limits[0]) is AccelerationLimit
-            and type(limits[1]) is VelocityLimit
-            and nv <= PAIR_MAX_JOINTS
-        )
-        self._after_pair = self._items[2:]
 
     def compute(self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float) -> None:
         """Compute the combined box for this tick."""
@@ -70,10 +58,7 @@ class LimitSet:
         current_lower: NDArray[np.float64] | None = None
         current_upper = self.upper
         skipped, bit = 0, 1  # bit mask of the limits skipped this tick
-        items = self._items
-        if self._pair and fastpath.ENABLED and self._acceleration_velocity(q, qdot_prev, dt):
-            current_lower, bit, items = self.lower, 4, self._after_pair
-        for lim, fast in items:
+        for lim, fast in self._items:
             if (
                 fast
                 and current_lower is not None
@@ -158,50 +143,6 @@ class LimitSet:
             pass
         self.failed.append(lim.name)
         return None
-
-    def _acceleration_velocity(
-        self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
-    ) -> bool:
-        """The first two limits (acceleration, velocity) intersected on Python floats, into
-        the box and ``conflicts``, exactly as the general loop of :meth:`compute` does (the
-        same operations on the same floats, NumPy's ``maximum``/``minimum`` tie rules); an
-        empty intersection is a collapsed one here, so only those joints get the gap test.
-        ``False`` (nothing written) where the general loop must decide: rebound bounds,
-        a NaN or an inverted box."""
-        acc, vel = self.limits[0], self.limits[1]
-        acc.compute_bounds(q, qdot_prev, dt)
-        vel.compute_bounds(q, qdot_prev, dt)
-        if (
-            acc.lower.base is not acc.bounds
-            or acc.upper.base is not acc.bounds
-            or vel.lower.base is not vel.bounds
-            or vel.upper.base is not vel.bounds
-        ):
-            return False
-        a_lower, a_upper = acc.bounds.tolist()
-        v_lower, v_upper = vel.bounds.tolist()
-        lower: list[float] = []
-        upper: list[float] = []
-        empty: list[int] | None = None
-        for j, (al, ah, vl, vh) in enumerate(zip(a_lower, a_upper, v_lower, v_upper, strict=True)):
-            if not (al <= ah and vl <= vh):  # also NaN
-                return False
-            # clip(v, a) = min(max(v, al), ah); NumPy keeps the first argument on a tie
-            lo = vl if vl >= al else al
-            if not lo <= ah:
-                lo = ah
-            hi = vh if vh >= al else al
-            if not hi <= ah:
-                hi = ah
-            if lo == hi and (vl - ah > CONFLICT_TOLERANCE or al - vh > CONFLICT_TOLERANCE):
-                empty = [j] if empty is None else [*empty, j]
-            lower.append(lo)
-            upper.append(hi)
-        lower.extend(upper)
-        self._flat[:] = lower  # both rows in one conversion
-        if empty is not None:
-            self.conflicts[vel.name] = np.array(empty, dtype=np.intp)
-        return True
 
     def active(self, qdot: NDArray[np.float64], tol: float = 1e-9) -> list[tuple[int, str, str]]:
         """``(joint index, limit name, "lower"|"upper")`` for every bound ``qdot`` touches."""

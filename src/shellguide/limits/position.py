@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide import fastpath
 from shellguide.limits.base import Limit, frozen
 
 __all__ = ["PositionLimit"]
@@ -163,7 +162,7 @@ class PositionLimit(Limit):
         Python floats: a few joints, where NumPy's per-call cost dominates. A non-finite
         ``q`` fails the comparison (the general path handles it).
         """
-        if not (self.has_fast_path and fastpath.ENABLED):
+        if not self.has_fast_path:
             return False
         if dt != self._far_dt:
             d = self.far_distance(dt)
@@ -189,10 +188,12 @@ class PositionLimit(Limit):
     def _both_sides(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> bool:
-        """The first part of :meth:`compute_bounds` with both sides in one (2, nv) array,
-        the lower side negated (``-lo``, ``-step_lo``, ...): the same operations on the same
-        floats (a negation is exact, ``-min(a, b) = max(-a, -b)`` with NumPy's tie rule), in
-        18 NumPy calls instead of 36. Whether every joint is finite and inside its limits.
+        """The step and braking bounds of :meth:`compute_bounds` with both sides in one
+        (2, nv) array, the lower side negated (``-lo``, ``-step_lo``, ...), in 18 NumPy calls
+        instead of 36 for the two sides apart (measured worth 16 % of the tick with joints
+        near their limits, docs/performance.md; ``tests/limits/test_position.py`` checks it
+        bit for bit against the two-sided reference). Whether every joint is finite and
+        inside its limits.
         """
         if dt != self._both_dt:
             np.multiply(self.a_max, dt, out=self._a_dt)
@@ -246,30 +247,13 @@ class PositionLimit(Limit):
         (where it would, the braking bound alone keeps the joint inside); beyond a limit the
         box forbids moving further out, and points back inside if ``return_inside``.
         """
-        if fastpath.ENABLED:
-            with np.errstate(invalid="ignore", over="ignore"):
-                inside = self._both_sides(q, qdot_prev, dt)
-            # Inside its limits a joint's box holds rest (upper >= 0 >= lower): this tick's box
-            # cannot be inverted, so LimitSet's cheaper empty-intersection test applies.
-            self.may_invert = not inside
-            if inside:  # every joint finite and inside its limits: nothing below applies
-                return
-            self._beyond_or_unknown(q)
-            return
-        self.may_invert = True
         with np.errstate(invalid="ignore", over="ignore"):
-            up = self.q_max - q
-            lo = self.q_min - q
-            a_dt = self.a_max * dt
-            brake_up = self._braking_speed(np.maximum(up, 0.0), dt)
-            brake_lo = -self._braking_speed(np.maximum(-lo, 0.0), dt)
-            step_up = self.gain * up / dt
-            step_lo = self.gain * lo / dt
-            step_up = np.where(up >= 0.0, np.maximum(step_up, qdot_prev - a_dt), step_up)
-            step_lo = np.where(lo <= 0.0, np.minimum(step_lo, qdot_prev + a_dt), step_lo)
-            np.minimum(step_up, brake_up, out=self.upper)
-            np.maximum(step_lo, brake_lo, out=self.lower)
-        self._beyond_or_unknown(q)
+            inside = self._both_sides(q, qdot_prev, dt)
+        # Inside its limits a joint's box holds rest (upper >= 0 >= lower): this tick's box
+        # cannot be inverted, so LimitSet's cheaper empty-intersection test applies.
+        self.may_invert = not inside
+        if not inside:  # a joint non-finite, beyond a limit or without one
+            self._beyond_or_unknown(q)
 
     def _beyond_or_unknown(self, q: NDArray[np.float64]) -> None:
         """The corrections of :meth:`compute_bounds` for joints beyond a limit, without a

@@ -17,10 +17,12 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["LIMITERS", "clip_to_box", "limit_to_box", "scale_to_box"]
+__all__ = ["LIMITERS", "LimiterName", "clip_to_box", "limit_to_box", "scale_to_box"]
 
 Array = NDArray[np.float64]
 LIMITERS = ("clip", "scale")
+#: What was done to bring a command inside the box (``StepInfo.limiter``).
+LimiterName = Literal["none", "clip", "scale", "scale->clip"]
 
 
 def clip_to_box(x: Array, lower: Array, upper: Array, out: Array | None = None) -> Array:
@@ -63,7 +65,7 @@ def scale_to_box(x: Array, lower: Array, upper: Array) -> tuple[Array, bool]:
 
 def limit_to_box(
     x: Array, lower: Array, upper: Array, mode: Literal["clip", "scale"] = "clip"
-) -> tuple[Array, str]:
+) -> tuple[Array, LimiterName]:
     """Apply a limiter; returns the command and what was done (``"none"``, ``"clip"``,
     ``"scale"`` or ``"scale->clip"``)."""
     inside = bool(np.all(x >= lower) and np.all(x <= upper))

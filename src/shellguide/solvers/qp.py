@@ -26,7 +26,6 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide import fastpath
 from shellguide.solvers.backends import (
     DIRECT_BACKENDS,
     DaqpBackend,
@@ -172,13 +171,13 @@ class QPSolver:
             np.copyto(lb, lower)
             np.copyto(ub, upper)
         if x0 is not None:
-            if backend.reads_x0 or not fastpath.ENABLED:
+            if backend.reads_x0:
                 np.copyto(self._x0, x0)
                 x0 = self._x0
             else:  # the back-end ignores the warm start: it gets none
                 x0 = None
         try:
-            if backend.numpy_free and fastpath.ENABLED:
+            if backend.numpy_free:
                 result = backend.solve(self.H, self.g, lb, ub, x0)
             else:
                 with np.errstate(all="ignore"):
@@ -212,7 +211,6 @@ class QPSolver:
             and raw.dtype is _F64
             and raw.shape == out.shape
             and self.time_budget is None
-            and fastpath.ENABLED
             and type(within) is float
             and within <= self.bound_tolerance
         ):

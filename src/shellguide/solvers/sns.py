@@ -273,8 +273,9 @@ class SNSSolver:
         active = [t for t in self.levels if t.active]
         jacobians = [t.jacobian for t in active]
         damping = self.damping
-        out = sns(jacobians, [t.target for t in active], lower, upper, damping=damping,
-                  deadline=deadline)
+        out = sns(
+            jacobians, [t.target for t in active], lower, upper, damping=damping, deadline=deadline
+        )
         self.restarted = False
         tol = 1e-9
         if np.any(out.qdot < lower - tol) or np.any(out.qdot > upper + tol):

@@ -14,7 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from enum import StrEnum
+from enum import Enum
 from typing import Literal, NamedTuple, Protocol
 
 import numpy as np
@@ -26,7 +26,7 @@ from shellguide.solvers.closed_form import (
     ClosedFormParameters,
     ClosedFormSolver,
 )
-from shellguide.solvers.limiting import limit_to_box
+from shellguide.solvers.limiting import LimiterName, limit_to_box
 from shellguide.solvers.qp import QPSolver
 from shellguide.solvers.sns import OverBudgetError, SNSSolver
 from shellguide.tasks import Task, TaskTerm, TermStack
@@ -46,14 +46,18 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: What was done to bring a closed form's command inside the box
-#: (:func:`~shellguide.solvers.limiting.limit_to_box`).
-LimiterName = Literal["none", "clip", "scale", "scale->clip"]
 
 
-class Status(StrEnum):
+class Status(str, Enum):
     """The outcome of a tick's solve (``StepInfo.status``; a QP back-end that did not solve
-    reports its own words instead, e.g. ``"daqp exitflag -1"``)."""
+    reports its own words instead, e.g. ``"daqp exitflag -1"``). A ``str``: equal to, and
+    printed and serialised as, its value."""
+
+    def __str__(self) -> str:
+        return str.__str__(self)
+
+    def __format__(self, spec: str) -> str:
+        return str.__format__(self, spec)
 
     SOLVED = "solved"
     SCALED = "scaled"  # SNS: a task was scaled down to fit the box

@@ -8,11 +8,11 @@ different units and scales; how a reading becomes a continuous demand is in
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide import fastpath
 from shellguide.shaping import along_across_rows, deadband_ramp
 from shellguide.shells import Shell
 from shellguide.tasks.base import Task, TaskTerm, TickContext
@@ -71,7 +71,7 @@ class ShellTask(Task):
         weight_rotation: float | None = None,
         weight_along: float | None = None,
         weight_across: float | None = None,
-        objective: str = "least_squares",
+        objective: Literal["direction", "least_squares"] = "least_squares",
         direct_rotation: bool = False,
         direct_rotation_gain: float | None = None,
     ) -> None:
@@ -79,10 +79,13 @@ class ShellTask(Task):
             raise ValueError(f"objective must be 'direction' or 'least_squares', got {objective!r}")
         self.shell = shell
         self.name = shell.name
-        w_t = shell.weight_translation if weight_translation is None else weight_translation
-        w_r = shell.weight_rotation if weight_rotation is None else weight_rotation
-        along = shell.weight_along if weight_along is None else weight_along
-        across = shell.weight_across if weight_across is None else weight_across
+        given = {
+            "translation": weight_translation,
+            "rotation": weight_rotation,
+            "along": weight_along,
+            "across": weight_across,
+        }
+        w_t, w_r, along, across, _ = shell.resolved_weights(given)
         self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
         rotations = [d for d in shell.dofs if d.startswith("r")]
         if self.direct_rotation and rotations != ["rz"]:
@@ -124,15 +127,6 @@ class ShellTask(Task):
         self.terms = (self.rotation, self.translation)
         self.translation_ramp = 0.0
         self._zeros = [0.0] * shell.n_dofs
-        # The default QP shell (tx, ty, rz; direction split; not held; no direct rotation)
-        # takes _direction_fast: _translation and _rotation's operations in one method.
-        self._fast = (
-            self.split
-            and not shell.hold
-            and not self.direct_rotation
-            and len(self._t_index) == 2
-            and len(self._r_index) == 1
-        )
 
     def deactivate(self) -> None:
         """Make no demand this tick (no reading, or a reading that could not be used)."""
@@ -157,59 +151,10 @@ class ShellTask(Task):
             reading = self._zeros
         # Python floats: a reading has a handful of entries, where NumPy calls cost more.
         values = reading if isinstance(reading, list) else reading.tolist()
-        if self._fast and fastpath.ENABLED:
-            self.translation_ramp = self._direction_fast(values, J_local)
-            return
         if self._t_index:
             self.translation_ramp = self._translation(values, J_local)
         if self._r_index:
             self._rotation(values, J_local)
-
-    def _direction_fast(self, values: list[float], J_local: NDArray[np.float64]) -> float:
-        """:meth:`_translation` then :meth:`_rotation` for the default shell (see ``_fast``):
-        the same floating-point operations in the same order, with the hold terms (0) and
-        the helper calls folded in (``tests/test_fastpath.py`` checks it bit for bit).
-        Returns the translation's weight factor."""
-        s = self.shell
-        # rotation (eq. 25)
-        v = values[self._r_index[0]]
-        norm = math.sqrt(0.0 + v * v)
-        excess, ramp = deadband_ramp(norm, s.deadband_rotation, s.ramp_rotation)
-        term = self.rotation
-        term.active = excess > 0.0
-        if term.active:
-            scale = term.row_scale
-            assert scale is not None
-            scale[0] = ramp
-            self._copy_r(J_local, term.jacobian)
-            term.target[0] = v * (s.gain_rotation * excess / norm)
-        # translation (eq. 26), turned along and across the push
-        i0, i1 = self._t_index
-        v0, v1 = values[i0], values[i1]
-        norm = math.sqrt(0.0 + v0 * v0 + v1 * v1)
-        excess, ramp = deadband_ramp(norm, s.deadband_translation, s.ramp_translation)
-        term = self.translation
-        term.active = excess > 0.0
-        if not term.active:
-            return 0.0
-        scale = term.row_scale
-        assert scale is not None
-        w_along, w_across = self._row_weights
-        scale[0] = ramp * w_along
-        scale[1] = ramp * w_across
-        raw = self._raw_t
-        self._copy_t(J_local, raw)
-        dx, dy = v0 / norm, v1 / norm
-        R = self._rotation_buffer
-        R[0, 0] = dx
-        R[0, 1] = dy
-        R[1, 0] = -dy
-        R[1, 1] = dx
-        np.dot(R, raw, out=term.jacobian)
-        target = term.target
-        target[0] = s.gain_translation * excess
-        target[1] = 0.0
-        return ramp
 
     def _translation(self, values: list[float], J_local: NDArray[np.float64]) -> float:
         """The translation part (eq. 26); returns its weight factor."""
@@ -254,7 +199,9 @@ class ShellTask(Task):
             return
         scale = term.row_scale
         assert scale is not None
-        scale[:] = hold + ramp * (1.0 - hold)
+        factor = hold + ramp * (1.0 - hold)
+        for k in range(len(index)):  # (item assignment: a slice fill costs more here)
+            scale[k] = factor
         if not self.direct_rotation:
             self._copy_r(J_local, term.jacobian)
         gain = (self.eta if self.direct_rotation else s.gain_rotation) * excess
