@@ -28,12 +28,13 @@ def test_pinocchio_model_matches_dh_product(paper_robot, rng) -> None:
     assert robot.dh is not None
     for _ in range(20):
         q = rng.uniform(-np.pi, np.pi, robot.nq)
-        pin.framesForwardKinematics(robot.model, robot.data, q)
+        data = robot.model.createData()  # an independent reference pass
+        pin.framesForwardKinematics(robot.model, data, q)
         poses = dh_forward(robot.dh, q)
         for i, link in enumerate(robot.link_names):
-            got = robot.data.oMf[robot.model.getFrameId(link)].homogeneous
+            got = data.oMf[robot.model.getFrameId(link)].homogeneous
             np.testing.assert_allclose(got, poses[i], atol=1e-12)
-        flange = robot.data.oMf[robot.model.getFrameId("flange")].homogeneous
+        flange = data.oMf[robot.model.getFrameId("flange")].homogeneous
         np.testing.assert_allclose(flange, poses[-1], atol=1e-12)
 
 

@@ -12,8 +12,9 @@ from shellguide.dh import dh_forward
 
 
 def _shell_pose(robot: sg.Robot, q: np.ndarray, shell: sg.Shell) -> pin.SE3:
-    pin.framesForwardKinematics(robot.model, robot.data, q)
-    return robot.data.oMf[shell.frame_id].copy()
+    data = robot.model.createData()  # an independent reference pass
+    pin.framesForwardKinematics(robot.model, data, q)
+    return data.oMf[shell.frame_id].copy()
 
 
 def _fd_jacobian(robot: sg.Robot, q: np.ndarray, shell: sg.Shell, h: float = 1e-6) -> np.ndarray:
@@ -93,3 +94,34 @@ def test_link3_shell_rotation_is_joint3(paper_robot, rng) -> None:
     J = sg.shell_jacobian(paper_robot, q, "link3")
     assert J[5, 2] == pytest.approx(1.0)
     np.testing.assert_allclose(J[:2, 2], 0.0, atol=1e-12)  # joint 3 does not translate its axis
+
+
+def test_one_configuration_updates_shell_and_frame_jacobians_and_integrates(
+    paper_robot: sg.Robot,
+) -> None:
+    """The kinematic state (issue 19): one Pinocchio pass gives the shell Jacobians (into the
+    same arrays every time), any frame's Jacobian and pose; integrate is pin.integrate."""
+    rng = np.random.default_rng(5)
+    state = sg.Configuration(paper_robot)
+    arrays = {name: id(j) for name, j in state.jacobians.items()}
+    for _ in range(5):
+        q = rng.uniform(-np.pi, np.pi, paper_robot.nq)
+        state.update(q)
+        for name, shell in paper_robot.shells.items():
+            np.testing.assert_array_equal(
+                state.jacobians[name], sg.shell_jacobian(paper_robot, q, shell)
+            )
+            np.testing.assert_array_equal(state.shell_jacobian(name), state.jacobians[name])
+            assert np.allclose(
+                state.pose(shell).homogeneous, _shell_pose(paper_robot, q, shell).homogeneous
+            )
+        link = state.frame_jacobian("link3", "world")
+        assert link.shape == (6, paper_robot.nv)
+        qdot = rng.normal(size=paper_robot.nv)
+        expected = pin.integrate(paper_robot.model, q, qdot * 0.01)
+        np.testing.assert_array_equal(state.integrated(qdot, 0.01), expected)
+        state.integrate_inplace(qdot, 0.01)
+        np.testing.assert_array_equal(state.q, expected)
+    assert {name: id(j) for name, j in state.jacobians.items()} == arrays
+    assert sg.RobotState is sg.Configuration and sg.ShellKinematics is sg.Configuration
+    assert not hasattr(paper_robot, "data")  # no robot-wide data nobody updates

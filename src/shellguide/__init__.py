@@ -27,6 +27,7 @@ from shellguide.errors import (
     UnknownShellError,
 )
 from shellguide.kinematics import (
+    Configuration,
     RobotState,
     ShellKinematics,
     selected_reduced_jacobian,
@@ -52,6 +53,7 @@ __all__ = [
     "BackendNotInstalledError",
     "ConcurrentStepError",
     "ConfigError",
+    "Configuration",
     "Controller",
     "ControllerConfig",
     "FieldError",

@@ -15,8 +15,10 @@ from shellguide.robot import Robot
 from shellguide.shells import DOF_ROWS, Shell
 
 __all__ = [
+    "Configuration",
     "RobotState",
     "ShellKinematics",
+    "integrate",
     "selected_reduced_jacobian",
     "shell_jacobian",
     "split_rotation_translation",
@@ -40,42 +42,108 @@ def shell_jacobian(
         space, the frame S of eq. 21 selects from). ``"world"``: the same twist expressed in
         world axes (Pinocchio's LOCAL_WORLD_ALIGNED).
     """
-    state = RobotState(robot)
-    state.update(q)
-    return np.array(state.shell_jacobian(shell, frame), dtype=np.float64)
+    return np.array(Configuration(robot, q).shell_jacobian(shell, frame), dtype=np.float64)
 
 
-class RobotState:
-    """A configuration ``q`` with its own Pinocchio data (mink's ``Configuration`` idea).
+class Configuration:
+    """A configuration ``q`` of a robot with its own Pinocchio data (mink's ``Configuration``).
 
-    Nothing in shellguide updates ``robot.data``: each user of kinematics (the controller, the
-    simulated hand, the runner) owns a state and says when it is updated.
+    The one kinematic state of shellguide: each user of kinematics (the controller, the
+    simulated hand, a runner) owns one and says when it is updated; nothing else creates a
+    ``pin.Data`` for kinematics. :meth:`update` runs one Pinocchio pass at ``q`` and fills the
+    shell Jacobians (eq. 20, link frame, [linear; angular]) into :attr:`jacobians`,
+    preallocated arrays that stay the same objects for the life of the state (the controller's
+    tasks hold views of them); frame Jacobians and poses are read from the same pass;
+    :meth:`integrate` moves a configuration along a joint velocity on the model's manifold.
+
+    Parameters
+    ----------
+    robot
+        The robot.
+    q
+        Initial configuration (default: neutral); :meth:`update` is run at it.
+
+    Attributes
+    ----------
+    q
+        The configuration of the last :meth:`update` (an array owned by the state).
+    jacobians
+        Every shell's link-frame Jacobian at ``q``, by shell name (6 x nv each).
     """
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(self, robot: Robot, q: NDArray[np.float64] | None = None) -> None:
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
         self.q = robot.neutral()
+        self.jacobians: dict[str, NDArray[np.float64]] = {
+            name: np.zeros((6, robot.nv)) for name in robot.shells
+        }
+        self._targets = [(s.frame_id, self.jacobians[s.name]) for s in robot.shells.values()]
+        self.update(self.q if q is None else q)
 
-    def update(self, q: NDArray[np.float64]) -> None:
-        """Forward kinematics and joint Jacobians at ``q``."""
-        self.q[:] = q
-        pin.computeJointJacobians(self.model, self.data, self.q)
-        pin.updateFramePlacements(self.model, self.data)
+    def update(self, q: NDArray[np.float64] | None = None, *, frames: bool = True) -> None:
+        """Joint Jacobians and every shell Jacobian at ``q`` (default: the current ``q``);
+        with ``frames`` (default) the frame placements too (:meth:`frame_pose`). The
+        controller's tick passes ``frames=False``: its tasks read Jacobians only."""
+        if q is not None:
+            self.q[:] = q
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, self.q)
+        if frames:
+            pin.updateFramePlacements(model, data)
+        for frame_id, jacobian in self._targets:
+            np.copyto(jacobian, pin.getFrameJacobian(model, data, frame_id, pin.LOCAL))
 
-    def frame_pose(self, frame_id: int) -> pin.SE3:
-        """World pose of a frame at the last :meth:`update` (a reference into the data)."""
-        return self.data.oMf[frame_id]
+    def frame_pose(self, frame: int | str) -> pin.SE3:
+        """World pose of a frame (id or name) at the last :meth:`update` with ``frames``
+        (a reference into the data: copy to keep it)."""
+        fid = self.robot.frame_id(frame) if isinstance(frame, str) else frame
+        return self.data.oMf[fid]
+
+    def frame_jacobian(
+        self, frame: int | str, reference: Literal["link", "world"] = "link"
+    ) -> NDArray[np.float64]:
+        """A frame's Jacobian at the last :meth:`update`, in the frame's own axes (``"link"``)
+        or in world axes (``"world"``, Pinocchio's LOCAL_WORLD_ALIGNED): a 6 x nv view into
+        the data, twist [linear; angular] (copy to keep it)."""
+        if reference not in _FRAMES:
+            raise ValueError(f"frame must be 'link' or 'world', got {reference!r}")
+        fid = self.robot.frame_id(frame) if isinstance(frame, str) else frame
+        return np.asarray(pin.getFrameJacobian(self.model, self.data, fid, _FRAMES[reference]))
 
     def shell_jacobian(
         self, shell: Shell | str, frame: Literal["link", "world"] = "link"
     ) -> NDArray[np.float64]:
         """Eq. 20 at the last :meth:`update` (a view into the data: copy to keep it)."""
-        if frame not in _FRAMES:
-            raise ValueError(f"frame must be 'link' or 'world', got {frame!r}")
         s = self.robot.shell(shell) if isinstance(shell, str) else shell
-        return np.asarray(pin.getFrameJacobian(self.model, self.data, s.frame_id, _FRAMES[frame]))
+        return self.frame_jacobian(s.frame_id, frame)
+
+    def pose(self, shell: Shell) -> pin.SE3:
+        """World pose of the shell frame at the last :meth:`update` with ``frames``."""
+        return self.data.oMf[shell.frame_id]
+
+    def integrated(self, qdot: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
+        """``q`` moved by ``qdot`` over ``dt`` on the model's configuration manifold (a new
+        array; the state is not changed): :func:`integrate`."""
+        return integrate(self.model, self.q, qdot, dt)
+
+    def integrate_inplace(self, qdot: NDArray[np.float64], dt: float) -> None:
+        """Move ``q`` by ``qdot`` over ``dt`` and :meth:`update` there."""
+        self.update(self.integrated(qdot, dt))
+
+
+def integrate(
+    model: pin.Model, q: NDArray[np.float64], qdot: NDArray[np.float64], dt: float
+) -> NDArray[np.float64]:
+    """``q`` moved by the joint velocity ``qdot`` for ``dt`` seconds (``pin.integrate`` of
+    ``qdot dt``; a new float64 array): the one place a configuration is integrated."""
+    return np.asarray(pin.integrate(model, q, qdot * dt), dtype=np.float64)
+
+
+#: The names of :class:`Configuration` before issue 19 (one object now).
+RobotState = Configuration
+ShellKinematics = Configuration
 
 
 def selected_reduced_jacobian(J: NDArray[np.float64], shell: Shell) -> NDArray[np.float64]:
@@ -97,32 +165,3 @@ def split_rotation_translation(
         np.asarray(J[np.ix_(shell.rotation_rows, cols)]),
         np.asarray(J[np.ix_(shell.translation_rows, cols)]),
     )
-
-
-class ShellKinematics:
-    """One Pinocchio pass per tick for every shell, into preallocated arrays.
-
-    ``update(q)`` runs ``computeJointJacobians`` once, then reads each shell's link-frame
-    Jacobian (eq. 20). The controller owns one instance (with its own ``pin.Data``), so ticks
-    never rebuild the model.
-    """
-
-    def __init__(self, robot: Robot) -> None:
-        self.model = robot.model
-        self.data = robot.model.createData()
-        self.shells = list(robot.shells.values())
-        self.jacobians: dict[str, NDArray[np.float64]] = {
-            s.name: np.zeros((6, robot.nv)) for s in self.shells
-        }
-        self._targets = [(s.frame_id, self.jacobians[s.name]) for s in self.shells]
-
-    def update(self, q: NDArray[np.float64]) -> None:
-        """Compute every shell Jacobian at ``q`` (link frame, [linear; angular])."""
-        model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, q)
-        for frame_id, jacobian in self._targets:
-            np.copyto(jacobian, pin.getFrameJacobian(model, data, frame_id, pin.LOCAL))
-
-    def pose(self, shell: Shell) -> pin.SE3:
-        """World pose of the shell frame at the last ``update``."""
-        return self.data.oMf[shell.frame_id]

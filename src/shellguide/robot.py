@@ -60,9 +60,6 @@ class Robot:
     source: Path | None = None
     urdf: Path | None = None
 
-    def __post_init__(self) -> None:
-        self.data = self.model.createData()
-
     @property
     def nq(self) -> int:
         """Number of configuration variables."""
@@ -93,10 +90,9 @@ class Robot:
 
     def frame_pose(self, q: NDArray[np.float64], name: str) -> pin.SE3:
         """World pose of frame ``name`` at configuration ``q``."""
-        fid = self.frame_id(name)
-        data = self.model.createData()  # its own data: robot.data is never updated behind it
-        pin.framesForwardKinematics(self.model, data, q)
-        return data.oMf[fid].copy()
+        from shellguide.kinematics import Configuration  # (kinematics builds on this module)
+
+        return Configuration(self, q).frame_pose(name).copy()
 
     def position_limit_violations(self, q: NDArray[np.float64]) -> list[str]:
         """``"<joint> = <q> not in [<lower>, <upper>]"`` for every joint of ``q`` outside its

@@ -179,7 +179,9 @@ class Shell:
             "direct_rotation_joint": direct_rotation_joint,
             "dofs": tuple(spec.dofs),
         }
-        copied: dict[str, Any] = {name: getattr(spec, name) for name in _SPEC_FIELDS if name not in resolved}
+        copied: dict[str, Any] = {
+            name: getattr(spec, name) for name in _SPEC_FIELDS if name not in resolved
+        }
         return cls(**copied, **resolved)
 
     def resolved_weights(self, given: Mapping[str, float | None]) -> tuple[float, ...]:

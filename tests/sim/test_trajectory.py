@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 from tests.helpers import SCENARIOS, scenario_dict
 
@@ -28,8 +27,8 @@ def test_derived_initial_configuration_matches_the_paper(paper_robot: sg.Robot) 
     z1, z3, z5 = (_axis(paper_robot, PAPER_Q0, f"link{i}") for i in (1, 3, 5))
     assert np.allclose(z3, z1, atol=1e-12)
     shell = paper_robot.shell("link3")
-    pin.framesForwardKinematics(paper_robot.model, paper_robot.data, PAPER_Q0)
-    u_world = paper_robot.data.oMf[shell.frame_id].rotation @ np.array([1.0, 0.0, 0.0])
+    pose = sg.Configuration(paper_robot, PAPER_Q0).frame_pose(shell.frame_id)
+    u_world = pose.rotation @ np.array([1.0, 0.0, 0.0])
     assert np.allclose(u_world, z5, atol=1e-12)
     # The shipped scenarios use exactly this configuration and direction.
     for i in (1, 2, 3):

@@ -29,10 +29,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "OBJECTIVES",
-    "ObjectiveName",
     "SOLVERS",
     "WEIGHT_KEYS",
     "ControllerConfig",
+    "ObjectiveName",
     "is_finite_real",
     "is_real",
     "real_float",

@@ -39,7 +39,7 @@ from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, strategy_inputs
 from shellguide.diagnostics import Flag
 from shellguide.errors import ConcurrentStepError, short_repr
-from shellguide.kinematics import ShellKinematics
+from shellguide.kinematics import Configuration
 from shellguide.limits import Limit
 from shellguide.robot import Robot
 from shellguide.solvers.strategy import STRATEGIES, Status, Strategy
@@ -99,7 +99,7 @@ class Controller:
         self.config = cfg = replace(config, **overrides) if overrides else config
         self.robot = robot
         self.nv = nv = robot.nv
-        self.kinematics = ShellKinematics(robot)
+        self.kinematics = Configuration(robot)
         self.shell_tasks, self.posture, self.tasks = build_tasks(robot, cfg, tasks)
         self.terms = [term for task in self.tasks for term in task.terms]
         self._stack = TermStack(self.terms)  # the QP's stacked rows (terms bound to them)
@@ -260,7 +260,7 @@ class Controller:
         the bit mask of the active terms. A task whose ``update`` raises is deactivated for
         this tick and flagged ``task_failed:<name>``: it makes no demand."""
         if q_finite:
-            self.kinematics.update(ctx.q)
+            self.kinematics.update(ctx.q, frames=False)
             readings = ctx.readings
             for update_from, jacobian, name in self._shell_updates:
                 update_from(jacobian, readings.get(name))

@@ -47,7 +47,6 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-
 class Status(str, Enum):
     """The outcome of a tick's solve (``StepInfo.status``; a QP back-end that did not solve
     reports its own words instead, e.g. ``"daqp exitflag -1"``). A ``str``: equal to, and
