@@ -11,6 +11,7 @@ import shellguide as sg
 from benchmarks.baselines import MinkTick, PinkTick, exact_box_qp, exact_box_qp_daqp
 from benchmarks.scenarios import Recording
 from shellguide.solvers.backends import QPBackend, QpsolversBackend, make_backend
+from shellguide.solvers.strategy import QPStrategy
 
 __all__ = ["DEFAULT_BACKEND", "library_agreement", "qp_accuracy"]
 
@@ -34,7 +35,7 @@ def qp_accuracy(
         generic.settings = {}
         chosen = generic
     ctrl = sg.Controller(robot, backend=chosen)
-    assert ctrl.qp is not None
+    assert isinstance(ctrl.strategy, QPStrategy)
     # The back-end's own answer (before the controller's bound check, fallback and clip), from
     # a second instance fed the same QPs (qpsolvers' calls keep no state: one instance).
     raw_backend = generic if qpsolvers_defaults else make_backend(name, robot.nv)
@@ -45,7 +46,7 @@ def qp_accuracy(
         out = ctrl.step(q, readings, rec.dt)
         if out.info.solver == "rest":
             continue
-        H, g = ctrl.qp.H, ctrl.qp.g
+        H, g = ctrl.strategy.qp.H, ctrl.strategy.qp.g
         lower, upper = ctrl.limits.lower, ctrl.limits.upper
         x = reference(H, g, lower, upper)
         err = float(np.max(np.abs(out.qdot - x)))
@@ -72,14 +73,14 @@ def library_agreement(robot: sg.Robot, rec: Recording) -> dict[str, float]:
     """Worst difference of mink's and pink's velocities from shellguide's least-squares QP
     (the objective they can express) with their box."""
     ctrl = sg.Controller(robot, objective="least_squares")
-    assert ctrl.qp is not None
+    assert isinstance(ctrl.strategy, QPStrategy)
     ticks = {"mink": MinkTick(robot), "pink": PinkTick(robot)}
     worst = dict.fromkeys(ticks, 0.0)
     violation = dict.fromkeys(ticks, 0.0)
     v = robot.velocity_limit
     for q, readings in zip(rec.q, rec.readings, strict=True):
         ctrl.step(q, readings, rec.dt)  # builds H and g for these inputs
-        x = exact_box_qp(ctrl.qp.H, ctrl.qp.g, -v, v)
+        x = exact_box_qp(ctrl.strategy.qp.H, ctrl.strategy.qp.g, -v, v)
         for name, tick in ticks.items():
             y = tick.step(q, readings, rec.dt)
             worst[name] = max(worst[name], float(np.max(np.abs(y - x))))

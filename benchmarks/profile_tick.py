@@ -8,7 +8,7 @@ and the recording is replayed. Parts:
 
 * ``input gate``: ``InputGate.admit`` (argument checks, reading sanitising, clock);
 * ``limit box``: ``LimitSet.compute`` (acceleration, velocity, position boxes intersected);
-* ``kinematics``: ``ShellKinematics.update`` (``computeJointJacobians``, frame Jacobians);
+* ``kinematics``: ``Configuration.update`` (``computeJointJacobians``, frame Jacobians);
 * ``task update``: every task's update from its Jacobian and reading;
 * ``QP build``: ``QPSolver.build`` (``H`` and ``g``);
 * ``QP back-end``: the back-end's ``solve`` (daqp's update and solve, its result wrapper);
@@ -32,6 +32,7 @@ import numpy as np
 
 import shellguide as sg
 from benchmarks.headline import ROBOTS, recording
+from shellguide.solvers.strategy import QPStrategy
 
 __all__ = ["profile_controller"]
 
@@ -77,8 +78,9 @@ def _instrument(ctrl: sg.Controller, acc: dict[str, int]) -> None:
     ]
     for task in ctrl._other_tasks:
         task.update = _timed(task.update, acc, "task update")  # type: ignore[method-assign]
-    qp = ctrl.qp
-    assert qp is not None
+    strategy = ctrl.strategy
+    assert isinstance(strategy, QPStrategy)
+    qp = strategy.qp
     qp.build = _timed(qp.build, acc, "QP build")  # type: ignore[method-assign]
     qp.backend.solve = _timed(qp.backend.solve, acc, "QP back-end")  # type: ignore[method-assign]
     qp.solve = _timed(qp.solve, acc, "QP solve")  # type: ignore[method-assign]
