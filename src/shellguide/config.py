@@ -16,7 +16,7 @@ import operator
 import typing
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeVar
 
 import yaml
 from pydantic import (
@@ -25,9 +25,11 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    create_model,
     field_validator,
     model_validator,
 )
+from pydantic.fields import FieldInfo
 
 from shellguide.errors import ConfigError, short_repr
 from shellguide.guards import (
@@ -39,9 +41,11 @@ from shellguide.guards import (
 )
 
 __all__ = [
+    "SHELL_IDENTITY",
     "DHRow",
     "JointSpec",
     "RobotFile",
+    "ShellOverride",
     "ShellSpec",
     "load_yaml",
     "parse_number",
@@ -210,6 +214,38 @@ class ShellSpec(_Strict):
         if v is not None and math.fsum(c * c for c in v) < 1e-12:
             raise ValueError(f"must be a non-zero vector, got {v}")
         return v
+
+
+#: The fields of a robot file's shell a scenario may not change (what identifies it).
+SHELL_IDENTITY = ("name", "link")
+
+
+def _optional(info: FieldInfo) -> tuple[Any, None]:
+    """A :class:`ShellSpec` field's type and constraints, made optional (default ``None``)."""
+    annotated: Any = Annotated
+    inner: Any = info.annotation
+    if info.metadata:
+        inner = annotated[tuple([inner, *info.metadata])]
+    return (inner | None, None)
+
+
+if TYPE_CHECKING:
+    ShellOverride = _Strict
+else:
+    #: Scenario-level changes to one shell of the robot file (``None`` keeps the robot's
+    #: value): every field of :class:`~shellguide.config.ShellSpec` but its name and link,
+    #: made optional, so that a field added to the robot-file schema can be overridden
+    #: without another edit. The merged shell is validated by ``ShellSpec`` itself.
+    ShellOverride = create_model(
+        "ShellOverride",
+        __base__=_Strict,
+        __doc__="Scenario-level changes to one shell of the robot file (None keeps its value).",
+        **{
+            name: _optional(info)
+            for name, info in ShellSpec.model_fields.items()
+            if name not in SHELL_IDENTITY
+        },
+    )
 
 
 class RobotFile(_Strict):

@@ -18,17 +18,18 @@ import json
 from collections.abc import Mapping, MutableMapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import Field, ValidationError, create_model, model_validator
-from pydantic.fields import FieldInfo
+from pydantic import Field, ValidationError, model_validator
 
 from shellguide.config import (
+    SHELL_IDENTITY,
     FiniteNumber,
     PositiveNumber,
     RobotFile,
+    ShellOverride,
     ShellSpec,
     _Strict,
     load_yaml,
@@ -45,6 +46,7 @@ from shellguide.physics.config import PhysicsSpec
 from shellguide.robot import Robot
 
 __all__ = [
+    "SHELL_IDENTITY",
     "MethodSpec",
     "PsiSpec",
     "Scenario",
@@ -56,38 +58,6 @@ __all__ = [
 ]
 
 RobotMemo = MutableMapping[tuple[str, str, str], Robot]  #: by file, its digest, shell overrides
-
-
-#: The fields of a robot file's shell a scenario may not change (what identifies it).
-SHELL_IDENTITY = ("name", "link")
-
-
-def _optional(info: FieldInfo) -> tuple[Any, None]:
-    """A :class:`ShellSpec` field's type and constraints, made optional (default ``None``)."""
-    annotated: Any = Annotated
-    inner: Any = info.annotation
-    if info.metadata:
-        inner = annotated[tuple([inner, *info.metadata])]
-    return (inner | None, None)
-
-
-if TYPE_CHECKING:
-    ShellOverride = _Strict
-else:
-    #: Scenario-level changes to one shell of the robot file (``None`` keeps the robot's
-    #: value): every field of :class:`~shellguide.config.ShellSpec` but its name and link,
-    #: made optional, so that a field added to the robot-file schema can be overridden
-    #: without another edit. The merged shell is validated by ``ShellSpec`` itself.
-    ShellOverride = create_model(
-        "ShellOverride",
-        __base__=_Strict,
-        __doc__="Scenario-level changes to one shell of the robot file (None keeps its value).",
-        **{
-            name: _optional(info)
-            for name, info in ShellSpec.model_fields.items()
-            if name not in SHELL_IDENTITY
-        },
-    )
 
 
 class MethodSpec(_Strict):

@@ -106,7 +106,8 @@ class Controller:
         self.limits = build_limits(robot, cfg, limits)
         self.qdot_prev = np.zeros(nv)
         self._command = np.zeros(nv)
-        inputs = strategy_inputs(cfg, nv, self, self.limits.bounds)
+        arrays = (self.qdot_prev, self.limits.bounds, self._command)
+        inputs = strategy_inputs(cfg, self._stack, self.shell_tasks, self.tasks, arrays)
         #: This controller's strategy (``config.solver`` looked up in the registry).
         self.strategy: Strategy = STRATEGIES[cfg.solver].make(inputs)
         self.chain = FallbackChain(cfg.fallback, inputs)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,10 +15,7 @@ from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit,
 from shellguide.robot import Robot
 from shellguide.solvers.closed_form import ClosedFormParameters
 from shellguide.solvers.strategy import STRATEGIES, StrategyInputs
-from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm
-
-if TYPE_CHECKING:
-    from shellguide.control.controller import Controller
+from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm, TermStack
 
 __all__ = [
     "Labels",
@@ -106,19 +102,26 @@ def sns_levels(shell_tasks: dict[str, ShellTask], tasks: Sequence[Task]) -> list
 
 
 def strategy_inputs(
-    cfg: ControllerConfig, nv: int, ctrl: Controller, box: NDArray[np.float64]
+    cfg: ControllerConfig,
+    stack: TermStack,
+    shell_tasks: dict[str, ShellTask],
+    tasks: Sequence[Task],
+    arrays: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
 ) -> StrategyInputs:
-    """What the registry's factories build ``ctrl``'s strategy and fallback from."""
-    tasks = ctrl.tasks
+    """What the registry's factories build a controller's strategy and fallback from;
+    ``arrays`` are the controller's previous command, limit box ``[lower; upper]`` and
+    command buffer (updated in place every tick)."""
+    qdot_prev, box, out = arrays
+    nv = len(qdot_prev)
     return StrategyInputs(
         nv=nv,
-        stack=ctrl._stack,
+        stack=stack,
         groups=[task.terms for task in tasks if task.closed_form],
-        levels=sns_levels(ctrl.shell_tasks, tasks),
+        levels=sns_levels(shell_tasks, tasks),
         objective_tasks=[t for t in tasks if t.has_objective],
-        qdot_prev=ctrl.qdot_prev,
+        qdot_prev=qdot_prev,
         box=box,
-        out=ctrl._command,
+        out=out,
         closed_form=ClosedFormParameters(cfg.damping, cfg.sigma0, cfg.svd_tolerance, cfg.gamma_max),
         split_rotation_translation=cfg.split_rotation_translation,
         limiter=cfg.limiter,
