@@ -57,3 +57,19 @@ def test_a_bad_override_names_the_shell_and_field(
     data = scenario_dict(shells={"link3": override})
     with pytest.raises(ConfigError, match=rf"shells\.link3\.{where}"):
         load_scenario(scenario_writer(tmp_path)(data))
+
+
+def test_weights_are_resolved_in_one_place() -> None:
+    """The controller's tasks, the scenario and the live configuration all resolve a shell's
+    weights with Shell.resolved_weights: a part left out (None) keeps the robot file's."""
+    robot = sg.load_robot(ROBOT)
+    shell = robot.shell("link3")
+    own = (shell.weight_translation, shell.weight_rotation, shell.weight_along)
+    assert shell.resolved_weights({})[:3] == own
+    assert shell.resolved_weights({"along": 0.5, "rotation": None})[1:3] == (own[1], 0.5)
+    ctrl = sg.Controller(robot, weights={"link3": {"along": 0.5, "axial": 7.0}})
+    task = ctrl.shell_tasks["link3"]
+    assert task.translation.weight == shell.weight_translation
+    assert task._row_weights == (0.5, shell.weight_across)
+    axial = next(t for t in ctrl.tasks if t.name == "link3.axial")
+    assert axial.terms[0].weight == 7.0

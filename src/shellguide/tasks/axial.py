@@ -56,7 +56,7 @@ class AxialTask(Task):
         self.name = f"{shell.name}.axial"
         self.rows = unsensed_rows(shell.translation_rows)
         nv = shell_task.translation.jacobian.shape[1]
-        w = shell.weight_axial if weight is None else float(weight)
+        w = shell.resolved_weights({"axial": weight})[4]
         term = TaskTerm(self.name, len(self.rows), nv, np.arange(nv), w)
         term.row_scale = np.zeros(len(self.rows))
         self.terms = (term,)
