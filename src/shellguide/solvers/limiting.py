@@ -12,6 +12,7 @@ Two policies, chosen by the controller's ``limiter`` parameter:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
@@ -20,7 +21,7 @@ from numpy.typing import NDArray
 __all__ = ["LIMITERS", "LimiterName", "clip_to_box", "limit_to_box", "scale_to_box"]
 
 Array = NDArray[np.float64]
-LIMITERS = ("clip", "scale")
+LIMITERS: tuple[Literal["clip", "scale"], ...] = ("clip", "scale")
 #: What was done to bring a command inside the box (``StepInfo.limiter``).
 LimiterName = Literal["none", "clip", "scale", "scale->clip"]
 
@@ -63,17 +64,30 @@ def scale_to_box(x: Array, lower: Array, upper: Array) -> tuple[Array, bool]:
     return clip_to_box(hi_s * x, lower, upper), feasible
 
 
+def _clip(x: Array, lower: Array, upper: Array) -> tuple[Array, LimiterName]:
+    return clip_to_box(x, lower, upper), "clip"
+
+
+def _scale(x: Array, lower: Array, upper: Array) -> tuple[Array, LimiterName]:
+    y, scaled = scale_to_box(x, lower, upper)
+    return y, "scale" if scaled else "scale->clip"
+
+
+#: The limiters by the name ``ControllerConfig.limiter`` takes.
+_LIMITER_FUNCTIONS: dict[str, Callable[[Array, Array, Array], tuple[Array, LimiterName]]] = {
+    "clip": _clip,
+    "scale": _scale,
+}
+
+
 def limit_to_box(
     x: Array, lower: Array, upper: Array, mode: Literal["clip", "scale"] = "clip"
 ) -> tuple[Array, LimiterName]:
     """Apply a limiter; returns the command and what was done (``"none"``, ``"clip"``,
     ``"scale"`` or ``"scale->clip"``)."""
-    inside = bool(np.all(x >= lower) and np.all(x <= upper))
-    if inside:
+    limiter = _LIMITER_FUNCTIONS.get(mode)
+    if limiter is None:
+        raise ValueError(f"limiter must be one of {LIMITERS}, got {mode!r}")
+    if bool(np.all(x >= lower) and np.all(x <= upper)):
         return x.copy(), "none"
-    if mode == "clip":
-        return clip_to_box(x, lower, upper), "clip"
-    if mode == "scale":
-        y, scaled = scale_to_box(x, lower, upper)
-        return y, "scale" if scaled else "scale->clip"
-    raise ValueError(f"limiter must be one of {LIMITERS}, got {mode!r}")
+    return limiter(x, lower, upper)
