@@ -119,7 +119,7 @@ def test_one_configuration_updates_shell_and_frame_jacobians_and_integrates(
         assert link.shape == (6, paper_robot.nv)
         qdot = rng.normal(size=paper_robot.nv)
         expected = pin.integrate(paper_robot.model, q, qdot * 0.01)
-        np.testing.assert_array_equal(state.integrated(qdot, 0.01), expected)
+        np.testing.assert_array_equal(state.integrate(qdot, 0.01), expected)
         state.integrate_inplace(qdot, 0.01)
         np.testing.assert_array_equal(state.q, expected)
     assert {name: id(j) for name, j in state.jacobians.items()} == arrays

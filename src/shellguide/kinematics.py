@@ -123,14 +123,14 @@ class Configuration:
         """World pose of the shell frame at the last :meth:`update` with ``frames``."""
         return self.data.oMf[shell.frame_id]
 
-    def integrated(self, qdot: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
+    def integrate(self, qdot: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
         """``q`` moved by ``qdot`` over ``dt`` on the model's configuration manifold (a new
-        array; the state is not changed): :func:`integrate`."""
+        array; the state is not changed), as mink's ``Configuration.integrate``."""
         return integrate(self.model, self.q, qdot, dt)
 
     def integrate_inplace(self, qdot: NDArray[np.float64], dt: float) -> None:
         """Move ``q`` by ``qdot`` over ``dt`` and :meth:`update` there."""
-        self.update(self.integrated(qdot, dt))
+        self.update(self.integrate(qdot, dt))
 
 
 def integrate(
