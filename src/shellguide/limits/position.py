@@ -190,7 +190,7 @@ class PositionLimit(Limit):
     ) -> bool:
         """The step and braking bounds of :meth:`compute_bounds` with both sides in one
         (2, nv) array, the lower side negated (``-lo``, ``-step_lo``, ...), in 18 NumPy calls
-        instead of 36 for the two sides apart (measured worth 16 % of the tick with joints
+        instead of 36 for the two sides apart (measured worth 16-17 % of the tick with joints
         near their limits, docs/performance.md; ``tests/limits/test_position.py`` checks it
         bit for bit against the two-sided reference). Whether every joint is finite and
         inside its limits.
