@@ -26,7 +26,7 @@ def figures(monkeypatch) -> dict[str, Any]:  # type: ignore[no-untyped-def]
         made[base.name] = fig
         return []
 
-    monkeypatch.setattr(plots, "_save", keep)
+    monkeypatch.setattr(plots, "save_figure", keep)
     return made
 
 
@@ -133,3 +133,44 @@ def test_bad_format_is_exit_2(capsys, write_scenario, tmp_path) -> None:  # type
         main(argv)
     assert exc.value.code == 2
     assert "unknown format 'gif'" in capsys.readouterr().err
+
+
+def test_figures_colour_each_method_as_every_other_output_does(write_scenario, figures) -> None:  # type: ignore[no-untyped-def]
+    from shellguide.style import METHOD_COLOURS, method_colours
+
+    sc, results = _two_shells(write_scenario)
+    plots.write_plots(Path("unused"), sc, results)
+    by_label = {ln.get_label(): ln.get_color() for ln in figures["psi"].axes[0].get_lines()}
+    assert by_label["dls"] == METHOD_COLOURS["dls"]
+    # the same colour whatever the order or company of the methods
+    assert method_colours(["sns", "dls"])["dls"] == method_colours(["dls"])["dls"]
+    mine = method_colours(["mine", "theirs", "qp"])
+    assert len(set(mine.values())) == 3 and mine["qp"] == METHOD_COLOURS["qp"]
+
+
+def test_velocity_axes_fit_the_data_and_the_caption_names_what_is_left_out(
+    write_scenario, figures
+) -> None:  # type: ignore[no-untyped-def]
+    sc, results = _two_shells(write_scenario)
+    plots.write_plots(Path("unused"), sc, results)
+    fig = figures["joint_velocities"]
+    slow = 0
+    for ax in fig.axes:
+        j = sc.robot.joint_names.index(ax.get_ylabel().split("\n")[0])
+        peak = max(float(np.max(np.abs(r.qdot[:, j]))) for r in results.values())
+        limit = float(sc.robot.velocity_limit[j])
+        if peak < limit / 1.5:  # a slow joint: its axis fits its data, not +-vmax
+            slow += 1
+            assert ax.get_ylim()[1] == pytest.approx(1.15 * peak)
+            assert any("off scale" in t.get_text() for t in ax.texts)
+    assert slow > 0
+    texts = " ".join(t.get_text() for t in fig.texts)
+    assert sc.name in texts and sc.robot.name in texts
+    idle = [
+        n
+        for j, n in enumerate(sc.robot.joint_names)
+        if max(float(np.max(np.abs(r.qdot[:, j]))) for r in results.values()) <= 1e-9
+    ]
+    for name in idle:
+        assert name in texts
+    assert len(fig.axes) == sc.robot.nq - len(idle)

@@ -15,6 +15,7 @@ from tests.helpers import DATA
 
 import shellguide as sg
 from shellguide.errors import ConfigError
+from shellguide.loading import DirectRotationWarning
 from shellguide.urdf import ShellAxisWarning
 
 URDF = DATA / "urdf"
@@ -206,3 +207,59 @@ def test_urdf_that_is_not_a_file_is_not_called_missing(
     with pytest.raises(ConfigError, match=match) as err:
         sg.load_robot(robot)
     assert "not found" not in str(err.value)
+
+
+XARM = "xarm7_mimic.urdf"  # an xArm7-like arm whose finger joint mimics the gripper's drive
+
+
+def test_a_live_mimic_joint_is_refused_naming_it_its_driver_and_the_fix(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError) as err:
+        sg.load_robot(_robot(tmp_path, XARM))
+    msg = str(err.value)
+    assert len(msg.splitlines()) == 1
+    assert "'left_finger_joint' mimics joint 'drive_joint'" in msg and "locked_joints" in msg
+
+
+def test_a_mimic_locked_alone_still_breaks_its_driver_and_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match=r"left_finger_joint.*drive_joint"):
+        sg.load_robot(_robot(tmp_path, XARM, locked_joints={"left_finger_joint": 0.0}))
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"locked_joints": {"left_finger_joint": 0.2, "drive_joint": 0.2}},
+        {"tip_link": "link7"},
+    ],
+)
+def test_the_arm_loads_once_the_mimic_and_its_driver_are_locked(
+    tmp_path: Path, fields: dict[str, Any]
+) -> None:
+    robot = sg.load_robot(_robot(tmp_path, XARM, **fields))
+    assert robot.joint_names == tuple(f"joint{i}" for i in range(1, 8))
+
+
+def test_direct_rotation_joint_defaults_to_none_when_the_links_joint_is_perpendicular(
+    tmp_path: Path,
+) -> None:
+    """UR5 forearm: the elbow turns it about a perpendicular axis, so no direct joint."""
+    shells = [{"name": "forearm", "link": "forearm_link"}]
+    robot = sg.load_robot(_robot(tmp_path, "ur5_robot.urdf", shells=shells))
+    assert robot.shells["forearm"].direct_rotation_joint is None
+    ctrl = sg.Controller(robot, direct_rotations=True)
+    q = np.array([0.0, -1.2, 1.5, -0.3, 0.4, 0.0])
+    out = ctrl.step(q, {"forearm": [0.0, 0.0, 0.1]}, 0.001)
+    elbow = robot.joint_names.index("elbow_joint")
+    assert abs(out.qdot[elbow]) < 1.0  # was 3.0 rad/s: the elbow driven as if it were a roll
+
+
+def test_direct_rotation_joint_defaults_to_an_aligned_roll_joint(tmp_path: Path) -> None:
+    robot = sg.load_robot(DATA / "robot_iiwa7.yaml")
+    assert robot.shells["upper_arm"].direct_rotation_joint == robot.joint_names.index("joint_a3")
+
+
+def test_a_named_perpendicular_direct_rotation_joint_is_warned(tmp_path: Path) -> None:
+    shells = [{"name": "forearm", "link": "forearm_link", "direct_rotation_joint": "elbow_joint"}]
+    with pytest.warns(DirectRotationWarning, match="elbow_joint.*90 deg"):
+        robot = sg.load_robot(_robot(tmp_path, "ur5_robot.urdf", shells=shells))
+    assert robot.shells["forearm"].direct_rotation_joint == robot.joint_names.index("elbow_joint")

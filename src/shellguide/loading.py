@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -20,12 +21,22 @@ from shellguide.urdf import (
     LinkGeometry,
     ShellAxisWarning,
     body_chain,
+    joint_axis_local,
     link_geometry,
+    mimic_joints,
     parse_urdf,
     serial_chain_model,
 )
 
-__all__ = ["load_robot", "robot_from_config"]
+__all__ = ["DIRECT_ROTATION_ANGLE", "DirectRotationWarning", "load_robot", "robot_from_config"]
+
+#: A joint turns a shell about its own axis (``direct_rotations``, eq. 28) only if the joint's
+#: axis lies within this angle of the shell axis (at the link's own joint, a fixed angle).
+DIRECT_ROTATION_ANGLE = math.radians(15.0)
+
+
+class DirectRotationWarning(UserWarning):
+    """A shell's ``direct_rotation_joint`` does not turn it about its axis."""
 
 
 def load_robot(path: str | Path) -> Robot:
@@ -147,7 +158,8 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
 
 def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     tree = parse_urdf(urdf, file)
-    model = serial_chain_model(tree, spec.tip_link, spec.locked_joints, file)
+    mimics = mimic_joints(urdf)
+    model = serial_chain_model(tree, spec.tip_link, spec.locked_joints, file, mimics)
     joint_names = [str(model.names[j]) for j in range(1, model.njoints)]
     if spec.tip_link is not None:
         link_names = body_chain(model, spec.tip_link)
@@ -264,25 +276,7 @@ def _resolve_shells(
         if model.existFrame(frame_name):
             raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
         fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
-        direct: int | None
-        if s.direct_rotation_joint is not None:
-            if s.direct_rotation_joint not in joint_index:
-                raise _err(
-                    file,
-                    ["shells", i, "direct_rotation_joint"],
-                    f"unknown joint {s.direct_rotation_joint!r}; "
-                    f"valid joints are {list(joint_names)}",
-                )
-            direct = joint_index[s.direct_rotation_joint]
-            if direct not in chain_v:
-                raise _err(
-                    file,
-                    ["shells", i, "direct_rotation_joint"],
-                    f"joint {s.direct_rotation_joint!r} does not move link {s.link!r}; "
-                    f"joints that do: {[joint_names[v] for v in chain_v]}",
-                )
-        else:
-            direct = int(model.joints[parent_joint].idx_v) if parent_joint > 0 else None
+        direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file)
         shells[s.name] = Shell(
             name=s.name,
             link=s.link,
@@ -313,3 +307,67 @@ def _resolve_shells(
             mass=s.mass,
         )
     return shells
+
+
+def _axis_angle_deg(model: pin.Model, joint: int, parent: int, shell: pin.SE3) -> float:
+    """Angle (deg) between ``joint``'s axis and the shell axis (``shell``: its placement in
+    joint ``parent``'s frame) at the neutral configuration."""
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    joint_axis = data.oMi[joint].rotation @ joint_axis_local(model, joint)
+    shell_axis = (data.oMi[parent] * shell).rotation[:, 2]
+    cos = abs(float(joint_axis @ shell_axis)) / float(np.linalg.norm(joint_axis))
+    return math.degrees(math.acos(min(1.0, cos)))
+
+
+def _direct_rotation_joint(
+    model: pin.Model,
+    s: ShellSpec,
+    i: int,
+    placement: pin.SE3,
+    chain: Sequence[int],
+    joint_names: Sequence[str],
+    file: str | Path | None,
+) -> int | None:
+    """The joint ``direct_rotations`` turns for shell ``s`` (eq. 28), or None.
+
+    By default the link's own joint, if its axis lies within :data:`DIRECT_ROTATION_ANGLE` of
+    the shell axis (a fixed angle: the joint turns the link rigidly); else none, and
+    ``direct_rotations`` keeps the shell's rotation task. A joint named in the file must move
+    the link; one whose axis is farther than that angle from the shell axis at the neutral
+    configuration gets a :class:`DirectRotationWarning`.
+    """
+    chain_v = [int(model.joints[j].idx_v) for j in chain]
+    field = ["shells", i, "direct_rotation_joint"]
+    if s.direct_rotation_joint is None:
+        if not chain:
+            return None
+        own = chain[-1]
+        aligned = _axis_angle_deg(model, own, own, placement) <= math.degrees(DIRECT_ROTATION_ANGLE)
+        return int(model.joints[own].idx_v) if aligned else None
+    if s.direct_rotation_joint not in joint_names:
+        raise _err(
+            file,
+            field,
+            f"unknown joint {s.direct_rotation_joint!r}; valid joints are {list(joint_names)}",
+        )
+    direct = list(joint_names).index(s.direct_rotation_joint)
+    if direct not in chain_v:
+        raise _err(
+            file,
+            field,
+            f"joint {s.direct_rotation_joint!r} does not move link {s.link!r}; "
+            f"joints that do: {[joint_names[v] for v in chain_v]}",
+        )
+    angle = _axis_angle_deg(model, chain[chain_v.index(direct)], chain[-1], placement)
+    if angle > math.degrees(DIRECT_ROTATION_ANGLE):
+        where = f"{file}: " if file is not None else ""
+        warnings.warn(
+            f"{where}shells[{i}].direct_rotation_joint: joint {s.direct_rotation_joint!r}'s axis "
+            f"is {angle:.0f} deg from shell {s.name!r}'s axis at the neutral pose (more than "
+            f"{math.degrees(DIRECT_ROTATION_ANGLE):.0f}): turning it does not turn the shell "
+            "about its axis",
+            DirectRotationWarning,
+            stacklevel=5,
+        )
+    return direct

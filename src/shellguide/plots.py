@@ -6,13 +6,16 @@ One figure per question, each written in every requested format (``png``, ``svg`
   hand's reversal instants (dotted vertical lines) and the stretches where psi is undefined
   (grey: the hand does not move the shell or, lighter, the link point is too slow for a
   method);
-* ``joint_velocities``: qdot_j(t) against +-v_max (rad/s, m/s for prismatic joints);
+* ``joint_velocities``: qdot_j(t) against +-v_max (rad/s, m/s for prismatic joints), the
+  axis scaled to the data (a limit far above it drawn off scale, its value noted);
 * ``joint_accelerations``: (qdot_k - qdot_{k-1}) / dt against +-a_max, the limit that binds
   most of the time on the paper's trajectory 3;
 * ``deflection``: per driven shell, the deflection |p| (mm) against the range p_max, with the
   ticks where the mechanism clamps marked.
 
-Every method has its own colour, line style and marker (markers every few ticks), so curves
+Joints that never move are not drawn; the caption under the panels names them, the scenario
+and the robot. Every method has its own colour (:mod:`shellguide.style`, the same in the
+viewer and the atlas), line style and marker (markers every few ticks), so curves
 that coincide stay distinguishable in print; the legend sits above the panels, outside the
 data. :class:`PlotStyle` holds the size (3.5 in column or 7.16 in page width) and the dpi.
 """
@@ -20,6 +23,7 @@ data. :class:`PlotStyle` holds the size (3.5 in column or 7.16 in page width) an
 from __future__ import annotations
 
 import io
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide import io as sg_io
+from shellguide.style import method_styles
 
 if TYPE_CHECKING:
     from shellguide.robot import Robot
@@ -39,17 +44,6 @@ __all__ = ["FORMATS", "PlotStyle", "parse_formats", "reversal_times", "write_plo
 
 #: Formats :func:`write_plots` can write.
 FORMATS = ("png", "svg", "pdf")
-
-#: (colour, line style, marker) per method, in order; colour-blind safe (Okabe-Ito).
-_STYLES: tuple[tuple[str, Any, str], ...] = (
-    ("#0072B2", "-", "o"),
-    ("#D55E00", "--", "s"),
-    ("#009E73", "-.", "^"),
-    ("#CC79A7", ":", "D"),
-    ("#E69F00", (0, (5, 1, 1, 1)), "v"),
-    ("#56B4E9", (0, (1, 1)), "P"),
-    ("#000000", (0, (3, 1, 1, 1, 1, 1)), "X"),
-)
 
 
 @dataclass(frozen=True)
@@ -108,7 +102,10 @@ def _pyplot() -> Any:
     return plt
 
 
-def _figure(style: PlotStyle, panels: int) -> tuple[Any, Any]:
+def start_figure(
+    style: PlotStyle, panels: int, panel_height: float | None = None
+) -> tuple[Any, Any]:
+    """A figure of ``panels`` stacked axes sharing t, in ``style``'s fonts and width."""
     plt = _pyplot()
     plt.rcParams.update(
         {
@@ -125,7 +122,11 @@ def _figure(style: PlotStyle, panels: int) -> tuple[Any, Any]:
         }
     )
     fig, axes = plt.subplots(
-        panels, 1, figsize=(style.width, style.panel_height * panels), sharex=True, squeeze=False
+        panels,
+        1,
+        figsize=(style.width, (panel_height or style.panel_height) * panels),
+        sharex=True,
+        squeeze=False,
     )
     return fig, axes[:, 0]
 
@@ -137,8 +138,9 @@ def _curves(
     style: PlotStyle,
 ) -> None:
     """One curve per method (``series`` in the order of ``results``)."""
-    for i, (r, y) in enumerate(zip(results.values(), series, strict=True)):
-        colour, line, marker = _STYLES[i % len(_STYLES)]
+    styles = method_styles(list(results))
+    for i, (name, r, y) in enumerate(zip(results, results.values(), series, strict=True)):
+        colour, line, marker = styles[name]
         every = max(1, len(y) // style.markers)
         ax.plot(
             r.t,
@@ -162,8 +164,9 @@ def _columns(labels: Sequence[str], style: PlotStyle) -> int:
     return 1
 
 
-def _legend(fig: Any, axes: Any, style: PlotStyle) -> None:
-    """One legend above the panels (outside the data), the figure sized around it.
+def _legend(fig: Any, axes: Any, style: PlotStyle, caption: str = "") -> None:
+    """One legend above the panels (outside the data), ``caption`` under them, the figure
+    sized around both.
 
     Fixed margins in inches instead of a layout engine: the same figure in every format, and
     no extra drawing passes.
@@ -176,7 +179,8 @@ def _legend(fig: Any, axes: Any, style: PlotStyle) -> None:
     ncol = _columns(labels, style)
     rows = -(-len(labels) // ncol)
     line = 1.45 * style.font_size / 72.0  # one legend row (in)
-    top, bottom, left, right, gap = 0.08 + rows * line, 0.4, 0.62, 0.1, 0.12
+    captions = caption.count("\n") + 1 if caption else 0
+    top, bottom, left, right, gap = 0.08 + rows * line, 0.4 + captions * line, 0.62, 0.1, 0.12
     height = len(axes) * style.panel_height + (len(axes) - 1) * gap + top + bottom
     fig.set_size_inches(style.width, height)
     fig.subplots_adjust(
@@ -196,9 +200,20 @@ def _legend(fig: Any, axes: Any, style: PlotStyle) -> None:
         handlelength=3.0,
         borderaxespad=0.2,
     )
+    if caption:
+        fig.text(0.5, 0.04 / height, caption, ha="center", va="bottom", color="0.3")
 
 
-def _save(fig: Any, base: Path, formats: Sequence[str], style: PlotStyle) -> list[Path]:
+def _caption(scenario: Scenario, idle: Sequence[str] = ()) -> str:
+    """The figure's scenario and robot, and the joints left out because they never move."""
+    text = f"scenario {scenario.name}, robot {scenario.robot.name}"
+    if idle:
+        text += f"\nnot drawn (qdot = 0 throughout): {', '.join(idle)}"
+    return text
+
+
+def save_figure(fig: Any, base: Path, formats: Sequence[str], style: PlotStyle) -> list[Path]:
+    """Write ``fig`` as ``base.<format>`` for each format (no dates: same run, same bytes)."""
     plt = _pyplot()
     written = []
     for fmt in formats:
@@ -238,7 +253,7 @@ def plot_psi(
     """psi(t) per driven shell, reversals and undefined stretches marked."""
     first = next(iter(results.values()))
     shells = list(first.psi_by_shell) or [scenario.psi_shell]
-    fig, axes = _figure(style, len(shells))
+    fig, axes = start_figure(style, len(shells))
     dt = float(scenario.spec.dt)
     for ax, shell in zip(axes, shells, strict=True):
         move = first.hand_move_by_shell.get(shell, first.hand_move)
@@ -262,13 +277,33 @@ def plot_psi(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style)
-    return _save(fig, base, formats, style)
+    _legend(fig, axes, style, _caption(scenario))
+    return save_figure(fig, base, formats, style)
 
 
 def _moving_joints(robot: Robot, results: Mapping[str, RunResult]) -> list[int]:
     peak = np.max([np.max(np.abs(r.qdot), axis=0) for r in results.values()], axis=0)
     return [int(j) for j in np.flatnonzero(peak > 1e-9)] or [0]
+
+
+def _idle(robot: Robot, joints: Sequence[int]) -> list[str]:
+    return [n for j, n in enumerate(robot.joint_names) if j not in joints]
+
+
+def _limit_lines(ax: Any, series: Sequence[NDArray[np.float64]], lim: float, unit: str) -> None:
+    """+-``lim`` as dashed lines, the axis scaled to the data (and to a limit it comes near).
+
+    A limit beyond 1.5x the data's peak is off the axis: a note in the panel gives its value.
+    """
+    peak = max((float(np.max(np.abs(y))) for y in series if y.size), default=0.0)
+    shown = peak >= lim / 1.5 or peak == 0.0
+    for sign in (1, -1):
+        ax.axhline(sign * lim, color="k", ls="--", lw=0.6, label="limit" if sign > 0 else None)
+    span = 1.15 * lim if shown else 1.15 * peak
+    ax.set_ylim(-span, span)
+    if not shown:
+        note = f"limit $\\pm${lim:.3g} {unit}: off scale"
+        ax.text(0.995, 0.96, note, transform=ax.transAxes, ha="right", va="top", color="0.3")
 
 
 def plot_velocities(
@@ -278,18 +313,17 @@ def plot_velocities(
     """qdot_j(t) of the joints that move, against their limits (dashed)."""
     robot = scenario.robot
     joints = _moving_joints(robot, results)
-    fig, axes = _figure(style, len(joints))
+    fig, axes = start_figure(style, len(joints))
     for ax, j in zip(axes, joints, strict=True):
-        _curves(ax, results, [r.qdot[:, j] for r in results.values()], style)
-        lim = float(robot.velocity_limit[j])
-        for sign in (1, -1):
-            ax.axhline(sign * lim, color="k", ls="--", lw=0.6, label="limit" if sign > 0 else None)
+        series = [r.qdot[:, j] for r in results.values()]
+        _curves(ax, results, series, style)
+        _limit_lines(ax, series, float(robot.velocity_limit[j]), f"{_unit(robot, j)}/s")
         ax.set_ylabel(f"{robot.joint_names[j]}\n[{_unit(robot, j)}/s]")
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style)
-    return _save(fig, base, formats, style)
+    _legend(fig, axes, style, _caption(scenario, _idle(robot, joints)))
+    return save_figure(fig, base, formats, style)
 
 
 def accelerations(result: RunResult, dt: float) -> NDArray[np.float64]:
@@ -306,7 +340,7 @@ def plot_accelerations(
     robot = scenario.robot
     dt = float(scenario.spec.dt)
     joints = _moving_joints(robot, results)
-    fig, axes = _figure(style, len(joints))
+    fig, axes = start_figure(style, len(joints))
     acc = {name: accelerations(r, dt) for name, r in results.items()}
     for ax, j in zip(axes, joints, strict=True):
         _curves(ax, results, [a[:, j] for a in acc.values()], style)
@@ -318,8 +352,8 @@ def plot_accelerations(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style)
-    return _save(fig, base, formats, style)
+    _legend(fig, axes, style, _caption(scenario, _idle(robot, joints)))
+    return save_figure(fig, base, formats, style)
 
 
 def plot_deflection(
@@ -329,16 +363,17 @@ def plot_deflection(
     """Per driven shell: deflection |p| (mm) against p_max, clamp ticks marked (x)."""
     first = next(iter(results.values()))
     shells = list(first.deflection)
-    fig, axes = _figure(style, len(shells))
+    fig, axes = start_figure(style, len(shells))
     for ax, shell in zip(axes, shells, strict=True):
         _curves(ax, results, [1000.0 * r.deflection[shell] for r in results.values()], style)
         p_max = 1000.0 * scenario.robot.shell(shell).range_translation
         ax.axhline(p_max, color="k", ls="--", lw=0.6, label="range $p_{max}$")
         dt = float(scenario.spec.dt)
-        for i, r in enumerate(results.values()):  # one strip per method above p_max
+        styles = method_styles(list(results))
+        for i, (name, r) in enumerate(results.items()):  # one strip per method above p_max
             spans = [(a, b - a) for a, b in _spans(r.clamps[shell] > 0, r.t, dt)]
             if spans:
-                colour = _STYLES[i % len(_STYLES)][0]
+                colour = styles[name][0]
                 y = (p_max * (1.03 + 0.035 * i), p_max * 0.025)
                 label = "clamped at $p_{max}$ (strip per method)" if i == 0 else None
                 ax.broken_barh(spans, y, color=colour, lw=0, label=label)
@@ -347,8 +382,8 @@ def plot_deflection(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style)
-    return _save(fig, base, formats, style)
+    _legend(fig, axes, style, _caption(scenario))
+    return save_figure(fig, base, formats, style)
 
 
 #: The figures :func:`write_plots` writes, by file stem.
@@ -372,4 +407,8 @@ def write_plots(
     written: list[Path] = []
     for stem, plot in PLOTS.items():
         written += plot(scenario, results, directory / stem, style, formats)
+    if "shellguide.physics.runner" in sys.modules:  # a physics run happened: its force figures
+        from shellguide.physics.plots import plot_forces
+
+        written += plot_forces(scenario, results, directory, formats, style)
     return written

@@ -10,7 +10,11 @@ chain, so :func:`serial_chain_model` turns the parsed tree into one:
    branches and these two options;
 4. continuous joints (Pinocchio's unbounded revolute joints, two configuration numbers
    ``cos q, sin q``) become revolute joints without position limits, so every configuration
-   shellguide sees is one angle per joint.
+   shellguide sees is one angle per joint;
+5. mimic joints (``<mimic joint="driver"/>``, a gripper's second finger) are refused while
+   the mimic or its driver is still movable: Pinocchio's URDF parser would make the mimic an
+   independent joint, so the kinematics and the commands would break the constraint. Both
+   are locked with ``locked_joints`` (or left off the chain by ``tip_link``).
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import math
 import os
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +39,9 @@ __all__ = [
     "LinkGeometry",
     "ShellAxisWarning",
     "body_chain",
+    "joint_axis_local",
     "link_geometry",
+    "mimic_joints",
     "parse_urdf",
     "serial_chain_model",
 ]
@@ -131,6 +138,35 @@ def parse_urdf(urdf: Path, file: str | Path | None) -> pin.Model:
         reason = _useful(lines) or str(exc).strip().splitlines()[0]
         raise _err(file, ["urdf"], f"{urdf} does not parse as URDF: {reason}") from None
     return model
+
+
+def mimic_joints(urdf: Path) -> dict[str, str]:
+    """``{mimic joint: the joint it mimics}`` of a URDF file (empty when none or unreadable)."""
+    try:
+        root = ET.parse(urdf).getroot()
+    except (OSError, ET.ParseError):
+        return {}  # parse_urdf has read it already: nothing here to add to its message
+    out: dict[str, str] = {}
+    for joint in root.iter("joint"):
+        mimic = joint.find("mimic")
+        if mimic is not None and joint.get("name") and mimic.get("joint"):
+            out[str(joint.get("name"))] = str(mimic.get("joint"))
+    return out
+
+
+def _refuse_mimics(model: pin.Model, mimics: Mapping[str, str], file: str | Path | None) -> None:
+    """One line naming a mimic joint still movable (or whose driver is) and the fix."""
+    movable = {str(model.names[j]) for j in range(1, model.njoints)}
+    for mimic, driver in mimics.items():
+        if mimic in movable or driver in movable:
+            raise _err(
+                file,
+                ["urdf"],
+                f"joint {mimic!r} mimics joint {driver!r}: mimic joints are not supported "
+                "(the mimic would move on its own, breaking the constraint); lock both with "
+                f"locked_joints {{{mimic}: value, {driver}: value}}, or give tip_link to end "
+                "the chain before them",
+            )
 
 
 def body_chain(model: pin.Model, link: str) -> list[str]:
@@ -289,14 +325,17 @@ def serial_chain_model(
     tip_link: str | None,
     locked: Mapping[str, float],
     file: str | Path | None,
+    mimics: Mapping[str, str] | None = None,
 ) -> pin.Model:
-    """Lock joints, check the result is a chain of 1-DOF joints, unbound continuous joints."""
+    """Lock joints, check the result is a chain of 1-DOF joints, refuse live ``mimics``
+    (:func:`mimic_joints`), unbound continuous joints."""
     reduced = _lock(model, tip_link, locked, file)
     _check_chain(reduced, file)
+    _refuse_mimics(reduced, mimics or {}, file)
     return _unbounded_to_revolute(reduced)
 
 
-def _joint_axis(model: pin.Model, j: int) -> NDArray[np.float64]:
+def joint_axis_local(model: pin.Model, j: int) -> NDArray[np.float64]:
     """Axis of 1-DOF joint ``j`` in its own frame (z for the universe)."""
     if j == 0:
         return np.array([0.0, 0.0, 1.0])
@@ -333,7 +372,7 @@ def link_geometry(model: pin.Model, link: str) -> LinkGeometry:
             fixed.append(frame.placement.actInv(f.placement).translation)
     out = next((o for o in (*movable, *fixed) if np.linalg.norm(o) >= MIN_LINK_LENGTH), None)
     joint = int(frame.parentJoint)
-    axis = frame.placement.rotation.T @ _joint_axis(model, joint)
+    axis = frame.placement.rotation.T @ joint_axis_local(model, joint)
     axis = axis / np.linalg.norm(axis)
     after_joint = model.frames[int(frame.parentFrame)].type == pin.FrameType.JOINT
     if joint > 0 and after_joint:

@@ -32,6 +32,8 @@ from shellguide.view.replay import ReplayApp
 from shellguide.view.server import server_url, start_server
 
 W, H = 1000, 660
+#: Deadline (s) of a wait for the server or the page: generous, so a loaded machine passes.
+PATIENCE = 60.0
 #: The control panel covers the right of the page.
 PANEL_X = W - 430
 SLIDER_JS = """(() => {
@@ -91,7 +93,7 @@ def test_replay_draws_the_robot_and_the_slider_moves_it(
         left, width, x0, y0 = browser.evaluate(SLIDER_JS)
         target = left + 0.75 * width
         browser.drag([(x0 + (target - x0) * s / 12, y0) for s in range(13)])
-        _until(lambda: float(app.slider.value) > 0.2, 10.0, "the slider value at the server")
+        _until(lambda: float(app.slider.value) > 0.2, PATIENCE, "the slider value at the server")
         t = float(app.slider.value)
         assert t == pytest.approx(0.75 * app.replay.duration, abs=0.06)
         later = _pixels(app, app.robot, run.q[run.index(t)])
@@ -127,19 +129,21 @@ def test_live_gizmo_drag_moves_the_robot(browser: Browser, paper_robot: sg.Robot
                 browser.mouse("mouseMoved", start[0] - 5 * k, start[1] + 3 * k)
                 time.sleep(0.02)
             try:
-                _until(lambda: bool(np.any(app.readings["link3"] != 0)), 3.0, "a reading")
-                seen = app.readings["link3"].copy()
-                _until(lambda: not np.allclose(app.q, q0, atol=1e-3), 5.0, "the robot to move")
+                _until(lambda: bool(np.any(app.readings["link3"] != 0)), 10.0, "a reading")
             except AssertionError:
-                continue
+                browser.mouse("mouseReleased", start[0] - 40, start[1] + 24)
+                continue  # this grab point missed the handle: try the next one
+            seen = app.readings["link3"].copy()
+            try:  # held until the loop (its own thread, slow under load) has moved the robot
+                _until(lambda: not np.allclose(app.q, q0, atol=1e-3), PATIENCE, "the robot to move")
             finally:
                 browser.mouse("mouseReleased", start[0] - 40, start[1] + 24)
             break
         assert np.hypot(seen[0], seen[1]) > 1e-3, "dragging the gizmo gave no reading"
         assert not np.allclose(app.q, q0, atol=1e-3)
         # Let go: the shell springs back, the command goes to rest.
-        _until(lambda: bool(np.all(app.readings["link3"] == 0)), 5.0, "the release")
-        _until(lambda: float(np.linalg.norm(app.qdot)) < 1e-6, 5.0, "the robot to stop")
+        _until(lambda: bool(np.all(app.readings["link3"] == 0)), PATIENCE, "the release")
+        _until(lambda: float(np.linalg.norm(app.qdot)) < 1e-6, PATIENCE, "the robot to stop")
         assert app.loop.error is None
     finally:
         app.close()

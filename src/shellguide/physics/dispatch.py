@@ -100,11 +100,7 @@ def extra_files(
     if not physics:
         return None
 
-    def write(stage: Path) -> None:
-        if plots:
-            from shellguide.physics.plots import plot_forces
-
-            plot_forces(scenario, physics, stage)
+    def write(stage: Path) -> None:  # the force figures: shellguide.plots.write_plots
         wanted = {m: r for m, r in physics.items() if r.frames and r.physics_model is not None}
         if not wanted:
             return

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from shellguide.sim.metrics import summarize
+from shellguide.style import method_label
 
 if TYPE_CHECKING:
     from shellguide.physics.runner import PhysicsRunResult
@@ -60,7 +61,7 @@ def kinematic_summary(
     )
     cfg = scenario.method(result.method)
     label = next((m.label for m in scenario.spec.methods if m.name == result.method), None)
-    out["label"] = label or result.method
+    out["label"] = method_label(result.method, label, cfg.solver)
     out["solver"] = cfg.solver
     out["wall_time_s"] = result.wall_time
     out["psi_definition"] = scenario.spec.psi.definition

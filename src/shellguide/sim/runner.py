@@ -28,6 +28,7 @@ from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.metrics import summarize
 from shellguide.sim.steplog import StepLog
 from shellguide.sim.trajectory import ShellHand, hand_inputs
+from shellguide.style import method_label
 
 __all__ = ["RunResult", "compare", "run_method"]
 
@@ -260,7 +261,7 @@ def run_method(
         ranges={s: robot.shell(s).range_translation for s in driven},
         headline=psi_shell.name,
     )
-    result.summary["label"] = _label(scenario, method)
+    result.summary["label"] = method_label(method, _label(scenario, method), cfg.solver)
     result.summary["solver"] = cfg.solver
     result.summary["wall_time_s"] = wall
     result.summary["psi_definition"] = psi_def

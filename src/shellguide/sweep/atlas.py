@@ -260,6 +260,8 @@ def _winners(
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
+    from shellguide.style import method_colours
+
     xs, ys = grids[chosen[0]][0], grids[chosen[0]][1]
     stack = np.stack([grids[m][2] for m in chosen])  # (methods, ny, nx)
     score = stack if better == "low" else -stack
@@ -273,7 +275,7 @@ def _winners(
     codes = np.where(winner == -1, len(chosen), winner)  # ties get the last colour
 
     fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
-    colours = [plt.get_cmap("tab10")(i % 10) for i in range(len(chosen))] + [(0.7, 0.7, 0.7, 1)]
+    colours = [*method_colours(chosen).values(), (0.7, 0.7, 0.7, 1)]  # shellguide.style
     ax.imshow(codes, origin="lower", aspect="auto", cmap=ListedColormap(colours),
               vmin=-0.5, vmax=len(chosen) + 0.5, interpolation="nearest")  # fmt: skip
     handles = [Patch(color=c) for c in colours]

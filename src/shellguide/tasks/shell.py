@@ -8,6 +8,7 @@ different units and scales; how a reading becomes a continuous demand is in
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numpy.typing import NDArray
@@ -84,6 +85,14 @@ class ShellTask(Task):
         along = shell.weight_along if weight_along is None else weight_along
         across = shell.weight_across if weight_across is None else weight_across
         self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
+        if direct_rotation and shell.direct_rotation_joint is None:
+            warnings.warn(
+                f"shell {shell.name!r}: no joint turns it about its axis (none within "
+                "DIRECT_ROTATION_ANGLE, docs/conventions.md): direct_rotations keeps its rotation "
+                "task; name one with direct_rotation_joint",
+                UserWarning,
+                stacklevel=2,
+            )
         rotations = [d for d in shell.dofs if d.startswith("r")]
         if self.direct_rotation and rotations != ["rz"]:
             raise ValueError(

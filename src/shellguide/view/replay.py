@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.style import method_colours, rgb
 from shellguide.view.data import Replay, RunData
 from shellguide.view.geometry import (
     CAMERA_FOV,
@@ -29,19 +30,10 @@ from shellguide.view.geometry import (
 from shellguide.view.plots import ReplayPlots
 from shellguide.view.scene import Arrow, RobotView, psi_color, setup_scene
 
-__all__ = ["PALETTE", "SPEEDS", "ReplayApp"]
+__all__ = ["SPEEDS", "ReplayApp"]
 
 Array = NDArray[np.float64]
 
-#: Method colours, in summary order.
-PALETTE: tuple[tuple[int, int, int], ...] = (
-    (228, 120, 30),
-    (40, 150, 110),
-    (150, 80, 190),
-    (200, 60, 90),
-    (60, 120, 200),
-    (120, 120, 40),
-)
 #: Playback speeds offered (x real time).
 SPEEDS = ("0.1x", "0.25x", "0.5x", "1x", "2x", "4x")
 #: Frames per second of playback (the page's update rate).
@@ -82,7 +74,7 @@ class ReplayApp:
         self.replay = replay
         self.robot = replay.robot
         self.drawing = robot_drawing(replay.robot, skeleton=skeleton)
-        self.colors = {m: PALETTE[i % len(PALETTE)] for i, m in enumerate(replay.runs)}
+        self.colors = {m: rgb(c) for m, c in method_colours(replay.runs).items()}
         self._lock = threading.RLock()
         self._stop = threading.Event()
         self._plot_due = True
