@@ -174,3 +174,33 @@ def test_velocity_axes_fit_the_data_and_the_caption_names_what_is_left_out(
     for name in idle:
         assert name in texts
     assert len(fig.axes) == sc.robot.nq - len(idle)
+
+
+def test_a_set_solver_relabels_the_method_in_table_and_legend(write_scenario, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    data = scenario_dict(duration=0.05)
+    data["methods"] = [{"name": "qp", "controller": {"solver": "qp"}}, data["methods"][0]]
+    path = write_scenario(data)
+    out = tmp_path / "out"
+    argv = ["compare", str(path), "--out", str(out), "--set", "methods[1].controller.solver=sdls"]
+    assert main(argv) == 0
+    (directory,) = [p for p in out.iterdir() if p.is_dir()]
+    summary = json.loads((directory / "summary.json").read_text())
+    assert summary["dls"]["solver"] == "sdls"
+    assert summary["dls"]["label"].startswith("SDLS")
+
+
+def test_the_physics_force_figure_honours_format_and_width(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from tests.physics.helpers import physics_dict, write
+
+    data = physics_dict(duration=0.05, simulation="physics")
+    data["methods"] = data["methods"][:1]
+    path = write(tmp_path, data)
+    argv = ["run", str(path), "--out", str(tmp_path / "p"), "--format", "svg"]
+    assert main([*argv, "--figure-width", "3.5"]) == 0
+    (directory,) = [p for p in (tmp_path / "p").iterdir() if p.is_dir()]
+    (svg,) = directory.glob("force_*.svg")
+    assert not list(directory.glob("force_*.png"))
+    head = svg.read_text()[:2000]
+    assert 'width="252pt"' in head  # 3.5 in x 72 pt
