@@ -80,6 +80,19 @@ def _broken(result_dir: Path, tmp_path: Path, how: str) -> Path:
     elif how == "garbage_rows":
         csv = d / "timeseries_dls.csv"
         csv.write_text(csv.read_text().splitlines()[0] + "\nnot,numbers\n")
+    elif how in ("nan_time", "decreasing_time", "inf_reading"):
+        csv = d / "timeseries_dls.csv"
+        lines = csv.read_text().splitlines()
+        header = lines[0].split(",")
+        row = lines[3].split(",")
+        if how == "inf_reading":
+            row[header.index("reading_link3_tx")] = "inf"
+        else:
+            row[header.index("t")] = "nan" if how == "nan_time" else "-1.0"
+        lines[3] = ",".join(row)
+        csv.write_text("\n".join(lines) + "\n")
+    elif how == "nested_metadata":
+        (d / "metadata.json").write_text("[" * 100_000 + "]" * 100_000)
     return d
 
 
@@ -90,6 +103,10 @@ CASES = {
     "missing_column": "column 'q_joint3' missing",
     "robot_gone": "not found; pass --robot",
     "garbage_rows": "not a shellguide time series",
+    "nan_time": "column 't' must be finite and non-decreasing",
+    "decreasing_time": "column 't' must be finite and non-decreasing",
+    "inf_reading": "reading columns of shell 'link3' have non-finite values",
+    "nested_metadata": "metadata.json: nested too deeply",
 }
 
 

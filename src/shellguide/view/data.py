@@ -117,6 +117,8 @@ def _read_json(path: Path) -> dict[str, Any]:
         data = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ViewError(f"{path}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise ViewError(f"{path}: nested too deeply to be a shellguide result file") from None
     if not isinstance(data, dict):
         raise ViewError(f"{path}: expected a JSON object, got {type(data).__name__}")
     return data
@@ -168,14 +170,21 @@ def _read_csv(path: Path, robot: Robot, label: str) -> RunData:
     qdot = np.column_stack([column(f"qdot_{j}") for j in robot.joint_names])
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
         raise ViewError(f"{path}: q or qdot has non-finite values")
+    t = column("t")
+    if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
+        raise ViewError(f"{path}: column 't' must be finite and non-decreasing (tick times, s)")
     psi_by_shell = {n[8:]: column(n) for n in numeric if n.startswith("psi_deg_")}
     readings: dict[str, Array] = {}
     for name, shell in robot.shells.items():
         keys = [f"reading_{name}_{d}" for d in shell.dofs]
         if all(k in cols for k in keys):
             readings[name] = np.column_stack([column(k) for k in keys])
+            if not np.all(np.isfinite(readings[name])):
+                raise ViewError(f"{path}: reading columns of shell {name!r} have non-finite values")
+    if any(np.any(np.isinf(v)) for v in (column("psi_deg"), *psi_by_shell.values())):
+        raise ViewError(f"{path}: a psi column is infinite (psi is 0..180 deg, or empty)")
     method = path.stem[len("timeseries_") :]
-    return RunData(method, label, column("t"), q, qdot, column("psi_deg"), psi_by_shell, readings)
+    return RunData(method, label, t, q, qdot, column("psi_deg"), psi_by_shell, readings)
 
 
 def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Replay:
