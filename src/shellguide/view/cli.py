@@ -1,6 +1,7 @@
 """``shellguide view``: the sub-command, registered on the main parser by :func:`register`.
 
-* ``shellguide view RESULT_DIR``: replay a run or comparison in a local web page.
+* ``shellguide view RESULT_DIR``: replay a run or comparison in a local web page (a
+  directory of several scenarios' results: a selector switches between them).
 * ``shellguide view --live ROBOT.yaml`` (or a scenario file): drag a shell, the controller
   follows at its rate.
 
@@ -166,12 +167,11 @@ def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> t
         )
         app.start()
         return server, app
-    from shellguide.view.data import load_replay
-    from shellguide.view.replay import ReplayApp
+    from shellguide.view.multi import MultiReplayApp, load_replays
 
-    replay = load_replay(args.path, args.robot)
+    replays = load_replays(args.path, args.robot)
     server = server_factory(args.host, args.port)
-    return server, ReplayApp(server, replay, skeleton=args.skeleton, shadows=args.shadows)
+    return server, MultiReplayApp(server, replays, skeleton=args.skeleton, shadows=args.shadows)
 
 
 def run_view(args: argparse.Namespace) -> int:

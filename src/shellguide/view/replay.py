@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -68,9 +69,16 @@ class ReplayApp:
     """The replay page's state and callbacks, on a running ``viser.ViserServer``."""
 
     def __init__(
-        self, server: Any, replay: Replay, *, skeleton: bool = False, shadows: bool = False
+        self,
+        server: Any,
+        replay: Replay,
+        *,
+        skeleton: bool = False,
+        shadows: bool = False,
+        header: Callable[[Any], None] | None = None,
     ) -> None:
         self.server = server
+        self._header = header  # adds the page's first controls (the scenario selector)
         self.replay = replay
         self.robot = replay.robot
         self.drawing = robot_drawing(replay.robot, skeleton=skeleton)
@@ -125,6 +133,8 @@ class ReplayApp:
         gui = self.server.gui
         rp = self.replay
         gui.configure_theme(control_width="large", show_share_button=False)
+        if self._header is not None:
+            self._header(gui)
         gui.add_markdown(f"**{rp.scenario}** ({len(rp.runs)} methods, {rp.duration:.2f} s)")
         self.slider = gui.add_slider(
             "time [s]",
