@@ -102,3 +102,75 @@ def test_quaternion_convention_is_wxyz() -> None:
     R = pin.utils.rpyToMatrix(0.0, 0.0, np.pi / 2)
     w, x, y, z = rotation_to_wxyz(R)
     assert np.allclose([w, x, y, z], [np.cos(np.pi / 4), 0, 0, np.sin(np.pi / 4)])
+
+
+_PKG_URDF = """<robot name="arm">
+  <link name="base"><visual><geometry><mesh filename="{base}"/></geometry></visual></link>
+  <link name="l1"><visual><geometry><mesh filename="{link}"/></geometry></visual></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <link name="l2"/>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+</robot>"""
+
+
+def _package_robot(root: Path, base: str, link: str) -> sg.Robot:
+    """A URDF at ``root/arm_description/urdf/arm.urdf``, meshes under ``.../meshes``."""
+    trimesh = pytest.importorskip("trimesh", reason="trimesh comes with the view extra")
+    meshes = root / "arm_description" / "meshes"
+    meshes.mkdir(parents=True)
+    trimesh.creation.box(extents=(0.1, 0.1, 0.1)).export(meshes / "box.stl")
+    urdf_dir = root / "arm_description" / "urdf"
+    urdf_dir.mkdir()
+    (urdf_dir / "arm.urdf").write_text(_PKG_URDF.format(base=base, link=link))
+    (urdf_dir / "arm.yaml").write_text("name: arm\nurdf: arm.urdf\ndefault_acceleration_limit: 5\n")
+    return sg.load_robot(urdf_dir / "arm.yaml")
+
+
+def test_package_and_relative_mesh_paths_are_found(tmp_path: Path) -> None:
+    robot = _package_robot(
+        tmp_path, "package://arm_description/meshes/box.stl", "../meshes/box.stl"
+    )
+    drawing = robot_drawing(robot)
+    assert drawing.from_visuals
+    assert len(drawing.base_visuals) == 1  # the base link is drawn too
+    assert len(drawing.joints[0].visuals) == 1
+
+
+def test_a_package_elsewhere_needs_package_path(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    robot = _package_robot(tmp_path / "a", "package://other_pkg/box.stl", "../meshes/box.stl")
+    with pytest.warns(UserWarning, match="--package-path"):
+        assert not robot_drawing(robot).from_visuals
+    other = tmp_path / "b" / "other_pkg"
+    other.mkdir(parents=True)
+    (other / "box.stl").write_bytes((tmp_path / "a/arm_description/meshes/box.stl").read_bytes())
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "b"))
+    assert robot_drawing(robot).from_visuals
+
+
+def test_the_base_to_joint_one_segment_is_drawn() -> None:
+    robot = sg.load_robot(DATA / "robot_iiwa7.yaml")
+    drawing = robot_drawing(robot)
+    first = np.asarray(robot.model.jointPlacements[1].translation)
+    assert np.linalg.norm(first) > 0.1  # the iiwa's joint 1 is above its base
+    assert len(drawing.base) == 1 and np.allclose(drawing.base[0][1], first)
+
+
+def test_the_camera_frames_the_robot_and_gizmos_scale_with_it(paper_robot: sg.Robot) -> None:
+    from shellguide.view.geometry import CAMERA_FOV, look_direction, pose_points
+    from shellguide.view.probe import project
+
+    q = np.array([0.0, np.pi, 0.0, np.pi / 2, 0.0])
+    points = pose_points(paper_robot, q)
+    position, look_at = look_direction(robot_drawing(paper_robot).reach, points=points)
+    px = project(points, position, look_at, CAMERA_FOV, 1000, 660)
+    width, height = np.ptp(px[:, 0]), np.ptp(px[:, 1])
+    assert max(width / 570, height / 660) > 0.45  # fills the free part of the page...
+    assert np.all((px[:, 0] > 0) & (px[:, 0] < 570) & (px[:, 1] > 0) & (px[:, 1] < 660))
+    drawing = robot_drawing(paper_robot)
+    assert drawing.gizmo_scale >= max(0.3 * drawing.size, 0.12 * drawing.reach)

@@ -13,9 +13,9 @@ from shellguide.cli import main
 
 pytest.importorskip("viser", reason="the view extra (viser) is not installed")
 
-from shellguide.view.cli import build_app  # noqa: E402
-from shellguide.view.multi import MultiReplayApp, load_replays  # noqa: E402
-from shellguide.view.server import start_server  # noqa: E402
+from shellguide.view.cli import build_app
+from shellguide.view.multi import MultiReplayApp, load_replays
+from shellguide.view.server import start_server
 
 
 def _compare_two(tmp_path: Path) -> Path:

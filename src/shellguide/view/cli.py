@@ -47,6 +47,15 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--port", type=int, default=DEFAULT_PORT, help="TCP port (0: any free one)")
     p.add_argument("--skeleton", action="store_true", help="simple link geometry, no URDF visuals")
+    p.add_argument(
+        "--package-path",
+        action="append",
+        type=Path,
+        default=[],
+        metavar="DIR",
+        help="a directory holding the ROS packages a URDF's package:// meshes name (repeatable; "
+        "also $ROS_PACKAGE_PATH; the URDF's directory and its two parents are searched too)",
+    )
     p.add_argument("--shadows", action="store_true", help="cast shadows (slow without a GPU)")
     p.add_argument("--solver", help="--live: initial strategy (default: the config's)")
     p.add_argument("--rate", type=float, default=1000.0, help="--live: controller rate, Hz")
@@ -145,9 +154,24 @@ def _check(args: argparse.Namespace) -> None:
             raise ViewError(f"--solver {args.solver!r}: valid strategies are {list(SOLVERS)}")
 
 
+def _package_path(dirs: list[Path]) -> None:
+    """Put ``--package-path`` directories first on ``$ROS_PACKAGE_PATH`` (mesh look-up)."""
+    import os
+
+    from shellguide.view.geometry import PACKAGE_PATH_ENV
+
+    for d in dirs:
+        if not d.is_dir():
+            raise ViewError(f"--package-path {d}: no such directory")
+    if dirs:
+        old = [p for p in os.environ.get(PACKAGE_PATH_ENV, "").split(os.pathsep) if p]
+        os.environ[PACKAGE_PATH_ENV] = os.pathsep.join([*(str(d) for d in dirs), *old])
+
+
 def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> tuple[Any, Any]:
     """Load the inputs, then start the server and the app (inputs fail before the server)."""
     _check(args)
+    _package_path(list(getattr(args, "package_path", [])))
     if args.live:
         from shellguide.view.live import LiveApp
 

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,10 +26,16 @@ from shellguide.robot import Robot
 
 __all__ = [
     "CAMERA_FOV",
+    "PACKAGE_PATH_ENV",
     "SCREEN_RIGHT",
     "JointDrawing",
     "RobotDrawing",
     "Visual",
+    "bounding_sphere",
+    "look_direction",
+    "package_dirs",
+    "pose_points",
+    "resolve_mesh",
     "robot_drawing",
     "rotation_to_wxyz",
 ]
@@ -57,12 +65,27 @@ class JointDrawing:
 
 @dataclass
 class RobotDrawing:
-    """A robot's drawing: per joint parts, a link radius, the reach (for layout and arrows)."""
+    """A robot's drawing: per joint parts, a link radius, the reach (for layout and arrows).
+
+    ``base`` holds the segments fixed to the world (base to each first joint, e.g. the
+    xArm's 0.267 m column) and ``base_visuals`` the URDF's base link meshes; ``size`` is the
+    robot's extent at its neutral pose (m, the diameter of the sphere around its joints),
+    what gizmos and sleeves are sized by.
+    """
 
     joints: list[JointDrawing]
     radius: float
     reach: float
     from_visuals: bool
+    base: list[tuple[Array, Array]] = field(default_factory=list)
+    size: float = 0.0
+    base_visuals: list[Visual] = field(default_factory=list)
+
+    @property
+    def gizmo_scale(self) -> float:
+        """Size of a shell's drag handles (m): 0.3 of the robot's extent or 0.12 of its reach,
+        whichever is larger (at least 5 cm), so a handle is large enough to grab."""
+        return max(0.3 * self.size, 0.12 * self.reach, 0.05)
 
 
 def rotation_to_wxyz(R: Array) -> tuple[float, float, float, float]:
@@ -124,6 +147,52 @@ def _primitive(geometry: Any) -> Any:
     return None
 
 
+#: Extra directories holding ROS packages (``--package-path``; ROS's own variable).
+PACKAGE_PATH_ENV = "ROS_PACKAGE_PATH"
+
+
+def package_dirs(urdf: Path) -> list[Path]:
+    """Where ``package://NAME/...`` may be: ``$ROS_PACKAGE_PATH`` entries, then the URDF's
+    directory and its two parents (a ``NAME/urdf/robot.urdf`` layout)."""
+    extra = [Path(p) for p in os.environ.get(PACKAGE_PATH_ENV, "").split(os.pathsep) if p]
+    here = urdf.resolve().parent
+    return [*extra, here, here.parent, here.parent.parent]
+
+
+def resolve_mesh(filename: str, urdf: Path, dirs: Sequence[Path]) -> Path | None:
+    """The file a URDF mesh ``filename`` names (``package://``, ``file://``, relative to the
+    URDF or absolute), or None where no such file exists."""
+    if filename.startswith("file://"):
+        filename = filename[len("file://") :]
+    if filename.startswith("package://"):
+        package, _, rest = filename[len("package://") :].partition("/")
+        for d in dirs:
+            for candidate in (d / package / rest, d / rest if d.name == package else None):
+                if candidate is not None and candidate.is_file():
+                    return candidate.resolve()
+        return None
+    path = Path(filename)
+    path = path if path.is_absolute() else urdf.resolve().parent / path
+    return path.resolve() if path.is_file() else None
+
+
+def _resolved_urdf(urdf: Path) -> tuple[str, list[str]]:
+    """The URDF's text with every mesh file name made absolute, and the ones not found."""
+    import xml.etree.ElementTree as ET
+
+    tree = ET.parse(urdf)
+    dirs = package_dirs(urdf)
+    missing: list[str] = []
+    for mesh in tree.getroot().iter("mesh"):
+        name = mesh.get("filename") or ""
+        found = resolve_mesh(name, urdf, dirs)
+        if found is None:
+            missing.append(name)
+        else:
+            mesh.set("filename", str(found))
+    return ET.tostring(tree.getroot(), encoding="unicode"), missing
+
+
 def _urdf_visuals(robot: Robot) -> dict[int, list[Visual]] | None:
     """Visuals by joint id from the robot's URDF, or None if it has none or they fail."""
     if robot.urdf is None:
@@ -132,10 +201,14 @@ def _urdf_visuals(robot: Robot) -> dict[int, list[Visual]] | None:
 
     urdf = Path(robot.urdf)
     try:
-        geom = pin.buildGeomFromUrdf(
-            robot.model, str(urdf), pin.GeometryType.VISUAL, package_dirs=[str(urdf.parent)]
-        )
-    except Exception as exc:  # mesh files not found, bad package:// paths...
+        text, missing = _resolved_urdf(urdf)
+        if missing:
+            raise FileNotFoundError(
+                f"{len(missing)} mesh files not found, e.g. {missing[0]}; give the directory "
+                f"holding its package with --package-path (or ${PACKAGE_PATH_ENV})"
+            )
+        geom = pin.buildGeomFromUrdfString(robot.model, text, pin.GeometryType.VISUAL)
+    except Exception as exc:  # mesh files not found, unreadable XML...
         warnings.warn(f"{urdf}: visuals not loaded ({exc}); drawing a skeleton", stacklevel=2)
         return None
     out: dict[int, list[Visual]] = {}
@@ -186,7 +259,35 @@ def robot_drawing(robot: Robot, *, skeleton: bool = False) -> RobotDrawing:
         joints.append(jd)
     reach = max(reach, max(float(np.linalg.norm(o)) for o in origins), 0.1)
     radius = min(max(0.025 * reach, 0.008), 0.05)
-    return RobotDrawing(joints, radius, reach, visuals is not None)
+    base = [
+        (np.zeros(3), np.asarray(model.jointPlacements[j].translation, dtype=np.float64))
+        for j in range(1, model.njoints)
+        if model.parents[j] == 0
+        and float(np.linalg.norm(model.jointPlacements[j].translation)) > 1e-6
+    ]
+    _, half = bounding_sphere(np.asarray(origins))
+    base_visuals = [] if visuals is None else visuals.get(0, [])
+    size = max(2.0 * half, 0.1)
+    return RobotDrawing(joints, radius, reach, visuals is not None, base, size, base_visuals)
+
+
+def bounding_sphere(points: Array) -> tuple[Array, float]:
+    """Centre (of the bounding box) and radius of a sphere around ``points`` (N x 3)."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    centre = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    return centre, float(np.max(np.linalg.norm(pts - centre, axis=1)))
+
+
+def pose_points(robot: Robot, qs: Array) -> Array:
+    """Every joint origin and shell point of ``robot`` at each configuration of ``qs``."""
+    model, data = robot.model, robot.model.createData()
+    frames = [s.frame_id for s in robot.shells.values()]
+    out = [np.zeros(3)]
+    for q in np.asarray(qs, dtype=np.float64).reshape(-1, robot.nq):
+        pin.framesForwardKinematics(model, data, q)
+        out += [np.asarray(data.oMi[j].translation) for j in range(1, model.njoints)]
+        out += [np.asarray(data.oMf[f].translation) for f in frames]
+    return np.asarray(out)
 
 
 #: Vertical field of view of the page's camera (rad).
@@ -198,14 +299,26 @@ _AZIMUTH = 0.6
 SCREEN_RIGHT = np.array([math.sin(_AZIMUTH), math.cos(_AZIMUTH), 0.0])
 
 
-def look_direction(reach: float, width: float = 0.0) -> tuple[Array, Array]:
-    """A default camera: position and look-at point framing a robot of this reach.
+def look_direction(
+    reach: float, width: float = 0.0, points: Array | None = None
+) -> tuple[Array, Array]:
+    """A default camera: position and look-at point framing the robot.
 
-    ``width`` is the extent of the scene along :data:`SCREEN_RIGHT` (robots side by side).
-    The view is shifted so that the scene sits left of centre, clear of the control panel.
+    With ``points`` (:func:`pose_points`: where the robot is during the replay, or at its
+    initial pose) the camera looks at the centre of their bounding sphere from 2.8 of its
+    radii away, so the robot fills the free part of the page; without, it frames a robot of
+    this ``reach`` (sum of its link lengths) standing at the origin. ``width`` is the extent
+    of the scene along :data:`SCREEN_RIGHT` (robots side by side). The view is shifted so that
+    the scene sits left of centre, clear of the control panel (the right 43 % of the page).
     """
-    look_at = np.array([0.0, 0.0, 0.35 * reach])
-    d = max(1.9 * reach, (width + reach) / 0.9)
+    if points is None:
+        look_at = np.array([0.0, 0.0, 0.35 * reach])
+        d = max(1.9 * reach, (width + reach) / 0.9)
+        shift = 0.15 * d * SCREEN_RIGHT
+    else:
+        look_at, radius = bounding_sphere(points)
+        radius = max(radius, 0.05)
+        d = max(2.8 * radius, (width + 2.0 * radius) / 0.75)
+        shift = 0.3 * d * SCREEN_RIGHT
     position = look_at + d * np.array([math.cos(_AZIMUTH), -math.sin(_AZIMUTH), 0.45])
-    shift = 0.15 * d * SCREEN_RIGHT
     return position + shift, look_at + shift

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from shellguide import SOLVERS, Controller, ControllerConfig
 from shellguide.robot import Robot
-from shellguide.view.geometry import CAMERA_FOV, look_direction, robot_drawing
+from shellguide.view.geometry import CAMERA_FOV, look_direction, pose_points, robot_drawing
 from shellguide.view.loop import FixedRateLoop
 from shellguide.view.scene import Arrow, RobotView, setup_scene
 
@@ -97,7 +97,7 @@ class LiveApp:
         }
         self.gizmos = {s: self._gizmo(scene, s) for s in robot.shells}
         self.velocity_scale = VELOCITY_SCALE
-        position, look_at = look_direction(reach)
+        position, look_at = look_direction(reach, points=pose_points(robot, self.q))
         self.camera = (position, look_at)
         server.initial_camera.fov = CAMERA_FOV
         server.initial_camera.position = tuple(position)
@@ -120,7 +120,7 @@ class LiveApp:
         has = set(shell.dofs)
         gizmo = scene.add_transform_controls(
             f"{node.name}/grab",
-            scale=max(0.12 * self.drawing.reach, 0.05),
+            scale=self.drawing.gizmo_scale,
             active_axes=("tx" in has, "ty" in has, "rz" in has),
             disable_sliders=not {"tx", "ty"} <= has,
             disable_rotations="rz" not in has,

@@ -26,6 +26,7 @@ from shellguide.view.geometry import (
     SCREEN_RIGHT,
     RobotDrawing,
     look_direction,
+    pose_points,
     robot_drawing,
 )
 from shellguide.view.plots import ReplayPlots
@@ -94,6 +95,8 @@ class ReplayApp:
             for m, run in replay.runs.items()
         }
         self.push_scale, self.velocity_scale = self._scales()
+        qs = [r.q[:: max(1, r.n_ticks // 50)] for r in replay.runs.values()]
+        self._points = pose_points(replay.robot, np.vstack(qs))  # framed by the camera
         self._build_gui()
         self.set_layout("overlay")
         self.render(float(self.slider.value))
@@ -197,7 +200,7 @@ class ReplayApp:
                 ms.view.root.position = tuple(float(x) for x in offset)
                 ms.label.visible = side and m in visible
         width = spacing * max(n - 1, 0) if side else 0.0
-        position, look_at = look_direction(self.drawing.reach, width)
+        position, look_at = look_direction(self.drawing.reach, width, self._points)
         self.camera = (position, look_at)
         self.server.initial_camera.fov = CAMERA_FOV
         self.server.initial_camera.position = tuple(position)
@@ -248,7 +251,8 @@ class ReplayApp:
                         push = self.push_scale * d
                         tip = p + d
                         ms.push[s].set(tip - push, push)
-                    lines.append(f"{m}: psi {psi_k:.1f} deg, |v| {np.linalg.norm(v):.3f} m/s")
+                    speed = float(np.linalg.norm(v))
+                    lines.append(f"{m}, shell {s}: psi {psi_k:.1f} deg, |v| {speed:.3f} m/s")
             self.readout.content = "  \n".join(lines)
             self.frames += 1
             self._plot_k = k_plot

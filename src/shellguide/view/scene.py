@@ -151,6 +151,24 @@ class RobotView:
             position=(0.0, 0.0, -0.5 * r),
             opacity=opacity,
         )
+        for i, (a, b) in enumerate(drawing.base):  # base to joint 1: fixed to the world
+            scene.add_cylinder(
+                f"{prefix}/base_seg{i}",
+                radius=r,
+                height=float(np.linalg.norm(b - a)),
+                color=(90, 90, 100),
+                position=tuple(float(x) for x in 0.5 * (a + b)),
+                wxyz=z_to(b - a),
+                opacity=opacity,
+            )
+        for i, v in enumerate(drawing.base_visuals):
+            scene.add_mesh_simple(
+                f"{prefix}/base_visual{i}",
+                v.vertices.astype(np.float32),
+                v.faces.astype(np.uint32),
+                color=v.color,
+                opacity=opacity,
+            )
         self.joint_nodes: list[tuple[int, Any]] = []
         for jd in drawing.joints:
             path = f"{prefix}/j{jd.joint_id}"
@@ -186,7 +204,7 @@ class RobotView:
                 )
         self.sleeves: dict[str, Any] = {}
         self.shell_nodes: dict[str, Any] = {}
-        sleeve_len = max(0.12 * drawing.reach, 4.0 * r)
+        sleeve_len = max(0.12 * min(drawing.reach, 1.5 * drawing.size), 4.0 * r)
         for name, shell in robot.shells.items():
             frame = self.model.frames[shell.frame_id]
             path = f"{prefix}/j{int(frame.parentJoint)}/shell_{name}"
