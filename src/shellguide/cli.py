@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     from shellguide.sweep.cli import register as register_sweep
 
     register_sweep(sub)  # sweep, atlas (docs/sweeps.md)
+    from shellguide.frames import register as register_frames
+
+    register_frames(sub)  # frames (docs/urdf.md)
     return parser
 
 
@@ -231,6 +234,7 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 def _run_scenarios(
     paths: Sequence[Path], args: argparse.Namespace, methods: Sequence[str] | None
 ) -> int:
+    from shellguide.frames import unsensed_pushes
     from shellguide.guards import repeated
     from shellguide.physics import dispatch
     from shellguide.report import format_table, write_results
@@ -243,6 +247,8 @@ def _run_scenarios(
     scenarios = [load_with_overrides(p, overrides, args.max_ticks) for p in paths]
     for s in scenarios:
         dispatch.check(s, args.physics)
+        for line in unsensed_pushes(s):  # a push the shell cannot read (docs/urdf.md)
+            print(f"shellguide: warning: {line}", file=sys.stderr)
     if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}

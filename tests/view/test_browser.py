@@ -148,3 +148,31 @@ def test_live_gizmo_drag_moves_the_robot(browser: Browser, paper_robot: sg.Robot
     finally:
         app.close()
         server.stop()
+
+
+def test_a_multi_scenario_page_switches_scenario(browser: Browser, tmp_path: Path) -> None:
+    """The README's ``compare A B --out results/cmp`` then ``view results/cmp``."""
+    from tests.view.test_multi import _compare_two
+
+    from shellguide.view.multi import MultiReplayApp, load_replays
+
+    server = start_server("127.0.0.1", 0)
+    app = MultiReplayApp(server, load_replays(_compare_two(tmp_path)))
+    try:
+        browser.navigate(server_url(server))
+        first = app.app.methods["dls"].run.q[0]
+        _wait_drawn(browser, _pixels(app.app, app.robot_of("first"), first))
+        _until(lambda: "scenario" in browser.evaluate("document.body.innerText"), PATIENCE,
+               "the scenario selector")  # fmt: skip
+        app.selector.value = "second"  # what choosing it in the page does
+        second = app.app.methods["dls"].run.q[0]
+        moved = _pixels(app.app, app.robot_of("second"), second)
+        assert (
+            np.max(np.linalg.norm(moved - _pixels(app.app, app.robot_of("first"), first), axis=1))
+            > 5
+        )
+        _wait_drawn(browser, moved)
+        assert "second" in browser.evaluate("document.body.innerText")
+    finally:
+        app.close()
+        server.stop()

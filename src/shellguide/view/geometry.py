@@ -305,7 +305,7 @@ def look_direction(
     """A default camera: position and look-at point framing the robot.
 
     With ``points`` (:func:`pose_points`: where the robot is during the replay, or at its
-    initial pose) the camera looks at the centre of their bounding sphere from 2.8 of its
+    initial pose) the camera looks at the centre of their bounding sphere from 3.4 of its
     radii away, so the robot fills the free part of the page; without, it frames a robot of
     this ``reach`` (sum of its link lengths) standing at the origin. ``width`` is the extent
     of the scene along :data:`SCREEN_RIGHT` (robots side by side). The view is shifted so that
@@ -318,7 +318,7 @@ def look_direction(
     else:
         look_at, radius = bounding_sphere(points)
         radius = max(radius, 0.05)
-        d = max(2.8 * radius, (width + 2.0 * radius) / 0.75)
+        d = max(3.4 * radius, (width + 2.0 * radius) / 0.75)
         shift = 0.3 * d * SCREEN_RIGHT
     position = look_at + d * np.array([math.cos(_AZIMUTH), -math.sin(_AZIMUTH), 0.45])
     return position + shift, look_at + shift

@@ -81,6 +81,10 @@ class MultiReplayApp:
             self.scenario = name
             self.app = self._open(name)
 
+    def robot_of(self, name: str) -> Any:
+        """The robot scenario ``name`` is drawn with."""
+        return self.replays[name].robot
+
     @property
     def camera(self) -> Any:
         """The shown scenario's camera (position, look-at)."""
