@@ -112,3 +112,14 @@ def test_downsample_keeps_the_spike() -> None:
     idx = downsample(values.size, values, 100)
     assert idx.size == 100 and 4321 in idx
     assert np.array_equal(downsample(50, values), np.arange(50))
+
+
+def test_shell_frames_are_drawn_with_their_axes(app: ReplayApp) -> None:
+    node = app.methods["qp"].view.shell_nodes["link3"]
+    assert node.show_axes and node.axes_length > 0.02
+    assert "z (shell axis) blue" in app.legend.content
+
+
+def test_the_readout_names_each_shell(app: ReplayApp) -> None:
+    app.slider.value = 0.2
+    assert "qp, shell link3: psi" in app.readout.content

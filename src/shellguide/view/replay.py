@@ -183,7 +183,8 @@ class ReplayApp:
             f'<div style="font-size:0.8em">{cells}<br>'
             f'<span style="color:rgb{_PUSH_COLOR}">&#10230;</span> push (deflection, '
             f"1 cm drawn {100 * 0.01 * self.push_scale:.0f} cm); shell-point velocity coloured by "
-            f"psi (green 0&deg;, red 90&deg;; 1 m/s drawn {100 * self.velocity_scale:.0f} cm)</div>"
+            f"psi (green 0&deg;, red 90&deg;; 1 m/s drawn {100 * self.velocity_scale:.0f} cm); "
+            "shell frames: x red, y green, z (shell axis) blue</div>"
         )
 
     # ------------------------------------------------------------------ layout

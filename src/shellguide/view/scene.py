@@ -3,7 +3,9 @@
 Each joint is one scene node whose world pose is set from forward kinematics; everything
 fixed to that joint (link segments, URDF visuals, shell frames) is its child, so a frame
 costs one pose update per joint. A shell's sleeve is a child of the shell frame, displaced
-by the shell's reading (``tx, ty`` in the shell frame, ``rz`` about its axis).
+by the shell's reading (``tx, ty`` in the shell frame, ``rz`` about its axis). The shell
+frame's axes are drawn (x red, y green, z blue: the shell axis), the frames ``shellguide
+frames`` prints.
 """
 
 from __future__ import annotations
@@ -209,9 +211,11 @@ class RobotView:
             frame = self.model.frames[shell.frame_id]
             path = f"{prefix}/j{int(frame.parentJoint)}/shell_{name}"
             p = frame.placement
-            self.shell_nodes[name] = scene.add_frame(
+            self.shell_nodes[name] = scene.add_frame(  # its axes: x red, y green, z blue
                 path,
-                show_axes=False,
+                show_axes=True,
+                axes_length=0.8 * sleeve_len,
+                axes_radius=0.4 * r,
                 position=tuple(float(x) for x in p.translation),
                 wxyz=rotation_to_wxyz(p.rotation),
             )
