@@ -246,7 +246,8 @@ def test_direct_rotation_joint_defaults_to_none_when_the_links_joint_is_perpendi
     shells = [{"name": "forearm", "link": "forearm_link"}]
     robot = sg.load_robot(_robot(tmp_path, "ur5_robot.urdf", shells=shells))
     assert robot.shells["forearm"].direct_rotation_joint is None
-    ctrl = sg.Controller(robot, direct_rotations=True)
+    with pytest.warns(UserWarning, match="'forearm': no joint turns it about its axis"):
+        ctrl = sg.Controller(robot, direct_rotations=True)
     q = np.array([0.0, -1.2, 1.5, -0.3, 0.4, 0.0])
     out = ctrl.step(q, {"forearm": [0.0, 0.0, 0.1]}, 0.001)
     elbow = robot.joint_names.index("elbow_joint")

@@ -41,7 +41,7 @@ from shellguide.cli_scenarios import (
     prepare_default_out,
     validate_files,
 )
-from shellguide.errors import ConfigError
+from shellguide.errors import ConfigError, error_lines
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
@@ -332,15 +332,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return _dispatch(args)
-    except ConfigError as exc:
+    except (ConfigError, UsageError) as exc:  # one line per problem, one format
         if args.debug:
             raise
-        print(f"shellguide: configuration error:\n{exc}", file=sys.stderr)
-        return 2
-    except UsageError as exc:
-        if args.debug:
-            raise
-        print(f"shellguide: error: {exc}", file=sys.stderr)
+        print(error_lines(exc), file=sys.stderr)
         return 2
     except BrokenPipeError:  # stdout piped into e.g. head: not an error of ours
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shellguide.errors import ConfigError
+from shellguide.errors import ConfigError, error_lines
 
 if TYPE_CHECKING:
     from shellguide.scenario import Scenario
@@ -120,5 +120,5 @@ def validate_files(files: Sequence[Path], overrides: Sequence[str], *, debug: bo
             if debug:
                 raise
             bad += 1
-            print(f"shellguide: invalid: {exc}", file=sys.stderr)
+            print(error_lines(exc), file=sys.stderr)  # as run and compare print it
     return 2 if bad else 0

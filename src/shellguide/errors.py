@@ -95,6 +95,13 @@ class ConfigError(ShellguideError, ValueError):
         super().__init__("\n".join(lines))
 
 
+def error_lines(exc: BaseException, prog: str = "shellguide") -> str:
+    """The command line's one format: ``<prog>: error: <file>: <field>: <what>`` per problem
+    (a :class:`ConfigError` with three problems is three such lines)."""
+    lines = [line for line in str(exc).splitlines() if line.strip()] or [type(exc).__name__]
+    return "\n".join(f"{prog}: error: {line}" for line in lines)
+
+
 class UnknownShellError(ShellguideError, ValueError):
     """A shell name the robot does not have (the message lists the valid ones).
 

@@ -225,88 +225,108 @@ def _resolve_shells(
     defaults: dict[str, LinkGeometry],
     file: str | Path | None,
 ) -> dict[str, Shell]:
+    """Every shell resolved; the problems of all shells reported at once (one ConfigError)."""
     shells: dict[str, Shell] = {}
-    joint_index = {name: k for k, name in enumerate(joint_names)}
+    problems: list[tuple[Sequence[str | int], str]] = []
     for i, s in enumerate(specs):
-        if s.link not in link_names:
-            raise _err(
-                file,
-                ["shells", i, "link"],
-                f"unknown link {s.link!r}; valid links are {list(link_names)}",
-            )
-        link_frame = model.frames[model.getFrameId(s.link)]
-        parent_joint = int(link_frame.parentJoint)
-        chain = [int(j) for j in model.supports[parent_joint] if j > 0]
-        chain_v = [int(model.joints[j].idx_v) for j in chain]
-        if s.reacting_joints is None:
-            reacting = chain_v
-        else:
-            reacting = []
-            for k, jn in enumerate(s.reacting_joints):
-                if jn not in joint_index:
-                    raise _err(
-                        file,
-                        ["shells", i, "reacting_joints", k],
-                        f"unknown joint {jn!r}; valid joints are {list(joint_names)}",
-                    )
-                if joint_index[jn] not in chain_v:
-                    raise _err(
-                        file,
-                        ["shells", i, "reacting_joints", k],
-                        f"joint {jn!r} does not move link {s.link!r}; joints that do: "
-                        f"{[joint_names[v] for v in chain_v]}",
-                    )
-                reacting.append(joint_index[jn])
-            if len(set(reacting)) != len(reacting):
-                raise _err(file, ["shells", i, "reacting_joints"], "a joint is listed twice")
-        default = defaults[s.link]
-        point = np.asarray(s.point, dtype=float) if s.point is not None else default.point
-        if s.axis is not None:
-            axis = np.asarray(s.axis, dtype=float)
-        else:
-            axis = default.axis
-            if default.note is not None:
-                where = f"{file}: " if file is not None else ""
-                warnings.warn(
-                    f"{where}shells[{i}] ({s.name}): {default.note}", ShellAxisWarning, stacklevel=4
-                )
-        axis = axis / np.linalg.norm(axis)
-        placement = link_frame.placement * pin.SE3(_axis_rotation(axis), point)
-        frame_name = f"{s.name}_shell"
-        if model.existFrame(frame_name):
-            raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
-        fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
-        direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file)
-        shells[s.name] = Shell(
-            name=s.name,
-            link=s.link,
-            frame_id=int(fid),
-            point=point,
-            axis=axis,
-            dofs=tuple(s.dofs),
-            reacting=np.asarray(reacting, dtype=np.intp),
-            gain_translation=s.gain_translation,
-            gain_rotation=s.gain_rotation,
-            range_translation=s.range_translation,
-            range_rotation=s.range_rotation,
-            deadband_translation=s.deadband_translation,
-            deadband_rotation=s.deadband_rotation,
-            hold=s.hold,
-            direct_rotation_joint=direct,
-            weight_translation=s.weight_translation,
-            weight_rotation=s.weight_rotation,
-            weight_along=s.weight_along,
-            weight_across=s.weight_across,
-            weight_axial=s.weight_axial,
-            ramp_translation=s.ramp_translation,
-            ramp_rotation=s.ramp_rotation,
-            stiffness_translation=s.stiffness_translation,
-            stiffness_rotation=s.stiffness_rotation,
-            damping_translation=s.damping_translation,
-            damping_rotation=s.damping_rotation,
-            mass=s.mass,
-        )
+        try:
+            shells[s.name] = _resolve_shell(model, s, i, link_names, joint_names, defaults, file)
+        except ConfigError as exc:
+            problems += exc.locations
+    if problems:
+        raise ConfigError(file, problems)
     return shells
+
+
+def _resolve_shell(
+    model: pin.Model,
+    s: ShellSpec,
+    i: int,
+    link_names: Sequence[str],
+    joint_names: Sequence[str],
+    defaults: dict[str, LinkGeometry],
+    file: str | Path | None,
+) -> Shell:
+    """Shell ``i`` of the file (``s``) on the model: its frame added, its joints found."""
+    joint_index = {name: k for k, name in enumerate(joint_names)}
+    if s.link not in link_names:
+        raise _err(
+            file,
+            ["shells", i, "link"],
+            f"unknown link {s.link!r}; valid links are {list(link_names)}",
+        )
+    link_frame = model.frames[model.getFrameId(s.link)]
+    parent_joint = int(link_frame.parentJoint)
+    chain = [int(j) for j in model.supports[parent_joint] if j > 0]
+    chain_v = [int(model.joints[j].idx_v) for j in chain]
+    if s.reacting_joints is None:
+        reacting = chain_v
+    else:
+        reacting = []
+        for k, jn in enumerate(s.reacting_joints):
+            if jn not in joint_index:
+                raise _err(
+                    file,
+                    ["shells", i, "reacting_joints", k],
+                    f"unknown joint {jn!r}; valid joints are {list(joint_names)}",
+                )
+            if joint_index[jn] not in chain_v:
+                raise _err(
+                    file,
+                    ["shells", i, "reacting_joints", k],
+                    f"joint {jn!r} does not move link {s.link!r}; joints that do: "
+                    f"{[joint_names[v] for v in chain_v]}",
+                )
+            reacting.append(joint_index[jn])
+        if len(set(reacting)) != len(reacting):
+            raise _err(file, ["shells", i, "reacting_joints"], "a joint is listed twice")
+    default = defaults[s.link]
+    point = np.asarray(s.point, dtype=float) if s.point is not None else default.point
+    if s.axis is not None:
+        axis = np.asarray(s.axis, dtype=float)
+    else:
+        axis = default.axis
+        if default.note is not None:
+            where = f"{file}: " if file is not None else ""
+            warnings.warn(
+                f"{where}shells[{i}] ({s.name}): {default.note}", ShellAxisWarning, stacklevel=4
+            )
+    axis = axis / np.linalg.norm(axis)
+    placement = link_frame.placement * pin.SE3(_axis_rotation(axis), point)
+    frame_name = f"{s.name}_shell"
+    if model.existFrame(frame_name):
+        raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
+    fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
+    direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file)
+    return Shell(
+        name=s.name,
+        link=s.link,
+        frame_id=int(fid),
+        point=point,
+        axis=axis,
+        dofs=tuple(s.dofs),
+        reacting=np.asarray(reacting, dtype=np.intp),
+        gain_translation=s.gain_translation,
+        gain_rotation=s.gain_rotation,
+        range_translation=s.range_translation,
+        range_rotation=s.range_rotation,
+        deadband_translation=s.deadband_translation,
+        deadband_rotation=s.deadband_rotation,
+        hold=s.hold,
+        direct_rotation_joint=direct,
+        weight_translation=s.weight_translation,
+        weight_rotation=s.weight_rotation,
+        weight_along=s.weight_along,
+        weight_across=s.weight_across,
+        weight_axial=s.weight_axial,
+        ramp_translation=s.ramp_translation,
+        ramp_rotation=s.ramp_rotation,
+        stiffness_translation=s.stiffness_translation,
+        stiffness_rotation=s.stiffness_rotation,
+        damping_translation=s.damping_translation,
+        damping_rotation=s.damping_rotation,
+        mass=s.mass,
+    )
 
 
 def _axis_angle_deg(model: pin.Model, joint: int, parent: int, shell: pin.SE3) -> float:
