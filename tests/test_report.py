@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -76,6 +77,9 @@ def test_files_agree_with_the_library(tmp_path: Path, write_scenario) -> None:
         assert np.max(deflection) > 0.0
     meta = json.loads((where / "metadata.json").read_text())
     assert meta["scenario_sha256"] == sc.sha256
+    per_file = meta["file_sha256"]  # one hash per input file, as docs/scenarios.md says
+    assert set(per_file) == {str(sc.file.resolve()), str(sc.robot_file.resolve())}
+    assert per_file[str(sc.file.resolve())] == hashlib.sha256(sc.file.read_bytes()).hexdigest()
     assert meta["versions"]["numpy"] == np.__version__
     for png in ("psi.png", "joint_velocities.png"):
         assert (where / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

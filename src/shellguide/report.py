@@ -20,6 +20,7 @@ The directory is built under a hidden staging name and swapped in at the end
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import io
 import json
 import math
@@ -115,6 +116,25 @@ def _versions() -> dict[str, str | None]:
     return out
 
 
+def file_hashes(scenario: Scenario) -> dict[str, str]:
+    """SHA-256 of each input file by path: the scenario, the robot file, its URDF, recordings.
+
+    ``scenario_sha256`` is one hash over all of them (and the ``--set`` overrides); these say
+    which file changed.
+    """
+    files = [scenario.file, scenario.robot_file]
+    if scenario.robot.urdf is not None:
+        files.append(Path(scenario.robot.urdf))
+    files += [scenario.file.parent / str(scenario.spec.inputs[i].file) for i in scenario.recordings]
+    out: dict[str, str] = {}
+    for f in files:
+        try:
+            out[str(Path(f).resolve())] = hashlib.sha256(Path(f).read_bytes()).hexdigest()
+        except OSError:  # moved since it was loaded: the combined hash still holds
+            continue
+    return out
+
+
 def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[str, Any]:
     """Provenance of a run: versions, scenario and robot files with their hash, command, time."""
     return {
@@ -122,6 +142,7 @@ def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[s
         "scenario_file": str(scenario.file.resolve()),
         "robot_file": str(scenario.robot_file),
         "scenario_sha256": scenario.sha256,
+        "file_sha256": file_hashes(scenario),
         "dt": scenario.spec.dt,
         "duration": scenario.spec.duration,
         "ticks": scenario.n_ticks,
