@@ -264,3 +264,34 @@ def test_a_named_perpendicular_direct_rotation_joint_is_warned(tmp_path: Path) -
     with pytest.warns(DirectRotationWarning, match="elbow_joint.*90 deg"):
         robot = sg.load_robot(_robot(tmp_path, "ur5_robot.urdf", shells=shells))
     assert robot.shells["forearm"].direct_rotation_joint == robot.joint_names.index("elbow_joint")
+
+
+def test_the_ur5_and_xarm_numbers_of_docs_urdf(tmp_path: Path) -> None:
+    shells = [
+        {"name": "upper_arm", "link": "upper_arm_link"},
+        {"name": "forearm", "link": "forearm_link"},
+    ]
+    ur5 = sg.load_robot(_robot(tmp_path, "ur5_robot.urdf", shells=shells))
+    assert np.allclose(ur5.shell("upper_arm").axis, [0, -0.271, 0.963], atol=1e-3)
+    assert np.allclose(ur5.shell("forearm").point, [0, 0, 0.196], atol=1e-3)
+    q = np.array([0.0, -np.pi / 2, np.pi / 2, 0.0, 0.0, 0.0])
+    assert np.allclose(ur5.frame_pose(q, "forearm_shell").rotation[:, 0], [0, 0, -1], atol=1e-9)
+    arm = [
+        {"name": "elbow", "link": "link4"},
+        {"name": "forearm", "link": "link5"},
+    ]
+    xarm = sg.load_robot(_robot(tmp_path, XARM, tip_link="link7", shells=arm))
+    assert np.allclose(xarm.shell("elbow").axis, [0.221, -0.975, 0], atol=1e-3)
+    assert np.allclose(xarm.shell("forearm").axis, [0, 0, 1])
+    assert np.linalg.norm(xarm.shell("forearm").point) == pytest.approx(0.175, abs=0.01)
+    assert xarm.shell("forearm").direct_rotation_joint == xarm.joint_names.index("joint5")
+    assert xarm.shell("elbow").direct_rotation_joint is None
+    panda = sg.load_robot(
+        _robot(
+            tmp_path,
+            "panda.urdf",
+            tip_link="panda_hand",
+            shells=[{"name": "f", "link": "panda_link5"}],
+        )
+    )
+    assert panda.shell("f").direct_rotation_joint == panda.joint_names.index("panda_joint5")
