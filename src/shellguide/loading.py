@@ -358,7 +358,7 @@ def _direct_rotation_joint(
     configuration gets a :class:`DirectRotationWarning`.
     """
     chain_v = [int(model.joints[j].idx_v) for j in chain]
-    field = ["shells", i, "direct_rotation_joint"]
+    field: list[str | int] = ["shells", i, "direct_rotation_joint"]
     if s.direct_rotation_joint is None:
         if not chain:
             return None

@@ -275,7 +275,7 @@ def _winners(
     codes = np.where(winner == -1, len(chosen), winner)  # ties get the last colour
 
     fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
-    colours = [*method_colours(chosen).values(), (0.7, 0.7, 0.7, 1)]  # shellguide.style
+    colours: list[Any] = [*method_colours(chosen).values(), (0.7, 0.7, 0.7, 1)]  # style.py
     ax.imshow(codes, origin="lower", aspect="auto", cmap=ListedColormap(colours),
               vmin=-0.5, vmax=len(chosen) + 0.5, interpolation="nearest")  # fmt: skip
     handles = [Patch(color=c) for c in colours]

@@ -52,7 +52,8 @@ def robot_points(robot: Robot, q: Array, offset: Sequence[float] = (0.0, 0.0, 0.
     origins = [np.asarray(data.oMi[j].translation) for j in range(1, robot.model.njoints)]
     pts = list(origins)
     pts += [0.5 * (a + b) for a, b in itertools.pairwise(origins)]
-    return np.asarray(pts) + np.asarray(offset, dtype=np.float64)
+    out: Array = np.asarray(pts, dtype=np.float64) + np.asarray(offset, dtype=np.float64)
+    return out
 
 
 def coloured_mask(
