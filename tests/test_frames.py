@@ -80,3 +80,19 @@ def test_a_world_push_along_the_shell_axis_is_warned(
     assert "shellguide: warning:" in capsys.readouterr().err
     sideways = scenario_dict()  # [1, 0, 0] in the shell frame: sensed
     assert unsensed_pushes(load_scenario(write_scenario(sideways, "s.yaml"))) == []
+
+
+def test_a_live_sim_push_along_the_shell_axis_is_warned(
+    write_scenario, capsys: pytest.CaptureFixture[str]
+) -> None:  # type: ignore[no-untyped-def]
+    from shellguide.live.cli import make_driver
+
+    robot = sg.load_robot(scenario_dict()["robot"])
+    q0 = np.array([0, np.pi, 0, np.pi / 2, 0])
+    axis = robot.frame_pose(q0, "link3_shell").rotation[:, 2]
+    data = scenario_dict(initial_q=[0, "pi", 0, "pi/2", 0])
+    data["inputs"][0].update(frame="world", direction=[float(v) for v in axis])
+    path = write_scenario(data)
+    make_driver(f"sim://{path}", robot, 0.02)
+    err = capsys.readouterr().err
+    assert "shellguide: warning:" in err and "unsensed z axis" in err

@@ -88,6 +88,10 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
 
         path = Path(uri[len("sim://") :])
         scenario = load_scenario(path)  # a ConfigError names the file and field
+        from shellguide.frames import unsensed_pushes
+
+        for line in unsensed_pushes(scenario):  # the simulated person pushes where no reading is
+            print(f"shellguide: warning: {line}", file=sys.stderr)
         sim = scenario.robot
         if (sim.nq, sim.nv, [s.n_dofs for s in sim.shells.values()]) != (
             robot.nq,
