@@ -91,6 +91,11 @@ def _broken(result_dir: Path, tmp_path: Path, how: str) -> Path:
             row[header.index("t")] = "nan" if how == "nan_time" else "-1.0"
         lines[3] = ",".join(row)
         csv.write_text("\n".join(lines) + "\n")
+    elif how == "negative_time":  # every time shifted below 0: still non-decreasing
+        csv = d / "timeseries_dls.csv"
+        head, *rows = csv.read_text().splitlines()
+        shifted = [",".join([str(float(r.split(",")[0]) - 10.0), *r.split(",")[1:]]) for r in rows]
+        csv.write_text("\n".join([head, *shifted]) + "\n")
     elif how == "nested_metadata":
         (d / "metadata.json").write_text("[" * 100_000 + "]" * 100_000)
     return d
@@ -103,8 +108,9 @@ CASES = {
     "missing_column": "column 'q_joint3' missing",
     "robot_gone": "not found; pass --robot",
     "garbage_rows": "not a shellguide time series",
-    "nan_time": "column 't' must be finite and non-decreasing",
-    "decreasing_time": "column 't' must be finite and non-decreasing",
+    "nan_time": "column 't' must be finite, non-negative and non-decreasing",
+    "decreasing_time": "column 't' must be finite, non-negative and non-decreasing",
+    "negative_time": "column 't' must be finite, non-negative and non-decreasing",
     "inf_reading": "reading columns of shell 'link3' have non-finite values",
     "nested_metadata": "metadata.json: nested too deeply",
 }

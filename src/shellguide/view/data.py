@@ -171,8 +171,10 @@ def _read_csv(path: Path, robot: Robot, label: str) -> RunData:
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
         raise ViewError(f"{path}: q or qdot has non-finite values")
     t = column("t")
-    if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
-        raise ViewError(f"{path}: column 't' must be finite and non-decreasing (tick times, s)")
+    if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0) or t[0] < 0:
+        raise ViewError(
+            f"{path}: column 't' must be finite, non-negative and non-decreasing (tick times, s)"
+        )
     psi_by_shell = {n[8:]: column(n) for n in numeric if n.startswith("psi_deg_")}
     readings: dict[str, Array] = {}
     for name, shell in robot.shells.items():
