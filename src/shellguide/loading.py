@@ -298,6 +298,7 @@ def _resolve_shell(
         raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
     fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
     direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file)
+    copied = {f: getattr(s, f) for f in _SPEC_FIELDS}
     return Shell(
         name=s.name,
         link=s.link,
@@ -306,27 +307,33 @@ def _resolve_shell(
         axis=axis,
         dofs=tuple(s.dofs),
         reacting=np.asarray(reacting, dtype=np.intp),
-        gain_translation=s.gain_translation,
-        gain_rotation=s.gain_rotation,
-        range_translation=s.range_translation,
-        range_rotation=s.range_rotation,
-        deadband_translation=s.deadband_translation,
-        deadband_rotation=s.deadband_rotation,
-        hold=s.hold,
         direct_rotation_joint=direct,
-        weight_translation=s.weight_translation,
-        weight_rotation=s.weight_rotation,
-        weight_along=s.weight_along,
-        weight_across=s.weight_across,
-        weight_axial=s.weight_axial,
-        ramp_translation=s.ramp_translation,
-        ramp_rotation=s.ramp_rotation,
-        stiffness_translation=s.stiffness_translation,
-        stiffness_rotation=s.stiffness_rotation,
-        damping_translation=s.damping_translation,
-        damping_rotation=s.damping_rotation,
-        mass=s.mass,
+        **copied,
     )
+
+
+#: Shell fields taken from the file's shell entry as they are.
+_SPEC_FIELDS = (
+    "gain_translation",
+    "gain_rotation",
+    "range_translation",
+    "range_rotation",
+    "deadband_translation",
+    "deadband_rotation",
+    "hold",
+    "weight_translation",
+    "weight_rotation",
+    "weight_along",
+    "weight_across",
+    "weight_axial",
+    "ramp_translation",
+    "ramp_rotation",
+    "stiffness_translation",
+    "stiffness_rotation",
+    "damping_translation",
+    "damping_rotation",
+    "mass",
+)
 
 
 def _axis_angle_deg(model: pin.Model, joint: int, parent: int, shell: pin.SE3) -> float:

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide import io as sg_io
-from shellguide.style import method_styles
+from shellguide.style import figure_legend, method_styles
 
 if TYPE_CHECKING:
     from shellguide.robot import Robot
@@ -154,56 +154,6 @@ def _curves(
         )
 
 
-def _columns(labels: Sequence[str], style: PlotStyle) -> int:
-    """The most legend columns whose widest row fits the figure (estimated text widths)."""
-    entry = [0.45 + 0.55 * len(label) * style.font_size / 72.0 for label in labels]
-    for ncol in range(len(labels), 1, -1):
-        widths = [max(entry[c::ncol]) for c in range(ncol)]  # column widths, row-major fill
-        if sum(widths) <= 0.95 * style.width:
-            return ncol
-    return 1
-
-
-def _legend(fig: Any, axes: Any, style: PlotStyle, caption: str = "") -> None:
-    """One legend above the panels (outside the data), ``caption`` under them, the figure
-    sized around both.
-
-    Fixed margins in inches instead of a layout engine: the same figure in every format, and
-    no extra drawing passes.
-    """
-    seen: dict[str, Any] = {}
-    for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
-            seen.setdefault(label, handle)
-    labels = list(seen)
-    ncol = _columns(labels, style)
-    rows = -(-len(labels) // ncol)
-    line = 1.45 * style.font_size / 72.0  # one legend row (in)
-    captions = caption.count("\n") + 1 if caption else 0
-    top, bottom, left, right, gap = 0.08 + rows * line, 0.4 + captions * line, 0.62, 0.1, 0.12
-    height = len(axes) * style.panel_height + (len(axes) - 1) * gap + top + bottom
-    fig.set_size_inches(style.width, height)
-    fig.subplots_adjust(
-        left=left / style.width,
-        right=1.0 - right / style.width,
-        bottom=bottom / height,
-        top=1.0 - top / height,
-        hspace=gap / style.panel_height,
-    )
-    fig.legend(
-        [seen[label] for label in labels],
-        labels,
-        loc="upper center",
-        bbox_to_anchor=(0.5, 1.0),
-        ncol=ncol,
-        frameon=False,
-        handlelength=3.0,
-        borderaxespad=0.2,
-    )
-    if caption:
-        fig.text(0.5, 0.04 / height, caption, ha="center", va="bottom", color="0.3")
-
-
 def _caption(scenario: Scenario, idle: Sequence[str] = ()) -> str:
     """The figure's scenario and robot, and the joints left out because they never move."""
     text = f"scenario {scenario.name}, robot {scenario.robot.name}"
@@ -277,7 +227,7 @@ def plot_psi(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style, _caption(scenario))
+    figure_legend(fig, axes, style, _caption(scenario))
     return save_figure(fig, base, formats, style)
 
 
@@ -322,7 +272,7 @@ def plot_velocities(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style, _caption(scenario, _idle(robot, joints)))
+    figure_legend(fig, axes, style, _caption(scenario, _idle(robot, joints)))
     return save_figure(fig, base, formats, style)
 
 
@@ -352,7 +302,7 @@ def plot_accelerations(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style, _caption(scenario, _idle(robot, joints)))
+    figure_legend(fig, axes, style, _caption(scenario, _idle(robot, joints)))
     return save_figure(fig, base, formats, style)
 
 
@@ -382,7 +332,7 @@ def plot_deflection(
         ax.grid(True, lw=0.3)
     axes[-1].set_xlabel("t [s]")
     axes[-1].set_xlim(0.0, float(scenario.spec.duration))
-    _legend(fig, axes, style, _caption(scenario))
+    figure_legend(fig, axes, style, _caption(scenario))
     return save_figure(fig, base, formats, style)
 
 

@@ -1,19 +1,26 @@
 """One look per method for every output: run and physics figures, the viewer and the atlas.
 
-A method keeps its colour whichever outputs show it and in whatever order: the strategies
-shellguide ships have fixed colours (Okabe-Ito, colour-blind safe); any other method name
-takes the first colour no shipped strategy of the same output uses. :func:`method_label`
+Also the figures' shared legend and caption layout (:func:`figure_legend`).
+
+A method keeps its colour whichever outputs show it and in whatever order: the method names
+shellguide's scenarios use have fixed colours (the seven of the paper comparison the
+colour-blind-safe Okabe-Ito set, the rarer strategies matplotlib's tab10); any other method
+name takes the first colour no method of the same output uses. :func:`method_label`
 gives the label every output prints, from the resolved configuration.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from shellguide.plots import PlotStyle
 
 __all__ = [
     "METHOD_COLOURS",
     "SOLVER_NAMES",
+    "figure_legend",
     "method_label",
     "method_styles",
     "rgb",
@@ -97,3 +104,53 @@ def method_label(name: str, label: str | None, solver: str) -> str:
     if name in SOLVER_NAMES and solver in SOLVER_NAMES and name != solver:
         return f"{SOLVER_NAMES[solver]} (method {name!r})"
     return label or name
+
+
+def _columns(labels: Sequence[str], style: PlotStyle) -> int:
+    """The most legend columns whose widest row fits the figure (estimated text widths)."""
+    entry = [0.45 + 0.55 * len(label) * style.font_size / 72.0 for label in labels]
+    for ncol in range(len(labels), 1, -1):
+        widths = [max(entry[c::ncol]) for c in range(ncol)]  # column widths, row-major fill
+        if sum(widths) <= 0.95 * style.width:
+            return ncol
+    return 1
+
+
+def figure_legend(fig: Any, axes: Any, style: PlotStyle, caption: str = "") -> None:
+    """One legend above the panels (outside the data), ``caption`` under them, the figure
+    sized around both.
+
+    Fixed margins in inches instead of a layout engine: the same figure in every format, and
+    no extra drawing passes.
+    """
+    seen: dict[str, Any] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, handle)
+    labels = list(seen)
+    ncol = _columns(labels, style)
+    rows = -(-len(labels) // ncol)
+    line = 1.45 * style.font_size / 72.0  # one legend row (in)
+    captions = caption.count("\n") + 1 if caption else 0
+    top, bottom, left, right, gap = 0.08 + rows * line, 0.4 + captions * line, 0.62, 0.1, 0.12
+    height = len(axes) * style.panel_height + (len(axes) - 1) * gap + top + bottom
+    fig.set_size_inches(style.width, height)
+    fig.subplots_adjust(
+        left=left / style.width,
+        right=1.0 - right / style.width,
+        bottom=bottom / height,
+        top=1.0 - top / height,
+        hspace=gap / style.panel_height,
+    )
+    fig.legend(
+        [seen[label] for label in labels],
+        labels,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 1.0),
+        ncol=ncol,
+        frameon=False,
+        handlelength=3.0,
+        borderaxespad=0.2,
+    )
+    if caption:
+        fig.text(0.5, 0.04 / height, caption, ha="center", va="bottom", color="0.3")

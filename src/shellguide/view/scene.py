@@ -145,32 +145,7 @@ class RobotView:
         self.root = scene.add_frame(prefix, show_axes=False)
         if offset is not None:
             self.root.position = tuple(float(x) for x in offset)
-        scene.add_cylinder(
-            f"{prefix}/base",
-            radius=3.0 * r,
-            height=r,
-            color=(90, 90, 100),
-            position=(0.0, 0.0, -0.5 * r),
-            opacity=opacity,
-        )
-        for i, (a, b) in enumerate(drawing.base):  # base to joint 1: fixed to the world
-            scene.add_cylinder(
-                f"{prefix}/base_seg{i}",
-                radius=r,
-                height=float(np.linalg.norm(b - a)),
-                color=(90, 90, 100),
-                position=tuple(float(x) for x in 0.5 * (a + b)),
-                wxyz=z_to(b - a),
-                opacity=opacity,
-            )
-        for i, v in enumerate(drawing.base_visuals):
-            scene.add_mesh_simple(
-                f"{prefix}/base_visual{i}",
-                v.vertices.astype(np.float32),
-                v.faces.astype(np.uint32),
-                color=v.color,
-                opacity=opacity,
-            )
+        self._draw_base(scene, drawing, opacity)
         self.joint_nodes: list[tuple[int, Any]] = []
         for jd in drawing.joints:
             path = f"{prefix}/j{jd.joint_id}"
@@ -204,10 +179,46 @@ class RobotView:
                     wxyz=z_to(jd.axis),
                     opacity=opacity,
                 )
+        self._draw_shells(scene, drawing, opacity)
+
+    def _draw_base(self, scene: Any, drawing: RobotDrawing, opacity: float | None) -> None:
+        """The parts fixed to the world: a plinth, the base link's meshes, the segment to
+        joint 1."""
+        r, prefix = drawing.radius, self.prefix
+        scene.add_cylinder(
+            f"{prefix}/base",
+            radius=3.0 * r,
+            height=r,
+            color=(90, 90, 100),
+            position=(0.0, 0.0, -0.5 * r),
+            opacity=opacity,
+        )
+        for i, (a, b) in enumerate(drawing.base):  # base to joint 1: fixed to the world
+            scene.add_cylinder(
+                f"{prefix}/base_seg{i}",
+                radius=r,
+                height=float(np.linalg.norm(b - a)),
+                color=(90, 90, 100),
+                position=tuple(float(x) for x in 0.5 * (a + b)),
+                wxyz=z_to(b - a),
+                opacity=opacity,
+            )
+        for i, v in enumerate(drawing.base_visuals):
+            scene.add_mesh_simple(
+                f"{prefix}/base_visual{i}",
+                v.vertices.astype(np.float32),
+                v.faces.astype(np.uint32),
+                color=v.color,
+                opacity=opacity,
+            )
+
+    def _draw_shells(self, scene: Any, drawing: RobotDrawing, opacity: float | None) -> None:
+        """Each shell's frame (its axes drawn) and its sleeve, children of the link's joint."""
+        r, prefix = drawing.radius, self.prefix
         self.sleeves: dict[str, Any] = {}
         self.shell_nodes: dict[str, Any] = {}
         sleeve_len = max(0.12 * min(drawing.reach, 1.5 * drawing.size), 4.0 * r)
-        for name, shell in robot.shells.items():
+        for name, shell in self.robot.shells.items():
             frame = self.model.frames[shell.frame_id]
             path = f"{prefix}/j{int(frame.parentJoint)}/shell_{name}"
             p = frame.placement
