@@ -88,7 +88,7 @@ class ShellTask(Task):
         if direct_rotation and shell.direct_rotation_joint is None:
             warnings.warn(
                 f"shell {shell.name!r}: no joint turns it about its axis (none within "
-                "DIRECT_ROTATION_ANGLE, docs/conventions.md): direct_rotations keeps its rotation "
+                "loading.DIRECT_ROTATION_ANGLE, docs/urdf.md): direct_rotations keeps its rotation "
                 "task; name one with direct_rotation_joint",
                 UserWarning,
                 stacklevel=2,
