@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -155,7 +156,8 @@ def register(subparsers: Any) -> None:
         help="each shell's link, point, axes, sensed/unsensed directions at a pose",
         description="Print every shell's frame in world coordinates at a pose: its link, "
         "point, x/y/z axes (z along the link), what it senses and what not, the joints that "
-        "move it. FILE is a robot file (pose: --q, else zeros) or a scenario (its initial_q).",
+        "move it. FILE is a robot file (pose: --q, else zeros) or a scenario (its initial_q; "
+        "its pushes along an unsensed axis are warned about).",
     )
     p.add_argument("file", type=Path, help="robot or scenario YAML file")
     p.add_argument("--q", help="configuration, e.g. '0 -pi/2 pi/2 0 0 0' (rad or m)")
@@ -181,6 +183,8 @@ def run_frames(args: argparse.Namespace) -> int:
 
         sc = load_scenario(path)
         robot, q = sc.robot, np.asarray(sc.q0, dtype=np.float64)
+        for line in unsensed_pushes(sc):
+            print(f"shellguide: warning: {line}", file=sys.stderr)
     else:
         robot = load_robot(path)
         q = np.zeros(robot.nq)
