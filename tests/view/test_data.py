@@ -142,6 +142,7 @@ def test_broken_directory_is_one_line_exit_2(
         (["view", "--live", "{robot}", "--rate", "0"], "--rate 0.0: give a controller rate"),
         (["view", "{result}", "--robot", "/no/robot.yaml"], "--robot /no/robot.yaml: no such"),
         (["view", "{result}", "--port", "70000"], "--port 70000: give a TCP port"),
+        (["view", "{result}", "--package-path", "/no/dir"], "--package-path /no/dir: no such"),
     ],
 )
 def test_bad_arguments_are_one_line_exit_2(
