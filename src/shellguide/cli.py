@@ -41,7 +41,7 @@ from shellguide.cli_scenarios import (
     prepare_default_out,
     validate_files,
 )
-from shellguide.errors import ConfigError
+from shellguide.errors import ConfigError, error_lines
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     from shellguide.sweep.cli import register as register_sweep
 
     register_sweep(sub)  # sweep, atlas (docs/sweeps.md)
+    from shellguide.frames import register as register_frames
+
+    register_frames(sub)  # frames (docs/urdf.md)
     return parser
 
 
@@ -231,6 +234,7 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 def _run_scenarios(
     paths: Sequence[Path], args: argparse.Namespace, methods: Sequence[str] | None
 ) -> int:
+    from shellguide.frames import unsensed_pushes
     from shellguide.guards import repeated
     from shellguide.physics import dispatch
     from shellguide.report import format_table, write_results
@@ -243,6 +247,8 @@ def _run_scenarios(
     scenarios = [load_with_overrides(p, overrides, args.max_ticks) for p in paths]
     for s in scenarios:
         dispatch.check(s, args.physics)
+        for line in unsensed_pushes(s):  # a push the shell cannot read (docs/urdf.md)
+            print(f"shellguide: warning: {line}", file=sys.stderr)
     if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
     methods_of = {}
@@ -326,15 +332,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return _dispatch(args)
-    except ConfigError as exc:
+    except (ConfigError, UsageError) as exc:  # one line per problem, one format
         if args.debug:
             raise
-        print(f"shellguide: configuration error:\n{exc}", file=sys.stderr)
-        return 2
-    except UsageError as exc:
-        if args.debug:
-            raise
-        print(f"shellguide: error: {exc}", file=sys.stderr)
+        print(error_lines(exc), file=sys.stderr)
         return 2
     except BrokenPipeError:  # stdout piped into e.g. head: not an error of ours
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -80,6 +80,24 @@ def _broken(result_dir: Path, tmp_path: Path, how: str) -> Path:
     elif how == "garbage_rows":
         csv = d / "timeseries_dls.csv"
         csv.write_text(csv.read_text().splitlines()[0] + "\nnot,numbers\n")
+    elif how in ("nan_time", "decreasing_time", "inf_reading"):
+        csv = d / "timeseries_dls.csv"
+        lines = csv.read_text().splitlines()
+        header = lines[0].split(",")
+        row = lines[3].split(",")
+        if how == "inf_reading":
+            row[header.index("reading_link3_tx")] = "inf"
+        else:
+            row[header.index("t")] = "nan" if how == "nan_time" else "-1.0"
+        lines[3] = ",".join(row)
+        csv.write_text("\n".join(lines) + "\n")
+    elif how == "negative_time":  # every time shifted below 0: still non-decreasing
+        csv = d / "timeseries_dls.csv"
+        head, *rows = csv.read_text().splitlines()
+        shifted = [",".join([str(float(r.split(",")[0]) - 10.0), *r.split(",")[1:]]) for r in rows]
+        csv.write_text("\n".join([head, *shifted]) + "\n")
+    elif how == "nested_metadata":
+        (d / "metadata.json").write_text("[" * 100_000 + "]" * 100_000)
     return d
 
 
@@ -90,6 +108,11 @@ CASES = {
     "missing_column": "column 'q_joint3' missing",
     "robot_gone": "not found; pass --robot",
     "garbage_rows": "not a shellguide time series",
+    "nan_time": "column 't' must be finite, non-negative and non-decreasing",
+    "decreasing_time": "column 't' must be finite, non-negative and non-decreasing",
+    "negative_time": "column 't' must be finite, non-negative and non-decreasing",
+    "inf_reading": "reading columns of shell 'link3' have non-finite values",
+    "nested_metadata": "metadata.json: nested too deeply",
 }
 
 
@@ -119,6 +142,7 @@ def test_broken_directory_is_one_line_exit_2(
         (["view", "--live", "{robot}", "--rate", "0"], "--rate 0.0: give a controller rate"),
         (["view", "{result}", "--robot", "/no/robot.yaml"], "--robot /no/robot.yaml: no such"),
         (["view", "{result}", "--port", "70000"], "--port 70000: give a TCP port"),
+        (["view", "{result}", "--package-path", "/no/dir"], "--package-path /no/dir: no such"),
     ],
 )
 def test_bad_arguments_are_one_line_exit_2(

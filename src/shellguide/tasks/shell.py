@@ -8,6 +8,7 @@ different units and scales; how a reading becomes a continuous demand is in
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Literal
 
 import numpy as np
@@ -87,6 +88,14 @@ class ShellTask(Task):
         }
         w_t, w_r, along, across, _ = shell.resolved_weights(given)
         self.direct_rotation = bool(direct_rotation) and shell.direct_rotation_joint is not None
+        if direct_rotation and shell.direct_rotation_joint is None:
+            warnings.warn(
+                f"shell {shell.name!r}: no joint turns it about its axis (none within "
+                "loading.DIRECT_ROTATION_ANGLE, docs/urdf.md): direct_rotations keeps its rotation "
+                "task; name one with direct_rotation_joint",
+                UserWarning,
+                stacklevel=2,
+            )
         rotations = [d for d in shell.dofs if d.startswith("r")]
         if self.direct_rotation and rotations != ["rz"]:
             raise ValueError(

@@ -12,36 +12,30 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.style import method_colours, rgb
 from shellguide.view.data import Replay, RunData
 from shellguide.view.geometry import (
     CAMERA_FOV,
     SCREEN_RIGHT,
     RobotDrawing,
     look_direction,
+    pose_points,
     robot_drawing,
 )
 from shellguide.view.plots import ReplayPlots
 from shellguide.view.scene import Arrow, RobotView, psi_color, setup_scene
 
-__all__ = ["PALETTE", "SPEEDS", "ReplayApp"]
+__all__ = ["SPEEDS", "ReplayApp"]
 
 Array = NDArray[np.float64]
 
-#: Method colours, in summary order.
-PALETTE: tuple[tuple[int, int, int], ...] = (
-    (228, 120, 30),
-    (40, 150, 110),
-    (150, 80, 190),
-    (200, 60, 90),
-    (60, 120, 200),
-    (120, 120, 40),
-)
 #: Playback speeds offered (x real time).
 SPEEDS = ("0.1x", "0.25x", "0.5x", "1x", "2x", "4x")
 #: Frames per second of playback (the page's update rate).
@@ -76,13 +70,20 @@ class ReplayApp:
     """The replay page's state and callbacks, on a running ``viser.ViserServer``."""
 
     def __init__(
-        self, server: Any, replay: Replay, *, skeleton: bool = False, shadows: bool = False
+        self,
+        server: Any,
+        replay: Replay,
+        *,
+        skeleton: bool = False,
+        shadows: bool = False,
+        header: Callable[[Any], None] | None = None,
     ) -> None:
         self.server = server
+        self._header = header  # adds the page's first controls (the scenario selector)
         self.replay = replay
         self.robot = replay.robot
         self.drawing = robot_drawing(replay.robot, skeleton=skeleton)
-        self.colors = {m: PALETTE[i % len(PALETTE)] for i, m in enumerate(replay.runs)}
+        self.colors = {m: rgb(c) for m, c in method_colours(replay.runs).items()}
         self._lock = threading.RLock()
         self._stop = threading.Event()
         self._plot_due = True
@@ -94,6 +95,8 @@ class ReplayApp:
             for m, run in replay.runs.items()
         }
         self.push_scale, self.velocity_scale = self._scales()
+        qs = [r.q[:: max(1, r.n_ticks // 50)] for r in replay.runs.values()]
+        self._points = pose_points(replay.robot, np.vstack(qs))  # framed by the camera
         self._build_gui()
         self.set_layout("overlay")
         self.render(float(self.slider.value))
@@ -133,6 +136,8 @@ class ReplayApp:
         gui = self.server.gui
         rp = self.replay
         gui.configure_theme(control_width="large", show_share_button=False)
+        if self._header is not None:
+            self._header(gui)
         gui.add_markdown(f"**{rp.scenario}** ({len(rp.runs)} methods, {rp.duration:.2f} s)")
         self.slider = gui.add_slider(
             "time [s]",
@@ -178,7 +183,8 @@ class ReplayApp:
             f'<div style="font-size:0.8em">{cells}<br>'
             f'<span style="color:rgb{_PUSH_COLOR}">&#10230;</span> push (deflection, '
             f"1 cm drawn {100 * 0.01 * self.push_scale:.0f} cm); shell-point velocity coloured by "
-            f"psi (green 0&deg;, red 90&deg;; 1 m/s drawn {100 * self.velocity_scale:.0f} cm)</div>"
+            f"psi (green 0&deg;, red 90&deg;; 1 m/s drawn {100 * self.velocity_scale:.0f} cm); "
+            "shell frames: x red, y green, z (shell axis) blue</div>"
         )
 
     # ------------------------------------------------------------------ layout
@@ -195,7 +201,7 @@ class ReplayApp:
                 ms.view.root.position = tuple(float(x) for x in offset)
                 ms.label.visible = side and m in visible
         width = spacing * max(n - 1, 0) if side else 0.0
-        position, look_at = look_direction(self.drawing.reach, width)
+        position, look_at = look_direction(self.drawing.reach, width, self._points)
         self.camera = (position, look_at)
         self.server.initial_camera.fov = CAMERA_FOV
         self.server.initial_camera.position = tuple(position)
@@ -246,7 +252,8 @@ class ReplayApp:
                         push = self.push_scale * d
                         tip = p + d
                         ms.push[s].set(tip - push, push)
-                    lines.append(f"{m}: psi {psi_k:.1f} deg, |v| {np.linalg.norm(v):.3f} m/s")
+                    speed = float(np.linalg.norm(v))
+                    lines.append(f"{m}, shell {s}: psi {psi_k:.1f} deg, |v| {speed:.3f} m/s")
             self.readout.content = "  \n".join(lines)
             self.frames += 1
             self._plot_k = k_plot

@@ -3,7 +3,9 @@
 Each joint is one scene node whose world pose is set from forward kinematics; everything
 fixed to that joint (link segments, URDF visuals, shell frames) is its child, so a frame
 costs one pose update per joint. A shell's sleeve is a child of the shell frame, displaced
-by the shell's reading (``tx, ty`` in the shell frame, ``rz`` about its axis).
+by the shell's reading (``tx, ty`` in the shell frame, ``rz`` about its axis). The shell
+frame's axes are drawn (x red, y green, z blue: the shell axis), the frames ``shellguide
+frames`` prints.
 """
 
 from __future__ import annotations
@@ -143,14 +145,7 @@ class RobotView:
         self.root = scene.add_frame(prefix, show_axes=False)
         if offset is not None:
             self.root.position = tuple(float(x) for x in offset)
-        scene.add_cylinder(
-            f"{prefix}/base",
-            radius=3.0 * r,
-            height=r,
-            color=(90, 90, 100),
-            position=(0.0, 0.0, -0.5 * r),
-            opacity=opacity,
-        )
+        self._draw_base(scene, drawing, opacity)
         self.joint_nodes: list[tuple[int, Any]] = []
         for jd in drawing.joints:
             path = f"{prefix}/j{jd.joint_id}"
@@ -184,16 +179,54 @@ class RobotView:
                     wxyz=z_to(jd.axis),
                     opacity=opacity,
                 )
+        self._draw_shells(scene, drawing, opacity)
+
+    def _draw_base(self, scene: Any, drawing: RobotDrawing, opacity: float | None) -> None:
+        """The parts fixed to the world: a plinth, the base link's meshes, the segment to
+        joint 1."""
+        r, prefix = drawing.radius, self.prefix
+        scene.add_cylinder(
+            f"{prefix}/base",
+            radius=3.0 * r,
+            height=r,
+            color=(90, 90, 100),
+            position=(0.0, 0.0, -0.5 * r),
+            opacity=opacity,
+        )
+        for i, (a, b) in enumerate(drawing.base):  # base to joint 1: fixed to the world
+            scene.add_cylinder(
+                f"{prefix}/base_seg{i}",
+                radius=r,
+                height=float(np.linalg.norm(b - a)),
+                color=(90, 90, 100),
+                position=tuple(float(x) for x in 0.5 * (a + b)),
+                wxyz=z_to(b - a),
+                opacity=opacity,
+            )
+        for i, v in enumerate(drawing.base_visuals):
+            scene.add_mesh_simple(
+                f"{prefix}/base_visual{i}",
+                v.vertices.astype(np.float32),
+                v.faces.astype(np.uint32),
+                color=v.color,
+                opacity=opacity,
+            )
+
+    def _draw_shells(self, scene: Any, drawing: RobotDrawing, opacity: float | None) -> None:
+        """Each shell's frame (its axes drawn) and its sleeve, children of the link's joint."""
+        r, prefix = drawing.radius, self.prefix
         self.sleeves: dict[str, Any] = {}
         self.shell_nodes: dict[str, Any] = {}
-        sleeve_len = max(0.12 * drawing.reach, 4.0 * r)
-        for name, shell in robot.shells.items():
+        sleeve_len = max(0.12 * min(drawing.reach, 1.5 * drawing.size), 4.0 * r)
+        for name, shell in self.robot.shells.items():
             frame = self.model.frames[shell.frame_id]
             path = f"{prefix}/j{int(frame.parentJoint)}/shell_{name}"
             p = frame.placement
-            self.shell_nodes[name] = scene.add_frame(
+            self.shell_nodes[name] = scene.add_frame(  # its axes: x red, y green, z blue
                 path,
-                show_axes=False,
+                show_axes=True,
+                axes_length=0.8 * sleeve_len,
+                axes_radius=0.4 * r,
                 position=tuple(float(x) for x in p.translation),
                 wxyz=rotation_to_wxyz(p.rotation),
             )
