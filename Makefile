@@ -11,7 +11,7 @@ TEST_STAMP := $(VENV)/.installed-test
 PHYSICS_STAMP := $(VENV)/.installed-physics
 DEV_STAMP := $(VENV)/.installed-dev
 
-.PHONY: install demo test test-long test-browser browser bench bench-view bench-live bench-sweep atlas lint soak clean physics physics-bench physics-figure
+.PHONY: install demo goldens test test-long test-browser browser bench bench-view bench-live bench-sweep atlas lint soak clean physics physics-bench physics-figure
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,11 @@ $(DEV_STAMP): pyproject.toml | $(PY)
 	touch $@ $(TEST_STAMP) $(PHYSICS_STAMP) $(DEMO_STAMP)
 
 install: $(DEV_STAMP)
+
+# Regenerate tests/data/reproduce_golden.json after a change that alters reproduce's outputs
+# on purpose (tests/test_reproduce_golden.py pins them).
+goldens: $(TEST_STAMP)
+	$(PY) tests/test_reproduce_golden.py --write
 
 demo: $(DEMO_STAMP)
 	$(VENV)/bin/shellguide reproduce --out results/reproduce --force

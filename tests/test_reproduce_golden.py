@@ -1,0 +1,127 @@
+"""``shellguide reproduce``'s tables and time series stay bit-identical (issue 19, target 1).
+
+The three paper trajectories are run with every method in process (what ``reproduce`` runs),
+and each method's time-series CSV (:func:`shellguide.report.timeseries_csv`, the measured
+``solve_time`` column removed) is hashed with SHA-256; the summary row is kept whole except its
+measured timings (:data:`TIMING_KEYS`). A physics run of ``physics_world_push.yaml`` (its first
+:data:`PHYSICS_TICKS` ticks) is pinned the same way. Both are compared against the goldens in
+``tests/data/reproduce_golden.json``.
+
+A change that alters the outputs on purpose regenerates the goldens with one command (and says
+so in its commit)::
+
+    .venv/bin/python tests/test_reproduce_golden.py --write
+
+(or ``make goldens``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDEN = ROOT / "tests" / "data" / "reproduce_golden.json"
+SCENARIOS = ROOT / "scenarios"
+PAPER = ("paper_trajectory1.yaml", "paper_trajectory2.yaml", "paper_trajectory3.yaml")
+PHYSICS = "physics_world_push.yaml"
+PHYSICS_TICKS = 300  # of its 1 ms ticks
+
+#: Summary entries and CSV columns that measure time (they differ from run to run).
+TIMING_KEYS = ("wall_time_s", "median_solve_time_us", "p99_solve_time_us")
+TIMING_COLUMNS = ("solve_time",)
+
+
+def csv_digest(text: str) -> str:
+    """SHA-256 of a time-series CSV without its measured-timing columns."""
+    lines = text.splitlines()
+    header = lines[0].split(",")
+    keep = [i for i, name in enumerate(header) if name not in TIMING_COLUMNS]
+    h = hashlib.sha256()
+    for line in lines:
+        cells = line.split(",")
+        h.update((",".join(cells[i] for i in keep) + "\n").encode())
+    return h.hexdigest()
+
+
+def _plain(value: Any) -> Any:
+    """A summary value as JSON would store it (floats by ``repr``: exact round trip)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _entry(scenario: Any, result: Any) -> dict[str, Any]:
+    from shellguide.report import timeseries_csv
+
+    summary = {k: v for k, v in result.summary.items() if k not in TIMING_KEYS}
+    return {"csv_sha256": csv_digest(timeseries_csv(scenario, result)), "summary": _plain(summary)}
+
+
+def current() -> dict[str, Any]:
+    """The outputs of today's code, in the goldens' layout."""
+    from shellguide.cli_scenarios import load_with_overrides
+    from shellguide.physics.dispatch import simulate
+    from shellguide.scenario import load_scenario
+
+    out: dict[str, Any] = {}
+    for name in PAPER:
+        s = load_scenario(SCENARIOS / name)
+        out[s.name] = {m: _entry(s, simulate(s, m)) for m in s.methods}
+    s = load_with_overrides(SCENARIOS / PHYSICS, [f"duration={PHYSICS_TICKS * 0.001}"])
+    out[f"{s.name}@physics"] = {m: _entry(s, simulate(s, m, frames=0)) for m in s.methods}
+    return out
+
+
+@pytest.fixture(scope="module")
+def outputs() -> dict[str, Any]:
+    return json.loads(json.dumps(current()))  # through JSON, as the goldens were stored
+
+
+def _golden() -> dict[str, Any]:
+    data: dict[str, Any] = json.loads(GOLDEN.read_text())
+    return data
+
+
+def test_the_goldens_cover_every_paper_method(outputs: dict[str, Any]) -> None:
+    golden = _golden()
+    assert sorted(golden) == sorted(outputs)
+    for name, methods in golden.items():
+        assert sorted(methods) == sorted(outputs[name]), name
+
+
+@pytest.mark.parametrize("key", ["paper_trajectory1", "paper_trajectory2", "paper_trajectory3"])
+def test_paper_outputs_are_bit_identical(outputs: dict[str, Any], key: str) -> None:
+    _compare(_golden()[key], outputs[key])
+
+
+def test_physics_outputs_are_bit_identical(outputs: dict[str, Any]) -> None:
+    key = next(k for k in outputs if k.endswith("@physics"))
+    _compare(_golden()[key], outputs[key])
+
+
+def _compare(golden: dict[str, Any], got: dict[str, Any]) -> None:
+    for method, want in golden.items():
+        have = got[method]
+        changed = {
+            k: (want["summary"].get(k), have["summary"].get(k))
+            for k in set(want["summary"]) | set(have["summary"])
+            if want["summary"].get(k) != have["summary"].get(k)
+        }
+        assert not changed, f"{method}: summary entries changed (golden, now): {changed}"
+        assert have["csv_sha256"] == want["csv_sha256"], f"{method}: time series changed"
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--write"]:
+        sys.exit(f"usage: {sys.argv[0]} --write   (regenerates {GOLDEN.relative_to(ROOT)})")
+    GOLDEN.write_text(json.dumps(current(), indent=1, sort_keys=True) + "\n")
+    print(f"wrote {GOLDEN}")
