@@ -19,9 +19,10 @@ from numpy.typing import NDArray
 from shellguide.sim.guidance_metrics import jitter, mean_deflection, share_at_range
 
 if TYPE_CHECKING:
-    from shellguide.sim.runner import RunResult
+    from shellguide.scenario import Scenario
+    from shellguide.sim.result import RunResult
 
-__all__ = ["psi", "summarize"]
+__all__ = ["first_stroke", "psi", "summarize", "summarize_run"]
 
 Array = NDArray[np.float64]
 
@@ -160,3 +161,54 @@ def summarize(
         "median_solve_time_us": float(np.median(solve)) if n else math.nan,
         "p99_solve_time_us": float(np.percentile(solve, 99)) if n else math.nan,
     }
+
+
+def first_stroke(scenario: Scenario, t: Array) -> NDArray[np.bool_] | None:
+    """Ticks of the psi shell's first stroke, ``start < t <= start + 1 / (4 f)`` (eq. 30).
+
+    ``None`` when the psi shell has no harmonic input with an amplitude and a frequency.
+    """
+    for inp in scenario.spec.inputs:
+        harmonic = inp.type == "harmonic" and bool(inp.amplitude) and bool(inp.frequency)
+        if inp.shell == scenario.psi_shell and harmonic and inp.frequency is not None:
+            end = inp.start + 0.25 / inp.frequency
+            return (t > inp.start) & (t <= end + 1e-12)
+    return None
+
+
+def summarize_run(scenario: Scenario, run: RunResult) -> dict[str, Any]:
+    """The table's row of ``run`` on ``scenario``, the same for every plant (JSON-safe).
+
+    :func:`summarize` with the scenario's settings (velocity limits, moving fraction, first
+    stroke, every driven shell's ``p_max``, the psi shell as headline), then the method's
+    label and solver, the run's wall time, the psi settings and the rotation psi of the psi
+    shell. Undefined statistics (NaN) become ``None``.
+    """
+    robot, spec = scenario.robot, scenario.spec
+    out = summarize(
+        run,
+        robot.velocity_limit,
+        float(spec.psi.moving_fraction),
+        first_stroke(scenario, run.t),
+        ranges={s: robot.shell(s).range_translation for s in run.deflection},
+        headline=scenario.psi_shell,
+    )
+    label = next((m.label for m in spec.methods if m.name == run.method), None)
+    out["label"] = label or run.method
+    out["solver"] = scenario.method(run.method).solver
+    out["wall_time_s"] = run.wall_time
+    out["psi_definition"] = spec.psi.definition
+    out["psi_shell"] = scenario.psi_shell
+    rot = np.degrees(run.psi_rotation_by_shell.get(scenario.psi_shell, np.zeros(0)))
+    rot = rot[np.isfinite(rot)]
+    out["max_psi_rotation_deg"] = float(rot.max()) if rot.size else None
+    out["mean_psi_rotation_deg"] = float(rot.mean()) if rot.size else None
+    return json_safe(out)
+
+
+def json_safe(summary: dict[str, Any]) -> dict[str, Any]:
+    """``summary`` with its non-finite floats replaced by ``None`` (JSON has no NaN)."""
+    for key, value in summary.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            summary[key] = None
+    return summary
