@@ -39,4 +39,4 @@ def test_physics_world_servos_track_the_command() -> None:
     assert len(readings) == 6 and all(np.isfinite(readings))
     # A stall is not integrated at once: at most MAX_ADVANCE of physics per call.
     world.advance(qdot, 100.0)
-    assert world.d.time == pytest.approx(100.0)
+    assert world.plant.time == pytest.approx(100.0)

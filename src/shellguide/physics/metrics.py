@@ -1,4 +1,6 @@
-"""Summary of a physics run: the kinematic table's row plus force, work, stops and energy.
+"""Summary of a physics run: the kinematic table's row
+(:func:`shellguide.sim.metrics.summarize_run`, the same for every plant) plus force, work,
+stops and energy.
 
 Added keys (summary.json):
 
@@ -21,58 +23,15 @@ Added keys (summary.json):
 from __future__ import annotations
 
 import math
-from collections import Counter
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from shellguide.sim.metrics import summarize
-
 if TYPE_CHECKING:
     from shellguide.physics.runner import PhysicsRunResult
     from shellguide.scenario import Scenario
-    from shellguide.sim.runner import RunResult
 
-__all__ = ["kinematic_summary", "physics_summary"]
-
-
-def _first_stroke(scenario: Scenario, t: np.ndarray[Any, Any]) -> np.ndarray[Any, Any] | None:
-    for inp in scenario.spec.inputs:
-        if inp.shell == scenario.psi_shell and inp.amplitude and inp.frequency:
-            end = inp.start + 0.25 / inp.frequency
-            return (t > inp.start) & (t <= end + 1e-12)  # type: ignore[no-any-return]
-    return None
-
-
-def kinematic_summary(
-    scenario: Scenario,
-    result: RunResult,
-    limit_counts: Counter[str],
-    status_counts: Counter[str],
-) -> dict[str, Any]:
-    """The row every run has (:func:`shellguide.sim.metrics.summarize`), for a physics run."""
-    result.limit_counts, result.status_counts = limit_counts, status_counts
-    out = summarize(
-        result,
-        scenario.robot.velocity_limit,
-        float(scenario.spec.psi.moving_fraction),
-        _first_stroke(scenario, result.t),
-    )
-    cfg = scenario.method(result.method)
-    label = next((m.label for m in scenario.spec.methods if m.name == result.method), None)
-    out["label"] = label or result.method
-    out["solver"] = cfg.solver
-    out["wall_time_s"] = result.wall_time
-    out["psi_definition"] = scenario.spec.psi.definition
-    out["psi_shell"] = scenario.psi_shell
-    by_shell = {s: np.degrees(v[np.isfinite(v)]) for s, v in result.psi_by_shell.items()}
-    out["max_psi_by_shell_deg"] = {
-        s: float(v.max()) if v.size else None for s, v in by_shell.items()
-    }
-    out["mean_psi_by_shell_deg"] = {
-        s: float(v.mean()) if v.size else None for s, v in by_shell.items()
-    }
-    return out
+__all__ = ["physics_summary"]
 
 
 def _stats(x: np.ndarray[Any, Any]) -> tuple[float, float, float]:

@@ -51,6 +51,8 @@ class Sensed:
         Joint positions.
     readings
         Each sensed shell's reading (shell frame, the shell's DOF order).
+    qdot
+        Measured joint velocities (the kinematic plant: the last command).
     deflection, rotation, spring_force
         Per driven shell: translation norm (m) and rotation (rad) of its deflection, and the
         spring force (N, NaN without a stiffness).
@@ -58,6 +60,7 @@ class Sensed:
 
     q: Array
     readings: Mapping[str, Array]
+    qdot: Array
     deflection: dict[str, float] = field(default_factory=dict)
     rotation: dict[str, float] = field(default_factory=dict)
     spring_force: dict[str, float] = field(default_factory=dict)
@@ -133,7 +136,8 @@ class KinematicPlant:
         self.driven = [s for s in driven_shells(scenario) if s in held]
         self.reading_shells = {s: self.robot.shell(s).n_dofs for s in self.driven}
         self.t = 0.0
-        self._q = self.q0.copy()
+        self._q: Array = self.q0.copy()
+        self._qdot: Array = np.zeros(self.robot.nv)
         self._clamps_before: dict[str, int] = {}
 
     @property
@@ -141,9 +145,15 @@ class KinematicPlant:
         """The current joint positions."""
         return self._q
 
+    @property
+    def qdot(self) -> Array:
+        """The last command (the robot follows it exactly)."""
+        return self._qdot
+
     def reset(self) -> None:
         """At ``q0``, every shell at neutral (eq. 31), clamp counts zero, time zero."""
         self._q = self.q0.copy()
+        self._qdot = np.zeros(self.robot.nv)
         self.hand.reset(self._q)
         self.t = 0.0
 
@@ -153,7 +163,8 @@ class KinematicPlant:
         self._clamps_before = dict(hand.clamps)
         hand.push(self.t, t)  # eqs. 32/33: the hand moves the shells (frames at q)
         self.t = t
-        sensed = Sensed(self._q, {s: r.copy() for s, r in hand.readings.items()})
+        readings = {s: r.copy() for s, r in hand.readings.items()}
+        sensed = Sensed(self._q, readings, self._qdot)
         for s in self.driven:
             sensed.deflection[s], sensed.rotation[s] = hand.deflection(s)
             sensed.spring_force[s] = hand.spring_force(s)[0]
@@ -168,6 +179,7 @@ class KinematicPlant:
             moves[s] = HandMotion(direction, push, hand.hand_turn(s))
         frames = hand.snapshot_frames()
         self._q = np.asarray(pin.integrate(self.robot.model, self._q, qdot * dt))
+        self._qdot = qdot.copy()
         hand.project(frames, self._q)  # eq. 33: back onto the mechanism's feasible set
         clamps = {s: hand.clamps[s] - self._clamps_before.get(s, 0) for s in self.driven}
         return TickMotion(moves, clamps)

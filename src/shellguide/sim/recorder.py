@@ -13,19 +13,21 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.control.result import StepInfo
 from shellguide.kinematics import RobotState
-from shellguide.robot import Robot
 from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.plant import Sensed, TickMotion
 from shellguide.sim.result import RunResult
 from shellguide.sim.steplog import StepLog
+
+if TYPE_CHECKING:
+    from shellguide.scenario import Scenario
 
 __all__ = ["Recorder", "RunRecorder", "TickRecord"]
 
@@ -58,16 +60,12 @@ class RunRecorder:
 
     Parameters
     ----------
-    robot
-        The robot.
+    scenario
+        The scenario run (its robot, psi settings and number of ticks).
     driven
         The shells a person holds (psi, deflections, clamps are kept for these).
     reading_shells
         Shell name -> number of DOFs of the readings to keep.
-    psi_shell, psi_definition, min_speed
-        The scenario's psi settings (:class:`shellguide.scenario.PsiSpec`).
-    limit
-        Most ticks the run can have.
     measured
         Whether the plant measures joint velocities (``TickMotion.qvel``): then ``qvel`` and
         the psi shell's ``psi_measured`` are kept too.
@@ -75,20 +73,18 @@ class RunRecorder:
 
     def __init__(
         self,
-        robot: Robot,
+        scenario: Scenario,
         driven: list[str],
         reading_shells: Mapping[str, int],
-        psi_shell: str,
-        psi_definition: Literal["line", "direction"],
-        min_speed: float,
-        limit: int,
         *,
         measured: bool = False,
     ) -> None:
-        self.robot, self.driven, self.psi_shell = robot, driven, psi_shell
-        self.psi_definition, self.min_speed, self.measured = psi_definition, min_speed, measured
+        self.robot = robot = scenario.robot
+        self.driven, self.psi_shell, self.measured = driven, scenario.psi_shell, measured
+        self.psi_definition = scenario.spec.psi.definition
+        self.min_speed = float(scenario.spec.psi.min_speed)
         self.shells = [robot.shell(s) for s in driven]
-        self.hist = hist = History(limit)
+        self.hist = hist = History(scenario.n_ticks)
         self.cols = hist.column("t")
         hist.column("q", (robot.nq,))
         hist.column("qdot", (robot.nv,))
@@ -136,7 +132,9 @@ class RunRecorder:
             move = motion.hand[sh.name]
             velocity = jac[:3] @ qdot
             self.hand_move[sh.name][k] = move.direction * move.push
-            self.psi[sh.name][k] = psi_angle(velocity, move.direction, move.push, psi_def, min_speed)
+            self.psi[sh.name][k] = psi_angle(
+                velocity, move.direction, move.push, psi_def, min_speed
+            )
             # rotation: the link's angular velocity against the axis the hand turns about
             axis = state.frame_pose(sh.frame_id).rotation[:, 2]
             self.psi_rotation[sh.name][k] = psi_angle(

@@ -48,30 +48,13 @@ def run_method(
     robot = scenario.robot
     ctrl = controller if controller is not None else Controller(robot, config=cfg)
     plant = KinematicPlant(scenario)
-    recorder = run_recorder(scenario, plant.driven, plant.reading_shells)
+    recorder = RunRecorder(scenario, plant.driven, plant.reading_shells)
     wall0 = time.perf_counter()
     run_loop(plant, ctrl, float(scenario.spec.dt), scenario.n_ticks, [recorder], progress)
     wall = time.perf_counter() - wall0
     result = recorder.result(method, plant.q, wall)
     result.summary = summarize_run(scenario, result)
     return result
-
-
-def run_recorder(
-    scenario: Scenario, driven: list[str], reading_shells: dict[str, int], **kwargs: bool
-) -> RunRecorder:
-    """The :class:`~shellguide.sim.recorder.RunRecorder` of a run of ``scenario``."""
-    psi = scenario.spec.psi
-    return RunRecorder(
-        scenario.robot,
-        driven,
-        reading_shells,
-        scenario.psi_shell,
-        psi.definition,
-        float(psi.min_speed),
-        scenario.n_ticks,
-        **kwargs,
-    )
 
 
 def compare(
