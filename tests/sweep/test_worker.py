@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tests.sweep.helpers import write_sweep
+from tests.sweep.helpers import SCENARIOS, write_sweep
 
 from shellguide.scenario import scenario_from_mapping
 from shellguide.sim.runner import run_method
@@ -54,3 +54,20 @@ def test_cells_of_one_robot_share_the_model(tmp_path: Path) -> None:
     run_chunk(plan, range(plan.n_cells))
     memo = worker._memo(plan.digest)
     assert len(memo) == 2  # one robot per shell configuration, not per cell
+
+
+def test_a_physics_cell_runs_mujoco_and_has_force_columns(tmp_path: Path) -> None:
+    plan = load_sweep(
+        write_sweep(
+            tmp_path,
+            {"method": ["qp"]},
+            scenario=str(SCENARIOS / "physics_world_push.yaml"),
+            set={"duration": 0.03},
+        )
+    )
+    row, _ = run_cell(plan, 0)
+    assert row["error"] is None
+    assert row["simulation"] == "physics"  # the summary of a MuJoCo run
+    assert row["hand_force_max_n"] > 0.0  # the hand pulled the shell's springs
+    assert row["ticks"] == 30 and row["share_at_range"] is not None
+    assert "energy_residual_ratio" in row

@@ -1,7 +1,9 @@
 """Running cells: what a worker process executes (in-process, on a LocalCluster or a cluster).
 
 A cell is validated by the scenario schema (:func:`shellguide.scenario.scenario_from_mapping`)
-and simulated by :func:`shellguide.sim.runner.run_method`; its row holds the parameters and
+and simulated with its ``simulation`` model (:func:`shellguide.physics.dispatch.simulate`:
+the kinematic plant, or MuJoCo for ``simulation: physics``, whose rows then carry the force
+and energy columns too, no frames rendered); its row holds the parameters and
 every summary metric (nested mappings flattened to ``name.key`` columns). A cell that raises
 is recorded with its ``error`` and no metrics. Timing (wall time, solve times) differs from run
 to run, so it goes to a separate row: the result rows are bit-identical wherever they run.
@@ -21,8 +23,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from shellguide.errors import ConfigError
+from shellguide.physics.dispatch import check, simulate
 from shellguide.scenario import RobotMemo, scenario_from_mapping
-from shellguide.sim.runner import run_method
 from shellguide.sweep.plan import SweepPlan
 
 __all__ = ["TIMING_METRICS", "describe_error", "flatten_summary", "run_cell", "run_chunk"]
@@ -81,7 +83,8 @@ def run_cell(plan: SweepPlan, index: int, robots: RobotMemo | None = None) -> tu
         scenario = scenario_from_mapping(
             cell.mapping, plan.scenario_file, robots=robots, max_ticks=plan.max_ticks
         )
-        result = run_method(scenario, cell.method)
+        check(scenario)  # a physics cell: MuJoCo installed, the physics block valid
+        result = simulate(scenario, cell.method, frames=0)
     except Exception as exc:  # recorded, the sweep goes on
         row["error"] = describe_error(exc)
     else:
