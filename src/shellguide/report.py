@@ -35,7 +35,13 @@ import numpy as np
 from shellguide.io import atomic_write_text, staged_directory
 from shellguide.plots import PlotStyle, write_plots
 from shellguide.scenario import Scenario
-from shellguide.sim.runner import RunResult
+from shellguide.sim.columns import (
+    CONTROLLER_COLUMNS,
+    TEXT_COLUMNS,
+    base_columns,
+    reading_columns,
+)
+from shellguide.sim.result import RunResult
 
 __all__ = [
     "TABLE_COLUMNS",
@@ -134,46 +140,38 @@ def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[s
 
 
 def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
-    """One row per tick: time, q, qdot, psi, speed, per-shell deflection/force/clamps, limits.
+    """One row per tick, in the schema of :mod:`shellguide.sim.columns`.
 
     Per driven shell, ``reading_<shell>_<dof>`` are the reading the controller saw (shell
-    frame, the shell's DOF order); they come after the per-shell deflection columns and were
-    added for ``shellguide view`` (older directories lack them). The last two columns are
-    text: the solver that produced the command and the active bounds
-    (``joint2:acceleration_upper;...``, empty when none).
+    frame, the shell's DOF order; a physics run lists every shell's among its own columns,
+    ``result.extra``). The last two columns are text: the solver that produced the command and
+    the active bounds (``joint2:acceleration_upper;...``, empty when none).
     """
     robot = scenario.robot
-    cols: list[tuple[str, np.ndarray[Any, Any]]] = [("t", result.t)]
-    cols += [(f"q_{j}", result.q[:, i]) for i, j in enumerate(robot.joint_names)]
-    cols += [(f"qdot_{j}", result.qdot[:, i]) for i, j in enumerate(robot.joint_names)]
-    cols += [("psi_deg", np.degrees(result.psi)), ("link_speed", result.speed)]
-    cols += [
-        (f"psi_deg_{s}", np.degrees(v))
-        for s, v in result.psi_by_shell.items()
-        if len(result.psi_by_shell) > 1
-    ]
+    readings = {
+        s: robot.shell(s).dofs
+        for s in result.readings
+        if not set(reading_columns(s, robot.shell(s).dofs)) & set(result.extra)
+    }
+    psi_shells = list(result.psi_by_shell)
+    names = base_columns(robot.joint_names, psi_shells, list(result.deflection), readings)
+    values: list[np.ndarray[Any, Any]] = [result.t, *result.q.T, *result.qdot.T]
+    values += [np.degrees(result.psi), result.speed]
+    if len(psi_shells) > 1:
+        values += [np.degrees(v) for v in result.psi_by_shell.values()]
     for s in result.deflection:
-        cols += [
-            (f"deflection_{s}", result.deflection[s]),
-            (f"rotation_{s}", result.rotation[s]),
-            (f"spring_force_{s}", result.spring_force[s]),
-            (f"clamps_{s}", result.clamps[s]),
-        ]
-    for s, seen in result.readings.items():  # unless a subclass already lists them in extra
-        dofs = robot.shell(s).dofs
-        names = [f"reading_{s}_{dof}" for dof in dofs]
-        cols += [(n, seen[:, i]) for i, n in enumerate(names) if n not in result.extra]
-    cols += list(result.extra.items())
-    cols += [
-        ("n_active_limits", result.n_active_limits),
-        ("fallback", result.fallback.astype(int)),
-        ("solve_time", result.solve_time),
-    ]
+        values += [result.deflection[s], result.rotation[s]]
+        values += [result.spring_force[s], result.clamps[s]]
+    for s in readings:
+        values += list(result.readings[s].T)
+    names += [*result.extra, *CONTROLLER_COLUMNS]
+    values += [*result.extra.values(), result.n_active_limits, result.fallback.astype(int)]
+    values.append(result.solve_time)
     buf = io.StringIO()
-    data = np.column_stack([np.asarray(c, dtype=np.float64) for _, c in cols])
+    data = np.column_stack([np.asarray(c, dtype=np.float64) for c in values])
     np.savetxt(buf, data, delimiter=",", fmt="%.9g")
     numeric = buf.getvalue().splitlines()
-    header = ",".join([*(name for name, _ in cols), "solver", "active_limits"])
+    header = ",".join([*names, *TEXT_COLUMNS])
     rows = [
         f"{line},{solver},{limits}"
         for line, solver, limits in zip(numeric, result.solver, result.active_limits, strict=True)

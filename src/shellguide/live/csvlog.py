@@ -27,6 +27,7 @@ import os
 from pathlib import Path
 
 from shellguide.robot import Robot
+from shellguide.sim.columns import CONTROLLER_COLUMNS, TEXT_COLUMNS, base_columns, joint_columns
 
 __all__ = ["PAGE", "TickLog", "header"]
 
@@ -35,22 +36,15 @@ PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
 
 
 def header(robot: Robot) -> list[str]:
-    """The column names for ``robot``."""
+    """The column names for ``robot`` (the schema of :mod:`shellguide.sim.columns`)."""
     joints = robot.joint_names
     shells = list(robot.shells)
-    cols = ["t", *(f"q_{j}" for j in joints), *(f"qdot_{j}" for j in joints)]
-    cols += ["psi_deg", "link_speed"]
-    if len(shells) > 1:
-        cols += [f"psi_deg_{s}" for s in shells]
-    for s in shells:
-        cols += [f"deflection_{s}", f"rotation_{s}", f"spring_force_{s}", f"clamps_{s}"]
-    for s, shell in robot.shells.items():
-        cols += [f"reading_{s}_{dof}" for dof in shell.dofs]
-    cols += ["n_active_limits", "fallback", "solve_time"]
-    cols += [f"qdot_measured_{j}" for j in joints]
+    readings = {s: shell.dofs for s, shell in robot.shells.items()}
+    cols = [*base_columns(joints, shells, shells, readings), *CONTROLLER_COLUMNS]
+    cols += joint_columns("qdot_measured", joints)
     cols += ["state_seq", "state_age", "lateness", "compute_time", "braking", "flags"]
     cols += [f"singularity_scale_{s}" for s in shells]
-    return [*cols, "solver", "active_limits"]
+    return [*cols, *TEXT_COLUMNS]
 
 
 class TickLog:

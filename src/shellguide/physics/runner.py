@@ -26,6 +26,7 @@ from shellguide.physics.model import PhysicsModel
 from shellguide.physics.plant import PhysicsMotion, PhysicsPlant
 from shellguide.robot import Robot
 from shellguide.scenario import Scenario
+from shellguide.sim.columns import joint_columns, reading_columns
 from shellguide.sim.loop import run_loop
 from shellguide.sim.metrics import json_safe, summarize_run
 from shellguide.sim.recorder import RunRecorder, TickRecord
@@ -152,11 +153,11 @@ class PhysicsRecorder(RunRecorder):
 
 
 def _columns(robot: Robot, r: PhysicsRunResult) -> dict[str, Array]:
-    """The physics series as CSV columns."""
-    cols: dict[str, Array] = {f"qvel_{j}": r.qvel[:, i] for i, j in enumerate(robot.joint_names)}
+    """The physics series as CSV columns (names: :mod:`shellguide.sim.columns`)."""
+    names = joint_columns("qvel", robot.joint_names)
+    cols: dict[str, Array] = dict(zip(names, r.qvel.T, strict=True))
     for s, v in r.readings.items():
-        for i, dof in enumerate(robot.shell(s).dofs):
-            cols[f"reading_{s}_{dof}"] = v[:, i]
+        cols.update(zip(reading_columns(s, robot.shell(s).dofs), v.T, strict=True))
     cols["psi_measured_deg"] = np.degrees(r.psi_measured)
     for s in r.hand_force:
         cols[f"hand_force_{s}"] = r.hand_force[s]

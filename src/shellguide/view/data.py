@@ -21,14 +21,12 @@ from numpy.typing import NDArray
 import shellguide as sg
 from shellguide.errors import ConfigError
 from shellguide.robot import Robot
+from shellguide.sim.columns import PSI_PREFIX, TEXT_COLUMNS, joint_columns, reading_columns
 from shellguide.view.errors import ViewError
 
 __all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_replay"]
 
 Array = NDArray[np.float64]
-
-#: Text columns at the end of every time-series row (solver, active limits).
-_TEXT_COLUMNS = 2
 
 
 @dataclass
@@ -146,7 +144,7 @@ def _read_csv(path: Path, robot: Robot, label: str) -> RunData:
     try:
         with path.open() as fh:
             header = fh.readline().strip().split(",")
-        numeric = header[: len(header) - _TEXT_COLUMNS]
+        numeric = header[: len(header) - len(TEXT_COLUMNS)]
         cols = {name: i for i, name in enumerate(numeric)}
         table = np.loadtxt(
             path, delimiter=",", skiprows=1, usecols=range(len(numeric)), ndmin=2, dtype=float
@@ -164,14 +162,14 @@ def _read_csv(path: Path, robot: Robot, label: str) -> RunData:
             )
         return np.ascontiguousarray(table[:, cols[name]])
 
-    q = np.column_stack([column(f"q_{j}") for j in robot.joint_names])
-    qdot = np.column_stack([column(f"qdot_{j}") for j in robot.joint_names])
+    q = np.column_stack([column(c) for c in joint_columns("q", robot.joint_names)])
+    qdot = np.column_stack([column(c) for c in joint_columns("qdot", robot.joint_names)])
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
         raise ViewError(f"{path}: q or qdot has non-finite values")
-    psi_by_shell = {n[8:]: column(n) for n in numeric if n.startswith("psi_deg_")}
+    psi_by_shell = {n[len(PSI_PREFIX) :]: column(n) for n in numeric if n.startswith(PSI_PREFIX)}
     readings: dict[str, Array] = {}
     for name, shell in robot.shells.items():
-        keys = [f"reading_{name}_{d}" for d in shell.dofs]
+        keys = reading_columns(name, shell.dofs)
         if all(k in cols for k in keys):
             readings[name] = np.column_stack([column(k) for k in keys])
     method = path.stem[len("timeseries_") :]
