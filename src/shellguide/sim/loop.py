@@ -15,7 +15,20 @@ from shellguide.control import Controller
 from shellguide.sim.plant import Plant
 from shellguide.sim.recorder import Recorder, TickRecord
 
-__all__ = ["run_loop"]
+__all__ = ["run_loop", "run_tick"]
+
+
+def run_tick(plant: Plant, controller: Controller, k: int, dt: float) -> TickRecord:
+    """Tick ``k``: sense at ``t_k = (k + 1) dt``, ``Controller.step``, advance over ``dt``.
+
+    The one tick every closed loop runs (:func:`run_loop`, ``shellguide view --live``'s
+    fixed-rate loop).
+    """
+    t = dt * (k + 1)
+    sensed = plant.sense(t)
+    out = controller.step(sensed.q, sensed.readings, dt)
+    motion = plant.advance(out.qdot, dt)
+    return TickRecord(k, t, sensed, out.qdot, out.info, motion)
 
 
 def run_loop(
@@ -34,17 +47,13 @@ def run_loop(
     plant.reset()
     controller.reset()
     for k in range(n):
-        t = dt * (k + 1)
-        sensed = plant.sense(t)
-        out = controller.step(sensed.q, sensed.readings, dt)
-        motion = plant.advance(out.qdot, dt)
-        tick = TickRecord(k, t, sensed, out.qdot, out.info, motion)
+        tick = run_tick(plant, controller, k, dt)
         for recorder in recorders:
             recorder.record(tick)
-        if motion.stop is not None:
+        if tick.motion.stop is not None:
             if progress is not None:
                 progress(n)
-            return motion.stop
+            return tick.motion.stop
         if progress is not None and ((k + 1) % 100 == 0 or k + 1 == n):
             progress(k + 1)
     return None

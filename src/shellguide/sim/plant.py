@@ -17,7 +17,7 @@ the command out over the tick (:meth:`Plant.advance`), which says what the hand 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
@@ -28,9 +28,18 @@ from numpy.typing import NDArray
 from shellguide.sim.trajectory import ShellHand, hand_inputs
 
 if TYPE_CHECKING:
+    from shellguide.robot import Robot
     from shellguide.scenario import Scenario
 
-__all__ = ["HandMotion", "KinematicPlant", "Plant", "Sensed", "TickMotion", "driven_shells"]
+__all__ = [
+    "HandMotion",
+    "HeldReadingsPlant",
+    "KinematicPlant",
+    "Plant",
+    "Sensed",
+    "TickMotion",
+    "driven_shells",
+]
 
 Array = NDArray[np.float64]
 
@@ -183,3 +192,30 @@ class KinematicPlant:
         hand.project(frames, self._q)  # eq. 33: back onto the mechanism's feasible set
         clamps = {s: hand.clamps[s] - self._clamps_before.get(s, 0) for s in self.driven}
         return TickMotion(moves, clamps)
+
+
+class HeldReadingsPlant:
+    """The robot integrates the command; the readings come from outside (a person's hand in
+    ``shellguide view --live``'s page): ``readings()`` is asked at every :meth:`sense`."""
+
+    def __init__(
+        self, robot: Robot, q0: Array, readings: Callable[[], Mapping[str, Array]]
+    ) -> None:
+        self.robot, self.q0, self.readings = robot, q0.copy(), readings
+        self.driven: list[str] = []
+        self.q: Array = self.q0.copy()
+        self.qdot: Array = np.zeros(robot.nv)
+
+    def reset(self) -> None:
+        """At ``q0``, at rest."""
+        self.q, self.qdot = self.q0.copy(), np.zeros(self.robot.nv)
+
+    def sense(self, t: float) -> Sensed:
+        """``q`` and the readings the outside gives now."""
+        return Sensed(self.q, self.readings(), self.qdot)
+
+    def advance(self, qdot: Array, dt: float) -> TickMotion:
+        """Integrate ``qdot`` over ``dt`` (one reference swap: readers see a whole ``q``)."""
+        self.q = np.asarray(pin.integrate(self.robot.model, self.q, qdot * dt))
+        self.qdot = qdot
+        return TickMotion({}, {})

@@ -23,6 +23,8 @@ from numpy.typing import NDArray
 
 from shellguide import SOLVERS, Controller, ControllerConfig
 from shellguide.robot import Robot
+from shellguide.sim.loop import run_tick
+from shellguide.sim.plant import HeldReadingsPlant
 from shellguide.view.geometry import CAMERA_FOV, look_direction, robot_drawing
 from shellguide.view.loop import FixedRateLoop
 from shellguide.view.scene import Arrow, RobotView, setup_scene
@@ -77,8 +79,8 @@ class LiveApp:
         self.config = config or ControllerConfig()
         self.dt = 1.0 / float(rate)
         self.q0 = robot.neutral() if q0 is None else np.asarray(q0, dtype=np.float64).copy()
-        self.q = self.q0.copy()
-        self.qdot = np.zeros(robot.nv)
+        self.plant = HeldReadingsPlant(robot, self.q0, lambda: self.readings)
+        self._ticks = 0
         self.ctrl = Controller(robot, solver=solver, config=self.config)
         self._next_ctrl: Controller | None = None
         self.readings: dict[str, Array] = {n: np.zeros(s.n_dofs) for n, s in robot.shells.items()}
@@ -189,6 +191,16 @@ class LiveApp:
         self._reset_due = True
 
     # ------------------------------------------------------------------ threads
+    @property
+    def q(self) -> Array:
+        """The robot's configuration (the plant's)."""
+        return self.plant.q
+
+    @property
+    def qdot(self) -> Array:
+        """The last command."""
+        return self.plant.qdot
+
     def _tick(self) -> None:
         nxt = self._next_ctrl
         if nxt is not None:
@@ -197,13 +209,11 @@ class LiveApp:
         if self._reset_due:
             self._reset_due = False
             self.ctrl.reset()
-            q, self.qdot = self.q0.copy(), np.zeros(self.robot.nv)
-        else:
-            out = self.ctrl.step(self.q, self.readings, self.dt)
-            self.qdot = out.qdot
-            self.last_solver = out.info.solver
-            q = np.asarray(pin.integrate(self.robot.model, self.q, out.qdot * self.dt))
-        self.q = q  # one reference swap: the page thread reads a whole configuration
+            self.plant.reset()
+        else:  # the closed loop's one tick (shellguide.sim.loop)
+            tick = run_tick(self.plant, self.ctrl, self._ticks, self.dt)
+            self.last_solver = tick.info.solver
+            self._ticks += 1
 
     def _page_loop(self, hz: float) -> None:
         period = 1.0 / hz
