@@ -1,15 +1,12 @@
-"""Hand paths: eq. 30 in the shell frame, straight and waypoint paths in world coordinates."""
+"""Hand paths: straight and waypoint world paths (eq. 30: tests/sim/test_inputs.py)."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 from pydantic import TypeAdapter, ValidationError
 
 from shellguide.paths import (
-    HarmonicPath,
     StraightPath,
     StraightPathSpec,
     WaypointPath,
@@ -20,23 +17,6 @@ from shellguide.paths import (
 
 def _numeric_velocity(path, t: float, h: float = 1e-6) -> np.ndarray:
     return (path.sample(t + h).position - path.sample(t - h).position) / (2 * h)
-
-
-def test_harmonic_path_is_eq30_and_its_derivative() -> None:
-    p = HarmonicPath([2.0, 0.0, 0.0], amplitude=0.1, frequency=2.0, start=0.1)
-    assert p.frame == "shell" and not p.holds_orientation
-    assert np.all(p.sample(0.05).position == 0) and np.all(p.sample(0.05).velocity == 0)
-    s = p.sample(0.1 + 0.3)
-    assert s.position == pytest.approx([0.1 * math.sin(2 * math.pi * 2.0 * 0.3), 0, 0])
-    assert s.velocity == pytest.approx(_numeric_velocity(p, 0.4), abs=1e-6)
-
-
-def test_harmonic_rotation_holds_the_orientation() -> None:
-    p = HarmonicPath([0, 1, 0], 0.0, 1.0, rotation_amplitude=0.2, rotation_frequency=0.5)
-    assert p.holds_orientation
-    s = p.sample(0.5)
-    assert s.angle == pytest.approx(0.2 * math.sin(math.pi * 0.5))
-    assert s.angular_velocity == pytest.approx(0.2 * math.pi * math.cos(math.pi * 0.5))
 
 
 @pytest.mark.parametrize("profile", ["smooth", "linear"])

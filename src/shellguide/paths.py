@@ -5,7 +5,8 @@ maps a time to a :class:`PathSample` (position, velocity, rotation about the she
 its rate). A path is expressed either
 
 * in the **shell frame** (``frame == "shell"``): the paper's quasi-Cartesian input of eq. 30,
-  ``d(t) u_d`` along a direction fixed in the shell frame; the caller moves the hand by the
+  ``d(t) u_d`` along a direction fixed in the shell frame (a scenario's ``inputs``, every
+  kind: :class:`shellguide.sim.inputs.LinePath`); the caller moves the hand by the
   increment of ``position`` along the *current* shell axes (eqs. 32/33), so the push turns
   with the link; or
 * in **world** coordinates (``frame == "world"``): ``position`` is the hand's world position
@@ -31,7 +32,6 @@ from shellguide.config import NonNegativeNumber, PositiveNumber, Vector3, _Stric
 
 __all__ = [
     "HandPath",
-    "HarmonicPath",
     "PathSample",
     "StraightPath",
     "StraightPathSpec",
@@ -79,44 +79,6 @@ class HandPath(Protocol):
 def _unit(v: Array | list[float]) -> Array:
     a = np.asarray(v, dtype=np.float64)
     return a / float(np.linalg.norm(a))
-
-
-class HarmonicPath:
-    """Eq. 30 in the shell frame: ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
-
-    Optionally a rotation ``R sin(2 pi f_r (t - start))`` about the shell axis. Before
-    ``start`` the hand is at rest at the start.
-    """
-
-    frame: Literal["shell", "world"] = "shell"
-
-    def __init__(
-        self,
-        direction: Array | list[float],
-        amplitude: float,
-        frequency: float,
-        start: float = 0.0,
-        rotation_amplitude: float = 0.0,
-        rotation_frequency: float | None = None,
-        holds_orientation: bool = False,
-    ) -> None:
-        self.u_d = _unit(direction)
-        self.amplitude, self.frequency, self.start = amplitude, frequency, start
-        self.rotation_amplitude = rotation_amplitude
-        self.rotation_frequency = frequency if rotation_frequency is None else rotation_frequency
-        self.holds_orientation = holds_orientation or rotation_amplitude > 0
-
-    def sample(self, t: float) -> PathSample:
-        """Eq. 30 and its derivative at ``t``."""
-        if t <= self.start:
-            return PathSample(np.zeros(3), np.zeros(3))
-        w = 2.0 * math.pi * self.frequency
-        s = t - self.start
-        d, dd = self.amplitude * math.sin(w * s), self.amplitude * w * math.cos(w * s)
-        wr = 2.0 * math.pi * self.rotation_frequency
-        r = self.rotation_amplitude * math.sin(wr * s)
-        dr = self.rotation_amplitude * wr * math.cos(wr * s)
-        return PathSample(d * self.u_d, dd * self.u_d, r, dr)
 
 
 def _profile(kind: str, tau: float) -> tuple[float, float]:

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 from tests.physics.helpers import scenario
 
-from shellguide.paths import HarmonicPath, StraightPath
+from shellguide.paths import StraightPath
 from shellguide.physics.config import HandSpec
 from shellguide.physics.hand import Hand
 from shellguide.physics.model import build_model
 from shellguide.physics.runner import run_physics
+from shellguide.sim.inputs import LinePath, harmonic
 
 
 def _setup(tmp_path: Path):  # type: ignore[no-untyped-def]
@@ -28,7 +29,8 @@ def _setup(tmp_path: Path):  # type: ignore[no-untyped-def]
 def test_shell_frame_hand_pushes_in_the_plane_only(tmp_path: Path) -> None:
     pm, d = _setup(tmp_path)
     mech = pm.shells["link3"]
-    hand = Hand(pm.model, mech, pm.hands["link3"], HarmonicPath([1, 0, 0], 0.1, 1.0), HandSpec())
+    path = LinePath(np.array([1.0, 0, 0]), harmonic(0.1, 1.0))
+    hand = Hand(pm.model, mech, pm.hands["link3"], path, HandSpec())
     hand.reset(d)
     hand.position += d.site_xmat[mech.site].reshape(3, 3)[:, 2] * 0.05  # 5 cm along the axis
     hand.advance(d, 0.01)

@@ -213,3 +213,19 @@ def test_a_controller_built_by_hand_is_used(tmp_path: Path) -> None:
     slow = sg.Controller(sc.robot, solver="dls", damping=10.0)  # heavier damping: slower link
     c = run_physics(sc, "dls", controller=slow)
     assert np.max(np.abs(c.qdot)) < np.max(np.abs(b.qdot))
+
+
+def test_ramp_step_and_recorded_inputs_drive_the_physics_hand(tmp_path: Path) -> None:
+    # the kinematic hand's path kinds, followed by MuJoCo's hand (they used to be rejected)
+    (tmp_path / "push.csv").write_text("t,d\n0,0\n0.02,0.004\n0.05,0.004\n")
+    kinds = [
+        {"type": "ramp", "speed": 0.1},
+        {"type": "step", "amplitude": 0.003},
+        {"type": "recorded", "file": str(tmp_path / "push.csv")},
+    ]
+    for kind in kinds:
+        inp = {"shell": "link3", "direction": [1, 0, 0], **kind}
+        r = run_physics(scenario(tmp_path, duration=0.05, inputs=[inp]), "qp", frames=0)
+        assert r.diverged is None
+        assert r.summary["hand_force_max_n"] > 0.1, kind  # the hand pulled the shell
+        assert r.summary["max_deflection_m"] > 1e-4, kind

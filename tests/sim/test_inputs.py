@@ -102,8 +102,10 @@ def test_recorded_csv_is_interpolated(write_scenario, tmp_path: Path) -> None:  
     sc = _scenario(write_scenario, [inp])
     r = run_method(sc, "qp")
     moved = np.linalg.norm(r.hand_move, axis=1)
-    assert np.allclose(moved[r.t <= 0.01 + 1e-9], 0.0002, rtol=1e-9)
-    assert np.all(moved[r.t > 0.01 + 1e-9] < 1e-15)
+    first = r.t <= 0.01 + 1e-9  # monotone cubic: 2 mm over the first 10 ms, then held
+    assert moved[first].sum() == pytest.approx(0.002, rel=1e-9)
+    assert np.all(np.diff(moved[first]) < 0)  # it eases into the plateau (no kink)
+    assert np.all(moved[~first] < 1e-15)
     (tmp_path / "push.csv").write_text("t,d\n0,0\n0.01,0.003\n")
     assert _scenario(write_scenario, [inp]).sha256 != sc.sha256  # the recording is hashed
 
@@ -159,3 +161,37 @@ def test_rotation_only_input_has_a_rotation_metric_in_the_table(write_scenario) 
     assert run_method(sc, "direct").summary["max_psi_rotation_deg"] < 1e-6
     table = format_table(sc.name, {"qp": r.summary})
     assert "max psi rot" in table and f"{rot:.2f}" in table
+
+
+def test_line_paths_give_eq30_and_its_analytic_rate() -> None:
+    from shellguide.sim.inputs import LinePath, harmonic
+
+    p = LinePath(np.array([1.0, 0.0, 0.0]), harmonic(0.1, 2.0, 0.1), harmonic(0.2, 0.5, 0.1))
+    assert p.frame == "shell" and p.rotates
+    assert np.all(p.sample(0.05).position == 0) and np.all(p.sample(0.05).velocity == 0)
+    s, h = p.sample(0.4), 1e-6
+    assert s.position == pytest.approx([0.1 * math.sin(2 * math.pi * 2.0 * 0.3), 0, 0])
+    numeric = (p.sample(0.4 + h).position - p.sample(0.4 - h).position) / (2 * h)
+    assert s.velocity == pytest.approx(numeric, abs=1e-6)
+    assert s.angular_velocity == pytest.approx(0.2 * math.pi * math.cos(math.pi * 0.3))
+
+
+def test_a_100_hz_recording_has_no_staircase_acceleration() -> None:
+    # issue 22 item 7: linear interpolation of a 100 Hz recording sampled at 1 kHz gives a
+    # velocity that jumps every 10 ms, i.e. acceleration spikes ten times the motion's own.
+    from shellguide.sim.inputs import recorded
+
+    t_rec = np.arange(0.0, 2.0 + 1e-9, 0.01)
+    amplitude, w = 0.05, 2 * math.pi * 0.5
+    d = recorded(t_rec, amplitude * np.sin(w * t_rec))
+    dt = 0.001
+    t = np.arange(0.05, 1.95, dt)
+    x = np.array([d(float(ti)) for ti in t])
+    acceleration = np.diff(x, 2) / dt**2  # what the kinematic hand's increments imply
+    peak = amplitude * w * w  # the recorded motion's own peak acceleration
+    linear = np.diff(np.interp(t, t_rec, amplitude * np.sin(w * t_rec)), 2) / dt**2
+    assert np.max(np.abs(linear)) > 8 * peak  # the staircase this replaces
+    assert np.max(np.abs(acceleration)) < 3 * peak  # PCHIP: C1, its curvature bounded
+    rate = np.array([d.rate(float(ti)) for ti in t])
+    assert np.max(np.abs(np.diff(rate))) / dt < 3 * peak  # the physics hand's velocity too
+    assert x == pytest.approx(amplitude * np.sin(w * t), abs=1e-5)  # and it follows the data

@@ -12,9 +12,10 @@ from tests.helpers import SCENARIOS, scenario_dict
 
 import shellguide as sg
 from shellguide.scenario import load_scenario
+from shellguide.sim.inputs import harmonic
 from shellguide.sim.metrics import psi
 from shellguide.sim.runner import run_method
-from shellguide.sim.trajectory import HandInput, HarmonicInput, ShellHand
+from shellguide.sim.trajectory import HandInput, ShellHand
 
 PAPER_Q0 = np.array([0.0, math.pi, 0.0, math.pi / 2, 0.0])
 
@@ -58,10 +59,11 @@ def test_the_pose_is_singular_for_the_other_in_plane_direction(write_scenario) -
 
 
 def test_harmonic_input_is_eq30() -> None:
-    h = HarmonicInput(0.5, 2.0, start=0.1)
+    h = harmonic(0.5, 2.0, start=0.1)
     assert h(0.0) == 0.0 and h(0.1) == 0.0
     assert h(0.1 + 0.125) == pytest.approx(0.5)
     assert h(0.1 + 0.3) == pytest.approx(0.5 * math.sin(2 * math.pi * 2.0 * 0.3))
+    assert h.rate(0.1 + 0.3) == pytest.approx(0.5 * 4 * math.pi * math.cos(4 * math.pi * 0.3))
 
 
 def _local(hand: ShellHand, shell: sg.Shell) -> np.ndarray:

@@ -20,13 +20,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.paths import HandPath, HarmonicPath, world_path
+from shellguide.paths import HandPath, world_path
 from shellguide.physics.energy import EnergyLedger
 from shellguide.physics.hand import Hand
 from shellguide.physics.model import PhysicsModel, ShellMechanism, build_model
 from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
 from shellguide.scenario import Scenario
+from shellguide.sim.inputs import LinePath
 from shellguide.sim.plant import HandMotion, Sensed, TickMotion, driven_shells
 
 __all__ = ["PhysicsMotion", "PhysicsPlant", "encoder_reading", "hand_paths"]
@@ -35,19 +36,13 @@ Array = NDArray[np.float64]
 
 
 def hand_paths(scenario: Scenario, pm: PhysicsModel, data: mujoco.MjData) -> dict[str, HandPath]:
-    """Each driven shell's hand path: the scenario's inputs (eq. 30), ``physics.paths`` over."""
+    """Each driven shell's hand path: the scenario's input, the same
+    :class:`~shellguide.sim.inputs.LinePath` the kinematic hand follows (harmonic, eq. 30; ramp;
+    step; recorded), or its ``physics.paths`` world path, which replaces it."""
     spec = scenario.spec
     out: dict[str, HandPath] = {}
-    for inp in spec.inputs:
-        out[inp.shell] = HarmonicPath(
-            inp.direction if inp.direction is not None else [1.0, 0.0, 0.0],  # rotation only
-            inp.amplitude or 0.0,
-            inp.frequency or 0.0,
-            inp.start,
-            inp.rotation_amplitude,
-            inp.rotation_frequency,
-            inp.hold_rotation,
-        )
+    for i, inp in enumerate(spec.inputs):
+        out[inp.shell] = LinePath.from_fields(inp, scenario.recordings.get(i))
     for shell, p in spec.physics.paths.items():
         out[shell] = world_path(p, data.xpos[pm.shells[shell].body].copy())
     return out

@@ -63,15 +63,16 @@ def check_physics(scenario: Scenario) -> None:
 
 
 def _check_inputs(scenario: Scenario) -> None:
-    """MuJoCo's hand follows one eq. 30 path per shell (or a ``physics.paths`` world path):
-    the kinematic scenario language's other kinds are named with what to write instead."""
+    """MuJoCo's hand follows one shell-frame input per shell (harmonic, ramp, step or recorded:
+    the kinematic hand's paths) or a ``physics.paths`` world path; world-frame inputs and a
+    second input on a shell are named with what to write instead."""
     spec, file = scenario.spec, scenario.file
     seen: set[str] = set()
     for i, inp in enumerate(spec.inputs):
         if inp.shell in spec.physics.paths:
             continue  # the world path replaces the input in MuJoCo
         problem = None
-        if inp.type != "harmonic" or inp.frame != "shell":
+        if inp.frame != "shell":
             problem = f"a {inp.frame}-frame {inp.type} input"
         elif inp.shell in seen:
             problem = f"a second input on shell {inp.shell!r}"
@@ -82,7 +83,7 @@ def _check_inputs(scenario: Scenario) -> None:
                 [
                     (
                         ["inputs", i],
-                        f"physics runs take one harmonic shell-frame input (eq. 30) per shell, "
+                        f"physics runs take one shell-frame input per shell, "
                         f"got {problem}; give physics.paths.{inp.shell} (a straight or "
                         "waypoints world path) instead",
                     )

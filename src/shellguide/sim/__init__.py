@@ -7,11 +7,10 @@
 
 from shellguide.sim.metrics import psi, summarize
 from shellguide.sim.runner import RunResult, compare, run_method
-from shellguide.sim.trajectory import HandInput, HarmonicInput, ShellHand
+from shellguide.sim.trajectory import HandInput, ShellHand
 
 __all__ = [
     "HandInput",
-    "HarmonicInput",
     "RunResult",
     "ShellHand",
     "compare",

@@ -11,8 +11,11 @@ Profiles ``d(t)`` (m) along ``direction``, zero before ``start``:
 * ``harmonic`` (eq. 30): ``D sin(2 pi f (t - start))``;
 * ``ramp``: constant velocity ``v (t - start)`` for ``duration`` (default: the whole run);
 * ``step``: ``D`` from ``start`` on (the hand jumps, the shell's range clamps it);
-* ``recorded``: a CSV file of ``t`` and ``d`` (and/or ``r``) columns, linearly interpolated,
-  the first value before the first time and the last after the last.
+* ``recorded``: a CSV file of ``t`` and ``d`` (and/or ``r``) columns, interpolated by a
+  monotone cubic (PCHIP), the first value before the first time and the last after the last.
+
+Every profile also gives its rate (:meth:`Profile.rate`, analytic), which the physics
+simulation's hand follows (:meth:`LinePath.sample`).
 
 The rotation about the shell axis, ``r(t)`` (rad), is ``R sin(2 pi f_r (t - start))`` for
 harmonic inputs, ``R`` from ``start`` for steps and the ``r`` column for recordings.
@@ -22,71 +25,112 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.interpolate import PchipInterpolator
 
 from shellguide.paths import PathSample
 
 __all__ = ["LinePath", "Profile", "harmonic", "ramp", "read_recording", "recorded", "step"]
 
 Array = NDArray[np.float64]
-Profile = Callable[[float], float]
 
 
-def _zero(t: float) -> float:
-    return 0.0
+class Profile:
+    """A scalar motion ``d(t)`` (m or rad) with its rate ``d'(t)``: zero unless overridden."""
+
+    def __call__(self, t: float) -> float:
+        """The value at ``t``."""
+        return 0.0
+
+    def rate(self, t: float) -> float:
+        """The time derivative at ``t``."""
+        return 0.0
+
+
+_ZERO = Profile()
+
+
+class _Harmonic(Profile):
+    def __init__(self, amplitude: float, frequency: float, start: float) -> None:
+        self.amplitude, self.w, self.start = amplitude, 2.0 * math.pi * frequency, start
+
+    def __call__(self, t: float) -> float:
+        return 0.0 if t <= self.start else self.amplitude * math.sin(self.w * (t - self.start))
+
+    def rate(self, t: float) -> float:
+        if t <= self.start:
+            return 0.0
+        return self.amplitude * self.w * math.cos(self.w * (t - self.start))
 
 
 def harmonic(amplitude: float, frequency: float, start: float = 0.0) -> Profile:
-    """Eq. 30: ``D sin(2 pi f (t - start))`` for ``t > start``, else 0."""
-    if amplitude == 0.0:
-        return _zero
-    w = 2.0 * math.pi * frequency
+    """Eq. 30 (its one definition): ``D sin(2 pi f (t - start))`` for ``t > start``, else 0."""
+    return _ZERO if amplitude == 0.0 else _Harmonic(amplitude, frequency, start)
 
-    def d(t: float) -> float:
-        return 0.0 if t <= start else amplitude * math.sin(w * (t - start))
 
-    return d
+class _Ramp(Profile):
+    def __init__(self, speed: float, start: float, duration: float | None) -> None:
+        self.speed, self.start = speed, start
+        self.end = math.inf if duration is None else start + duration
+
+    def __call__(self, t: float) -> float:
+        return self.speed * (min(t, self.end) - self.start) if t > self.start else 0.0
+
+    def rate(self, t: float) -> float:
+        return self.speed if self.start < t < self.end else 0.0
 
 
 def ramp(speed: float, start: float = 0.0, duration: float | None = None) -> Profile:
     """Constant velocity: ``v (t - start)`` from ``start`` for ``duration`` s, then held."""
-    end = math.inf if duration is None else start + duration
+    return _Ramp(speed, start, duration)
 
-    def d(t: float) -> float:
-        return speed * (min(t, end) - start) if t > start else 0.0
 
-    return d
+class _Step(Profile):
+    def __init__(self, amplitude: float, start: float) -> None:
+        self.amplitude, self.start = amplitude, start
+
+    def __call__(self, t: float) -> float:
+        return self.amplitude if t > self.start else 0.0
 
 
 def step(amplitude: float, start: float = 0.0) -> Profile:
-    """``D`` for ``t > start``, else 0."""
-    if amplitude == 0.0:
-        return _zero
+    """``D`` for ``t > start``, else 0 (a jump: its rate is zero away from ``start``)."""
+    return _ZERO if amplitude == 0.0 else _Step(amplitude, start)
 
-    def d(t: float) -> float:
-        return amplitude if t > start else 0.0
 
-    return d
+class _Recorded(Profile):
+    def __init__(self, times: Array, values: Array, start: float) -> None:
+        t = np.asarray(times, dtype=np.float64) + start
+        v = np.asarray(values, dtype=np.float64) - float(values[0])
+        self.first, self.last = float(t[0]), float(t[-1])
+        self.end_value = float(v[-1])
+        self.spline = PchipInterpolator(t, v, extrapolate=False)
+        self.slope = self.spline.derivative()
+
+    def __call__(self, t: float) -> float:
+        if t <= self.first:
+            return 0.0
+        return self.end_value if t >= self.last else float(self.spline(t))
+
+    def rate(self, t: float) -> float:
+        return float(self.slope(t)) if self.first < t < self.last else 0.0
 
 
 def recorded(times: Array, values: Array, start: float = 0.0) -> Profile:
-    """Linear interpolation of ``values`` at ``times + start`` (held outside, 0 before start).
+    """A recording of ``values`` at ``times + start``, held outside, relative to its first value.
 
-    The recording is taken relative to its first value, so the hand starts where it is.
+    Interpolated by a monotone piecewise cubic (PCHIP, ``scipy.interpolate.PchipInterpolator``:
+    continuous velocity, no overshoot between samples), so a 100 Hz recording sampled at 1 kHz
+    gives a continuous velocity and a bounded acceleration, not the staircase velocity and
+    impulsive acceleration of linear interpolation. The hand starts where it is (the value
+    is taken relative to the first sample).
     """
-    t_rec = np.asarray(times, dtype=np.float64) + start
-    v_rec = np.asarray(values, dtype=np.float64) - float(values[0])
-
-    def d(t: float) -> float:
-        return float(np.interp(t, t_rec, v_rec))
-
-    return d
+    return _Recorded(times, values, start)
 
 
 def read_recording(path: Path) -> dict[str, Array]:
@@ -134,7 +178,7 @@ class LinePath:
 
     direction: Array
     displacement: Profile
-    rotation: Profile = _zero
+    rotation: Profile = _ZERO
     frame: Literal["shell", "world"] = "shell"
     holds_orientation: bool = False
     kind: str = "harmonic"
@@ -142,14 +186,13 @@ class LinePath:
     @property
     def rotates(self) -> bool:
         """Whether the path turns the shell about its axis at all."""
-        return self.rotation is not _zero
+        return self.rotation is not _ZERO
 
-    def sample(self, t: float, h: float = 1e-6) -> PathSample:
-        """Position ``d(t) u``, angle ``r(t)`` and (central-difference) rates at ``t``."""
+    def sample(self, t: float) -> PathSample:
+        """Position ``d(t) u``, angle ``r(t)`` and their (analytic) rates at ``t``."""
         d, r = self.displacement, self.rotation
-        v = (d(t + h) - d(t - h)) / (2 * h)
-        w = (r(t + h) - r(t - h)) / (2 * h)
-        return PathSample(d(t) * self.direction, v * self.direction, r(t), w)
+        u = self.direction
+        return PathSample(d(t) * u, d.rate(t) * u, r(t), r.rate(t))
 
     @staticmethod
     def from_fields(fields: Any, recording: dict[str, Array] | None = None) -> LinePath:
@@ -158,7 +201,7 @@ class LinePath:
         u = np.asarray(fields.direction if fields.direction is not None else [1.0, 0, 0], float)
         u = u / np.linalg.norm(u)
         start = float(fields.start)
-        rot: Profile = _zero
+        rot: Profile = _ZERO
         if kind == "harmonic":
             disp = harmonic(float(fields.amplitude), float(fields.frequency), start)
             f_r = (
@@ -173,7 +216,7 @@ class LinePath:
         else:  # recorded
             assert recording is not None
             t = recording["t"]
-            disp = recorded(t, recording["d"], start) if "d" in recording else _zero
-            rot = recorded(t, recording["r"], start) if "r" in recording else _zero
-        holds = bool(fields.hold_rotation) or rot is not _zero
+            disp = recorded(t, recording["d"], start) if "d" in recording else _ZERO
+            rot = recorded(t, recording["r"], start) if "r" in recording else _ZERO
+        holds = bool(fields.hold_rotation) or rot is not _ZERO
         return LinePath(u, disp, rot, fields.frame, holds, kind)

@@ -31,24 +31,9 @@ from shellguide.robot import Robot
 from shellguide.shells import Shell
 from shellguide.sim.inputs import LinePath, harmonic
 
-__all__ = ["HandInput", "HarmonicInput", "ShellHand", "hand_inputs"]
+__all__ = ["HandInput", "ShellHand", "hand_inputs"]
 
 Array = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class HarmonicInput:
-    """Eq. 30: ``d(t) = D sin(2 pi f (t - start))`` for ``t >= start``, else 0."""
-
-    amplitude: float
-    frequency: float
-    start: float = 0.0
-
-    def __call__(self, t: float) -> float:
-        """Displacement (m or rad) at time ``t``."""
-        if t <= self.start:
-            return 0.0
-        return self.amplitude * math.sin(2.0 * math.pi * self.frequency * (t - self.start))
 
 
 @dataclass(frozen=True)
