@@ -66,10 +66,15 @@ class PathSample:
 class HandPath(Protocol):
     """What every hand path provides."""
 
-    #: ``"shell"`` (increments along the current shell axes) or ``"world"`` (absolute).
-    frame: Literal["shell", "world"]
-    #: Whether the hand also holds the shell's orientation (a grasp), not only its position.
-    holds_orientation: bool
+    @property
+    def frame(self) -> Literal["shell", "world"]:
+        """``"shell"`` (increments along the current shell axes) or ``"world"`` (absolute)."""
+        ...
+
+    @property
+    def holds_orientation(self) -> bool:
+        """Whether the hand also holds the shell's orientation (a grasp), not only its position."""
+        ...
 
     def sample(self, t: float) -> PathSample:
         """The hand at time ``t`` (s)."""

@@ -62,7 +62,6 @@ def serve(
     layout = layout_of(robot)
     world = make_world(scenario, physics)
     qdot = np.zeros(robot.nv)
-    shells = list(robot.shells)
     session = int.from_bytes(os.urandom(4), "little") if session is None else session
     counts: Counter[str] = Counter()
     stop = {"signal": None}
@@ -82,16 +81,7 @@ def serve(
     end = "idle_timeout"
     while stop["signal"] is None:
         world.advance(qdot, time.perf_counter() - t0)
-        q, measured, readings = world.sense()
-        stamp = time.monotonic()
-        data = layout.encode_state(
-            session, seq, stamp, q, measured, readings, [stamp] * len(shells)
-        )
-        try:
-            sock.send(data)
-        except OSError:
-            counts["send_error"] += 1  # no listener yet (ICMP port unreachable)
-        counts["states_sent"] += 1
+        _send_state(sock, layout, world, session, seq, counts)
         sent_seq = seq
         seq += 1
         received = _wait_commands(sock, layout, max_wait, counts)
@@ -101,22 +91,9 @@ def serve(
                 break
             continue
         last_cmd_time = now
-        cmd = None
-        for c in received:
-            counts["commands"] += 1
-            if c.seq <= last_cmd_seq:
-                counts["reordered" if c.seq < last_cmd_seq else "duplicate"] += 1
-                continue
-            if last_cmd_seq >= 0 and c.seq > last_cmd_seq + 1:
-                counts["lost"] += c.seq - last_cmd_seq - 1
-            last_cmd_seq = c.seq
-            cmd = c
+        cmd, last_cmd_seq = _latest_command(received, last_cmd_seq, sent_seq, counts)
         if cmd is None:
             continue
-        if len(received) > 1:
-            counts["superseded"] += len(received) - 1
-        if cmd.ack_seq != sent_seq:
-            counts["stale_ack"] += 1  # answered an earlier STATE than the latest
         new = np.array(cmd.qdot)
         np.maximum(max_step, np.abs(new - qdot), out=max_step)
         world.advance(qdot, now - t0)  # the old command held until now
@@ -142,6 +119,44 @@ def serve(
         "world": type(world).__name__,
         "final_qdot": qdot.tolist(),
     }
+
+
+def _send_state(
+    sock: socket.socket, layout: Layout, world: Any, session: int, seq: int, counts: Counter[str]
+) -> None:
+    """Send the world's sensed state as STATE ``seq`` (stamped now)."""
+    q, measured, readings = world.sense()
+    stamp = time.monotonic()
+    shells = len(layout.shell_dofs)
+    data = layout.encode_state(session, seq, stamp, q, measured, readings, [stamp] * shells)
+    try:
+        sock.send(data)
+    except OSError:
+        counts["send_error"] += 1  # no listener yet (ICMP port unreachable)
+    counts["states_sent"] += 1
+
+
+def _latest_command(
+    received: list[Command], last_seq: int, sent_seq: int, counts: Counter[str]
+) -> tuple[Command | None, int]:
+    """The newest in-order COMMAND of ``received`` (or ``None``) and the last ``seq`` seen;
+    counts the lost, reordered, duplicated, superseded and stale ones."""
+    cmd = None
+    for c in received:
+        counts["commands"] += 1
+        if c.seq <= last_seq:
+            counts["reordered" if c.seq < last_seq else "duplicate"] += 1
+            continue
+        if last_seq >= 0 and c.seq > last_seq + 1:
+            counts["lost"] += c.seq - last_seq - 1
+        last_seq = c.seq
+        cmd = c
+    if cmd is not None:
+        if len(received) > 1:
+            counts["superseded"] += len(received) - 1
+        if cmd.ack_seq != sent_seq:
+            counts["stale_ack"] += 1  # answered an earlier STATE than the latest
+    return cmd, last_seq
 
 
 def _wait_commands(

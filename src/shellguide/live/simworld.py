@@ -14,11 +14,14 @@ robot's encoders would: joint positions, joint velocities and every shell's read
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from shellguide.live.driver import Array
 from shellguide.scenario import Scenario
 from shellguide.sim.plant import KinematicPlant
+
+if TYPE_CHECKING:
+    from shellguide.physics.plant import PhysicsPlant
 
 __all__ = ["KinematicWorld", "PhysicsWorld", "make_world"]
 
@@ -27,56 +30,45 @@ __all__ = ["KinematicWorld", "PhysicsWorld", "make_world"]
 MAX_ADVANCE = 0.05
 
 
-class KinematicWorld:
-    """The robot integrates the command; the hand of eqs. 30-33 moves the shells
-    (:class:`~shellguide.sim.plant.KinematicPlant`)."""
+class _RealTimeWorld:
+    """A plant advanced in wall-clock time: at most :data:`MAX_ADVANCE` s per call."""
 
-    def __init__(self, scenario: Scenario) -> None:
-        self.robot = scenario.robot
-        self.plant = KinematicPlant(scenario)
-        self.plant.reset()
-        self.t = 0.0
+    def __init__(self, plant: KinematicPlant | PhysicsPlant) -> None:
+        self.plant, self.robot = plant, plant.robot
+        self._sensed = plant.sense(0.0)
 
     def advance(self, qdot: Array, t: float) -> None:
-        """Hold ``qdot`` from the last time to ``t`` (s since start), then the hand moves."""
-        self.plant.advance(qdot, min(max(0.0, t - self.t), MAX_ADVANCE))
-        self.plant.sense(t)  # eqs. 32/33: the person moves the shells up to t
-        self.t = t
-
-    def sense(self) -> tuple[Array, Array, list[float]]:
-        """``q``, joint velocities and the readings (robot file's shell order)."""
+        """Hold ``qdot`` from the last time to ``t`` (s since start), then sense at ``t``."""
         p = self.plant
-        readings = [x for name in self.robot.shells for x in p.hand.readings[name].tolist()]
-        return p.q, p.qdot, readings
-
-
-class PhysicsWorld:
-    """The scenario's MuJoCo model driven by the command
-    (:class:`~shellguide.physics.plant.PhysicsPlant`; imports MuJoCo)."""
-
-    def __init__(self, scenario: Scenario) -> None:
-        from shellguide.physics.plant import PhysicsPlant
-
-        self.robot = scenario.robot
-        self.plant = PhysicsPlant(scenario)
-
-    def advance(self, qdot: Array, t: float) -> None:
-        """Physics steps (the scenario's timestep) up to ``t`` under the held ``qdot``."""
-        p = self.plant
-        steps = min(round(max(0.0, t - p.time) / p.h), round(MAX_ADVANCE / p.h))
-        if steps:
-            p.advance(qdot, steps * p.h)
+        p.advance(qdot, min(max(0.0, t - p.time), MAX_ADVANCE))
         if t - p.time > MAX_ADVANCE:
             p.skip(t)  # a stall: the model does not try to catch up
+        self._sensed = p.sense(t)
 
     def sense(self) -> tuple[Array, Array, list[float]]:
-        """``q``, measured joint velocities, and the readings with encoder noise/resolution."""
-        sensed = self.plant.sense(self.plant.time)
-        readings: list[float] = []
+        """``q``, joint velocities and the readings (robot file's shell order, zeros for a
+        shell nobody senses)."""
+        sensed, readings = self._sensed, list[float]()
         for name, shell in self.robot.shells.items():
             r = sensed.readings.get(name)
             readings += [0.0] * shell.n_dofs if r is None else r.tolist()
         return sensed.q, sensed.qdot, readings
+
+
+class KinematicWorld(_RealTimeWorld):
+    """The robot follows the command exactly; the hand of eqs. 30-33 moves the shells."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        super().__init__(KinematicPlant(scenario))
+
+
+class PhysicsWorld(_RealTimeWorld):
+    """The scenario's MuJoCo model driven by the command (imports MuJoCo)."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        from shellguide.physics.plant import PhysicsPlant
+
+        super().__init__(PhysicsPlant(scenario))
 
 
 def make_world(scenario: Scenario, physics: bool) -> Any:

@@ -172,15 +172,16 @@ class PhysicsPlant:
         motion = np.zeros((len(self.hands), 3))  # each hand's own path motion (no projection)
         for _ in range(n_sub):
             self._substep(qdot, tick, motion)
-        tick.power /= n_sub
+        per_step = max(n_sub, 1)  # a real-time caller may ask for less than a step
+        tick.power /= per_step
         for j, s in enumerate(self.driven):
-            tick.hand_force[s] /= n_sub
-            tick.hand_torque[s] /= n_sub
+            tick.hand_force[s] /= per_step
+            tick.hand_torque[s] /= per_step
             tick.clamps[s] = int(tick.stop_share[s])
             push = float(np.linalg.norm(motion[j]))
             tick.hand[s] = HandMotion(motion[j] / push if push > 0 else motion[j], push)
         for s in tick.stop_share:
-            tick.stop_share[s] /= n_sub
+            tick.stop_share[s] /= per_step
         tick.qvel = np.asarray(d.qvel[self.pm.dof]).copy()
         if self.ticks in self._frame_ticks:
             self.frames.append((self.ticks, d.qpos.copy(), d.mocap_pos.copy(), d.mocap_quat.copy()))

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -195,7 +196,7 @@ class LinePath:
         return PathSample(d(t) * u, d.rate(t) * u, r(t), r.rate(t))
 
     @staticmethod
-    def from_fields(fields: Any, recording: dict[str, Array] | None = None) -> LinePath:
+    def from_fields(fields: Any, recording: Mapping[str, Array] | None = None) -> LinePath:
         """Build from an ``inputs`` entry (:class:`shellguide.scenario.ShellInputSpec`)."""
         kind = fields.type
         u = np.asarray(fields.direction if fields.direction is not None else [1.0, 0, 0], float)

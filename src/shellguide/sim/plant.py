@@ -148,6 +148,7 @@ class KinematicPlant:
         self._q: Array = self.q0.copy()
         self._qdot: Array = np.zeros(self.robot.nv)
         self._clamps_before: dict[str, int] = {}
+        self.reset()
 
     @property
     def q(self) -> Array:
@@ -158,6 +159,14 @@ class KinematicPlant:
     def qdot(self) -> Array:
         """The last command (the robot follows it exactly)."""
         return self._qdot
+
+    @property
+    def time(self) -> float:
+        """The hand's clock: the last time sensed (s)."""
+        return self.t
+
+    def skip(self, t: float) -> None:
+        """A stalled real-time caller: nothing to do (the hand reaches ``t`` at the next sense)."""
 
     def reset(self) -> None:
         """At ``q0``, every shell at neutral (eq. 31), clamp counts zero, time zero."""
