@@ -95,16 +95,19 @@ def _fmt(value: Any, fmt: str) -> str:
     return fmt.format(value)
 
 
-def format_table(scenario: str, summaries: Mapping[str, Mapping[str, Any]]) -> str:
-    """A plain-text table of the comparison (one row per method)."""
-    headers = ["method", *[h for _, h, _ in TABLE_COLUMNS]]
-    rows = [
-        [name, *[_fmt(s.get(k), f) for k, _, f in TABLE_COLUMNS]] for name, s in summaries.items()
-    ]
+def format_table(
+    scenario: str,
+    summaries: Mapping[str, Mapping[str, Any]],
+    columns: Sequence[tuple[str, str, str]] = TABLE_COLUMNS,
+    title: str = "",
+) -> str:
+    """A plain-text table of the comparison (one row per method) of ``columns``."""
+    headers = ["method", *[h for _, h, _ in columns]]
+    rows = [[name, *[_fmt(s.get(k), f) for k, _, f in columns]] for name, s in summaries.items()]
     widths = [max(len(r[i]) for r in [headers, *rows]) for i in range(len(headers))]
     line = "  ".join("-" * w for w in widths)
     head = "  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True))
-    out = [f"scenario {scenario}", head, line]
+    out = [f"scenario {scenario}{title}", head, line]
     for r in rows:
         cells = zip(r, widths, strict=True)
         out.append("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(cells)))

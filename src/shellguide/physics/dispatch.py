@@ -8,7 +8,6 @@ as before; nothing here imports MuJoCo until a physics run is asked for.
 
 from __future__ import annotations
 
-import math
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -124,32 +123,14 @@ def extra_files(
     return write
 
 
-def _fmt(value: Any, fmt: str) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "n/a"
-    return fmt.format(value)
-
-
 def format_force_table(scenario: str, summaries: Mapping[str, Mapping[str, Any]]) -> str:
     """The per-method force table of physics runs (empty string if there are none)."""
-    rows = [
-        [name, *[_fmt(s.get(k), f) for k, _, f in FORCE_COLUMNS]]
-        for name, s in summaries.items()
-        if s.get("simulation") == "physics"
-    ]
-    if not rows:
+    from shellguide.report import format_table
+
+    physics = {m: s for m, s in summaries.items() if s.get("simulation") == "physics"}
+    if not physics:
         return ""
-    headers = ["method", *[h for _, h, _ in FORCE_COLUMNS]]
-    widths = [max(len(r[i]) for r in [headers, *rows]) for i in range(len(headers))]
-    out = [
-        f"scenario {scenario}: physics (force the person spends)",
-        "  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True)),
-        "  ".join("-" * w for w in widths),
-    ]
-    for r in rows:
-        cells = zip(r, widths, strict=True)
-        out.append("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(cells)))
-    return "\n".join(out)
+    return format_table(scenario, physics, FORCE_COLUMNS, ": physics (force the person spends)")
 
 
 def notes(scenario: Scenario, results: Mapping[str, RunResult]) -> list[str]:

@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from shellguide.sim.metrics import finite_stats
+
 if TYPE_CHECKING:
     from shellguide.physics.runner import PhysicsRunResult
     from shellguide.scenario import Scenario
@@ -34,17 +36,10 @@ if TYPE_CHECKING:
 __all__ = ["physics_summary"]
 
 
-def _stats(x: np.ndarray[Any, Any]) -> tuple[float, float, float]:
-    ok = x[np.isfinite(x)]
-    if ok.size == 0:
-        return math.nan, math.nan, math.nan
-    return float(ok.mean()), float(np.sqrt(np.mean(ok * ok))), float(ok.max())
-
-
 def physics_summary(scenario: Scenario, result: PhysicsRunResult) -> dict[str, Any]:
     """The physics entries of the summary (see the module docstring)."""
     total = np.sum([v for v in result.hand_force.values()], axis=0)
-    mean, rms, peak = _stats(np.asarray(total, dtype=np.float64))
+    peak, mean, rms = finite_stats(np.asarray(total, dtype=np.float64))
     dt = float(scenario.spec.dt)
     psi_m = np.degrees(result.psi_measured)
     ok = psi_m[np.isfinite(psi_m)]
@@ -56,8 +51,8 @@ def physics_summary(scenario: Scenario, result: PhysicsRunResult) -> dict[str, A
         "hand_force_mean_n": mean,
         "hand_force_rms_n": rms,
         "hand_force_max_n": peak,
-        "hand_force_mean_by_shell_n": {s: _stats(v)[0] for s, v in result.hand_force.items()},
-        "hand_force_max_by_shell_n": {s: _stats(v)[2] for s, v in result.hand_force.items()},
+        "hand_force_mean_by_shell_n": {s: finite_stats(v)[1] for s, v in result.hand_force.items()},
+        "hand_force_max_by_shell_n": {s: finite_stats(v)[0] for s, v in result.hand_force.items()},
         "hand_torque_max_nm": max(torque) if torque else 0.0,
         "person_work_j": result.energy.hand,
         "person_positive_work_j": float(np.sum(np.maximum(result.person_power, 0.0)) * dt),

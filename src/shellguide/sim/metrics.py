@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from shellguide.scenario import Scenario
     from shellguide.sim.result import RunResult
 
-__all__ = ["first_stroke", "psi", "summarize", "summarize_run"]
+__all__ = ["finite_stats", "first_stroke", "json_safe", "psi", "summarize", "summarize_run"]
 
 Array = NDArray[np.float64]
 
@@ -74,7 +74,8 @@ def psi(
     raise ValueError(f"definition must be 'line' or 'direction', got {definition!r}")
 
 
-def _finite_stats(x: Array) -> tuple[float, float, float]:
+def finite_stats(x: Array) -> tuple[float, float, float]:
+    """Maximum, mean and RMS of the finite values of ``x`` (NaN if there are none)."""
     ok = x[np.isfinite(x)]
     if ok.size == 0:
         return math.nan, math.nan, math.nan
@@ -104,13 +105,13 @@ def summarize(
     ``max_psi_by_shell_deg`` / ``mean_psi_by_shell_deg`` for every driven shell.
     """
     psi_deg = np.degrees(np.asarray(run.psi, dtype=np.float64))
-    max_psi, mean_psi, rms_psi = _finite_stats(psi_deg)
+    max_psi, mean_psi, rms_psi = finite_stats(psi_deg)
     speed = np.asarray(run.speed, dtype=np.float64)
     peak = float(np.max(speed)) if speed.size else 0.0
     moving = speed >= moving_fraction * peak
-    max_moving, mean_moving, _ = _finite_stats(np.where(moving, psi_deg, np.nan))
+    max_moving, mean_moving, _ = finite_stats(np.where(moving, psi_deg, np.nan))
     if first_stroke is not None and np.any(first_stroke):
-        max_first = _finite_stats(np.where(first_stroke, psi_deg, np.nan))[0]
+        max_first = finite_stats(np.where(first_stroke, psi_deg, np.nan))[0]
     else:
         max_first = math.nan
     solve = np.asarray(run.solve_time, dtype=np.float64) * 1e6
