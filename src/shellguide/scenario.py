@@ -185,11 +185,6 @@ class Scenario:
         return max(1, round(self.spec.duration / self.spec.dt))
 
     @property
-    def driven_shells(self) -> list[str]:
-        """The shells with at least one input, in file order."""
-        return list(dict.fromkeys(i.shell for i in self.spec.inputs))
-
-    @property
     def methods(self) -> list[str]:
         """Method names in file order."""
         return [m.name for m in self.spec.methods]
