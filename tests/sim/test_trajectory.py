@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from tests.helpers import SCENARIOS, scenario_dict
+from tests.helpers import ROBOT, SCENARIOS, scenario_dict
 
 import shellguide as sg
 from shellguide.scenario import load_scenario
@@ -198,3 +198,22 @@ def test_spring_force_and_rotation_input(write_scenario) -> None:
     no_k = run_method(load_scenario(write_scenario(scenario_dict(duration=0.01), "b.yaml")), "qp")
     assert np.all(np.isnan(no_k.spring_force["link3"]))
     assert no_k.summary["max_spring_force_by_shell_n"]["link3"] is None
+
+
+def test_a_world_waypoint_path_moves_the_kinematic_hand_along_the_world() -> None:
+    from shellguide.paths import StraightPath
+
+    robot = sg.load_robot(ROBOT)
+    shell = robot.shell("link3")
+    probe = ShellHand(robot, [])
+    probe.update(PAPER_Q0)
+    origin = probe.frame(shell).translation.copy()
+    up = np.array([0.0, 1.0, 0.0])  # world y, in the shell's plane at this pose
+    path = StraightPath(origin, up, 0.004, 0.1, profile="linear")
+    hand = ShellHand(robot, [HandInput("link3", path=path)])
+    hand.reset(PAPER_Q0)
+    hand.push(0.0, 0.05)  # half the path: 2 mm along world y
+    direction, push = hand.hand_direction("link3")
+    assert direction == pytest.approx(up) and push == pytest.approx(0.002)
+    lin, _ = hand.deflection("link3")
+    assert lin == pytest.approx(0.002 * np.linalg.norm(probe.frame(shell).rotation.T[:2] @ up))

@@ -13,6 +13,10 @@ Each tick ``t_{k-1} -> t_k``:
    ``p_sp``): the plane through the shell's reference point perpendicular to the link axis,
    and rotations about that axis only; then clamped to ``p_max`` again (counted).
 
+A hand may also follow a world waypoint path (:class:`~shellguide.paths.WaypointPath`, the
+physics simulation's ``physics.paths``): it then moves the shell by the path's world increment;
+the axial part is lost in step 2 (the mechanism has no axial motion).
+
 A shell without an input is not held: its springs keep it at neutral, reading zero.
 """
 
@@ -27,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.paths import WaypointPath
 from shellguide.robot import Robot
 from shellguide.shells import Shell
 from shellguide.sim.inputs import LinePath, harmonic
@@ -58,10 +63,11 @@ class HandInput:
     stiffness_translation: float | None = None
     stiffness_rotation: float | None = None
     hold_rotation: bool = False
-    path: LinePath | None = None
+    path: LinePath | WaypointPath | None = None
 
-    def line_path(self) -> LinePath:
-        """This input as a :class:`~shellguide.sim.inputs.LinePath`."""
+    def line_path(self) -> LinePath | WaypointPath:
+        """This input's path: ``path``, or the harmonic fields as a
+        :class:`~shellguide.sim.inputs.LinePath`."""
         if self.path is not None:
             return self.path
         u = np.asarray(self.direction, dtype=np.float64)
@@ -104,7 +110,8 @@ class _DrivenShell:
     def __init__(self, shell: Shell, specs: Sequence[HandInput]) -> None:
         self.shell = shell
         self.paths = [spec.line_path() for spec in specs]
-        self.has_rotation = any(p.rotates for p in self.paths) and "rz" in shell.dofs
+        rotates = any(isinstance(p, LinePath) and p.rotates for p in self.paths)
+        self.has_rotation = rotates and "rz" in shell.dofs
         self.hold_rotation = any(s.hold_rotation for s in specs) and "rz" in shell.dofs
         self.stiffness_translation = next(
             (s.stiffness_translation for s in specs if s.stiffness_translation is not None), None
@@ -185,6 +192,9 @@ class ShellHand:
             delta[:] = 0.0
             turn = 0.0
             for p in d.paths:
+                if not isinstance(p, LinePath):  # a world path: the hand's world position
+                    delta += p.sample(t).position - p.sample(t_prev).position
+                    continue
                 step = p.displacement(t) - p.displacement(t_prev)
                 d.last_step = step
                 if step:
@@ -199,13 +209,13 @@ class ShellHand:
     def hand_direction(self, shell: str) -> tuple[Array, float]:
         """World direction of the hand's last move of ``shell`` and its signed length.
 
-        One path: ``Q_l u_d`` (or its world direction) and the signed step along it, as in
-        the paper; several: the direction of their summed move and its length.
+        One line path: ``Q_l u_d`` (or its world direction) and the signed step along it, as in
+        the paper; several, or a world waypoint path: the direction of the move and its length.
         """
         for d in self.driven:
             if d.shell.name == shell:
-                if len(d.paths) == 1:
-                    p = d.paths[0]
+                p = d.paths[0]
+                if len(d.paths) == 1 and isinstance(p, LinePath):
                     u = (
                         self.frame(d.shell).rotation @ p.direction
                         if p.frame == "shell"
