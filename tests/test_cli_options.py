@@ -45,6 +45,14 @@ def test_compare_method_runs_the_subset(write_scenario, tmp_path: Path) -> None:
     ]
 
 
+def test_run_repeated_method_runs_every_method_named(write_scenario, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "out"
+    argv = ["run", str(write_scenario()), "--out", str(out), "--no-plots"]
+    assert main([*argv, "--method", "qp", "--method", "dls"]) == 0
+    summary = json.loads((out / "short" / "summary.json").read_text())
+    assert sorted(summary) == ["dls", "qp"]  # issue 21 item 9: only dls ran
+
+
 def test_compare_unknown_method_is_exit_2(capsys, write_scenario, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     argv = ["compare", str(write_scenario()), "--out", str(tmp_path / "o"), "--method", "nope"]
     assert main(argv) == 2

@@ -67,6 +67,15 @@ def test_file_over_the_size_limit_is_refused_before_parsing(capsys, tmp_path, mo
     assert main(_run(small, tmp_path)) == 0
 
 
+@pytest.mark.parametrize("setting", ["lots", "-5", "0", "1.5", ""])
+def test_invalid_max_file_bytes_setting_is_one_line(capsys, tmp_path, monkeypatch, setting) -> None:  # type: ignore[no-untyped-def]
+    """An invalid ``SHELLGUIDE_MAX_FILE_BYTES`` was ignored silently (issue 21 item 9)."""
+    small = _write(tmp_path, yaml.safe_dump(scenario_dict()))
+    monkeypatch.setenv("SHELLGUIDE_MAX_FILE_BYTES", setting)
+    err = _one_line_error(capsys, _run(small, tmp_path), "SHELLGUIDE_MAX_FILE_BYTES", ">= 1")
+    assert err.count("\n") == 1
+
+
 @pytest.mark.parametrize(("duration", "dt"), [(1e12, 0.001), (0.02, 1e-12), (1e5, 0.001)])
 def test_too_many_ticks_are_refused_before_running(capsys, tmp_path, duration, dt) -> None:
     """``duration: 1e12`` or ``dt: 1e-12`` allocated petabytes up front, ``duration: 1e5`` ran

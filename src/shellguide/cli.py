@@ -42,6 +42,7 @@ from shellguide.cli_scenarios import (
     validate_files,
 )
 from shellguide.errors import ConfigError
+from shellguide.guards import GuardSettingError
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
@@ -128,7 +129,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run = sub.add_parser("run", parents=[common, overrides], help="run one method of a scenario")
     run.add_argument("scenario", type=Path, help="scenario file (YAML, docs/scenarios.md)")
-    run.add_argument("--method", help="method name (default: the scenario's first method)")
+    run.add_argument(
+        "--method",
+        dest="methods",
+        action="append",
+        metavar="NAME",
+        help="run this method (repeatable: every one named runs; default: the first method)",
+    )
     cmp_ = sub.add_parser(
         "compare", parents=[common, overrides], help="compare the methods of scenarios"
     )
@@ -252,7 +259,8 @@ def _run_scenarios(
         if unknown:
             raise UsageError(f"{flag} {unknown[0]!r}: scenario {s.file} has methods {s.methods}")
         chosen = list(dict.fromkeys(methods)) if methods else s.methods
-        methods_of[s.name] = chosen if args.command != "run" else chosen[:1]
+        # ``run`` without --method runs the first method; every --method named runs
+        methods_of[s.name] = chosen if args.command != "run" or methods else chosen[:1]
     if args.out is None:
         args.out = DEFAULT_OUT
         prepare_default_out(args.out, [s.name for s in scenarios], args.force)
@@ -307,7 +315,7 @@ def _dispatch(args: argparse.Namespace) -> int:
     if handler is not None:  # sub-commands registered by subpackages (view, live, sweep)
         return int(handler(args))
     if args.command == "run":
-        return _run_scenarios([args.scenario], args, [args.method] if args.method else None)
+        return _run_scenarios([args.scenario], args, args.methods)
     if args.command == "compare":
         return _run_scenarios(args.scenarios, args, args.methods)
     if args.command == "validate":
@@ -331,7 +339,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"shellguide: configuration error:\n{exc}", file=sys.stderr)
         return 2
-    except UsageError as exc:
+    except (UsageError, GuardSettingError) as exc:
         if args.debug:
             raise
         print(f"shellguide: error: {exc}", file=sys.stderr)

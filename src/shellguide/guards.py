@@ -17,6 +17,7 @@ __all__ = [
     "MAX_FILE_BYTES",
     "MAX_NESTING",
     "MAX_TICKS",
+    "GuardSettingError",
     "max_file_bytes",
     "repeated",
     "ticks_problem",
@@ -46,14 +47,32 @@ def repeated(names: Sequence[Any]) -> list[Any]:
     return sorted(n for n, c in Counter(names).items() if c > 1)
 
 
+class GuardSettingError(ValueError):
+    """An environment variable that sets a guard holds no valid value (one line, exit 2)."""
+
+
 def max_file_bytes() -> int:
+    """The file size limit: ``SHELLGUIDE_MAX_FILE_BYTES`` if set, else :data:`MAX_FILE_BYTES`.
+
+    Raises
+    ------
+    GuardSettingError
+        The variable is set to anything but a whole number of bytes >= 1 (it used to be
+        ignored silently, issue 21 item 9).
+    """
     text = os.environ.get("SHELLGUIDE_MAX_FILE_BYTES")
     if text is None:
         return MAX_FILE_BYTES
     try:
-        return int(text)
+        value = int(text.strip().replace("_", ""))
     except ValueError:
-        return MAX_FILE_BYTES
+        value = 0
+    if value < 1:
+        raise GuardSettingError(
+            f"SHELLGUIDE_MAX_FILE_BYTES={text!r}: expected a whole number of bytes >= 1 "
+            f"(unset it for the default {MAX_FILE_BYTES})"
+        )
+    return value
 
 
 def too_deep(data: Any, limit: int = MAX_NESTING) -> bool:

@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import signal
 import sys
 from collections import Counter
@@ -21,9 +20,6 @@ from typing import Any
 from shellguide.cli_scenarios import UsageError
 
 __all__ = ["register"]
-
-_OWN_FILES = ("sweep.json", "sweep.yaml", "results.parquet", "timing.parquet")
-_OWN_DIRS = ("parts", "atlas")
 
 
 def _require_sweep_extra(command: str) -> None:
@@ -108,7 +104,10 @@ def _prepare(args: argparse.Namespace, plan: Any) -> tuple[Path, bool]:
     out: Path = args.out
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a directory")
-    manifest = store.read_manifest(out) if out.is_dir() else None
+    try:
+        manifest = store.read_manifest(out) if out.is_dir() else None
+    except store.StoreError as exc:
+        raise UsageError(f"--out {out}: {exc}; move it away or choose another --out") from None
     nonempty = out.is_dir() and any(out.iterdir())
     if manifest is not None and args.resume:
         if manifest.get("digest") != plan.digest:
@@ -118,10 +117,13 @@ def _prepare(args: argparse.Namespace, plan: Any) -> tuple[Path, bool]:
             )
         return out, True
     if args.force and nonempty:
-        for name in _OWN_FILES:
-            (out / name).unlink(missing_ok=True)
-        for name in _OWN_DIRS:
-            shutil.rmtree(out / name, ignore_errors=True)
+        if manifest is None or manifest.get("name") != plan.name:
+            what = "no sweep" if manifest is None else f"sweep {manifest.get('name')!r}"
+            raise UsageError(
+                f"--force {out}: the directory holds {what}, not sweep {plan.name!r}; --force "
+                "only replaces this sweep's own files: choose an empty or new directory"
+            )
+        store.remove_own_files(out)
         nonempty = any(out.iterdir())
     if nonempty:
         hint = "pass --resume to continue it or --force to replace it" if manifest else ""
@@ -142,9 +144,12 @@ def _sweep(args: argparse.Namespace) -> int:
     from shellguide import __version__
     from shellguide.guards import MAX_TICKS
     from shellguide.sweep import store
+    from shellguide.sweep.address import SchedulerAddressError, check_scheduler
     from shellguide.sweep.engine import ExecOptions, SweepSetupError, execute
     from shellguide.sweep.estimate import estimate, format_estimate
+    from shellguide.sweep.partcheck import part_metadata
     from shellguide.sweep.spec import load_sweep
+    from shellguide.sweep.todo import Todo
 
     if args.workers is not None and args.workers < 0:
         raise UsageError(f"--workers {args.workers}: must be >= 0 (0 runs in this process)")
@@ -152,10 +157,14 @@ def _sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--chunk {args.chunk}: must be >= 1")
     if args.flush_seconds <= 0:
         raise UsageError(f"--flush-seconds {args.flush_seconds}: must be > 0")
-    if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
-        raise UsageError(f"--scheduler {args.scheduler!r}: expected tcp://HOST:PORT")
     if args.max_ticks is not None and args.max_ticks < 1:
         raise UsageError(f"--max-ticks {args.max_ticks}: must be >= 1")
+    scheduler = None
+    if args.scheduler is not None:
+        try:  # before any file is written: a bad address leaves --out as it was
+            scheduler = check_scheduler(args.scheduler)
+        except SchedulerAddressError as exc:
+            raise UsageError(str(exc)) from None
     plan = load_sweep(args.sweep, max_ticks=args.max_ticks or MAX_TICKS)
     if plan.method_axis.skipped:
         print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
@@ -165,21 +174,24 @@ def _sweep(args: argparse.Namespace) -> int:
     if args.out is None:
         raise UsageError("--out DIR is required (except with --dry-run)")
     out, resuming = _prepare(args, plan)
-    writer = store.PartWriter(out, flush_s=args.flush_seconds)
+    writer = store.PartWriter(
+        out, flush_s=args.flush_seconds, meta=part_metadata(plan.name, plan.digest)
+    )
     done: set[int] = set()
     previous = signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: save first
     try:
         if not resuming:
             store.start(out, plan, __version__)
-        done = store.done_cells(out)
-        todo = [i for i in range(plan.n_cells) if i not in done]
+        done = store.done_cells(out, plan, lambda line: print(line, file=sys.stderr))
+        todo = Todo.of(plan.n_cells, done)
+        done = set(todo.done)
         if resuming:
             print(
                 f"resuming {plan.name}: {len(done)} of {plan.n_cells} cells done, "
                 f"{len(todo)} to run",
                 flush=True,
             )
-        opts = ExecOptions(args.workers, args.scheduler, args.chunk, not args.no_progress)
+        opts = ExecOptions(args.workers, scheduler, args.chunk, not args.no_progress)
         stats = execute(plan, todo, writer, opts, done_before=len(done))
         table = store.consolidate(out, plan)  # atomic: an interrupt leaves the parts
     except KeyboardInterrupt:

@@ -4,8 +4,9 @@ One code path serves the local machine and a cluster: a Dask ``Client`` (of a
 ``LocalCluster`` with one single-threaded worker process per core, or connected to
 ``--scheduler tcp://HOST:PORT``) runs chunks of consecutive cells
 (:func:`shellguide.sweep.worker.run_chunk`). At most a few chunks per worker are in flight;
-each finished chunk is handed to the :class:`~shellguide.sweep.store.PartWriter` at once, so a
-worker that dies only loses the chunks it was running, which Dask runs again elsewhere. A
+each finished cell is streamed to the :class:`~shellguide.sweep.store.PartWriter` at once
+(:mod:`shellguide.sweep.stream`), so a worker that dies only loses the cells it had not
+finished, which Dask runs again elsewhere. A
 chunk that keeps killing workers is split into single cells, and a cell that does is recorded
 with a ``KilledWorker`` error. ``workers=0`` runs in this process without Dask (debugging).
 """
@@ -16,17 +17,21 @@ import contextlib
 import logging
 import math
 import os
+import pickle
+import threading
 import time
 import uuid
 from collections import deque
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from shellguide.sweep.plan import SweepPlan
 from shellguide.sweep.progress import Progress
 from shellguide.sweep.store import PartWriter
-from shellguide.sweep.worker import describe_error, run_chunk
+from shellguide.sweep.stream import Flusher, run_cell_traced, run_chunk_streamed
+from shellguide.sweep.todo import Todo, iter_chunks
+from shellguide.sweep.worker import describe_error
 
 Pair = tuple[dict[str, Any], dict[str, Any]]
 
@@ -69,15 +74,9 @@ class ExecStats:
     resubmitted: int = 0
 
 
-def split_chunks(todo: Sequence[int], size: int) -> list[list[int]]:
+def split_chunks(todo: Iterable[int], size: int) -> list[list[int]]:
     """``todo`` (ascending) cut into chunks of at most ``size`` consecutive cells."""
-    chunks: list[list[int]] = []
-    for i in todo:
-        if chunks and len(chunks[-1]) < size and chunks[-1][-1] == i - 1:
-            chunks[-1].append(i)
-        else:
-            chunks.append([i])
-    return chunks
+    return list(iter_chunks(todo, size))
 
 
 def _auto_chunk(n_todo: int, workers: int) -> int:
@@ -179,7 +178,7 @@ def _identity(value: Any) -> Any:
 
 def execute(
     plan: SweepPlan,
-    todo: Sequence[int],
+    todo: Sequence[int] | Todo,
     writer: PartWriter,
     opts: ExecOptions,
     *,
@@ -188,34 +187,39 @@ def execute(
 ) -> ExecStats:
     """Run the cells ``todo`` (ascending indices), handing every finished row to ``writer``.
 
-    ``done_before`` only starts the progress bar there (a resumed sweep). The writer is
-    flushed before returning, also on ``KeyboardInterrupt``.
+    Rows reach the writer cell by cell as they finish (from Dask workers as events), and a
+    timer thread writes them within ``writer.flush_s``. ``done_before`` only starts the
+    progress bar there (a resumed sweep). The writer is flushed before returning, also on
+    ``KeyboardInterrupt``.
     """
     stats = ExecStats()
     t0 = time.perf_counter()
     bar = Progress(plan.n_cells, done_before, plan.name, opts.progress)
+    lock = threading.Lock()
 
     def take(pairs: list[Pair]) -> None:
-        writer.add(pairs)
-        errors = sum(1 for row, _ in pairs if row.get("error") is not None)
-        stats.ran += len(pairs)
-        stats.errors += errors
-        bar.update(len(pairs), errors, stats.workers)
+        with lock:  # from the main thread and from Dask's event thread
+            writer.add(pairs)
+            errors = sum(1 for row, _ in pairs if row.get("error") is not None)
+            stats.ran += len(pairs)
+            stats.errors += errors
+            bar.update(len(pairs), errors, stats.workers)
 
     try:
-        if not todo:  # a finished sweep resumed: no cluster to start
-            pass
-        elif opts.workers == 0 and opts.scheduler is None:
-            stats.workers = 1
-            for chunk in split_chunks(todo, opts.chunk or MAX_CHUNK):
-                take(run_chunk(plan, chunk))
-        else:
-            with _client(opts) as client:
-                _check_workers(client, plan)
-                stats.workers = _n_workers(client)
-                if on_workers is not None:
-                    on_workers(stats.workers)
-                _run_dask(client, plan, todo, opts, stats, take)
+        with Flusher(writer):
+            if not todo:  # a finished sweep resumed: no cluster to start
+                pass
+            elif opts.workers == 0 and opts.scheduler is None:
+                stats.workers = 1
+                for i in todo:
+                    take([run_cell_traced(plan, i)])
+            else:
+                with _client(opts) as client:
+                    _check_workers(client, plan)
+                    stats.workers = _n_workers(client)
+                    if on_workers is not None:
+                        on_workers(stats.workers)
+                    _run_dask(client, plan, todo, opts, stats, take)
     finally:
         writer.flush()
         bar.close()
@@ -223,10 +227,47 @@ def execute(
     return stats
 
 
+def _drain(last_event: list[float], quiet: float = 0.3, most: float = 3.0) -> None:
+    """After an interrupt: let the events of cells finished before it arrive (until none came
+    for ``quiet`` seconds, at most ``most``)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < most and time.monotonic() - max(t0, last_event[0]) < quiet:
+        time.sleep(0.02)
+
+
+class _Chunks:
+    """The chunks in flight (task key -> cells) and the cells each one streamed so far."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.cells: dict[str, list[int]] = {}
+        self.streamed: dict[str, set[int]] = {}
+        self.last_event = [time.monotonic()]
+
+    def start(self, key: str, chunk: list[int]) -> None:
+        with self.lock:
+            self.cells[key] = chunk
+            self.streamed[key] = set()
+
+    def stream(self, key: str, cell: int) -> bool:
+        """Record a streamed cell; False when its chunk is done or the cell was seen."""
+        with self.lock:
+            self.last_event[0] = time.monotonic()
+            got = self.streamed.get(key)
+            if got is None or cell in got:
+                return False
+            got.add(cell)
+            return True
+
+    def finish(self, key: str) -> tuple[list[int], set[int]]:
+        with self.lock:
+            return self.cells.pop(key), self.streamed.pop(key)
+
+
 def _run_dask(
     client: Any,
     plan: SweepPlan,
-    todo: Sequence[int],
+    todo: Sequence[int] | Todo,
     opts: ExecOptions,
     stats: ExecStats,
     take: Callable[[list[Pair]], None],
@@ -234,51 +275,75 @@ def _run_dask(
     from distributed import KilledWorker, as_completed
 
     size = opts.chunk or _auto_chunk(len(todo), stats.workers)
-    queue = deque(split_chunks(todo, size))
+    fresh = todo.chunks(size) if isinstance(todo, Todo) else iter_chunks(todo, size)
+    again: deque[list[int]] = deque()  # chunks to run again (lost, or split)
     tag = uuid.uuid4().hex[:8]
+    topic = f"shellguide-sweep-{tag}"
     # the plan travels once per worker; the scheduler can recompute it if its holder dies
     plan_f = client.submit(_identity, plan, key=f"sweep-plan-{plan.digest[:12]}-{tag}")
     pending = as_completed()
-    chunk_of: dict[str, list[int]] = {}
-    last_check = time.monotonic()
-
+    flight = _Chunks()
     count = iter(range(1 << 62))
 
-    def submit() -> None:
-        chunk = queue.popleft()
-        key = f"sweep-cells-{chunk[0]}-{len(chunk)}-{tag}-{next(count)}"
-        fut = client.submit(run_chunk, plan_f, chunk, key=key, pure=False)
-        chunk_of[fut.key] = chunk
-        pending.add(fut)
+    def on_event(event: tuple[float, bytes]) -> None:
+        key, pair = pickle.loads(event[1])
+        if flight.stream(key, pair[0]["cell"]):
+            take([pair])
 
-    def window() -> int:
-        return max(4, 3 * stats.workers)
+    def fill() -> None:
+        while len(flight.cells) < max(4, 3 * stats.workers):
+            chunk = again.popleft() if again else next(fresh, None)
+            if chunk is None:
+                return
+            key = f"sweep-cells-{chunk[0]}-{len(chunk)}-{tag}-{next(count)}"
+            flight.start(key, chunk)
+            pending.add(
+                client.submit(run_chunk_streamed, plan_f, chunk, topic, key=key, pure=False)
+            )
 
-    while queue and len(chunk_of) < window():
-        submit()
-    for fut in pending:
-        chunk = chunk_of.pop(fut.key)
-        if fut.status == "finished":
-            take(fut.result())
-        elif fut.status != "error":  # lost or cancelled with its worker, never computed
-            stats.resubmitted += 1
-            queue.appendleft(chunk)
-        else:
-            exc = fut.exception()
-            if isinstance(exc, KilledWorker) and len(chunk) > 1:
-                stats.resplit_chunks += 1
-                queue.extendleft([c] for c in reversed(chunk))  # find the cell that kills
-            elif isinstance(exc, KilledWorker):
-                take(
-                    _error_rows(
-                        plan, chunk, "KilledWorker: the cell's worker process died repeatedly"
-                    )
-                )
+    client.subscribe_topic(topic, on_event)
+    last_check = time.monotonic()
+    try:
+        fill()
+        for fut in pending:
+            chunk, got = flight.finish(fut.key)
+            rest = [c for c in chunk if c not in got]  # cells not streamed yet
+            if fut.status == "finished":
+                take([p for p in fut.result() if p[0]["cell"] not in got])
+            elif not rest:
+                pass
+            elif fut.status != "error":  # lost or cancelled with its worker, never computed
+                stats.resubmitted += 1
+                again.appendleft(rest)
             else:
-                take(_error_rows(plan, chunk, describe_error(exc)))
-        fut.release()
-        if time.monotonic() - last_check > 2.0:  # workers may join or leave
-            stats.workers = _n_workers(client)
-            last_check = time.monotonic()
-        while queue and len(chunk_of) < window():
-            submit()
+                _failed(plan, rest, fut.exception(), KilledWorker, stats, again, take)
+            fut.release()
+            if time.monotonic() - last_check > 2.0:  # workers may join or leave
+                stats.workers = _n_workers(client)
+                last_check = time.monotonic()
+            fill()
+    except KeyboardInterrupt:
+        _drain(flight.last_event)
+        raise
+    finally:
+        with contextlib.suppress(Exception):
+            client.unsubscribe_topic(topic)
+
+
+def _failed(
+    plan: SweepPlan,
+    rest: list[int],
+    exc: BaseException,
+    killed: type[BaseException],
+    stats: ExecStats,
+    again: deque[list[int]],
+    take: Callable[[list[Pair]], None],
+) -> None:
+    """A chunk that raised: split one that killed its workers, else record the error."""
+    if isinstance(exc, killed) and len(rest) > 1:
+        stats.resplit_chunks += 1
+        again.extendleft([c] for c in reversed(rest))  # find the cell that kills
+    elif isinstance(exc, killed):
+        take(_error_rows(plan, rest, "KilledWorker: the cell's worker process died repeatedly"))
+    else:
+        take(_error_rows(plan, rest, describe_error(exc)))

@@ -117,6 +117,13 @@ class SweepPlan:
             out.append(k)
         return tuple(reversed(out))
 
+    def params(self, index: int) -> dict[str, Any]:
+        """The parameter columns of cell ``index`` (without building its scenario)."""
+        params: dict[str, Any] = {}
+        for axis, k in zip(self.axes, self.digits(index), strict=True):
+            params.update(axis.columns(k))
+        return params
+
     def cell(self, index: int) -> Cell:
         """Cell ``index``: parameters, method and the scenario mapping it runs."""
         params: dict[str, Any] = {}

@@ -15,11 +15,13 @@ Layout of ``DIR``:
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
+import threading
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,9 +30,21 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from shellguide.sweep.partcheck import check_parts, part_metadata
 from shellguide.sweep.plan import SweepPlan
 
-__all__ = ["MANIFEST", "PartWriter", "consolidate", "done_cells", "read_manifest", "start"]
+__all__ = [
+    "MANIFEST",
+    "OWN_FILES",
+    "OWN_PATTERNS",
+    "PartWriter",
+    "StoreError",
+    "consolidate",
+    "done_cells",
+    "read_manifest",
+    "remove_own_files",
+    "start",
+]
 
 MANIFEST = "sweep.json"
 RESULTS = "results.parquet"
@@ -38,7 +52,9 @@ TIMING = "timing.parquet"
 Row = dict[str, Any]
 
 
-def _atomic_table(table: pa.Table, path: Path) -> None:
+def _atomic_table(table: pa.Table, path: Path, meta: dict[bytes, bytes] | None = None) -> None:
+    if meta is not None:
+        table = table.replace_schema_metadata(meta)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     pq.write_table(table, tmp, compression="zstd", row_group_size=65536)
     os.replace(tmp, path)
@@ -61,13 +77,59 @@ def _to_table(rows: Sequence[Row]) -> pa.Table:
     return pa.table(arrays)
 
 
+#: What a sweep writes in its directory (and all that ``--force`` deletes): these names,
+#: its parts, the parts ``--resume`` moved aside and the atlas's figures and tables.
+OWN_FILES = (MANIFEST, "sweep.yaml", RESULTS, TIMING)
+OWN_PATTERNS = (
+    "parts/results-*.parquet",
+    "parts/timing-*.parquet",
+    "parts/.*.tmp",
+    "rejected/*.parquet",
+    "atlas/heatmap_*",
+    "atlas/distribution_*",
+    "atlas/winners_*",
+    "atlas/summary_*",
+)
+OWN_DIRS = ("parts", "rejected", "atlas")
+
+
+class StoreError(ValueError):
+    """A sweep directory's manifest cannot be read (one line naming the file)."""
+
+
 def read_manifest(out: Path) -> dict[str, Any] | None:
-    """The manifest of ``out``, or ``None`` when it holds no sweep."""
+    """The manifest of ``out``, or ``None`` when it holds no sweep.
+
+    Raises
+    ------
+    StoreError
+        ``sweep.json`` exists but is not a sweep manifest (not JSON, not a mapping, no
+        digest).
+    """
     path = out / MANIFEST
     if not path.is_file():
         return None
-    data: dict[str, Any] = json.loads(path.read_text())
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise StoreError(f"{path}: not a sweep manifest ({exc})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("digest"), str):
+        raise StoreError(f"{path}: not a sweep manifest (no 'digest' field)")
     return data
+
+
+def remove_own_files(out: Path) -> None:
+    """Delete what a sweep writes in ``out`` (:data:`OWN_FILES`, :data:`OWN_PATTERNS`), and
+    its sub-directories if that leaves them empty; nothing else."""
+    for name in OWN_FILES:
+        (out / name).unlink(missing_ok=True)
+    for pattern in OWN_PATTERNS:
+        for path in out.glob(pattern):
+            if path.is_file() or path.is_symlink():
+                path.unlink()
+    for name in OWN_DIRS:
+        with contextlib.suppress(OSError):  # not empty (a user's file) or absent: kept
+            (out / name).rmdir()
 
 
 def start(out: Path, plan: SweepPlan, version: str) -> None:
@@ -92,8 +154,16 @@ def _parts(out: Path, kind: str) -> list[Path]:
     return sorted((out / "parts").glob(f"{kind}-*.parquet"))
 
 
-def done_cells(out: Path) -> set[int]:
-    """Cells with a row on disk (final table or any part)."""
+def done_cells(
+    out: Path, plan: SweepPlan | None = None, warn: Callable[[str], None] | None = None
+) -> set[int]:
+    """Cells with a row on disk (final table or any part).
+
+    With ``plan``, every part is first checked against it and a bad one moved aside with a
+    line to ``warn`` (:func:`shellguide.sweep.partcheck.check_parts`).
+    """
+    if plan is not None:
+        check_parts(out, plan, warn or (lambda line: None))
     done: set[int] = set()
     sources = [out / RESULTS] if (out / RESULTS).is_file() else []
     for path in sources + _parts(out, "results"):
@@ -103,34 +173,56 @@ def done_cells(out: Path) -> set[int]:
 
 @dataclass
 class PartWriter:
-    """Buffers finished rows and writes them as parts every ``flush_rows`` or ``flush_s``."""
+    """Buffers finished rows and writes them as parts every ``flush_rows`` or ``flush_s``.
+
+    ``flush_s`` bounds the age of the oldest buffered row: :meth:`add` and
+    :meth:`flush_if_due` (called by :class:`shellguide.sweep.stream.Flusher`'s thread) write
+    once it is reached. ``meta`` is the parts' schema metadata (the sweep's digest).
+    """
 
     out: Path
     flush_rows: int = 512
     flush_s: float = 2.0
+    meta: dict[bytes, bytes] | None = None
     rows: list[Row] = field(default_factory=list)
     timings: list[Row] = field(default_factory=list)
     written: int = 0
-    _last: float = field(default_factory=time.monotonic)
+    _oldest: float = field(default_factory=time.monotonic)
     _seq: int = 0
     _stamp: str = field(default_factory=lambda: f"{time.time_ns():020d}-{os.getpid()}")
+    _lock: threading.RLock = field(default_factory=threading.RLock)
 
     def add(self, pairs: Iterable[tuple[Row, Row]]) -> None:
-        """Add ``(result row, timing row)`` pairs; flush when due."""
-        for row, timing in pairs:
-            self.rows.append(row)
-            self.timings.append(timing)
-        if len(self.rows) >= self.flush_rows or time.monotonic() - self._last >= self.flush_s:
-            self.flush()
+        """Add ``(result row, timing row)`` pairs; flush when due (thread-safe)."""
+        with self._lock:
+            for row, timing in pairs:
+                if not self.rows:
+                    self._oldest = time.monotonic()
+                self.rows.append(row)
+                self.timings.append(timing)
+            if len(self.rows) >= self.flush_rows:
+                self.flush()
+            else:
+                self.flush_if_due()
+
+    def flush_if_due(self) -> None:
+        """Flush when the oldest buffered row has waited ``flush_s`` (the timer thread's call)."""
+        with self._lock:
+            if self.rows and time.monotonic() - self._oldest >= self.flush_s:
+                self.flush()
 
     def flush(self) -> None:
         """Write the buffered rows (if any) as one results part and one timing part."""
-        self._last = time.monotonic()
+        with self._lock:
+            self._flush()
+
+    def _flush(self) -> None:
         if not self.rows:
             return
         name = f"{self._stamp}-{self._seq:06d}.parquet"
-        _atomic_table(_to_table(self.timings), self.out / "parts" / f"timing-{name}")
-        _atomic_table(_to_table(self.rows), self.out / "parts" / f"results-{name}")
+        parts = self.out / "parts"
+        _atomic_table(_to_table(self.timings), parts / f"timing-{name}", self.meta)
+        _atomic_table(_to_table(self.rows), parts / f"results-{name}", self.meta)
         self._seq += 1
         self.written += len(self.rows)
         self.rows.clear()
@@ -180,12 +272,11 @@ def consolidate(out: Path, plan: SweepPlan) -> pa.Table:
     if results is None:
         results = pa.table({"cell": pa.array([], pa.int64())})
     results = _canonical(results, plan.param_columns)
-    meta = {b"shellguide.sweep": json.dumps({"name": plan.name, "digest": plan.digest}).encode()}
-    results = results.replace_schema_metadata(meta)
-    _atomic_table(results, out / RESULTS)
+    meta = part_metadata(plan.name, plan.digest)
+    _atomic_table(results, out / RESULTS, meta)
     timing = _merge(old_tim + tim_parts)
     if timing is not None:
-        _atomic_table(timing, out / TIMING)
+        _atomic_table(timing, out / TIMING, meta)
     for p in res_parts + tim_parts:
         p.unlink()
     return results
