@@ -29,9 +29,9 @@ from typing import Any
 from shellguide.sweep.plan import SweepPlan
 from shellguide.sweep.progress import Progress
 from shellguide.sweep.store import PartWriter
-from shellguide.sweep.stream import Flusher, run_cell_traced, run_chunk_streamed
+from shellguide.sweep.stream import Flusher, run_chunk_streamed, trace_finished
 from shellguide.sweep.todo import Todo, iter_chunks
-from shellguide.sweep.worker import describe_error
+from shellguide.sweep.worker import describe_error, run_chunk
 
 Pair = tuple[dict[str, Any], dict[str, Any]]
 
@@ -212,7 +212,8 @@ def execute(
             elif opts.workers == 0 and opts.scheduler is None:
                 stats.workers = 1
                 for i in todo:
-                    take([run_cell_traced(plan, i)])
+                    take(run_chunk(plan, [i]))  # cell by cell: on disk within flush_s
+                    trace_finished(i)
             else:
                 with _client(opts) as client:
                     _check_workers(client, plan)

@@ -175,9 +175,9 @@ def done_cells(
 class PartWriter:
     """Buffers finished rows and writes them as parts every ``flush_rows`` or ``flush_s``.
 
-    ``flush_s`` bounds the age of the oldest buffered row: :meth:`add` and
-    :meth:`flush_if_due` (called by :class:`shellguide.sweep.stream.Flusher`'s thread) write
-    once it is reached. ``meta`` is the parts' schema metadata (the sweep's digest).
+    ``flush_s`` bounds the age of a buffered row: :meth:`add` and :meth:`flush_if_due`
+    (called by :class:`shellguide.sweep.stream.Flusher`'s thread) write a part once the
+    oldest row is ``0.75 * flush_s`` old. ``meta`` is the parts' schema metadata (the sweep's digest).
     """
 
     out: Path
@@ -208,7 +208,8 @@ class PartWriter:
     def flush_if_due(self) -> None:
         """Flush when the oldest buffered row has waited ``flush_s`` (the timer thread's call)."""
         with self._lock:
-            if self.rows and time.monotonic() - self._oldest >= self.flush_s:
+            # at 3/4 of flush_s: the poll, the write and a busy machine fit in the rest
+            if self.rows and time.monotonic() - self._oldest >= 0.75 * self.flush_s:
                 self.flush()
 
     def flush(self) -> None:

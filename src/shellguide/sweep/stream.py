@@ -24,14 +24,18 @@ from shellguide.sweep.plan import SweepPlan
 from shellguide.sweep.store import PartWriter
 from shellguide.sweep.worker import run_chunk
 
-__all__ = ["TRACE_ENV", "Flusher", "run_cell_traced", "run_chunk_streamed"]
+__all__ = ["POLL_S", "TRACE_ENV", "Flusher", "run_chunk_streamed", "trace_finished"]
 
 TRACE_ENV = "SHELLGUIDE_SWEEP_TRACE"
+
+#: How often :class:`Flusher` looks at the writer's timer (seconds, at most).
+POLL_S = 0.05
 
 Pair = tuple[dict[str, Any], dict[str, Any]]
 
 
-def _trace(index: int) -> None:
+def trace_finished(index: int) -> None:
+    """Append ``<index> <unix time>`` to ``$SHELLGUIDE_SWEEP_TRACE`` (if set)."""
     path = os.environ.get(TRACE_ENV)
     if path:
         fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
@@ -39,13 +43,6 @@ def _trace(index: int) -> None:
             os.write(fd, f"{index} {time.time():.6f}\n".encode())
         finally:
             os.close(fd)
-
-
-def run_cell_traced(plan: SweepPlan, index: int) -> Pair:
-    """One cell with this process's robot memo (:func:`~shellguide.sweep.worker.run_chunk`)."""
-    (pair,) = run_chunk(plan, [index])
-    _trace(index)
-    return pair
 
 
 def run_chunk_streamed(plan: SweepPlan, indices: Sequence[int], topic: str) -> list[Pair]:
@@ -59,8 +56,9 @@ def run_chunk_streamed(plan: SweepPlan, indices: Sequence[int], topic: str) -> l
     key = worker.get_current_task()
     pairs = []
     for i in indices:
-        pair = run_cell_traced(plan, i)
+        (pair,) = run_chunk(plan, [i])  # with this process's robot memo
         worker.log_event(topic, pickle.dumps((str(key), pair)))
+        trace_finished(i)
         pairs.append(pair)
     return pairs
 
@@ -74,7 +72,7 @@ class Flusher:
         self._thread = threading.Thread(target=self._run, name="sweep-flusher", daemon=True)
 
     def _run(self) -> None:
-        period = max(0.01, min(0.25, self.writer.flush_s / 4))
+        period = max(0.005, min(POLL_S, self.writer.flush_s / 4))
         while not self._stop.wait(period):
             # e.g. a full disk: the main thread's next flush raises it
             with contextlib.suppress(OSError):
