@@ -83,7 +83,7 @@ def _finished(tmp_path: Path) -> tuple[Path, Path, Path]:
 def _foreign(path: Path, out: Path) -> None:
     """A part of another sweep: cells 0, 1 and 5000 (before: '7 of 6 cells')."""
     good = pq.read_table(out / "parts" / "results-a-000000.parquet")
-    rows = good.slice(0, 2).to_pylist() + [dict(good.slice(0, 1).to_pylist()[0], cell=5000)]
+    rows = [*good.slice(0, 2).to_pylist(), dict(good.slice(0, 1).to_pylist()[0], cell=5000)]
     for r in rows:
         r["push_deg"] = 45.0
     pq.write_table(pa.Table.from_pylist(rows), path)

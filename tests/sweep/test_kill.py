@@ -9,6 +9,7 @@ the writer only when the whole chunk ended: every kill below lost every finished
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -71,10 +72,8 @@ def test_a_killed_sweep_keeps_its_finished_cells(
         run.send_signal(signum)
         _, err = run.communicate(timeout=120)
     finally:
-        try:  # a SIGKILLed client leaves its Dask workers behind
+        with contextlib.suppress(ProcessLookupError):  # a SIGKILLed client's Dask workers
             os.killpg(run.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
     finished = {c: t for c, t in _finished(trace).items() if t < killed_at}
     on_disk = store.done_cells(out)
     assert 120 > len(finished) >= 4

@@ -177,7 +177,7 @@ class PartWriter:
 
     ``flush_s`` bounds the age of a buffered row: :meth:`add` and :meth:`flush_if_due`
     (called by :class:`shellguide.sweep.stream.Flusher`'s thread) write a part once the
-    oldest row is ``0.75 * flush_s`` old. ``meta`` is the parts' schema metadata (the sweep's digest).
+    oldest row is ``0.75 * flush_s`` old. ``meta``: the parts' schema metadata (the digest).
     """
 
     out: Path
