@@ -8,13 +8,17 @@ it chooses which controller a cell runs (see :class:`MethodChoice`).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 __all__ = [
+    "MAX_CHECKED",
     "Axis",
     "JointAxis",
     "MethodAxis",
@@ -24,6 +28,8 @@ __all__ = [
     "PushAxis",
     "VariantAxis",
     "column_value",
+    "product_size",
+    "values_to_check",
 ]
 
 Override = tuple[str, Any]
@@ -49,16 +55,22 @@ class Axis:
     """Base: ``values`` are what the column records, one per position on the axis."""
 
     name: str
-    values: tuple[Any, ...]
+    values: Sequence[Any]
 
     def __len__(self) -> int:
         return len(self.values)
 
+    @functools.cached_property
+    def mixed_kinds(self) -> bool:
+        """Whether the values mix kinds (numbers, text ...): computed once, not per cell."""
+        if not isinstance(self.values, list | tuple):  # a lazy grid: numbers only
+            return False
+        return len({_kind(v) for v in self.values}) > 1
+
     def columns(self, k: int) -> dict[str, Any]:
         """Parameter columns of value ``k`` (JSON text when the values mix kinds)."""
-        kinds = {_kind(v) for v in self.values}
         value = self.values[k]
-        if len(kinds) > 1 and not isinstance(value, str):
+        if self.mixed_kinds and not isinstance(value, str):
             return {self.name: json.dumps(value, sort_keys=True)}
         return {self.name: column_value(value)}
 
@@ -109,18 +121,34 @@ class JointAxis(Axis):
 
 @dataclass(frozen=True)
 class PoseAxis(Axis):
-    """Random initial poses (column ``pose``: the pose's number) with every joint recorded."""
+    """Random initial poses (column ``pose``: the pose's number) with every joint recorded.
+
+    ``values`` is ``range(n)``; pose ``k`` is drawn when asked for, never all ``n`` at once (a
+    10^12-pose axis is a few numbers): the ``k``-th row of ``default_rng(seed).uniform(lo,
+    hi, size=(n, joints))``, reached by advancing the PCG64 stream ``k * joints`` draws.
+    """
 
     joints: tuple[str, ...] = ()
-    poses: tuple[tuple[float, ...], ...] = ()
+    seed: int = 0
+    lower: tuple[float, ...] = ()
+    upper: tuple[float, ...] = ()
+
+    def pose(self, k: int) -> tuple[float, ...]:
+        """Pose ``k`` (one value per joint, uniform in ``[lower, upper)``)."""
+        if not 0 <= k < len(self.values):
+            raise IndexError(f"pose {k} out of range 0..{len(self.values) - 1}")
+        bits = np.random.PCG64(self.seed)
+        bits.advance(k * len(self.joints))
+        row = np.random.Generator(bits).uniform(self.lower, self.upper, size=len(self.joints))
+        return tuple(float(v) for v in row)
 
     def columns(self, k: int) -> dict[str, Any]:
         out: dict[str, Any] = {self.name: k}
-        out.update({f"q0.{j}": v for j, v in zip(self.joints, self.poses[k], strict=True)})
+        out.update({f"q0.{j}": v for j, v in zip(self.joints, self.pose(k), strict=True)})
         return out
 
     def overrides(self, k: int) -> list[Override]:
-        return [("initial_q", list(self.poses[k]))]
+        return [("initial_q", list(self.pose(k)))]
 
 
 @dataclass(frozen=True)
@@ -147,6 +175,32 @@ class VariantAxis(Axis):
 
     def overrides(self, k: int) -> list[Override]:
         return list(self.sets[k])
+
+
+#: Most values of one axis validated before any work (see :func:`values_to_check`).
+MAX_CHECKED = 200
+
+
+def values_to_check(axis: Axis) -> list[int]:
+    """Positions of ``axis`` validated before any work: all of an axis of at most
+    :data:`MAX_CHECKED` values; of a longer one both ends, its smallest and largest number
+    and evenly spaced others (a value left unchecked that fails is its cells' error). Random
+    poses are drawn inside the limits: the first is checked."""
+    n = len(axis)
+    if isinstance(axis, PoseAxis):
+        return [0]
+    if n <= MAX_CHECKED:
+        return list(range(n))
+    picks = {0, n - 1, *(round(i * (n - 1) / (MAX_CHECKED - 3)) for i in range(MAX_CHECKED - 3))}
+    if isinstance(axis.values, list | tuple):  # an explicit list: its extremes too
+        numbers = [
+            (v, i)
+            for i, v in enumerate(axis.values)
+            if isinstance(v, int | float) and v is not True
+        ]
+        if numbers:
+            picks |= {min(numbers)[1], max(numbers)[1]}
+    return sorted(picks)
 
 
 def product_size(axes: Sequence[Axis]) -> int:

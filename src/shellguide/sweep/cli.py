@@ -165,7 +165,11 @@ def _sweep(args: argparse.Namespace) -> int:
             scheduler = check_scheduler(args.scheduler)
         except SchedulerAddressError as exc:
             raise UsageError(str(exc)) from None
-    plan = load_sweep(args.sweep, max_ticks=args.max_ticks or MAX_TICKS)
+    plan = load_sweep(
+        args.sweep,
+        max_ticks=args.max_ticks or MAX_TICKS,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
+    )
     if plan.method_axis.skipped:
         print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
     if args.dry_run:

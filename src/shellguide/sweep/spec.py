@@ -33,11 +33,10 @@ from __future__ import annotations
 import hashlib
 import math
 import sys
-from collections.abc import Mapping, Sequence
+import time
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from shellguide.config import load_yaml
 from shellguide.errors import ConfigError
@@ -54,13 +53,17 @@ from shellguide.sweep.axes import (
     PoseAxis,
     PushAxis,
     VariantAxis,
+    values_to_check,
 )
 from shellguide.sweep.plan import SweepPlan, method_mapping
-from shellguide.sweep.values import expand_values
+from shellguide.sweep.values import Grid, expand_values
 
 __all__ = ["SPECIAL_AXES", "load_sweep", "registered_methods"]
 
 TOP_KEYS = ("scenario", "name", "description", "set", "axes")
+
+#: Seconds between validation status lines.
+PROGRESS_S = 2.0
 SPECIAL_AXES = ("method", "pose", "push", "trajectory")
 
 
@@ -74,10 +77,26 @@ def registered_methods() -> list[str]:
 class _Loader:
     """State of one load: the files, the base mapping, a robot memo for the checks."""
 
-    def __init__(self, file: Path, max_ticks: int) -> None:
+    def __init__(
+        self, file: Path, max_ticks: int, report: Callable[[str], None] | None = None
+    ) -> None:
         self.file = file
         self.max_ticks = max_ticks
         self.robots: RobotMemo = {}
+        self.report = report
+        self.started = self.last_report = time.monotonic()
+        self.checked = 0
+
+    def progress(self, where: str) -> None:
+        """Count one checked value; report every :data:`PROGRESS_S` seconds after the first."""
+        self.checked += 1
+        now = time.monotonic()
+        if self.report is not None and now - self.last_report >= PROGRESS_S:
+            self.last_report = now
+            self.report(
+                f"validating {self.file.name}: {self.checked} values checked in "
+                f"{now - self.started:.0f} s, now {where}"
+            )
 
     def fail(self, where: Sequence[str | int], msg: str) -> ConfigError:
         return ConfigError(self.file, [(list(where), msg)])
@@ -149,7 +168,7 @@ def _methods(ld: _Loader, raw: Any, data: Mapping[str, Any]) -> MethodAxis:
     return MethodAxis("method", tuple(names), choices=tuple(choices), skipped=tuple(skipped))
 
 
-def _values(ld: _Loader, where: list[str | int], spec: Any) -> list[Any]:
+def _values(ld: _Loader, where: list[str | int], spec: Any) -> list[Any] | Grid:
     try:
         return expand_values(spec)
     except ValueError as exc:
@@ -177,7 +196,7 @@ def _pose_axes(ld: _Loader, spec: Any, robot: Robot) -> list[Axis]:
             if joint not in joints:
                 raise ld.fail([*where, "grid", joint], f"unknown joint; the robot's are {joints}")
             vals = _values(ld, [*where, "grid", joint], values)
-            axes.append(JointAxis(f"q0.{joint}", tuple(vals), joint_index=joints.index(joint)))
+            axes.append(JointAxis(f"q0.{joint}", vals, joint_index=joints.index(joint)))
         return axes
     unknown = sorted(set(spec) - {"random", "seed", "within"})
     if unknown:
@@ -204,11 +223,8 @@ def _pose_axes(ld: _Loader, spec: Any, robot: Robot) -> list[Axis]:
                 f"got {pair!r}",
             )
         bounds[j] = (float(vals[0]), float(vals[1]))
-    rng = np.random.default_rng(seed)
-    lo, hi = np.array(bounds).T
-    poses = rng.uniform(lo, hi, size=(n, len(joints)))
-    rows = tuple(tuple(float(v) for v in row) for row in poses)
-    return [PoseAxis("pose", tuple(range(n)), joints=tuple(joints), poses=rows)]
+    lower, upper = (tuple(float(b[i]) for b in bounds) for i in (0, 1))
+    return [PoseAxis("pose", range(n), joints=tuple(joints), seed=seed, lower=lower, upper=upper)]
 
 
 def _push_axis(ld: _Loader, spec: Any, scenario: Any) -> PushAxis:
@@ -254,12 +270,18 @@ def _path_axis(ld: _Loader, key: str, spec: Any) -> PathAxis:
             "a cell runs one method: vary its controller with controller.<field> and choose "
             "methods with the 'method' axis",
         )
-    return PathAxis(key, tuple(_values(ld, ["axes", key], spec)))
+    return PathAxis(key, _values(ld, ["axes", key], spec))
 
 
-def load_sweep(path: str | Path, *, max_ticks: int = MAX_TICKS) -> SweepPlan:
+def load_sweep(
+    path: str | Path,
+    *,
+    max_ticks: int = MAX_TICKS,
+    progress: Callable[[str], None] | None = None,
+) -> SweepPlan:
     """Load and validate a sweep file (see the module docstring); cells of more than
     ``max_ticks`` control ticks are refused (as :func:`shellguide.scenario.load_scenario`).
+    ``progress`` receives a status line every few seconds while validation runs long.
 
     Raises
     ------
@@ -267,7 +289,7 @@ def load_sweep(path: str | Path, *, max_ticks: int = MAX_TICKS) -> SweepPlan:
         Naming the sweep file, the field (``axes.<key>``...) and what would be valid.
     """
     file = Path(path).resolve()
-    ld = _Loader(file, max_ticks)
+    ld = _Loader(file, max_ticks, progress)
     data = load_yaml(file)
     if not isinstance(data, dict):
         raise ld.fail([], f"expected a mapping at the top level, got {type(data).__name__}")
@@ -324,11 +346,10 @@ def load_sweep(path: str | Path, *, max_ticks: int = MAX_TICKS) -> SweepPlan:
         else:
             new = [_path_axis(ld, key, spec)]
         for axis in new:
-            # random poses are drawn inside the limits: checking the first one suffices
-            n_check = 1 if isinstance(axis, PoseAxis) else len(axis)
-            for k in range(n_check):
+            for k in values_to_check(axis):
                 what = f"value {axis.values[k]!r}"
                 ld.check(base_map, first, axis.overrides(k), ["axes", key], what)
+                ld.progress(f"axes.{key}")
         axes.extend(new)
     if "method" not in axes_spec:
         axes.append(methods)  # innermost: every chunk mixes the methods' costs

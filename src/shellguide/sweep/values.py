@@ -20,9 +20,54 @@ import numpy as np
 
 from shellguide.config import parse_number
 
-__all__ = ["expand_values", "parse_scalar"]
+__all__ = ["LAZY_ABOVE", "Grid", "expand_values", "parse_scalar"]
 
 _RANGE_KEYS = {"linear", "log", "n", "endpoint"}
+
+#: Ranges of more values than this are a lazy :class:`Grid` (a value computed when asked
+#: for); smaller ones a list. Both give the values of ``numpy.linspace`` / ``logspace``.
+LAZY_ABOVE = 100_000
+
+
+class Grid(Sequence[float]):
+    """``n`` evenly spaced values (in log10 when ``log``), computed one at a time.
+
+    Value ``i`` is what ``numpy.linspace(lo, hi, n, endpoint)[i]`` (or ``logspace``) holds:
+    ``lo + i * step``, the last value ``hi`` itself when ``endpoint``.
+    """
+
+    def __init__(self, lo: float, hi: float, n: int, endpoint: bool, log: bool) -> None:
+        self.lo, self.hi, self.n, self.endpoint, self.log = lo, hi, n, endpoint, log
+        div = (n - 1) if endpoint else n
+        self.step = (hi - lo) / div if div > 0 else 0.0
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self.n))]
+        if i < 0:
+            i += self.n
+        if not 0 <= i < self.n:
+            raise IndexError(f"value {i} out of range 0..{self.n - 1}")
+        if self.endpoint and self.n > 1 and i == self.n - 1:
+            y = np.float64(self.hi)
+        else:
+            y = np.float64(i) * np.float64(self.step) + np.float64(self.lo)
+        return float(np.power(10.0, y)) if self.log else float(y)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Grid):
+            return NotImplemented
+        return vars(self) == vars(other)
+
+    def __hash__(self) -> int:
+        return hash((self.lo, self.hi, self.n, self.endpoint, self.log))
+
+    def __repr__(self) -> str:
+        kind = "log" if self.log else "linear"
+        return f"Grid({kind}: [{self.lo}, {self.hi}], n: {self.n}, endpoint: {self.endpoint})"
 
 
 def parse_scalar(value: Any) -> Any:
@@ -63,8 +108,9 @@ def _bounds(spec: Mapping[str, Any], kind: str) -> tuple[float, float]:
     return lo, hi
 
 
-def expand_values(spec: Any) -> list[Any]:
-    """The values an axis takes, in order.
+def expand_values(spec: Any) -> list[Any] | Grid:
+    """The values an axis takes, in order (a lazy :class:`Grid` for a range of more than
+    :data:`LAZY_ABOVE` values).
 
     Raises
     ------
@@ -85,11 +131,12 @@ def expand_values(spec: Any) -> list[Any]:
         endpoint = spec.get("endpoint", True)
         if not isinstance(endpoint, bool):
             raise ValueError(f"'endpoint' must be true or false, got {endpoint!r}")
-        if kind == "linear":
-            grid = np.linspace(lo, hi, n, endpoint=endpoint)
-        else:
-            grid = np.logspace(math.log10(lo), math.log10(hi), n, endpoint=endpoint)
-        return [float(v) for v in grid]
+        if kind == "log":
+            lo, hi = math.log10(lo), math.log10(hi)
+        if n > LAZY_ABOVE:
+            return Grid(lo, hi, n, endpoint, log=kind == "log")
+        grid = np.linspace(lo, hi, n, endpoint=endpoint)
+        return [float(v) for v in (np.power(10.0, grid) if kind == "log" else grid)]
     if isinstance(spec, Sequence) and not isinstance(spec, str):
         if len(spec) == 0:
             raise ValueError("an axis needs at least one value")
