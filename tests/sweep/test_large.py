@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from tests.sweep.helpers import write_sweep
 
+from shellguide.errors import ConfigError
 from shellguide.sweep import spec as spec_module
 from shellguide.sweep import store
 from shellguide.sweep.axes import MAX_CHECKED, PathAxis, values_to_check
@@ -45,8 +46,10 @@ def test_large_ranges_are_lazy_and_equal_numpy() -> None:
     for kind, n in (("linear", 12), ("log", 9), ("linear", LAZY_ABOVE + 7)):
         spec = {kind: [0.5, 2.0], "n": n}
         values = expand_values(spec)
-        ref = np.linspace(0.5, 2.0, n) if kind == "linear" else np.logspace(
-            math.log10(0.5), math.log10(2.0), n
+        ref = (
+            np.linspace(0.5, 2.0, n)
+            if kind == "linear"
+            else np.logspace(math.log10(0.5), math.log10(2.0), n)
         )
         assert isinstance(values, Grid) == (n > LAZY_ABOVE)
         assert [values[i] for i in range(n)] == list(ref)
@@ -82,7 +85,7 @@ def test_a_million_value_axis_is_validated_at_a_bounded_number_of_values(
     assert lines and "values checked" in lines[-1] and "axes.controller.damping" in lines[-1]
     # a bad end of a large range is still found before any work
     bad = write_sweep(tmp_path, {"controller.damping": {"linear": [1, -1], "n": 10**6}})
-    with pytest.raises(Exception, match="axes.controller.damping: value -0.00"):
+    with pytest.raises(ConfigError, match=r"axes\.controller\.damping: value -0\.00"):
         load_sweep(bad)
 
 
