@@ -30,7 +30,7 @@ import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
 from shellguide.errors import ShellguideError
-from shellguide.sweep import store
+from shellguide.sweep import store, units
 
 __all__ = ["DEFAULT_METRICS", "AtlasError", "make_atlas"]
 
@@ -44,7 +44,10 @@ class AtlasError(ShellguideError, ValueError):
 
 
 def _load(out: Path) -> tuple[pa.Table, list[str]]:
-    manifest = store.read_manifest(out) if out.is_dir() else None
+    try:
+        manifest = store.read_manifest(out) if out.is_dir() else None
+    except store.StoreError as exc:
+        raise AtlasError(str(exc)) from None
     if manifest is None:
         raise AtlasError(
             f"{out}: not a sweep directory (no {store.MANIFEST}); run shellguide sweep"
@@ -55,6 +58,24 @@ def _load(out: Path) -> tuple[pa.Table, list[str]]:
         raise AtlasError(f"{out}: the sweep has no finished cell yet")
     table = pa.concat_tables([pq.read_table(p) for p in paths], promote_options="permissive")
     return table, list(manifest.get("param_columns", []))
+
+
+def _has_finite(table: pa.Table, name: str) -> bool:
+    """Whether column ``name`` holds at least one finite number."""
+    values = table.column(name).to_numpy(zero_copy_only=False).astype(np.float64)
+    return bool(np.isfinite(values).any())
+
+
+def _default_metric(with_values: list[str], out: Path) -> str:
+    """The first of :data:`DEFAULT_METRICS` with a value in some cell, else the first psi
+    metric, else the first metric that has values (a sweep of ramp inputs has no first
+    stroke, so no ``max_psi_first_stroke_deg``)."""
+    psi = [m for m in with_values if "psi" in m]
+    choice = next((m for m in DEFAULT_METRICS if m in with_values), None)
+    choice = choice or next(iter(psi + with_values), None)
+    if choice is None:
+        raise AtlasError(f"{out}: no metric has a value in any cell (did every cell raise?)")
+    return choice
 
 
 def _numeric(values: list[Any]) -> bool:
@@ -171,10 +192,16 @@ def make_atlas(
         and f.name != "cell"
         and (pa.types.is_floating(f.type) or pa.types.is_integer(f.type))
     ]
+    with_values = [m for m in numeric_cols if _has_finite(table, m)]
     if metric is None:
-        metric = next((m for m in DEFAULT_METRICS if m in table.column_names), "")
-    if metric not in numeric_cols:
-        raise AtlasError(f"--metric {metric!r}: not a numeric metric; valid: {numeric_cols}")
+        metric = _default_metric(with_values, out)
+    empty = metric in table.column_names and table.column(metric).null_count == table.num_rows
+    if metric not in numeric_cols and not empty:
+        raise AtlasError(f"--metric {metric!r}: not a numeric metric; valid: {with_values}")
+    if metric not in with_values:
+        raise AtlasError(
+            f"--metric {metric!r}: no cell of this sweep has a value; valid: {with_values}"
+        )
     x, y = _pick_axes(table, params, x, y)
     wanted = [x, y, metric, "method", "error", "label"]
     col: dict[str, list[Any]] = {
@@ -210,13 +237,14 @@ def make_atlas(
             grids[m][2], origin="lower", aspect="auto", vmin=vmin, vmax=vmax, cmap="viridis"
         )
         ax.set_title(str(labels[m]), fontsize=9)
-        ax.set_xlabel(x)
+        ax.set_xlabel(units.label(x))
         if k % ncols == 0:
-            ax.set_ylabel(y)
+            ax.set_ylabel(units.label(y))
         _ticks(ax, xs, ys)
     for ax in list(axes.flat)[len(chosen) :]:
         ax.set_visible(False)
-    fig.colorbar(image, ax=axes, label=f"{metric} ({reduce} over the other axes)", shrink=0.9)
+    bar_label = f"{units.label(metric)} ({reduce} over the other axes)"
+    fig.colorbar(image, ax=axes, label=bar_label, shrink=0.9)
     written += _save(fig, dest / f"heatmap_{tag}", formats)
     plt.close(fig)
 
@@ -226,7 +254,7 @@ def make_atlas(
     if ok:
         ax.violinplot([data[i] for i in ok], positions=ok, showmedians=True)
     ax.set_xticks(range(len(chosen)), [str(labels[m]) for m in chosen], rotation=20, ha="right")
-    ax.set_ylabel(metric)
+    ax.set_ylabel(units.label(metric))
     ax.set_title(f"{metric} over all cells")
     written += _save(fig, dest / f"distribution_{_slug(metric)}", formats)
     plt.close(fig)
@@ -276,17 +304,18 @@ def _winners(
     colours = [plt.get_cmap("tab10")(i % 10) for i in range(len(chosen))] + [(0.7, 0.7, 0.7, 1)]
     ax.imshow(codes, origin="lower", aspect="auto", cmap=ListedColormap(colours),
               vmin=-0.5, vmax=len(chosen) + 0.5, interpolation="nearest")  # fmt: skip
-    handles = [Patch(color=c) for c in colours]
+    names = [str(labels[m]) for m in chosen] + [f"tie (within {tie:.0%})"]
+    drawn = sorted({int(c) for c in codes[np.isfinite(codes)]})  # only what the map shows
     ax.legend(
-        handles,
-        [str(labels[m]) for m in chosen] + [f"tie (within {tie:.0%})"],
+        [Patch(color=colours[k]) for k in drawn],
+        [names[k] for k in drawn],
         fontsize=7,
         loc="upper left",
         bbox_to_anchor=(1.02, 1.0),
     )
     ax.set_title(f"{reduce_word(better)} {metric}", fontsize=9)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(units.label(x))
+    ax.set_ylabel(units.label(y))
     _ticks(ax, xs, ys)
     written = _save(fig, dest / f"winners_{tag}", formats)
     plt.close(fig)
