@@ -149,3 +149,25 @@ def test_sigterm_saves_and_exits_130(tmp_path: Path) -> None:
     assert found, err
     saved = int(found.group(1))
     assert saved == len(store.done_cells(out)) >= before >= 1  # buffered rows flushed on exit
+
+
+def test_dry_run_on_workers_includes_the_fixed_costs() -> None:
+    """Issue 22 item 8: the estimate left out starting and stopping the workers (3 s
+    estimated for a 20.5 s sweep); it now measures them, and the cost per tick, on them."""
+    from shellguide.sweep.engine import ExecOptions
+    from shellguide.sweep.estimate import CELLS_PER_METHOD, _sample, estimate, format_estimate
+    from shellguide.sweep.spec import load_sweep
+
+    plan = load_sweep(ROOT / "sweeps" / "atlas_paper.yaml")
+    _, cells = _sample(plan)
+    assert set(cells) == set(plan.method_axis.values)
+    for indices in cells.values():  # several cells per method, spread over the sweep
+        assert len(indices) == CELLS_PER_METHOD
+        assert max(indices) - min(indices) > plan.n_cells // 2
+    small = load_sweep(ROOT / "sweeps" / "minimal.yaml")
+    est = estimate(small, ExecOptions(workers=1, progress=False))
+    assert est.workers == 1 and set(est.fixed_s) == {"start", "worker set-up", "stop"}
+    assert all(v > 0 for v in est.fixed_s.values())
+    assert est.wall_s == pytest.approx(sum(est.fixed_s.values()) + est.core_seconds)
+    assert all(c > 0 for c in est.tick_cost_s.values())
+    assert "fixed costs measured now: start" in format_estimate(est)

@@ -173,7 +173,11 @@ def _sweep(args: argparse.Namespace) -> int:
     if plan.method_axis.skipped:
         print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
     if args.dry_run:
-        print(format_estimate(estimate(plan), args.workers))
+        where = ExecOptions(args.workers, scheduler, args.chunk, progress=False)
+        try:
+            print(format_estimate(estimate(plan, where)))
+        except SweepSetupError as exc:
+            raise UsageError(str(exc)) from None
         return 0
     if args.out is None:
         raise UsageError("--out DIR is required (except with --dry-run)")

@@ -91,6 +91,8 @@ class _Loader:
         """Count one checked value; report every :data:`PROGRESS_S` seconds after the first."""
         self.checked += 1
         now = time.monotonic()
+        if self.checked == 1:  # the clock starts with the axes (the file's own checks are few)
+            self.started = self.last_report = now
         if self.report is not None and now - self.last_report >= PROGRESS_S:
             self.last_report = now
             self.report(
