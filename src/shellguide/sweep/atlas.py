@@ -66,6 +66,28 @@ def _has_finite(table: pa.Table, name: str) -> bool:
     return bool(np.isfinite(values).any())
 
 
+def _choose_metric(table: pa.Table, params: list[str], metric: str | None, out: Path) -> str:
+    """``metric``, checked to be a numeric column with a value, or the default one."""
+    numeric_cols = [
+        f.name
+        for f in table.schema
+        if f.name not in params
+        and f.name != "cell"
+        and (pa.types.is_floating(f.type) or pa.types.is_integer(f.type))
+    ]
+    with_values = [m for m in numeric_cols if _has_finite(table, m)]
+    if metric is None:
+        metric = _default_metric(with_values, out)
+    empty = metric in table.column_names and table.column(metric).null_count == table.num_rows
+    if metric not in numeric_cols and not empty:
+        raise AtlasError(f"--metric {metric!r}: not a numeric metric; valid: {with_values}")
+    if metric not in with_values:
+        raise AtlasError(
+            f"--metric {metric!r}: no cell of this sweep has a value; valid: {with_values}"
+        )
+    return metric
+
+
 def _default_metric(with_values: list[str], out: Path) -> str:
     """The first of :data:`DEFAULT_METRICS` with a value in some cell, else the first psi
     metric, else the first metric that has values (a sweep of ramp inputs has no first
@@ -185,23 +207,7 @@ def make_atlas(
     if better not in ("low", "high"):
         raise AtlasError(f"--better {better!r}: valid are ['high', 'low']")
     table, params = _load(out)
-    numeric_cols = [
-        f.name
-        for f in table.schema
-        if f.name not in params
-        and f.name != "cell"
-        and (pa.types.is_floating(f.type) or pa.types.is_integer(f.type))
-    ]
-    with_values = [m for m in numeric_cols if _has_finite(table, m)]
-    if metric is None:
-        metric = _default_metric(with_values, out)
-    empty = metric in table.column_names and table.column(metric).null_count == table.num_rows
-    if metric not in numeric_cols and not empty:
-        raise AtlasError(f"--metric {metric!r}: not a numeric metric; valid: {with_values}")
-    if metric not in with_values:
-        raise AtlasError(
-            f"--metric {metric!r}: no cell of this sweep has a value; valid: {with_values}"
-        )
+    metric = _choose_metric(table, params, metric, out)
     x, y = _pick_axes(table, params, x, y)
     wanted = [x, y, metric, "method", "error", "label"]
     col: dict[str, list[Any]] = {

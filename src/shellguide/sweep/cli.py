@@ -139,17 +139,9 @@ def _terminate(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
-def _sweep(args: argparse.Namespace) -> int:
-    _require_sweep_extra("sweep")
-    from shellguide import __version__
-    from shellguide.guards import MAX_TICKS
-    from shellguide.sweep import store
+def _check_arguments(args: argparse.Namespace) -> str | None:
+    """One line naming the argument for a bad one; returns the checked ``--scheduler``."""
     from shellguide.sweep.address import SchedulerAddressError, check_scheduler
-    from shellguide.sweep.engine import ExecOptions, SweepSetupError, execute
-    from shellguide.sweep.estimate import estimate, format_estimate
-    from shellguide.sweep.partcheck import part_metadata
-    from shellguide.sweep.spec import load_sweep
-    from shellguide.sweep.todo import Todo
 
     if args.workers is not None and args.workers < 0:
         raise UsageError(f"--workers {args.workers}: must be >= 0 (0 runs in this process)")
@@ -159,12 +151,26 @@ def _sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--flush-seconds {args.flush_seconds}: must be > 0")
     if args.max_ticks is not None and args.max_ticks < 1:
         raise UsageError(f"--max-ticks {args.max_ticks}: must be >= 1")
-    scheduler = None
-    if args.scheduler is not None:
-        try:  # before any file is written: a bad address leaves --out as it was
-            scheduler = check_scheduler(args.scheduler)
-        except SchedulerAddressError as exc:
-            raise UsageError(str(exc)) from None
+    if args.scheduler is None:
+        return None
+    try:  # before any file is written: a bad address leaves --out as it was
+        return check_scheduler(args.scheduler)
+    except SchedulerAddressError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    _require_sweep_extra("sweep")
+    from shellguide import __version__
+    from shellguide.guards import MAX_TICKS
+    from shellguide.sweep import store
+    from shellguide.sweep.engine import ExecOptions, SweepSetupError, execute
+    from shellguide.sweep.estimate import estimate, format_estimate
+    from shellguide.sweep.partcheck import part_metadata
+    from shellguide.sweep.spec import load_sweep
+    from shellguide.sweep.todo import Todo
+
+    scheduler = _check_arguments(args)
     plan = load_sweep(
         args.sweep,
         max_ticks=args.max_ticks or MAX_TICKS,
@@ -173,9 +179,9 @@ def _sweep(args: argparse.Namespace) -> int:
     if plan.method_axis.skipped:
         print(f"optional methods not registered, skipped: {list(plan.method_axis.skipped)}")
     if args.dry_run:
-        where = ExecOptions(args.workers, scheduler, args.chunk, progress=False)
+        run_on = ExecOptions(args.workers, scheduler, args.chunk, progress=False)
         try:
-            print(format_estimate(estimate(plan, where)))
+            print(format_estimate(estimate(plan, run_on)))
         except SweepSetupError as exc:
             raise UsageError(str(exc)) from None
         return 0
@@ -209,8 +215,12 @@ def _sweep(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    except (SweepSetupError, OSError) as exc:
+    except SweepSetupError as exc:
         raise UsageError(str(exc)) from None
+    except OSError as exc:  # the results could not be written (full disk, permissions)
+        reason = exc.strerror or " ".join(str(exc).split())
+        file = f" ({exc.filename})" if exc.filename else ""
+        raise UsageError(f"--out {out}: cannot write the sweep's files: {reason}{file}") from None
     finally:
         signal.signal(signal.SIGTERM, previous)
     rate = stats.ran / stats.wall_s if stats.wall_s > 0 else float("nan")

@@ -96,7 +96,12 @@ def _client(opts: ExecOptions) -> Iterator[Any]:
     from distributed import Client, LocalCluster
 
     if opts.scheduler is not None:
-        client = Client(opts.scheduler, timeout=opts.connect_timeout)
+        try:
+            client = Client(opts.scheduler, timeout=opts.connect_timeout)
+        except OSError as exc:  # the host went away after the probe, a timeout ...
+            raise SweepSetupError(
+                f"--scheduler {opts.scheduler}: cannot connect ({' '.join(str(exc).split())})"
+            ) from None
         try:
             client.wait_for_workers(1, timeout=opts.connect_timeout)
         except TimeoutError:
@@ -168,6 +173,13 @@ def _check_workers(client: Any, plan: SweepPlan) -> None:
             )
 
 
+def _from_dask(exc: OSError) -> bool:
+    """Whether an ``OSError`` is Dask's (a closed comm, a timeout), not a file's."""
+    return isinstance(exc, TimeoutError) or type(exc).__module__.startswith(
+        ("distributed", "tornado")
+    )
+
+
 def _n_workers(client: Any) -> int:
     return max(1, len(client.scheduler_info().get("workers", {})))
 
@@ -215,12 +227,19 @@ def execute(
                     take(run_chunk(plan, [i]))  # cell by cell: on disk within flush_s
                     trace_finished(i)
             else:
-                with _client(opts) as client:
-                    _check_workers(client, plan)
-                    stats.workers = _n_workers(client)
-                    if on_workers is not None:
-                        on_workers(stats.workers)
-                    _run_dask(client, plan, todo, opts, stats, take)
+                try:
+                    with _client(opts) as client:
+                        _check_workers(client, plan)
+                        stats.workers = _n_workers(client)
+                        if on_workers is not None:
+                            on_workers(stats.workers)
+                        _run_dask(client, plan, todo, opts, stats, take)
+                except OSError as exc:
+                    if not _from_dask(exc):
+                        raise  # this machine's files: the caller names --out
+                    where = opts.scheduler or "the local cluster"
+                    text = " ".join(str(exc).split()) or type(exc).__name__
+                    raise SweepSetupError(f"{where} stopped answering: {text}") from None
     finally:
         writer.flush()
         bar.close()

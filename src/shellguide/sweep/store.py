@@ -5,12 +5,16 @@ Layout of ``DIR``:
 * ``sweep.json``: the manifest (sweep name, files, digest, number of cells, version);
 * ``sweep.yaml``: a copy of the sweep file;
 * ``parts/results-*.parquet`` and ``parts/timing-*.parquet``: rows as they finish, each part
-  written to a temporary name and renamed (a killed sweep leaves only whole parts);
+  written to a temporary name and renamed (a killed sweep leaves only whole parts), stamped
+  with the sweep's digest in its schema metadata;
+* ``rejected/``: parts ``--resume`` found bad (:mod:`shellguide.sweep.partcheck`);
 * ``results.parquet``: one row per cell, sorted by ``cell``: ``cell``, the parameter columns,
   the metrics, ``error`` (null when the cell ran); bit-identical wherever the sweep ran;
 * ``timing.parquet``: per cell, the worker, its wall and solve times (these vary by run).
 
-``--resume`` reads the ``cell`` column of every part and of the final tables and runs the rest.
+``--resume`` checks every part against the plan, reads the ``cell`` column of the good ones
+and of the final table and runs the rest. ``--force`` deletes :data:`OWN_FILES` and
+:data:`OWN_PATTERNS` only.
 """
 
 from __future__ import annotations
