@@ -3,10 +3,10 @@
 A part is trusted only when it is a readable Parquet table written by this sweep (its
 ``shellguide.sweep`` metadata names the plan's digest), has the columns a part of this plan
 has (``cell``, the parameter columns and ``error``; a timing part ``cell`` and ``worker``),
-and every row's cell index lies in ``0..n_cells-1`` with the parameters the plan gives that
-cell. A part that fails is moved to ``DIR/rejected/`` (with its timing partner) and named in
-a one-line warning; its cells are run again. The final ``results.parquet`` is checked the
-same way.
+and every row's cell index lies in ``0..n_cells-1``; the parameters of its rows (of
+:data:`ROWS_CHECKED` of them in a larger part) are those the plan gives their cells. A part
+that fails is moved to ``DIR/rejected/`` (with its timing partner) and named in a one-line
+warning; its cells are run again. The final ``results.parquet`` is checked the same way.
 """
 
 from __future__ import annotations
@@ -24,6 +24,11 @@ import pyarrow.parquet as pq
 from shellguide.sweep.plan import SweepPlan
 
 __all__ = ["META_KEY", "check_parts", "part_metadata", "problem_of"]
+
+#: Rows of a part whose parameters are compared with the plan's (all of a smaller part; of a
+#: larger one these many, evenly spaced, both ends included: drawing one random pose alone
+#: took 0.12 ms, too much for every row of a million).
+ROWS_CHECKED = 64
 
 #: Schema metadata key of every part and final table: ``{"name": ..., "digest": ...}``.
 META_KEY = b"shellguide.sweep"
@@ -72,7 +77,14 @@ def problem_of(path: Path, plan: SweepPlan, kind: str) -> str | None:
     if kind == "timing":
         return None
     columns = {c: table.column(c).to_pylist() for c in plan.param_columns}
-    for row, cell in enumerate(cells):
+    n = len(cells)
+    rows = (
+        range(n)
+        if n <= ROWS_CHECKED
+        else {round(k * (n - 1) / (ROWS_CHECKED - 1)) for k in range(ROWS_CHECKED)}
+    )
+    for row in sorted(rows):
+        cell = cells[row]
         want = plan.params(cell)
         for name, value in want.items():
             if not _same(columns[name][row], value):
