@@ -137,3 +137,13 @@ def test_bad_set_value_is_blamed_on_the_command_line(capsys, write_scenario) -> 
     assert main(["validate", str(path), "--set", "controller.damping=-1"]) == 2
     err = capsys.readouterr().err
     assert "controller.damping" in err and "(from --set controller.damping=-1)" in err
+
+
+def test_host_error_names_the_argument(capsys: pytest.CaptureFixture[str]) -> None:
+    """A host that does not resolve said "cannot write results" (issue 21 item 9)."""
+    scenario = str(Path(__file__).parent.parent / "scenarios" / "paper_trajectory1.yaml")
+    argv = ["sim-robot", scenario, "--connect", "no-such-host.invalid:9000", "--quiet"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--connect no-such-host.invalid:9000: cannot reach the host" in err, err
+    assert "cannot write results" not in err and len(err.strip().splitlines()) == 1

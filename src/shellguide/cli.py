@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import socket
 import sys
 import time
 from collections.abc import Sequence
@@ -215,6 +216,20 @@ def _os_reason(exc: OSError) -> str:
     return f"{exc.strerror}{where}" if exc.strerror else str(exc)
 
 
+#: Arguments that name a host, in the order an error is attributed to them.
+_HOST_ARGUMENTS = ("connect", "scheduler", "host")
+
+
+def _os_problem(exc: OSError, args: argparse.Namespace) -> str:
+    """What an ``OSError`` that reached :func:`main` means: a host that does not resolve or
+    answer names the argument that gave it (it used to say "cannot write results")."""
+    if isinstance(exc, socket.gaierror | ConnectionError | TimeoutError):
+        given = [(n, getattr(args, n)) for n in _HOST_ARGUMENTS if getattr(args, n, None)]
+        what = f"--{given[0][0]} {given[0][1]}" if given else "network"
+        return f"{what}: cannot reach the host ({exc.strerror or exc})"
+    return f"cannot write results ({_os_reason(exc)})"
+
+
 #: Runs shorter than this many ticks get no progress bar.
 LONG_RUN_TICKS = 5000
 
@@ -360,7 +375,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # e.g. the file system filled up while the results were written
         if args.debug:
             raise
-        print(f"shellguide: error: cannot write results ({_os_reason(exc)})", file=sys.stderr)
+        print(f"shellguide: error: {_os_problem(exc, args)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
