@@ -45,6 +45,14 @@ def test_compare_method_runs_the_subset(write_scenario, tmp_path: Path) -> None:
     ]
 
 
+def test_run_repeated_method_runs_every_method_named(write_scenario, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "out"
+    argv = ["run", str(write_scenario()), "--out", str(out), "--no-plots"]
+    assert main([*argv, "--method", "qp", "--method", "dls"]) == 0
+    summary = json.loads((out / "short" / "summary.json").read_text())
+    assert sorted(summary) == ["dls", "qp"]  # issue 21 item 9: only dls ran
+
+
 def test_compare_unknown_method_is_exit_2(capsys, write_scenario, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     argv = ["compare", str(write_scenario()), "--out", str(tmp_path / "o"), "--method", "nope"]
     assert main(argv) == 2
@@ -129,3 +137,13 @@ def test_bad_set_value_is_blamed_on_the_command_line(capsys, write_scenario) -> 
     assert main(["validate", str(path), "--set", "controller.damping=-1"]) == 2
     err = capsys.readouterr().err
     assert "controller.damping" in err and "(from --set controller.damping=-1)" in err
+
+
+def test_host_error_names_the_argument(capsys: pytest.CaptureFixture[str]) -> None:
+    """A host that does not resolve said "cannot write results" (issue 21 item 9)."""
+    scenario = str(Path(__file__).parent.parent / "scenarios" / "paper_trajectory1.yaml")
+    argv = ["sim-robot", scenario, "--connect", "no-such-host.invalid:9000", "--quiet"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--connect no-such-host.invalid:9000: cannot reach the host" in err, err
+    assert "cannot write results" not in err and len(err.strip().splitlines()) == 1

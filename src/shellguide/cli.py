@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import socket
 import sys
 import time
 from collections.abc import Sequence
@@ -42,6 +43,7 @@ from shellguide.cli_scenarios import (
     validate_files,
 )
 from shellguide.errors import ConfigError, error_lines
+from shellguide.guards import GuardSettingError
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
@@ -128,7 +130,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run = sub.add_parser("run", parents=[common, overrides], help="run one method of a scenario")
     run.add_argument("scenario", type=Path, help="scenario file (YAML, docs/scenarios.md)")
-    run.add_argument("--method", help="method name (default: the scenario's first method)")
+    run.add_argument(
+        "--method",
+        dest="methods",
+        action="append",
+        metavar="NAME",
+        help="run this method (repeatable: every one named runs; default: the first method)",
+    )
     cmp_ = sub.add_parser(
         "compare", parents=[common, overrides], help="compare the methods of scenarios"
     )
@@ -211,6 +219,20 @@ def _os_reason(exc: OSError) -> str:
     return f"{exc.strerror}{where}" if exc.strerror else str(exc)
 
 
+#: Arguments that name a host, in the order an error is attributed to them.
+_HOST_ARGUMENTS = ("connect", "scheduler", "host")
+
+
+def _os_problem(exc: OSError, args: argparse.Namespace) -> str:
+    """What an ``OSError`` that reached :func:`main` means: a host that does not resolve or
+    answer names the argument that gave it (it used to say "cannot write results")."""
+    if isinstance(exc, socket.gaierror | ConnectionError | TimeoutError):
+        given = [(n, getattr(args, n)) for n in _HOST_ARGUMENTS if getattr(args, n, None)]
+        what = f"--{given[0][0]} {given[0][1]}" if given else "network"
+        return f"{what}: cannot reach the host ({exc.strerror or exc})"
+    return f"cannot write results ({_os_reason(exc)})"
+
+
 #: Runs shorter than this many ticks get no progress bar.
 LONG_RUN_TICKS = 5000
 
@@ -258,7 +280,8 @@ def _run_scenarios(
         if unknown:
             raise UsageError(f"{flag} {unknown[0]!r}: scenario {s.file} has methods {s.methods}")
         chosen = list(dict.fromkeys(methods)) if methods else s.methods
-        methods_of[s.name] = chosen if args.command != "run" else chosen[:1]
+        # ``run`` without --method runs the first method; every --method named runs
+        methods_of[s.name] = chosen if args.command != "run" or methods else chosen[:1]
     if args.out is None:
         args.out = DEFAULT_OUT
         prepare_default_out(args.out, [s.name for s in scenarios], args.force)
@@ -313,7 +336,7 @@ def _dispatch(args: argparse.Namespace) -> int:
     if handler is not None:  # sub-commands registered by subpackages (view, live, sweep)
         return int(handler(args))
     if args.command == "run":
-        return _run_scenarios([args.scenario], args, [args.method] if args.method else None)
+        return _run_scenarios([args.scenario], args, args.methods)
     if args.command == "compare":
         return _run_scenarios(args.scenarios, args, args.methods)
     if args.command == "validate":
@@ -332,7 +355,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return _dispatch(args)
-    except (ConfigError, UsageError) as exc:  # one line per problem, one format
+    except (ConfigError, UsageError, GuardSettingError) as exc:  # one line per problem, one format
         if args.debug:
             raise
         print(error_lines(exc), file=sys.stderr)
@@ -353,7 +376,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # e.g. the file system filled up while the results were written
         if args.debug:
             raise
-        print(f"shellguide: error: cannot write results ({_os_reason(exc)})", file=sys.stderr)
+        print(f"shellguide: error: {_os_problem(exc, args)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("shellguide: interrupted; previous results left as they were", file=sys.stderr)
