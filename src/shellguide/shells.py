@@ -123,7 +123,7 @@ class Shell:
     weight_rotation: float = 1.0
     weight_along: float = 0.25
     weight_across: float = 1.0
-    weight_axial: float = 30.0
+    weight_axial: float = 10000.0
     ramp_translation: float = 1e-3
     ramp_rotation: float = 1e-2
     stiffness_translation: float = 300.0

@@ -31,9 +31,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide.control.config import SOLVERS, ControllerConfig
+from shellguide.control.config import (
+    SOLVERS,
+    ControllerConfig,
+    reading_time_constant,
+    relative_damping,
+)
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
+from shellguide.control.reading_filter import ReadingFilter
 from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, sns_levels
 from shellguide.diagnostics import Flag
@@ -114,7 +120,7 @@ class Controller:
             self.qp = QPSolver(
                 nv,
                 backend,
-                cfg.damping,
+                0.0 if relative_damping(cfg) > 0.0 else cfg.damping,  # else tasks.damping's
                 bound_tolerance=cfg.bound_tolerance,
                 time_budget=cfg.time_budget,
                 objective_tasks=[t for t in self.tasks if t.has_objective],
@@ -124,6 +130,9 @@ class Controller:
             self.sns = SNSSolver(sns_levels(self.shell_tasks, self.tasks), cfg.damping)
         self._solver_label = self.qp.label if self.qp is not None else cfg.solver
         self.gate = InputGate(robot, cfg.input_timeout)
+        self.reading_filter = ReadingFilter(
+            ((name, s.n_dofs) for name, s in robot.shells.items()), reading_time_constant(cfg)
+        )
         self.qdot_prev = np.zeros(nv)
         self._command = np.zeros(nv)
         self.context = TickContext(
@@ -168,6 +177,7 @@ class Controller:
         try:
             self.qdot_prev[:] = 0.0 if arr is None else arr
             self.gate.reset()
+            self.reading_filter.reset()
         finally:
             self._busy.release()
 
@@ -228,6 +238,7 @@ class Controller:
         flags: list[Flag] = []
         ctx = self.context
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
+        self.reading_filter.apply(ctx.readings, ctx.dt)
         lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
         mask = self._update_tasks(ctx, q_finite, flags)
         t0 = time.perf_counter()

@@ -6,13 +6,20 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shellguide.control.config import ControllerConfig, shell_weights
+from shellguide.control.config import (
+    ControllerConfig,
+    relative_damping,
+    shell_weights,
+    shell_yield,
+)
 from shellguide.control.gate import real_array
 from shellguide.diagnostics import ActiveBound, Flag
 from shellguide.errors import FieldError, check_shell
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
 from shellguide.robot import Robot
 from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm
+from shellguide.tasks.damping import RelativeDamping
+from shellguide.tasks.dominance import ShellYield
 
 __all__ = ["Labels", "axial_enabled", "build_limits", "build_tasks", "label_caches", "sns_levels"]
 
@@ -41,10 +48,16 @@ def build_tasks(
             direct_rotation_gain=cfg.direct_rotation_gain,
         )
     tasks: list[Task] = list(shell_tasks.values())
+    ratio = shell_yield(cfg)
+    if ratio > 0.0 and len(shell_tasks) > 1:  # before the axial tasks: they follow the ramps
+        tasks.append(ShellYield(list(shell_tasks.values()), ratio))
     if cfg.solver == "qp" and axial_enabled(cfg):
         others = list(shell_tasks.values())
         for name, shell_task in shell_tasks.items():
             tasks.append(AxialTask(shell_task, shell_weights(cfg, name)["axial"], others))
+    rho = relative_damping(cfg)
+    if rho > 0.0:
+        tasks.append(RelativeDamping(list(shell_tasks.values()), rho))
     posture = None
     if cfg.posture_weight > 0:
         ref = cfg.posture_reference
