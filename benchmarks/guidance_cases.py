@@ -101,18 +101,25 @@ def deadband_slope(
 
 
 def axial_ratio(
-    make: ControllerFactory, *, amplitude: float = 0.15, frequency: float = 0.5, dt: float = 1e-3
+    make: ControllerFactory,
+    *,
+    amplitude: float = 0.15,
+    frequency: float = 0.5,
+    dt: float = 1e-3,
+    robot: sg.Robot | None = None,
+    q0: Array | None = None,
+    shell: str = "forearm",
 ) -> tuple[float, float]:
-    """``(along, axial)`` motion (m) of the 7-DOF arm's forearm shell point over one stroke
+    """``(along, axial)`` motion (m) of an arm's forearm shell point over one stroke
     (a quarter period) of a push across the forearm: ``along`` integrates the point's
     velocity along the hand's direction, ``axial`` the absolute velocity along the forearm
-    axis."""
-    robot = sg.load_robot(URDF_ROBOT)
-    hand = ShellHand(robot, [HandInput("forearm", (1.0, 0.0, 0.0), amplitude, frequency)])
-    q = URDF_Q0.copy()
+    axis. Default: the 7-DOF arm of ``tests/data/robot_iiwa7.yaml`` at :data:`URDF_Q0`."""
+    robot = robot if robot is not None else sg.load_robot(URDF_ROBOT)
+    hand = ShellHand(robot, [HandInput(shell, (1.0, 0.0, 0.0), amplitude, frequency)])
+    q = (URDF_Q0 if q0 is None else q0).copy()
     hand.reset(q)
     ctrl = make(robot)
-    shell = robot.shell("forearm")
+    shell_obj = robot.shell(shell)
     model = robot.model
     data = model.createData()
     along = axial = 0.0
@@ -121,9 +128,9 @@ def axial_ratio(
         qdot = ctrl.step(q, hand.readings, dt).qdot
         pin.computeJointJacobians(model, data, q)
         pin.framesForwardKinematics(model, data, q)
-        J = pin.getFrameJacobian(model, data, shell.frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
+        J = pin.getFrameJacobian(model, data, shell_obj.frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
         v = J @ qdot
-        R = data.oMf[shell.frame_id].rotation
+        R = data.oMf[shell_obj.frame_id].rotation
         along += float(v @ R[:, 0]) * dt
         axial += abs(float(v @ R[:, 2])) * dt
         frames = hand.snapshot_frames()

@@ -187,7 +187,7 @@ class ShellSpec(_Strict):
     weight_rotation: NonNegativeNumber = 1.0
     weight_along: NonNegativeNumber = 0.25
     weight_across: NonNegativeNumber = 1.0
-    weight_axial: NonNegativeNumber = 30.0
+    weight_axial: NonNegativeNumber = 10000.0
     ramp_translation: NonNegativeNumber = 1e-3
     ramp_rotation: NonNegativeNumber = 1e-2
     # The passive mechanism, used by the physics simulation (shellguide.physics, docs/physics.md).

@@ -1,18 +1,20 @@
-"""Damping relative to the shells' own Jacobian scale (issue 20; QP only).
+"""Damping relative to the pushed shells' own Jacobian gain (issue 20; QP only).
 
 The damping ``lambda^2 ||qdot||^2`` of eq. 9 competes with the shell terms
-``w ||J_t qdot - v||^2``: a one-dimensional task delivers ``w s^2 / (w s^2 + lambda^2)`` of
-its demanded speed (``s`` a singular value of ``J_t``, in m). A fixed ``lambda^2`` in m^2 is
-therefore a different controller on every arm: the paper's 0.1 is larger than its own
-link-3 shell's ``s^2`` (0.04-0.07 m^2) and small against a UR5's. This task makes the QP's
-damping a fraction of the shells' Jacobian scale at the current pose,
+``w ||J_t qdot - v||^2``: a push along ``d`` is delivered at ``w a^2 / (w a^2 + lambda^2)`` of
+its demanded speed, ``a^2 = ||J_t^T d||^2`` the gain of the shell point along the push (m^2;
+for one direction and one term exactly). A fixed ``lambda^2`` in m^2 is therefore a
+different controller on every arm and in every pose: the paper's 0.1 is larger than its own
+link-3 shell's ``a^2`` (0.04-0.07 m^2). This task makes the QP's damping a fraction of it,
 
-    lambda^2(q) = rho * max_i trace(J_t,i J_t,i^T)     (the sum of J_t,i's squared singular values)
+    lambda^2 = rho * sum_i c_i a_i^2,     a_i^2 = ||J_t,i^T d_i||^2
 
-over every shell ``i`` (its translation rows, its reacting joints), so that the delivered
-fraction depends on ``rho`` and the arm's shape, not its size. It depends on ``q`` only (not
-on the readings), continuously (a maximum of continuous functions). The QP's own constant
-damping is then only its minimum regularisation.
+over the shells ``i`` with ``c_i`` the weight factor of shell ``i``'s translation (its deadband
+ramp times its yield, :mod:`shellguide.tasks.dominance`), so that a single pushed shell's
+delivered fraction along the push is ``w_along / (w_along + rho)`` on any arm, in any pose
+(free of limits). ``lambda^2`` is a continuous function of the readings and of ``q`` (where a
+shell's ``d`` is undefined its ``c_i`` is 0). The QP's own constant damping is then only its
+minimum regularisation.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ __all__ = ["RelativeDamping"]
 
 
 class RelativeDamping(Task):
-    """``rho * max_i trace(J_t,i J_t,i^T) * ||qdot||^2`` added to the QP's ``H``.
+    """``rho * sum_i c_i a_i^2 * ||qdot||^2`` added to the QP's ``H`` (module docstring).
 
     Parameters
     ----------
@@ -52,22 +54,29 @@ class RelativeDamping(Task):
         self.terms = ()
         self.rho = float(rho)
         self.value = 0.0
-        self._blocks = [
-            (t.name, t.shell.translation_rows, t.translation.reacting) for t in shell_tasks
-        ]
+        self.shell_tasks = tuple(shell_tasks)
 
     def update(self, ctx: TickContext) -> None:
-        """``lambda^2`` from this tick's shell Jacobians (link frame: the trace is the same
-        in any frame)."""
-        self.value = self.rho * self.scale(ctx.jacobians)
+        """``lambda^2`` from the shell tasks of this tick (updated before this task)."""
+        self.value = self.rho * self.scale()
 
-    def scale(self, jacobians: dict[str, NDArray[np.float64]]) -> float:
-        """``max_i trace(J_t,i J_t,i^T)`` (m^2) over the shells."""
-        best = 0.0
-        for name, rows, cols in self._blocks:
-            block = jacobians[name][rows][:, cols]
-            best = max(best, float(np.vdot(block, block)))
-        return best
+    def scale(self) -> float:
+        """``sum_i c_i a_i^2`` (m^2): each shell's along-the-push gain, weighted by its
+        translation's weight factor (the along row of the direction split; the mean squared
+        row of an unsplit term)."""
+        total = 0.0
+        for task in self.shell_tasks:
+            term = task.translation
+            c = task.translation_ramp
+            if not term.active or c <= 0.0:
+                continue
+            J = term.jacobian
+            if task.split:
+                row = J[0]
+                total += c * float(np.dot(row, row))
+            else:
+                total += c * float(np.vdot(J, J)) / J.shape[0]
+        return total
 
     def deactivate(self) -> None:
         """Nothing to switch off: the damping only matters when another term is active."""
