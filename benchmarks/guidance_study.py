@@ -32,6 +32,8 @@ import numpy as np
 
 import shellguide as sg
 from benchmarks.guidance_cases import axial_ratio, deadband_slope, near_deadband_jitter
+from benchmarks.guidance_issue20 import checks as issue20_checks
+from benchmarks.guidance_issue20 import measure as issue20_measure
 from benchmarks.guidance_plot import plot_tradeoff
 from shellguide.scenario import Scenario, load_scenario
 from shellguide.sim.runner import run_method
@@ -165,8 +167,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=Path("results/guidance_study.json"))
     parser.add_argument("--plot", type=Path, default=Path("results/guidance_tradeoff.png"))
     parser.add_argument("--skip-sweep", action="store_true", help="targets and cases only")
+    parser.add_argument(
+        "--issue20", action="store_true", help="only issue 20's table (guidance_issue20)"
+    )
+    parser.add_argument("--physics", action="store_true", help="with --issue20: MuJoCo forces")
     args = parser.parse_args(argv)
     scenarios = {t: load_scenario(ROOT / "scenarios" / f"{t}.yaml") for t in TRAJECTORIES}
+    if args.issue20:
+        return issue20_main(scenarios, args.json, args.physics)
     result: dict[str, Any] = {"targets": targets(scenarios)}
     result["checks"] = check_targets(result["targets"])
     result["cases"] = cases()
@@ -191,6 +199,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     print("\ncontinuity and axial motion")
     for name, c in result["cases"].items():
         print(f"  {name:18s} " + "  ".join(f"{k} {_fmt(v)}" for k, v in c.items()))
+    return 0
+
+
+def issue20_main(scenarios: dict[str, Scenario], out: Path, physics: bool) -> int:
+    """Issue 20's table: one row per measurement, one column per method; then the targets."""
+    table = issue20_measure(scenarios, physics=physics)
+    rows = issue20_checks(table)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    result = {"table": table, "checks": [list(r) for r in rows]}
+    out.write_text(json.dumps(result, indent=1))
+    methods = list(table)
+    print("measurement".ljust(44) + "".join(m.ljust(18) for m in methods))
+    for key in table["qp"]:
+        print(key.ljust(44) + "".join(_fmt(table[m].get(key)).ljust(18) for m in methods))
+    print("\nnew default against issue 20's targets")
+    for name, value, bound, met in rows:
+        print(
+            f"  {name:44s} {_fmt(abs(value)):>10s} vs {_fmt(abs(bound)):>10s}  "
+            f"{'met' if met else 'MISSED'}"
+        )
     return 0
 
 

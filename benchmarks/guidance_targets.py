@@ -44,9 +44,9 @@ ARMS: dict[str, tuple[str, str, list[float]]] = {
         [0.0, -1.2, 1.6, -1.0, 1.2, 0.0],
     ),
     "iiwa7": (
-        (ROOT / "tests" / "data" / "robot_iiwa7.yaml").read_text().replace(
-            "urdf: iiwa7.urdf", f"urdf: {ROOT / 'tests' / 'data' / 'iiwa7.urdf'}"
-        ),
+        (ROOT / "tests" / "data" / "robot_iiwa7.yaml")
+        .read_text()
+        .replace("urdf: iiwa7.urdf", f"urdf: {ROOT / 'tests' / 'data' / 'iiwa7.urdf'}"),
         "forearm",
         [0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0],
     ),
@@ -83,7 +83,9 @@ def free_delivery(
     excess = 2e-3
     d = np.array([direction[0], direction[1], 0.0]) / math.hypot(*direction)
     reading = np.zeros(s.n_dofs)
-    reading[s.translation_index] = (d * (s.deadband_translation + excess))[: len(s.translation_index)]
+    reading[s.translation_index] = (d * (s.deadband_translation + excess))[
+        : len(s.translation_index)
+    ]
     ctrl.reset()
     out = ctrl.step(q, {shell: reading}, 1.0)
     model = robot.model
@@ -170,7 +172,11 @@ def soak_offsets(overrides: Mapping[str, Any], ticks: int = 6000) -> dict[str, f
     import tests.safety.test_safety_soak as soak
 
     original = soak.sg
-    made = type("Patched", (), {"Controller": lambda robot, **kw: sg.Controller(robot, **{**kw, **overrides})})
+    made = type(
+        "Patched",
+        (),
+        {"Controller": lambda robot, **kw: sg.Controller(robot, **{**kw, **overrides})},
+    )
     soak.sg = made  # type: ignore[assignment]
     try:
         return dict(soak.run_two_shell_scenario(ticks).max_offset)

@@ -45,7 +45,7 @@ SOLVERS: tuple[str, ...] = ("qp", "sns", *sorted(STRATEGIES))
 OBJECTIVES: tuple[str, ...] = ("direction", "least_squares")
 
 #: The default QP's relative damping ``rho`` (``relative_damping``; docs/guidance.md).
-RELATIVE_DAMPING = 0.28
+RELATIVE_DAMPING = 0.45
 #: The default QP's reading low-pass time constant (s; ``reading_time_constant``).
 READING_TIME_CONSTANT = 0.005
 

@@ -57,7 +57,8 @@ def build_tasks(
             tasks.append(AxialTask(shell_task, shell_weights(cfg, name)["axial"], others))
     rho = relative_damping(cfg)
     if rho > 0.0:
-        tasks.append(RelativeDamping(list(shell_tasks.values()), rho))
+        axial = [t for t in tasks if isinstance(t, AxialTask)]
+        tasks.append(RelativeDamping(list(shell_tasks.values()), rho, axial))
     posture = None
     if cfg.posture_weight > 0:
         ref = cfg.posture_reference
