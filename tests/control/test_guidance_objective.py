@@ -13,6 +13,9 @@ import shellguide as sg
 from shellguide.tasks import AxialTask
 
 SEEDS = range(200)
+#: The objectives compared at the same (absolute) damping and unfiltered readings: the
+#: default's relative damping and low-pass are not part of the objective.
+SAME_DAMPING = {"relative_damping": 0.0, "reading_time_constant": 0.0}
 
 
 def _angle_to_demand(ctrl: sg.Controller, q: np.ndarray, push: np.ndarray, dt: float) -> float:
@@ -38,7 +41,7 @@ def test_direction_objective_never_turns_more_when_the_box_does_not_bind(
         q, push = _case(seed)
         angles = {}
         for objective in ("direction", "least_squares"):
-            ctrl = sg.Controller(paper_robot, objective=objective, axial=False)
+            ctrl = sg.Controller(paper_robot, objective=objective, axial=False, **SAME_DAMPING)
             angles[objective] = _angle_to_demand(ctrl, q, push, 1.0)
         assert angles["direction"] <= angles["least_squares"] + 1e-6, (seed, angles)
 
@@ -51,7 +54,7 @@ def test_direction_objective_turns_less_under_a_binding_box(paper_robot: sg.Robo
         q, push = _case(seed)
         pair = {}
         for objective in angles:
-            ctrl = sg.Controller(paper_robot, objective=objective, axial=False)
+            ctrl = sg.Controller(paper_robot, objective=objective, axial=False, **SAME_DAMPING)
             pair[objective] = _angle_to_demand(ctrl, q, push, 0.002)
             angles[objective].append(pair[objective])
         worse += pair["direction"] > pair["least_squares"] + 1e-6

@@ -57,8 +57,7 @@ def build_tasks(
             tasks.append(AxialTask(shell_task, shell_weights(cfg, name)["axial"], others))
     rho = relative_damping(cfg)
     if rho > 0.0:
-        axial = [t for t in tasks if isinstance(t, AxialTask)]
-        tasks.append(RelativeDamping(list(shell_tasks.values()), rho, axial))
+        tasks.append(RelativeDamping(list(shell_tasks.values()), rho))
     posture = None
     if cfg.posture_weight > 0:
         ref = cfg.posture_reference

@@ -19,13 +19,12 @@ minimum regularisation.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.tasks.axial import AxialTask
+from shellguide.shaping import unsensed_rows
 from shellguide.tasks.base import Task, TickContext
 from shellguide.tasks.shell import ShellTask
 
@@ -51,24 +50,25 @@ class RelativeDamping(Task):
     closed_form = False
     has_objective = True
 
-    def __init__(
-        self,
-        shell_tasks: Sequence[ShellTask],
-        rho: float,
-        axial_tasks: Sequence[AxialTask] = (),
-    ) -> None:
+    def __init__(self, shell_tasks: Sequence[ShellTask], rho: float) -> None:
         self.name = "relative_damping"
         self.terms = ()
         self.rho = float(rho)
         self.value = 0.0
         self.shell_tasks = tuple(shell_tasks)
-        self._axial = {a.shell_task.name: a for a in axial_tasks if len(a.rows) == 1}
+        # The unsensed (axial) row of each shell with one (a tx, ty shell), whether or not
+        # its axial term is on: the damping does not depend on the axial weight.
+        self._axial_rows = {
+            t.name: int(rows[0])
+            for t in self.shell_tasks
+            if len(rows := unsensed_rows(t.shell.translation_rows)) == 1
+        }
 
     def update(self, ctx: TickContext) -> None:
         """``lambda^2`` from the shell tasks of this tick (updated before this task)."""
-        self.value = self.rho * self.scale()
+        self.value = self.rho * self.scale(ctx.jacobians)
 
-    def scale(self) -> float:
+    def scale(self, jacobians: dict[str, NDArray[np.float64]]) -> float:
         """``sum_i c_i a_i^2`` (m^2): each shell's along-the-push gain, weighted by its
         translation's weight factor (the along row of the direction split; the mean squared
         row of an unsplit term)."""
@@ -80,48 +80,38 @@ class RelativeDamping(Task):
                 continue
             J = term.jacobian
             if task.split:
-                total += c * self._along_gain(task)
+                total += c * self._along_gain(task, jacobians)
             else:
                 total += c * float(np.vdot(J, J)) / J.shape[0]
         return total
 
-    def _along_gain(self, task: ShellTask) -> float:
-        """``a^2`` of a split shell: ``||g||^2`` (``g`` its along row), less what its across
-        row and its axial term take away at this damping (two fixed-point steps of
-        ``lambda^2 = rho a^2``, Woodbury's identity on the two rows; floored at a tenth of
-        ``||g||^2`` so that the QP keeps a damping)."""
+    def _along_gain(self, task: ShellTask, jacobians: dict[str, NDArray[np.float64]]) -> float:
+        """``a^2`` of a split shell: ``||g'||^2`` less what its across row takes away at this
+        damping (Woodbury on that row, two fixed-point steps of ``lambda^2 = rho a^2``), with
+        ``g'`` the along row ``g`` without its component along the shell's axial row ``u``
+        (``g - (g.u) u / (u.u + eps)``, whatever the axial weight, so that the damping does
+        not depend on it and the axial speed cannot grow with it); floored at a tenth of
+        ``||g||^2`` so that the QP keeps a damping."""
         term = task.translation
         J = term.jacobian
         g, n = J[0], J[1]
         gg = float(np.dot(g, g))
         scale = term.row_scale
-        axial = self._axial.get(task.name)
         if scale is None or gg <= 0.0:
             return gg
+        axial_row = self._axial_rows.get(task.name)
+        if axial_row is not None:
+            u = jacobians[task.name][axial_row]
+            uu = float(np.dot(u, u)) + 1e-6 * gg
+            g = g - (float(np.dot(g, u)) / uu) * u
+            n = n - (float(np.dot(n, u)) / uu) * u
+        gg_p = float(np.dot(g, g))
         w_n = term.weight * float(scale[1])
-        w_u = 0.0
-        u = n
-        if axial is not None and axial.terms[0].active:
-            a_term = axial.terms[0]
-            assert a_term.row_scale is not None
-            w_u = a_term.weight * float(a_term.row_scale[0])
-            u = a_term.jacobian[0]
-        bn, bu = float(np.dot(g, n)), float(np.dot(g, u))
-        nn, uu, nu = float(np.dot(n, n)), float(np.dot(u, u)), float(np.dot(n, u))
-        # b' = W^1/2 b, G' = W^1/2 G W^1/2; h = ||g||^2 - b'^T (lambda^2 I + G')^-1 b'
-        sn, su = math.sqrt(w_n), math.sqrt(w_u)
-        b0, b1 = sn * bn, su * bu
-        g00, g11, g01 = w_n * nn, w_u * uu, sn * su * nu
-        h = gg
+        gn, nn = float(np.dot(g, n)), float(np.dot(n, n))
+        h = gg_p
         for _ in range(2):
-            lam2 = self.rho * h
-            m00, m11 = lam2 + g00, lam2 + g11
-            det = m00 * m11 - g01 * g01
-            if det <= 0.0:
-                break
-            h = gg - (b0 * b0 * m11 - 2.0 * b0 * b1 * g01 + b1 * b1 * m00) / det
-            h = max(h, 0.1 * gg)
-        return h
+            h = gg_p - w_n * gn * gn / (self.rho * max(h, 0.1 * gg) + w_n * nn)
+        return max(h, 0.1 * gg)
 
     def deactivate(self) -> None:
         """Nothing to switch off: the damping only matters when another term is active."""
