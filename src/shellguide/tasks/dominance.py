@@ -27,18 +27,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from shellguide.shaping import smoothstep
 from shellguide.tasks.base import Task, TickContext
 from shellguide.tasks.shell import ShellTask
 
 __all__ = ["ShellYield"]
-
-
-def _smoothstep(x: float) -> float:
-    if x <= 0.0:
-        return 0.0
-    if x >= 1.0:
-        return 1.0
-    return x * x * (3.0 - 2.0 * x)
 
 
 class ShellYield(Task):
@@ -79,7 +72,7 @@ class ShellYield(Task):
         if other <= 0.0:
             return 1.0
         ratio = excess / other
-        return _smoothstep((ratio - self.low) / (self.high - self.low))
+        return smoothstep((ratio - self.low) / (self.high - self.low))
 
     def update(self, ctx: TickContext) -> None:
         """Scale each shell task's row weights and ``translation_ramp`` by its ``f_i``."""
