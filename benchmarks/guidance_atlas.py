@@ -42,13 +42,17 @@ def compare(path: Path, method: str = "qp", against: str = "dls") -> dict[str, f
     psi_b = np.array([b[k][PSI] for k in common], dtype=float)
     def_a = np.array([a[k][DEFLECTION] for k in common], dtype=float)
     def_b = np.array([b[k][DEFLECTION] for k in common], dtype=float)
+    # psi is undefined (NaN) in a cell where the link never moves fast enough: such a cell
+    # counts for neither the share nor the percentiles.
+    both = np.isfinite(psi_a) & np.isfinite(psi_b)
     return {
         "cells": float(len(common)),
-        "psi_no_worse_share": float(np.mean(psi_a <= psi_b + 1e-9)),
-        f"{method}_psi_median_deg": float(np.median(psi_a)),
-        f"{against}_psi_median_deg": float(np.median(psi_b)),
-        f"{method}_psi_p90_deg": float(np.percentile(psi_a, 90)),
-        f"{against}_psi_p90_deg": float(np.percentile(psi_b, 90)),
+        "cells_with_psi": float(np.sum(both)),
+        "psi_no_worse_share": float(np.mean(psi_a[both] <= psi_b[both] + 1e-9)),
+        f"{method}_psi_median_deg": float(np.median(psi_a[both])),
+        f"{against}_psi_median_deg": float(np.median(psi_b[both])),
+        f"{method}_psi_p90_deg": float(np.percentile(psi_a[both], 90)),
+        f"{against}_psi_p90_deg": float(np.percentile(psi_b[both], 90)),
         "deflection_no_larger_share": float(np.mean(def_a <= def_b + 1e-12)),
         f"{method}_deflection_mean_m": float(np.mean(def_a)),
         f"{against}_deflection_mean_m": float(np.mean(def_b)),
