@@ -64,6 +64,10 @@ class RelativeDamping(Task):
             if len(rows := unsensed_rows(t.shell.translation_rows)) == 1
         }
 
+        nv = self.shell_tasks[0].translation.jacobian.shape[1] if self.shell_tasks else 0
+        self._rows = {t.name: np.zeros((3, nv)) for t in self.shell_tasks if t.split}
+        self._diagonal: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+
     def update(self, ctx: TickContext) -> None:
         """``lambda^2`` from the shell tasks of this tick (updated before this task)."""
         self.value = self.rho * self.scale(ctx.jacobians)
@@ -93,30 +97,35 @@ class RelativeDamping(Task):
         not depend on it and the axial speed cannot grow with it); floored at a tenth of
         ``||g||^2`` so that the QP keeps a damping."""
         term = task.translation
-        J = term.jacobian
-        g, n = J[0], J[1]
-        gg = float(np.dot(g, g))
         scale = term.row_scale
-        if scale is None or gg <= 0.0:
-            return gg
+        rows = self._rows[task.name]
+        np.copyto(rows[:2], term.jacobian)  # the along and across rows
         axial_row = self._axial_rows.get(task.name)
         if axial_row is not None:
-            u = jacobians[task.name][axial_row]
-            uu = float(np.dot(u, u)) + 1e-6 * gg
-            g = g - (float(np.dot(g, u)) / uu) * u
-            n = n - (float(np.dot(n, u)) / uu) * u
-        gg_p = float(np.dot(g, g))
+            np.copyto(rows[2], jacobians[task.name][axial_row])
+        # One Gram matrix of (g, n, u) instead of six dot products.
+        (gg, gn, gu), (_, nn, nu), (_, _, uu) = np.dot(rows, rows.T).tolist()
+        if scale is None or gg <= 0.0:
+            return gg
+        if axial_row is not None:  # g' = g - (g.u) u / (u.u + eps), n' likewise
+            uu += 1e-6 * gg
+            gg_p, gn, nn = gg - gu * gu / uu, gn - gu * nu / uu, nn - nu * nu / uu
+        else:
+            gg_p = gg
         w_n = term.weight * float(scale[1])
-        gn, nn = float(np.dot(g, n)), float(np.dot(n, n))
+        floor = 0.1 * gg
         h = gg_p
         for _ in range(2):
-            h = gg_p - w_n * gn * gn / (self.rho * max(h, 0.1 * gg) + w_n * nn)
-        return max(h, 0.1 * gg)
+            h = gg_p - w_n * gn * gn / (self.rho * max(h, floor) + w_n * nn)
+        return max(h, floor)
 
     def deactivate(self) -> None:
         """Nothing to switch off: the damping only matters when another term is active."""
 
     def add_objective(self, H: NDArray[np.float64], g: NDArray[np.float64]) -> None:
         """``H += lambda^2 I``."""
-        diagonal = H.reshape(-1)[:: H.shape[0] + 1]
-        diagonal += self.value
+        cached = self._diagonal
+        if cached is None or cached[0] is not H:
+            cached = self._diagonal = (H, H.reshape(-1)[:: H.shape[0] + 1])
+        diagonal = cached[1]
+        np.add(diagonal, self.value, out=diagonal)

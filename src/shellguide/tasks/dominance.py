@@ -63,6 +63,16 @@ class ShellYield(Task):
         self.high = float(high)
         self.low = self.high / 5.0
         self.factors = {t.name: 1.0 for t in self.shell_tasks}
+        self._inputs = [
+            (
+                t,
+                t.name,
+                tuple(int(i) for i in t.shell.translation_index),
+                t.shell.deadband_translation,
+            )
+            for t in self.shell_tasks
+        ]
+        self._excess = [0.0] * len(self._inputs)
 
     def deactivate(self) -> None:
         """Nothing of its own to switch off."""
@@ -76,20 +86,23 @@ class ShellYield(Task):
 
     def update(self, ctx: TickContext) -> None:
         """Scale each shell task's row weights and ``translation_ramp`` by its ``f_i``."""
-        excess = {}
-        for task in self.shell_tasks:
-            value = ctx.readings.get(task.name)
-            s = task.shell
-            if value is None or not s.translation_rows.size:
-                excess[task.name] = 0.0
+        readings = ctx.readings
+        excess = self._excess
+        for k, (_task, name, index, deadband) in enumerate(self._inputs):
+            value = readings.get(name)
+            if value is None or not index:
+                excess[k] = 0.0
                 continue
-            norm = math.sqrt(sum(value[i] * value[i] for i in task.shell.translation_index))
-            excess[task.name] = max(0.0, norm - s.deadband_translation)
-        for task in self.shell_tasks:
-            other = max((e for n, e in excess.items() if n != task.name), default=0.0)
+            norm = math.sqrt(sum([value[i] * value[i] for i in index]))
+            excess[k] = norm - deadband if norm > deadband else 0.0
+        largest = max(excess)
+        for k, (task, name, _index, _deadband) in enumerate(self._inputs):
+            e = excess[k]
+            # The largest other excess: the largest, unless this shell is it.
+            other = largest if e < largest else max(excess[:k] + excess[k + 1 :], default=0.0)
             # A held shell holds whatever the others do (its weight is not a push).
-            f = 1.0 if task.shell.hold else self.factor(excess[task.name], other)
-            self.factors[task.name] = f
+            f = 1.0 if task.shell.hold else self.factor(e, other)
+            self.factors[name] = f
             if f == 1.0:
                 continue
             task.translation_ramp *= f
