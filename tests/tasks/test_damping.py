@@ -77,7 +77,7 @@ def test_free_delivery_is_robot_independent_on_random_poses(tmp_path) -> None:  
         dls_medians[name] = float(np.median(dls))
     for name, value in medians.items():
         assert abs(value - expected) < 0.01, (name, medians)
-    # With a fixed lambda^2 (DLS's 0.1 m^2) the arms differ; measured 0.22 to 0.57.
+    # With a fixed lambda^2 (DLS's 0.1 m^2) the arms differ.
     assert max(dls_medians.values()) - min(dls_medians.values()) > 0.1, dls_medians
 
 
