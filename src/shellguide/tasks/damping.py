@@ -104,7 +104,8 @@ class RelativeDamping(Task):
         if axial_row is not None:
             np.copyto(rows[2], jacobians[task.name][axial_row])
         # One Gram matrix of (g, n, u) instead of six dot products.
-        (gg, gn, gu), (_, nn, nu), (_, _, uu) = np.dot(rows, rows.T).tolist()
+        gram: list[list[float]] = np.dot(rows, rows.T).tolist()
+        (gg, gn, gu), (_, nn, nu), (_, _, uu) = gram
         if scale is None or gg <= 0.0:
             return gg
         if axial_row is not None:  # g' = g - (g.u) u / (u.u + eps), n' likewise
