@@ -255,7 +255,12 @@ def test_direct_rotations_with_the_qp() -> None:
     """Eq. 28 in the QP: the rotation term asks the aligned joint for eta * r."""
     robot = _robot_with()
     ctrl = sg.Controller(
-        robot, solver="qp", direct_rotations=True, direct_rotation_gain=7.0, damping=1e-9
+        robot,
+        solver="qp",
+        direct_rotations=True,
+        direct_rotation_gain=7.0,
+        damping=1e-9,
+        reading_time_constant=0.0,  # the raw reading reaches eq. 28 on the first tick
     )
     out = ctrl.step(Q0, {"link3": np.array([0.0, 0.0, 0.02])}, 0.001)
     deadband = robot.shell("link3").deadband_rotation

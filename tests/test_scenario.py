@@ -57,8 +57,8 @@ def test_defaults_resolve_per_method(write_scenario) -> None:
     assert sc.method("qp").limiter == "scale"
     # (translation, rotation, along, across, axial): parts left out are the robot file's
     assert sc.method("qp").weights == {
-        "link3": (2.0, 1.0, 0.25, 1.0, 30.0),
-        "link5": (1.0, 0.5, 0.25, 1.0, 30.0),
+        "link3": (2.0, 1.0, 0.25, 1.0, 10000.0),
+        "link5": (1.0, 0.5, 0.25, 1.0, 10000.0),
     }
     assert sc.psi_shell == "link3"
 

@@ -141,7 +141,11 @@ def test_solution_within_tolerance_is_accepted_and_clipped() -> None:
 def test_time_budget_overrun_gives_the_flagged_fallback() -> None:
     robot = robot_variant("paper")
     ctrl = sg.Controller(
-        robot, solver="qp", time_budget=1e-3, backend=FakeBackend("slow", robot.nv)
+        robot,
+        solver="qp",
+        time_budget=1e-3,
+        backend=FakeBackend("slow", robot.nv),
+        reading_time_constant=0.0,  # the reference answers the raw readings
     )
     out = ctrl.step(Q_PUSH, R_PUSH, 0.001)
     assert out.info.fallback
