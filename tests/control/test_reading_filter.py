@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import shellguide as sg
-from shellguide.control.config import READING_TIME_CONSTANT
+from shellguide.control.guidance_defaults import READING_TIME_CONSTANT
 from shellguide.control.reading_filter import ReadingFilter
 from shellguide.errors import FieldError
 

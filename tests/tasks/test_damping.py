@@ -10,7 +10,7 @@ import pinocchio as pin
 from tests.helpers import DATA
 
 import shellguide as sg
-from shellguide.control.config import RELATIVE_DAMPING
+from shellguide.control.guidance_defaults import RELATIVE_DAMPING
 from shellguide.tasks.damping import RelativeDamping
 
 URDF = DATA / "urdf"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import shellguide as sg
-from shellguide.control.config import SHELL_YIELD
+from shellguide.control.guidance_defaults import SHELL_YIELD
 from shellguide.tasks.dominance import ShellYield
 
 Q = np.array([0.3, 2.6, 0.4, 1.2, 0.3])

@@ -44,14 +44,6 @@ SOLVERS: tuple[str, ...] = ("qp", "sns", *sorted(STRATEGIES))
 #: The QP's objectives (docs/guidance.md).
 OBJECTIVES: tuple[str, ...] = ("direction", "least_squares")
 
-#: The default QP's relative damping ``rho`` (``relative_damping``; docs/guidance.md).
-RELATIVE_DAMPING = 0.45
-#: The default QP's reading low-pass time constant (s; ``reading_time_constant``).
-READING_TIME_CONSTANT = 0.005
-
-#: The default QP's shell-yield ratio (``shell_yield``; docs/guidance.md).
-SHELL_YIELD = 0.25
-
 #: The per-shell weights a ``weights`` entry may set, in tuple order.
 WEIGHT_KEYS: tuple[str, ...] = ("translation", "rotation", "along", "across", "axial")
 
@@ -117,24 +109,15 @@ class ControllerConfig:
         when no shell has a fresh reading, the robot decelerates to rest.
     bound_tolerance
         A QP solution is accepted if within this of the box (rad/s), then clipped exactly.
-    relative_damping
-        The QP's damping as a fraction ``rho`` of the shells' Jacobian scale at the current
-        pose, ``lambda^2 = rho max_i trace(J_t,i J_t,i^T)`` (:mod:`shellguide.tasks.damping`;
-        robot-independent), replacing ``damping`` in the QP. ``None`` (default): on with
-        :data:`RELATIVE_DAMPING` for the ``direction`` objective, off (``damping``) for
-        ``least_squares``; ``0``: off. docs/guidance.md.
-    reading_time_constant
-        ``tau`` (s) of the first-order low-pass of the readings
-        (:mod:`shellguide.control.reading_filter`). ``None`` (default):
-        :data:`READING_TIME_CONSTANT` for the QP's ``direction`` objective, 0 (off) for the
-        closed forms, SNS and ``least_squares``; ``0``: off.
-    shell_yield
-        A shell whose reading's excess over its deadband is below this fraction of another
-        shell's yields its weight (smoothly, from full weight at this ratio to none at a fifth
-        of it): an un-pushed sleeve's own swing under the robot's accelerations is not
-        answered (:mod:`shellguide.tasks.dominance`; QP only). ``None`` (default):
-        :data:`SHELL_YIELD` for the ``direction`` objective, off for ``least_squares``;
-        ``0``: off.
+    relative_damping, reading_time_constant, shell_yield
+        The default QP's issue-20 terms (docs/guidance.md): ``lambda^2`` as a fraction
+        ``rho`` of each pushed shell's gain along its push (:mod:`shellguide.tasks.damping`,
+        replacing ``damping`` in the QP); the readings' low-pass ``tau`` in s
+        (:mod:`shellguide.control.reading_filter`); the ratio under which an un-pushed shell
+        yields to a larger push (:mod:`shellguide.tasks.dominance`). ``None`` (default): on
+        for the QP's ``direction`` objective with the values of
+        :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
+        ``least_squares``; ``0``: off.
 
     Raises
     ------
@@ -371,35 +354,6 @@ def _check_numbers(cfg: ControllerConfig) -> None:
                 ("posture_reference",),
                 f"posture_reference must be a list of finite joint angles, got {short_repr(ref)}",
             )
-
-
-def _is_default_qp(cfg: ControllerConfig) -> bool:
-    return cfg.solver == "qp" and cfg.objective == "direction"
-
-
-def relative_damping(cfg: ControllerConfig) -> float:
-    """The QP's relative damping ``rho`` in effect (0: the QP uses ``damping``)."""
-    if cfg.solver != "qp":
-        return 0.0
-    if cfg.relative_damping is None:
-        return RELATIVE_DAMPING if _is_default_qp(cfg) else 0.0
-    return float(cfg.relative_damping)
-
-
-def shell_yield(cfg: ControllerConfig) -> float:
-    """The QP's shell-yield ratio in effect (0: off)."""
-    if cfg.solver != "qp":
-        return 0.0
-    if cfg.shell_yield is None:
-        return SHELL_YIELD if _is_default_qp(cfg) else 0.0
-    return float(cfg.shell_yield)
-
-
-def reading_time_constant(cfg: ControllerConfig) -> float:
-    """The readings' low-pass time constant in effect (s; 0: off)."""
-    if cfg.reading_time_constant is None:
-        return READING_TIME_CONSTANT if _is_default_qp(cfg) else 0.0
-    return float(cfg.reading_time_constant)
 
 
 def resolve_shell_weights(shell: Shell, given: Mapping[str, float | None]) -> tuple[float, ...]:

@@ -31,14 +31,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide.control.config import (
-    SOLVERS,
-    ControllerConfig,
-    reading_time_constant,
-    relative_damping,
-)
+from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
+from shellguide.control.guidance_defaults import reading_time_constant, relative_damping
 from shellguide.control.reading_filter import ReadingFilter
 from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, sns_levels

@@ -6,13 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shellguide.control.config import (
-    ControllerConfig,
-    relative_damping,
-    shell_weights,
-    shell_yield,
-)
+from shellguide.control.config import ControllerConfig, shell_weights
 from shellguide.control.gate import real_array
+from shellguide.control.guidance_defaults import relative_damping, shell_yield
 from shellguide.diagnostics import ActiveBound, Flag
 from shellguide.errors import FieldError, check_shell
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
