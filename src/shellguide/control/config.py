@@ -111,6 +111,15 @@ class ControllerConfig:
         when no shell has a fresh reading, the robot decelerates to rest.
     bound_tolerance
         A QP solution is accepted if within this of the box (rad/s), then clipped exactly.
+    relative_damping, reading_time_constant, shell_yield
+        The default QP's issue-20 terms (docs/guidance.md): ``lambda^2`` as a fraction
+        ``rho`` of each pushed shell's gain along its push (:mod:`shellguide.tasks.damping`,
+        replacing ``damping`` in the QP); the readings' low-pass ``tau`` in s
+        (:mod:`shellguide.control.reading_filter`); the ratio under which an un-pushed shell
+        yields to a larger push (:mod:`shellguide.tasks.dominance`). ``None`` (default): on
+        for the QP's ``direction`` objective with the values of
+        :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
+        ``least_squares``; ``0``: off.
 
     Raises
     ------
@@ -144,6 +153,9 @@ class ControllerConfig:
     time_budget: float | None = None
     input_timeout: float | None = None
     bound_tolerance: float = 1e-6
+    relative_damping: float | None = None
+    reading_time_constant: float | None = None
+    shell_yield: float | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(
@@ -322,6 +334,12 @@ def _check_numbers(cfg: ControllerConfig) -> None:
             ("position_limit_gain",),
             f"position_limit_gain must be a number in (0, 1], got {short_repr(v)}",
         )
+    for name in ("relative_damping", "reading_time_constant", "shell_yield"):
+        v = getattr(cfg, name)
+        if v is not None and not (is_finite_real(v) and v >= 0):
+            raise FieldError(
+                (name,), f"{name} must be None or a finite number >= 0, got {short_repr(v)}"
+            )
     for name in ("time_budget", "input_timeout", "direct_rotation_gain"):
         v = getattr(cfg, name)
         if v is not None and not (is_finite_real(v) and v > 0):

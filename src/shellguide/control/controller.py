@@ -35,6 +35,8 @@ from numpy.typing import ArrayLike, NDArray
 from shellguide.control.config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
+from shellguide.control.guidance_defaults import reading_time_constant
+from shellguide.control.reading_filter import ReadingFilter
 from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, strategy_inputs
 from shellguide.diagnostics import Flag
@@ -114,6 +116,9 @@ class Controller:
         self.fallback_solver = self.chain.fallback.solver
         self._solver_label = self.strategy.label
         self.gate = InputGate(robot, cfg.input_timeout)
+        self.reading_filter = ReadingFilter(
+            ((name, s.n_dofs) for name, s in robot.shells.items()), reading_time_constant(cfg)
+        )
         self.context = TickContext(
             nv, robot.neutral(), self.qdot_prev, jacobians=self.kinematics.jacobians
         )
@@ -156,6 +161,7 @@ class Controller:
         try:
             self.qdot_prev[:] = 0.0 if arr is None else arr
             self.gate.reset()
+            self.reading_filter.reset()
         finally:
             self._busy.release()
 
@@ -216,6 +222,7 @@ class Controller:
         flags: list[Flag] = []
         ctx = self.context
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
+        self.reading_filter.apply(ctx.readings, ctx.dt)
         lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
         mask = self._update_tasks(ctx, q_finite, flags)
         t0 = time.perf_counter()

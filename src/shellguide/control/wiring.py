@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from shellguide.control.config import ControllerConfig, shell_weights
 from shellguide.control.gate import real_array
+from shellguide.control.guidance_defaults import relative_damping, shell_yield
 from shellguide.diagnostics import ActiveBound, Flag
 from shellguide.errors import FieldError, check_shell
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
@@ -16,6 +17,8 @@ from shellguide.robot import Robot
 from shellguide.solvers.closed_form import ClosedFormParameters
 from shellguide.solvers.strategy import STRATEGIES, StrategyInputs
 from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm, TermStack
+from shellguide.tasks.damping import RelativeDamping
+from shellguide.tasks.dominance import ShellYield
 
 __all__ = [
     "Labels",
@@ -53,10 +56,16 @@ def build_tasks(
             direct_rotation_gain=cfg.direct_rotation_gain,
         )
     tasks: list[Task] = list(shell_tasks.values())
+    ratio = shell_yield(cfg)
+    if ratio > 0.0 and len(shell_tasks) > 1:  # before the axial tasks: they follow the ramps
+        tasks.append(ShellYield(list(shell_tasks.values()), ratio))
     if whole_body and axial_enabled(cfg):
         others = list(shell_tasks.values())
         for name, shell_task in shell_tasks.items():
             tasks.append(AxialTask(shell_task, shell_weights(cfg, name)["axial"], others))
+    rho = relative_damping(cfg)
+    if rho > 0.0:
+        tasks.append(RelativeDamping(list(shell_tasks.values()), rho))
     posture = None
     if cfg.posture_weight > 0:
         ref = cfg.posture_reference
@@ -126,7 +135,8 @@ def strategy_inputs(
         split_rotation_translation=cfg.split_rotation_translation,
         limiter=cfg.limiter,
         backend=cfg.backend,
-        damping=cfg.damping,
+        # the relative damping task (tasks.damping) replaces the QP's own when it is on
+        damping=0.0 if relative_damping(cfg) > 0.0 else cfg.damping,
         bound_tolerance=cfg.bound_tolerance,
         time_budget=cfg.time_budget,
     )
