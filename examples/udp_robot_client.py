@@ -4,11 +4,14 @@ Standard library only: adapt ``read_robot`` and ``apply_command`` to your robot'
 it next to the robot. As shipped it drives a fake robot that integrates the commands and whose
 link-3 shell is pushed for two seconds, so it can be tried as it is::
 
+    export SHELLGUIDE_LIVE_KEY=$(python -c 'import secrets; print(secrets.token_hex(16))')
     shellguide live configs/robot_5dof.yaml --driver udp://127.0.0.1:47000 &
     python examples/udp_robot_client.py --port 47000
 
-The message layout (protocol version 1) is documented in docs/live.md; this file implements it
-independently of shellguide. Each cycle: read the robot, send a STATE, apply the newest COMMAND
+Both sides sign every message with the shared key (HMAC-SHA256, from ``--key-file`` or the
+environment variable ``SHELLGUIDE_LIVE_KEY``; ``--no-auth`` on both sides, loopback only, signs
+with the empty key). The message layout (protocol version 2) is documented in docs/live.md; this
+file implements it independently of shellguide. Each cycle: read the robot, send a STATE, apply the newest COMMAND
 received. A COMMAND with the FINAL flag is the last one (zero): the loop has stopped.
 
 Your robot's controller must itself stop the robot if commands stop arriving (a watchdog of its
@@ -19,18 +22,25 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import hashlib
+import hmac
 import math
 import os
 import socket
 import struct
+import sys
 import time
-import zlib
 
-MAGIC, VERSION, STATE, COMMAND = b"SGLV", 1, 1, 2
+MAGIC, VERSION, STATE, COMMAND = b"SGLV", 2, 1, 2
 STATE_HALT = 1
 FLAG_FINAL = 2
 HEADER = "<4sHHIIQq"  # magic, version, type, session, flags, seq, stamp_ns
-CRC = struct.Struct("<I")
+TAG = 16  # bytes of HMAC-SHA256 that end every message
+
+
+def tag(key: bytes, body: bytes) -> bytes:
+    """The message tag: HMAC-SHA256 of ``body`` under the shared ``key``, first 16 bytes."""
+    return hmac.digest(key, body, hashlib.sha256)[:TAG]
 
 
 def encode_state(
@@ -40,6 +50,7 @@ def encode_state(
     qdot: list[float],
     shells: list[list[float]],
     halt: bool = False,
+    key: bytes = b"",
 ) -> bytes:
     """A STATE datagram: ``shells`` holds each shell's reading, in the robot file's order."""
     now = time.monotonic_ns()
@@ -51,13 +62,15 @@ def encode_state(
         len(q), len(qdot), len(readings), len(shells),
         *q, *qdot, *readings, *([now] * len(shells)),  # when each shell was read
     )  # fmt: skip
-    return body + CRC.pack(zlib.crc32(body))
+    return body + tag(key, body)
 
 
-def decode_command(data: bytes, nv: int) -> tuple[int, int, int, list[float]] | None:
+def decode_command(
+    data: bytes, nv: int, key: bytes = b""
+) -> tuple[int, int, int, list[float]] | None:
     """``(session, seq, flags, qdot)`` of a valid COMMAND for ``nv`` joints, else ``None``."""
-    size = struct.calcsize(HEADER) + 16 + 8 * nv + CRC.size
-    if len(data) != size or zlib.crc32(data[:-4]) != CRC.unpack_from(data, size - 4)[0]:
+    size = struct.calcsize(HEADER) + 16 + 8 * nv + TAG
+    if len(data) != size or not hmac.compare_digest(tag(key, data[:-TAG]), data[-TAG:]):
         return None
     magic, version, kind, session, flags, seq, _stamp = struct.unpack_from(HEADER, data)
     if magic != MAGIC or version != VERSION or kind != COMMAND:
@@ -95,7 +108,18 @@ def main() -> None:
     ap.add_argument("--port", type=int, required=True)
     ap.add_argument("--rate", type=float, default=1000.0, help="STATEs per second")
     ap.add_argument("--duration", type=float, default=3.0)
+    ap.add_argument("--key-file", help="the shared key (default: $SHELLGUIDE_LIVE_KEY)")
+    ap.add_argument("--no-auth", action="store_true", help="no key (loopback only)")
     args = ap.parse_args()
+    if args.no_auth:
+        key = b""
+    elif args.key_file:
+        with open(args.key_file, "rb") as f:
+            key = f.read().rstrip(b"\r\n")
+    else:
+        key = os.environ.get("SHELLGUIDE_LIVE_KEY", "").encode()
+    if not args.no_auth and len(key) < 16:
+        sys.exit("no key of 16 bytes or more: set SHELLGUIDE_LIVE_KEY or --key-file (or --no-auth)")
 
     robot = FakeRobot([0.0, math.pi, 0.0, math.pi / 2, 0.0])
     session = int.from_bytes(os.urandom(4), "little")  # new at every start: see resync
@@ -107,11 +131,11 @@ def main() -> None:
     while time.perf_counter() - t0 < args.duration:
         q, qdot, shells = robot.read_robot()
         with contextlib.suppress(OSError):  # nobody listening yet
-            sock.send(encode_state(session, seq, q, qdot, shells))
+            sock.send(encode_state(session, seq, q, qdot, shells, key=key))
         seq += 1
         while True:  # apply the newest valid command, ignore anything else
             try:
-                cmd = decode_command(sock.recv(2048), len(q))
+                cmd = decode_command(sock.recv(2048), len(q), key)
             except (BlockingIOError, InterruptedError):
                 break
             except OSError:

@@ -26,8 +26,8 @@ import random
 import socket
 import struct
 import sys
+import os
 import time
-import zlib
 from pathlib import Path
 
 # The protocol module alone (numpy only): no start-up cost of Pinocchio in this process.
@@ -38,18 +38,21 @@ P = importlib.util.module_from_spec(_spec)
 sys.modules["sg_live_protocol"] = P
 _spec.loader.exec_module(P)
 DecodeError, Layout, decode_command = P.DecodeError, P.Layout, P.decode_command
+#: The shared key (the tests set it in the environment of both sides).
+KEY = os.environ.get("SHELLGUIDE_LIVE_KEY", "").encode()
 
 #: The paper robot (configs/robot_5dof.yaml): 5 joints, two 3-DOF shells.
 NQ, SHELL_DOFS = 5, (3, 3)
 
 KINDS = (
-    "random", "magic", "version", "type", "short", "crc", "layout", "nonfinite",
+    "random", "magic", "version", "type", "short", "auth", "layout", "nonfinite",
     "oversized", "replay", "duplicate", "length",
 )  # fmt: skip
 
 
 def _recrc(body: bytes) -> bytes:
-    return body[:-4] + struct.pack("<I", zlib.crc32(body[:-4]))
+    """Re-sign an altered message (so that only the alteration makes it invalid)."""
+    return body[: -P.TAG_SIZE] + P.sign(KEY, body[: -P.TAG_SIZE])
 
 
 def _garbage(kind: str, valid: bytes, push: bytes, old_push: bytes, rng: random.Random) -> bytes:
@@ -59,16 +62,16 @@ def _garbage(kind: str, valid: bytes, push: bytes, old_push: bytes, rng: random.
     if kind == "magic":
         return _recrc(b"XGLV" + push[4:])
     if kind == "version":
-        return _recrc(push[:4] + struct.pack("<H", 2) + push[6:])
+        return _recrc(push[:4] + struct.pack("<H", 1) + push[6:])
     if kind == "type":
         return _recrc(push[:6] + struct.pack("<H", 2) + push[8:])
     if kind == "short":
         return push[: rng.randint(0, 35)]
-    if kind == "crc":
-        i = rng.randint(8, len(push) - 5)  # past magic, version and type
+    if kind == "auth":
+        i = rng.randint(8, len(push) - 17)  # past magic, version and type
         return push[:i] + bytes([push[i] ^ 0xFF]) + push[i + 1 :]
     if kind == "layout":
-        other = Layout(4, 4, (3,))
+        other = Layout(4, 4, (3,), KEY)
         return other.encode_state(1, 10**9, 0.0, [0] * 4, [0] * 4, [0.03, 0, 0], [0.0])
     if kind == "nonfinite":
         i = 32 + 8  # q[0]
@@ -80,7 +83,7 @@ def _garbage(kind: str, valid: bytes, push: bytes, old_push: bytes, rng: random.
     if kind == "duplicate":
         return push  # same session and seq as the valid STATE just sent, but pushed
     if kind == "length":
-        return _recrc(push[:-4] + bytes(8) + push[-4:])
+        return _recrc(push[: -P.TAG_SIZE] + bytes(8) + push[-P.TAG_SIZE :])
     raise ValueError(kind)
 
 
@@ -99,7 +102,7 @@ def main() -> None:
     ap.add_argument("--until-final", action="store_true")
     args = ap.parse_args()
 
-    layout = Layout(NQ, NQ, SHELL_DOFS)
+    layout = Layout(NQ, NQ, SHELL_DOFS, KEY)
     rng = random.Random(1234)
     session = args.session if args.session is not None else rng.getrandbits(32)
     q = [0.0, math.pi, 0.0, math.pi / 2, 0.0]
@@ -132,7 +135,7 @@ def main() -> None:
             except OSError:
                 continue
             try:
-                cmd = decode_command(data)
+                cmd = decode_command(data, KEY)
             except DecodeError:
                 continue
             commands.append([time.perf_counter(), cmd.flags, *cmd.qdot])

@@ -16,6 +16,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = ROOT / "configs" / "robot_5dof.yaml"
 CLIENT = Path(__file__).resolve().parent / "robot_client.py"
+#: The shared key of the tests (both sides read it from the environment).
+KEY = "shellguide-tests-0123456789abcdef"
 #: Test settings: a low rate (the properties do not depend on it), no status lines, no spin.
 RATE = 200.0
 TIMEOUT = 0.05
@@ -30,6 +32,9 @@ def write_config(path: Path, **live: Any) -> Path:
         "status_interval": 0,
         "spin": 0,
         "log_flush": 0.05,
+        # these tests make the loop brake on purpose: the verdict has its own tests
+        "max_miss_fraction": 1.0,
+        "max_braking_fraction": 1.0,
         **live,
     }
     lines = ["live:"] + [f"  {k}: {v}" for k, v in settings.items()]
@@ -45,7 +50,7 @@ def start_live(tmp: Path, *extra: str, **live: Any) -> tuple[subprocess.Popen[st
         "--driver", "udp://127.0.0.1:0", "--config", str(cfg),
         "--log", str(tmp / "live.csv"), "--summary", str(tmp / "summary.json"), *extra,
     ]  # fmt: skip
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    env = {**os.environ, "PYTHONUNBUFFERED": "1", "SHELLGUIDE_LIVE_KEY": KEY}
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     assert proc.stderr is not None
     for line in proc.stderr:
@@ -60,7 +65,7 @@ def run_client(tmp: Path, mode: str, port: int, name: str, *args: str) -> subpro
         sys.executable, str(CLIENT), mode, "--port", str(port),
         "--out", str(tmp / f"{name}.json"), *args,
     ]  # fmt: skip
-    return subprocess.Popen(cmd, text=True)
+    return subprocess.Popen(cmd, text=True, env={**os.environ, "SHELLGUIDE_LIVE_KEY": KEY})
 
 
 def client_result(tmp: Path, name: str) -> dict[str, Any]:

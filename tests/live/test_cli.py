@@ -107,7 +107,7 @@ def test_listening_beyond_loopback_warns_in_one_line(tmp_path: Path) -> None:
     warnings = [x for x in lines if "warning" in x]
     assert len(warnings) == 1, lines
     assert warnings[0].startswith("live: warning: listening on udp://0.0.0.0:")
-    assert "no authentication" in warnings[0] and "network you trust" in warnings[0]
+    assert "holding the key" in warnings[0] and "network you trust" in warnings[0]
     assert proc.returncode == 0
 
 

@@ -50,7 +50,8 @@ class ScriptedDriver(Driver):
         if fields is None:
             return None
         base: dict[str, Any] = {
-            "seq": self.k, "session": 1, "received": now, "q": Q0.copy(), "qdot": np.zeros(5),
+            "seq": self.k, "session": 1, "received": now, "q": Q0.copy(),
+            "qdot": np.zeros(len(fields.get("q", Q0))),
             "readings": {"link3": PUSH, "link5": (0.0, 0.0, 0.0)},
             "reading_age": {"link3": 0.0, "link5": 0.0}, "halt": False,
         }  # fmt: skip

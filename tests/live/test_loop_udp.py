@@ -124,7 +124,7 @@ def test_ten_thousand_garbage_packets_never_move_the_robot(tmp_path: Path) -> No
     assert sum(dropped.values()) == 10_000, counters
     assert counters["received"] == counters["accepted"] + 10_000
     # Each kind of garbage was recognised as what it is.
-    for kind in ("magic", "version", "type", "crc", "layout", "nonfinite", "oversized"):
+    for kind in ("magic", "version", "type", "auth", "layout", "nonfinite", "oversized"):
         assert counters.get(kind, 0) >= robot["garbage"][kind], (kind, counters)
     assert counters["duplicate"] == robot["garbage"]["duplicate"]
     assert counters["out_of_order"] == robot["garbage"]["replay"]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -64,6 +66,8 @@ class PositionLimit(Limit):
         self._far_upper: list[float] = []
         self._q_min = self._q_max = self._a_max = frozen(q_min)
         self._gain = 0.5
+        self._hold_time = 0.0
+        self._a_h = np.zeros(n)
         self.q_min, self.q_max, self.a_max, self.gain = q_min, q_max, a_max, gain
         self.return_inside = return_inside
         self.has_fast_path = speed_bound is not None
@@ -119,6 +123,23 @@ class PositionLimit(Limit):
         self._gain = float(value)
         self._parameters_changed()
 
+    @property
+    def hold_time(self) -> float:
+        """How long (s) a command may keep acting before the next one: the braking bound
+        covers ``max(dt, hold_time)`` of motion at the commanded speed (default 0: one tick;
+        the live loop sets its stall bound, docs/live.md)."""
+        return self._hold_time
+
+    @hold_time.setter
+    def hold_time(self, value: float) -> None:
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ValueError(f"hold_time must be a time >= 0 s, got {value!r}")
+        self._hold_time = float(value)
+        self._parameters_changed()
+
+    def _horizon(self, dt: float) -> float:
+        return max(dt, self._hold_time)
+
     def _parameters_changed(self) -> None:
         self._limits2 = np.array([self._q_max, self._q_min])
         self._two_a = 2.0 * self._a_max
@@ -139,7 +160,8 @@ class PositionLimit(Limit):
         with np.errstate(invalid="ignore", over="ignore"):  # a huge dt: an infinite distance
             # Both sampled forms of the braking bound are met from here (sqrt(2ad) - a dt / 2
             # and the continuous stopping distance after the tick, v dt + v^2 / (2a)).
-            d = np.maximum((speed + a * dt) ** 2 / (2.0 * a), speed * dt / self.gain)
+            h = self._horizon(dt)
+            d = np.maximum((speed + a * h) ** 2 / (2.0 * a), speed * dt / self.gain)
             d = d * (1 + 1e-6)
             for _ in range(60):
                 short = ~(self._braking_speed(d, dt) >= speed) | ~(self.gain * d / dt >= speed)
@@ -196,6 +218,7 @@ class PositionLimit(Limit):
         """
         if dt != self._both_dt:
             np.multiply(self.a_max, dt, out=self._a_dt)
+            np.multiply(self.a_max, self._horizon(dt), out=self._a_h)
             self._both_dt = dt
         a_dt, w, t, b, r, inside = self._a_dt, self._w, self._t, self._b, self._r, self._in
         sign = self._sign
@@ -205,8 +228,8 @@ class PositionLimit(Limit):
         np.maximum(w, 0.0, out=b)
         np.multiply(self._two_a, b, out=b)
         np.sqrt(b, out=b)
-        np.hypot(a_dt, b, out=b)
-        np.subtract(b, a_dt, out=b)
+        np.hypot(self._a_h, b, out=b)
+        np.subtract(b, self._a_h, out=b)
         np.fmax(b, 0.0, out=b)  # [brake_up; -brake_lo]
         # step bounds, raised towards qdot_prev -+ a dt inside the limits
         np.multiply(w, self.gain, out=t)
@@ -233,7 +256,7 @@ class PositionLimit(Limit):
         sampled-time bound ``sqrt(2 a d) - a dt / 2`` used before assumed every later tick had
         this tick's dt; a single late tick then made the joint cross its limit (issue 9).
         """
-        a_dt = self.a_max * dt
+        a_dt = self.a_max * self._horizon(dt)  # dt, or the longer hold time
         v = np.hypot(a_dt, np.sqrt(2.0 * self.a_max * d)) - a_dt
         return np.asarray(np.fmax(v, 0.0), dtype=np.float64)  # inf - inf (dt ~ 1e300): 0
 

@@ -49,6 +49,7 @@ class Braking:
         self.ctrl = ctrl
         self.period = period
         self.a_max = np.asarray(robot.acceleration_limit, dtype=np.float64)
+        self.v_max = np.asarray(robot.velocity_limit, dtype=np.float64)
         #: Dead-reckoned configuration (robots with position limits only).
         self.q_est: Array | None = None
         #: When (loop clock) ``q_est`` is the robot's configuration.
@@ -56,7 +57,7 @@ class Braking:
 
     def step(self, cmd: Array, sent: Array) -> bool:
         """Replace ``cmd`` (the previous command, ``sent``) by one braking step; at rest?"""
-        rest = brake_step(sent, self.a_max, self.period, cmd)
+        rest = brake_step(sent, self.a_max, self.period, cmd, self.v_max)
         if self.q_est is not None:
             lower, upper = controller_box(self.ctrl, self.q_est, sent, self.period)
             clip_to_box(cmd, lower, upper)

@@ -38,6 +38,7 @@ def register(sub: Any) -> None:
     live.add_argument("--duration", type=float, help="stop (braking) after this many seconds")
     live.add_argument("--log", type=Path, help="per-tick CSV log (shellguide run's columns)")
     live.add_argument("--summary", type=Path, help="write the closing summary as JSON")
+    _key_options(live)
     live.add_argument("--debug", action="store_true", help="show tracebacks")
     live.set_defaults(handler=run_live_command)
 
@@ -57,18 +58,58 @@ def register(sub: Any) -> None:
         "--physics", action="store_true", help="the scenario's MuJoCo model (docs/physics.md)"
     )
     sim.add_argument("--quiet", action="store_true", help="no JSON on stdout")
+    _key_options(sim)
     sim.add_argument("--debug", action="store_true", help="show tracebacks")
     sim.set_defaults(handler=run_sim_robot)
 
 
-def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
-    """The driver for ``--driver URI`` (not opened)."""
+def _key_options(parser: Any) -> None:
+    parser.add_argument(
+        "--key-file",
+        type=Path,
+        help="the shared key that signs every message (default: $SHELLGUIDE_LIVE_KEY)",
+    )
+    parser.add_argument(
+        "--no-auth", action="store_true", help="no key (loopback addresses only)"
+    )
+
+
+def _key(args: argparse.Namespace, host: str) -> bytes:
+    from shellguide.live.auth import resolve_key
+
+    try:
+        return resolve_key(args.key_file, args.no_auth, host)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def make_driver(uri: str, robot: Any, resync_after: float, args: Any = None) -> Any:
+    """The driver for ``--driver URI`` (not opened); ``args``: ``--key-file``/``--no-auth``
+    (``None``: the key of the environment, else none on loopback)."""
+    from shellguide.live.auth import KEY_ENV, new_key
     from shellguide.live.simdriver import SimDriver
     from shellguide.live.simrobot import layout_of
     from shellguide.live.udp import UdpDriver, parse_udp_uri
 
+    if uri.startswith("udp://"):
+        try:
+            host, port = parse_udp_uri(uri)
+        except ValueError as exc:
+            raise UsageError(f"--driver {exc}") from None
+    elif uri.startswith("sim://"):
+        host, port = "127.0.0.1", 0
+    else:
+        raise UsageError(f"--driver {uri!r}: expected udp://HOST:PORT or sim://SCENARIO.yaml")
+    if args is None:
+        args = argparse.Namespace(key_file=None, no_auth=not os.environ.get(KEY_ENV))
+    sim_key = ""
+    if uri.startswith("sim://"):
+        sim_key = new_key()  # a fresh key, shared with the process it starts only
+        key = sim_key.encode()
+    else:
+        key = _key(args, host)
     try:
-        layout = layout_of(robot)
+        layout = layout_of(robot, key)
     except ValueError as exc:  # a robot too large for one datagram
         raise UsageError(f"{robot.source}: {exc}") from None
     common: dict[str, Any] = {
@@ -78,29 +119,23 @@ def make_driver(uri: str, robot: Any, resync_after: float) -> Any:
         "session": int.from_bytes(os.urandom(4), "little"),
     }
     if uri.startswith("udp://"):
-        try:
-            host, port = parse_udp_uri(uri)
-        except ValueError as exc:
-            raise UsageError(f"--driver {exc}") from None
         return UdpDriver(host, port, **common)
-    if uri.startswith("sim://"):
-        from shellguide.scenario import load_scenario
+    from shellguide.scenario import load_scenario
 
-        path = Path(uri[len("sim://") :])
-        scenario = load_scenario(path)  # a ConfigError names the file and field
-        sim = scenario.robot
-        if (sim.nq, sim.nv, [s.n_dofs for s in sim.shells.values()]) != (
-            robot.nq,
-            robot.nv,
-            [s.n_dofs for s in robot.shells.values()],
-        ) or list(sim.shells) != list(robot.shells):
-            raise UsageError(
-                f"--driver {uri}: the scenario's robot ({sim.nq} joints, shells "
-                f"{list(sim.shells)}) does not match {robot.source} ({robot.nq} joints, "
-                f"shells {list(robot.shells)})"
-            )
-        return SimDriver(path, **common)
-    raise UsageError(f"--driver {uri!r}: expected udp://HOST:PORT or sim://SCENARIO.yaml")
+    path = Path(uri[len("sim://") :])
+    scenario = load_scenario(path)  # a ConfigError names the file and field
+    sim = scenario.robot
+    if (sim.nq, sim.nv, [s.n_dofs for s in sim.shells.values()]) != (
+        robot.nq,
+        robot.nv,
+        [s.n_dofs for s in robot.shells.values()],
+    ) or list(sim.shells) != list(robot.shells):
+        raise UsageError(
+            f"--driver {uri}: the scenario's robot ({sim.nq} joints, shells "
+            f"{list(sim.shells)}) does not match {robot.source} ({robot.nq} joints, "
+            f"shells {list(robot.shells)})"
+        )
+    return SimDriver(path, key=sim_key, **common)
 
 
 def run_live_command(args: argparse.Namespace) -> int:
@@ -120,7 +155,7 @@ def run_live_command(args: argparse.Namespace) -> int:
             raise UsageError(f"{opt} {path}: directory {path.parent} does not exist")
     robot = load_robot(args.robot)
     settings, config = load_live_config(args.config, robot, rate=args.rate)
-    driver = make_driver(args.driver, robot, settings.state_timeout)
+    driver = make_driver(args.driver, robot, settings.state_timeout, args)
     stop = StopRequest()
     with stop_on_signals(stop):  # from here on Ctrl-C / SIGTERM brake instead of killing
         try:
@@ -161,7 +196,9 @@ def run_live_command(args: argparse.Namespace) -> int:
                 f"--summary {args.summary}: cannot write it ({exc.strerror})"
             ) from None
     print(_format_summary(summary))
-    return 0
+    from shellguide.live.events import EXIT_VERDICT
+
+    return 0 if summary["verdict"]["ok"] else EXIT_VERDICT
 
 
 def _format_summary(s: dict[str, Any]) -> str:
@@ -181,6 +218,14 @@ def _format_summary(s: dict[str, Any]) -> str:
     ]
     if "sim_robot" in s:
         lines.append(f"  sim-robot {s['sim_robot'].get('counts')}")
+    if s["flags"]:
+        lines.append(f"  flags {s['flags']}")
+    v = s["verdict"]
+    lines.append(
+        "live: verdict: ok"
+        if v["ok"]
+        else f"live: verdict: FAILED: {'; '.join(v['problems'])} (docs/live.md, 'Verdict')"
+    )
     return "\n".join(lines)
 
 
@@ -196,6 +241,11 @@ def run_sim_robot(args: argparse.Namespace) -> int:
         value = getattr(args, opt)
         if not (math.isfinite(value) and value > 0):
             raise UsageError(f"--{opt.replace('_', '-')} {value}: must be seconds > 0")
+    if args.session is not None and not 0 <= args.session < 2**32:
+        raise UsageError(f"--session {args.session}: must be an integer in [0, 4294967295]")
+    if not 0 <= args.seq_start < 2**64 - 2**32:
+        raise UsageError(f"--seq-start {args.seq_start}: must be an integer in [0, 2^64 - 2^32)")
+    key = _key(args, host)
     scenario = load_scenario(args.scenario)
     from shellguide.physics import dispatch
 
@@ -210,6 +260,7 @@ def run_sim_robot(args: argparse.Namespace) -> int:
         idle_timeout=args.idle_timeout,
         record=args.record,
         physics=args.physics,
+        key=key,
     )
     if args.quiet:
         if args.stats is not None:

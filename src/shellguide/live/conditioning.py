@@ -3,7 +3,7 @@
 Braking (every watchdog uses it): the command is scaled toward zero by one common factor per
 tick, as fast as the acceleration limits allow::
 
-    s = max(0, 1 - min_j(a_max_j dt / |qdot_j|)),    qdot <- s qdot
+    r = min_j(a_max_j dt / |qdot_j|),    qdot <- qdot - r qdot    (rest once r >= 1)
 
 so every joint changes by at most ``a_max_j dt`` (the joint that limits the deceleration by
 exactly that), no joint speeds up or changes sign, and all joints reach rest on the same tick:
@@ -25,7 +25,9 @@ __all__ = ["LowPass", "brake_step", "braking_time", "clip_to_box"]
 Array = NDArray[np.float64]
 
 
-def brake_step(qdot: Array, a_max: Array, dt: float, out: Array) -> bool:
+def brake_step(
+    qdot: Array, a_max: Array, dt: float, out: Array, v_max: Array | None = None
+) -> bool:
     """One braking tick from ``qdot`` into ``out``; whether ``out`` is at rest (all zeros).
 
     Parameters
@@ -38,18 +40,29 @@ def brake_step(qdot: Array, a_max: Array, dt: float, out: Array) -> bool:
         Tick period (s).
     out
         Where the braked command is written (may be ``qdot`` itself).
+    v_max
+        Velocity limits: a ``qdot`` beyond them (which the loop never sends) is first clipped
+        into them (a non-finite entry to zero), so braking from any state ends within
+        ``max_j v_max_j / a_max_j`` (whole ticks): a factor ``1 - a dt / 1e308`` rounds to 1.
+
+    The step subtracts ``ratio * qdot`` (``ratio = min_j a_max_j dt / |qdot_j|``): the joint
+    that limits the deceleration loses exactly ``a_max_j dt`` of speed, every other joint the
+    same fraction of its own (the direction-preserving common factor).
     """
-    speed = np.abs(qdot)
+    src = qdot
+    if v_max is not None and not bool(np.all(np.abs(qdot) <= v_max)):
+        np.clip(np.nan_to_num(qdot, nan=0.0, posinf=0.0, neginf=0.0), -v_max, v_max, out=out)
+        src = out
+    speed = np.abs(src)
     moving = speed > 0.0
     if not moving.any():
         out[:] = 0.0
         return True
     ratio = float(np.min(a_max[moving] * dt / speed[moving]))
-    scale = max(0.0, 1.0 - ratio)
-    np.multiply(qdot, scale, out=out)
-    if scale == 0.0:
+    if ratio >= 1.0:
         out[:] = 0.0  # no -0.0
         return True
+    np.subtract(src, src * ratio, out=out)
     return False
 
 

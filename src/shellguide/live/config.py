@@ -68,6 +68,14 @@ class LiveSettings(_Strict):
     status_interval: NonNegativeNumber = 1.0
     #: Seconds between flushes of the CSV log (a killed process leaves whole rows up to here).
     log_flush: PositiveNumber = 0.1
+    #: Share of the period one tick may spend receiving datagrams (a flood waits for the
+    #: next tick; the newest fresh state wins).
+    receive_share: float = Field(default=0.25, gt=0.0, le=1.0)
+    #: Verdict: the run fails (exit status 3) when deadline misses and skipped ticks exceed
+    #: this share of the ticks...
+    max_miss_fraction: float = Field(default=0.01, ge=0.0, le=1.0)
+    #: ... or braking ticks (other than the final stop) exceed this share.
+    max_braking_fraction: float = Field(default=0.05, ge=0.0, le=1.0)
 
     @model_validator(mode="after")
     def _consistent(self) -> LiveSettings:
@@ -91,6 +99,12 @@ class LiveSettings(_Strict):
     def period(self) -> float:
         """Loop period (s)."""
         return 1.0 / self.rate
+
+    @property
+    def stall_bound(self) -> float:
+        """How long the last command may keep acting (s): the state timeout plus one period.
+        The position bound covers it (docs/live.md, "Stalls")."""
+        return self.state_timeout + self.period
 
     @property
     def deadline_s(self) -> float:

@@ -26,9 +26,11 @@ import math
 import os
 from pathlib import Path
 
+from shellguide.control.result import StepResult
+from shellguide.live.driver import DriverState
 from shellguide.robot import Robot
 
-__all__ = ["PAGE", "TickLog", "header"]
+__all__ = ["PAGE", "TickLog", "header", "log_tick"]
 
 #: The file page size (the unit in which Linux writes, and checks for fatal signals).
 PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
@@ -68,6 +70,7 @@ class TickLog:
 
     def __init__(self, path: str | Path, robot: Robot, flush_interval: float) -> None:
         self.path = Path(path)
+        self.nq, self.nv = robot.nq, robot.nv
         self.columns = header(robot)
         self.n_numeric = len(self.columns) - 2
         self._fmt = ",".join(["%.9g"] * self.n_numeric) + ",%s,%s\n"
@@ -163,3 +166,41 @@ class TickLog:
         os.fsync(self._fd)
         os.close(self._fd)
         self._fd = None
+
+
+def log_tick(
+    log: TickLog,
+    cmd: list[float],
+    t: float,
+    age: float,
+    last: DriverState | None,
+    readings: dict[str, tuple[float, ...] | None],
+    result: StepResult | None,
+    reason: str | None,
+    live: tuple[float, float, int],
+    scales: list[float],
+) -> None:
+    """Queue the live loop's row of one tick.
+
+    ``t``: s since the first fresh state; ``age``: the state's age; ``live``: the tick's
+    lateness and compute time (s) and the COMMAND flags; ``reason``: the braking reason.
+    """
+    nq, nv = log.nq, log.nv
+    q = last.q.tolist() if last is not None else [math.nan] * nq
+    measured = last.qdot.tolist() if last is not None else [math.nan] * nv
+    seq = float(last.seq) if last is not None else math.nan
+    clamped: set[str] = set()
+    n_active, fallback, solve_time, solver, active = 0, False, 0.0, "", ""
+    if result is not None and reason is None:
+        info = result.info
+        clamped = {str(f.subject) for f in info.flags if f.kind == "reading_clamped"}
+        n_active, fallback, solve_time = len(info.active_limits), info.fallback, info.solve_time
+        solver, active = info.solver, ";".join(info.active_limits)
+    elif reason is not None:
+        solver = f"brake:{reason}"
+    lateness, compute, flags = live
+    row = (seq, age, lateness, compute, 1 if reason else 0, flags)
+    log.row(
+        t, q, cmd, readings, clamped, n_active, fallback, solve_time,
+        measured, row, scales, solver, active,
+    )  # fmt: skip

@@ -42,7 +42,8 @@ class DriverState:
     reading_age
         Per shell, how much older its reading is than the state (s, sender's clock:
         ``stamp - reading_stamp``); the reading's age on the loop's clock is then
-        ``now - received + reading_age``.
+        ``now - received + reading_age``. ``-inf``: the reading is stamped ahead of its
+        state by more than the tolerance (``reading_future``); ``inf``: no usable stamp.
     halt
         Whether the robot asks for a stop.
     """
@@ -64,8 +65,10 @@ class Driver(ABC):
     :meth:`send`, and :meth:`close` at the end, also after an error.
     """
 
-    #: Drops and events by name (``accepted``, ``lost``, ``crc``...), see docs/live.md.
+    #: Drops and events by name (``accepted``, ``lost``, ``auth``...), see docs/live.md.
     counters: Counter[str]
+    #: Seconds one :meth:`poll` may spend receiving (set by the loop).
+    receive_budget: float = float("inf")
 
     @abstractmethod
     def open(self) -> None:
@@ -86,6 +89,10 @@ class Driver(ABC):
     @abstractmethod
     def close(self) -> None:
         """Release everything; safe to call twice."""
+
+    def notices(self) -> list[str]:
+        """Lines for the operator since the last call (e.g. a refused takeover attempt)."""
+        return []
 
     def describe(self) -> str:
         """One line for the status output (where it listens, what it talks to)."""

@@ -23,11 +23,14 @@ import numpy as np
 
 from shellguide.control import Controller, ControllerConfig
 from shellguide.live import protocol as proto
+from shellguide.limits import PositionLimit
 from shellguide.live.braking import Braking, controller_box
-from shellguide.live.conditioning import LowPass, clip_to_box
+from shellguide.live.conditioning import LowPass, brake_step, braking_time, clip_to_box
 from shellguide.live.config import LiveSettings
-from shellguide.live.csvlog import TickLog
+from shellguide.live.csvlog import TickLog, log_tick
 from shellguide.live.driver import Array, Driver, DriverState
+from shellguide.live.events import Events, verdict
+from shellguide.live.readings import usable_readings
 from shellguide.live.sequencing import restart_velocity
 from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
@@ -80,19 +83,24 @@ class LiveLoop:
         self.settings = settings
         # Stale readings are judged here (the reading timeout): the controller gets None.
         self.ctrl = Controller(robot, config=replace(config, input_timeout=None))
+        for lim in self.ctrl.limits.limits:
+            if isinstance(lim, PositionLimit):  # the last command may act this long
+                lim.hold_time = settings.stall_bound
         self.driver = driver
+        driver.receive_budget = settings.receive_share * settings.period
         self.log = log
         self.out = out if out is not None else sys.stderr
         self.period = settings.period
         self.deadline = settings.deadline_s
         self.a_max = np.asarray(robot.acceleration_limit, dtype=np.float64)
+        self.v_max = np.asarray(robot.velocity_limit, dtype=np.float64)
         self.shells = list(robot.shells)
         nv = robot.nv
         self.cmd: Array = np.zeros(nv)
         self.sent: Array = np.zeros(nv)
         self.stats = TickStats()
-        self.events: dict[str, int] = {}
-        self._unreported: dict[str, int] = {}
+        self.notify = Events(self.out)
+        self.events = self.notify.events  # watchdog transitions by reason
         self.max_step_ratio = 0.0  # max_j |dqdot_j| / (a_max_j dt) over the run: <= 1
         self.reading_filters = (
             None
@@ -119,7 +127,6 @@ class LiveLoop:
         )
         self.last: DriverState | None = None
         self.braking = Braking(robot, self.ctrl, self.period)
-        self.reason: str | None = "state_timeout"  # nothing received yet
         self.end_reason = "duration"
         self.scheduling_problems: list[str] = []
 
@@ -140,6 +147,7 @@ class LiveLoop:
         period, spin = self.period, self.settings.spin
         status_every = self.settings.status_interval
         stopping = False
+        t0 = time.perf_counter()
         try:
             if not self._wait_for_robot(stop):
                 self.end_reason = stop.signal or "stopped"
@@ -163,7 +171,8 @@ class LiveLoop:
                 now = time.perf_counter()
                 if now >= next_status:
                     print(f"live: {self.stats.status(now - t0)}", file=self.out, flush=True)
-                    self._report_events()
+                    self.notify.report()
+                    self.notify.warn(self.stats.ticks, self._misses(), self._thresholds())
                     next_status = now + status_every
                     gc.collect(0)
                 k += 1
@@ -173,7 +182,10 @@ class LiveLoop:
                     k += skip
                     self.stats.skipped += skip
             self._final(time.perf_counter())
-            self._report_events()
+            self.notify.report()
+        except BaseException:
+            self._emergency_stop()  # whatever went wrong: a braking ramp, then FINAL
+            raise
         finally:
             if gc_was_enabled:
                 gc.enable()
@@ -186,9 +198,9 @@ class LiveLoop:
         print(f"live: waiting for the robot on {self.driver.describe()}", file=self.out, flush=True)
         while not stop.requested:
             state = self.driver.poll(time.perf_counter())
+            self._notices()
             if state is not None:
-                self.last = state
-                self.braking.restart(state, time.perf_counter())
+                self._accept(state, time.perf_counter())
                 return True
             time.sleep(self.period)
         return False
@@ -198,12 +210,9 @@ class LiveLoop:
         now = time.perf_counter()
         lateness = now - t_sched
         state = self.driver.poll(now)
+        self._notices()
         if state is not None:
-            restart = restart_velocity(self.last, state, self.robot.nv)
-            if restart is not None:
-                self._resync(restart)
-            self.last = state
-            self.braking.restart(state, now)
+            self._accept(state, now)
         last = self.last
         self.braking.hold(self.sent, now)  # dead-reckoned q: the box assumes q is current
         reason = self._watchdog(now, last, stopping)
@@ -212,7 +221,8 @@ class LiveLoop:
         result = None
         if reason is None:
             assert last is not None
-            if not self._readings(now, last, readings):
+            timeout, filters = self.settings.reading_timeout, self.reading_filters
+            if not usable_readings(now, last, timeout, filters, readings, self.notify.flag):
                 reason = "reading_timeout"
             else:
                 q = last.q if self.braking.q_est is None else self.braking.q_est
@@ -254,9 +264,10 @@ class LiveLoop:
         t_sent = time.perf_counter()
         self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
         if self.log is not None:
-            self._log(
-                now, now - t0, last, readings, result, reason, flags, lateness, t_sent - now, scales
-            )
+            age = math.nan if last is None else now - last.received
+            live = (lateness, t_sent - now, flags)
+            cmd = self.cmd.tolist()
+            log_tick(self.log, cmd, now - t0, age, last, readings, result, reason, live, scales)
             self.log.maybe_flush(t_sent)
         return not self.cmd.any()
 
@@ -270,39 +281,30 @@ class LiveLoop:
             return "halt"
         return None
 
-    def _readings(
-        self, now: float, last: DriverState, out: dict[str, tuple[float, ...] | None]
-    ) -> int:
-        """Fill ``out`` with the (filtered) readings, ``None`` (no demand) for a stale one;
-        the number of shells with a fresh, finite reading.
+    def _accept(self, state: DriverState, now: float) -> None:
+        """A fresh state: flag a measured overspeed; on a resync restart from its measured
+        velocity clipped into this tick's box."""
+        if not bool(np.all(np.abs(state.qdot) <= self.v_max)):
+            j = int(np.argmax(np.abs(state.qdot) / self.v_max))
+            self.notify.flag(
+                "measured_overspeed",
+                f"the robot measures {state.qdot[j]:.6g} on joint {self.robot.joint_names[j]}, "
+                f"beyond its velocity limit {self.v_max[j]:g} (commands stay within it)",
+            )
+        restart = restart_velocity(self.last, state, self.robot.nv)
+        self.last = state
+        self.braking.restart(state, now)
+        if restart is not None:
+            self._resync(restart, state.q)
 
-        A reading's age on the loop's clock is the state's age plus how much older than the
-        state the reading was (sender's clock); a non-finite reading is passed on (the
-        controller ignores that shell and flags it)."""
-        filters = self.reading_filters
-        timeout = self.settings.reading_timeout
-        since = now - last.received
-        usable = 0
-        for name in self.shells:
-            reading: tuple[float, ...] | None = last.readings[name]
-            age = since + last.reading_age[name]
-            if reading is None or not age <= timeout:  # nan (a bad stamp) is stale too
-                out[name] = None
-                if filters is not None:
-                    filters[name].reset()
-                continue
-            finite = all(map(math.isfinite, reading))
-            usable += finite
-            if filters is not None:
-                if finite:
-                    reading = tuple(filters[name].update(np.asarray(reading)).tolist())
-                else:
-                    filters[name].reset()
-            out[name] = reading
-        return usable
-
-    def _resync(self, qdot: Array) -> None:
-        """The sender restarted: controller, braking and filter restart from ``qdot``."""
+    def _resync(self, measured: Array, q: Array) -> None:
+        """The sender (re)started: controller, braking and filter restart from ``measured``
+        clipped into the box at ``q`` (velocity and position limits; a measured velocity
+        beyond them is not trusted: 1e308 would take 1e305 s to brake)."""
+        finite = np.nan_to_num(measured, nan=0.0, posinf=0.0, neginf=0.0)
+        qdot = np.clip(finite, -self.v_max, self.v_max)
+        lower, upper = controller_box(self.ctrl, q, qdot, self.period)
+        clip_to_box(qdot, lower, upper)
         self.ctrl.reset(qdot)
         self.cmd[:] = qdot
         self.sent[:] = qdot
@@ -316,27 +318,15 @@ class LiveLoop:
 
     def _event(self, reason: str | None) -> None:
         """Count watchdog transitions; the first of each kind is printed at once."""
-        if reason == self.reason:
-            return
-        if reason is None:
-            if self.reading_filters is not None and self.reason != "overrun":
+        previous = self.notify.reason
+        if self.notify.transition(reason) and reason is None:
+            if self.reading_filters is not None and previous != "overrun":
                 for f in self.reading_filters.values():
                     f.reset()  # resume from zero: the filtered reading ramps up
-        else:
-            count = self.events.get(reason, 0) + 1
-            self.events[reason] = count
-            if count == 1 and reason != "shutdown":
-                print(f"live: {reason}: braking (resumes on fresh input)", file=self.out)
-            else:
-                self._unreported[reason] = self._unreported.get(reason, 0) + 1
-        self.reason = reason
 
-    def _report_events(self) -> None:
-        pending = {k: v for k, v in self._unreported.items() if k != "shutdown"}
-        if pending:
-            text = ", ".join(f"{k} x{v}" for k, v in sorted(pending.items()))
-            print(f"live: braking events since the last status line: {text}", file=self.out)
-        self._unreported.clear()
+    def _notices(self) -> None:
+        for line in self.driver.notices():
+            self.notify.say(line)
 
     def _final(self, now: float) -> None:
         """The last command: zero, FINAL; then the log is flushed."""
@@ -348,39 +338,20 @@ class LiveLoop:
         if self.log is not None:
             self.log.flush(now)
 
-    def _log(
-        self,
-        t0_now: float,
-        t: float,
-        last: DriverState | None,
-        readings: dict[str, tuple[float, ...] | None],
-        result: Any,
-        reason: str | None,
-        flags: int,
-        lateness: float,
-        compute: float,
-        scales: list[float],
-    ) -> None:
-        assert self.log is not None
-        nq, nv = self.robot.nq, self.robot.nv
-        q = last.q.tolist() if last is not None else [math.nan] * nq
-        measured = last.qdot.tolist() if last is not None else [math.nan] * nv
-        seq = float(last.seq) if last is not None else math.nan
-        age = math.nan if last is None else t0_now - last.received
-        clamped: set[str] = set()
-        n_active, fallback, solve_time, solver, active = 0, False, 0.0, "", ""
-        if result is not None and reason is None:
-            info = result.info
-            clamped = {str(f.subject) for f in info.flags if f.kind == "reading_clamped"}
-            n_active, fallback, solve_time = len(info.active_limits), info.fallback, info.solve_time
-            solver, active = info.solver, ";".join(info.active_limits)
-        elif reason is not None:
-            solver = f"brake:{reason}"
-        live = (seq, age, lateness, compute, 1 if reason else 0, flags)
-        self.log.row(
-            t, q, self.cmd.tolist(), readings, clamped, n_active, fallback, solve_time,
-            measured, live, scales, solver, active,
-        )  # fmt: skip
+    def _emergency_stop(self) -> None:
+        """After an error inside the loop: brake to rest at the loop's rate (braking steps
+        only, no controller), then the FINAL zero to the peer being served."""
+        ack = 0 if self.last is None else self.last.seq
+        flags = proto.FLAG_BRAKING | proto.FLAG_SHUTDOWN
+        t = time.perf_counter()
+        for _ in range(1 + int(braking_time(self.sent, self.a_max, self.period) / self.period)):
+            if brake_step(self.sent, self.a_max, self.period, self.sent, self.v_max):
+                break
+            self.driver.send(self.sent, flags, ack, t)
+            t += self.period
+            time.sleep(max(0.0, t - time.perf_counter()))
+        self.sent[:] = 0.0
+        self.driver.send(self.sent, flags | proto.FLAG_FINAL, ack, time.perf_counter())
 
     def summary(self, elapsed: float, slack: bool) -> dict[str, Any]:
         """The closing summary (also printed by the command)."""
@@ -395,6 +366,18 @@ class LiveLoop:
             "scheduling_problems": self.scheduling_problems,
             **self.stats.summary(),
             "watchdog_events": dict(self.events),
+            "braking_by_reason": dict(self.notify.braking),
+            "flags": dict(self.notify.flags),
             "max_command_step_ratio": self.max_step_ratio,
+            "stall_bound_s": self.settings.stall_bound,
             "driver_counters": dict(self.driver.counters),
+            "verdict": verdict(
+                self.stats.ticks, self._misses(), self.notify.braking, self._thresholds()
+            ),
         }
+
+    def _misses(self) -> int:
+        return self.stats.deadline_misses + self.stats.skipped
+
+    def _thresholds(self) -> tuple[float, float]:
+        return (self.settings.max_miss_fraction, self.settings.max_braking_fraction)

@@ -1,10 +1,11 @@
-"""The live driver protocol, version 1: binary UDP messages between a robot and ``shellguide``.
+"""The live driver protocol, version 2: signed binary UDP messages between a robot and
+``shellguide``.
 
 Every message is one UDP datagram, little-endian, at most :data:`MAX_DATAGRAM` bytes::
 
     header (32 bytes)            struct '<4sHHIIQq'
       magic      4s   b"SGLV"
-      version    u16  1 (:data:`VERSION`)
+      version    u16  2 (:data:`VERSION`)
       type       u16  1 = STATE (robot -> shellguide), 2 = COMMAND (shellguide -> robot)
       session    u32  chosen at random by the sender when it starts (resynchronisation)
       flags      u32  STATE: bit 0 HALT; COMMAND: the FLAG_* bits below
@@ -22,19 +23,23 @@ Every message is one UDP datagram, little-endian, at most :data:`MAX_DATAGRAM` b
       nv         u16
       reserved   u16 + u32       zero
       qdot       nv x f64        joint-velocity command (rad/s or m/s)
-    crc32        u32             zlib.crc32 of every byte before it
+    tag          16 bytes        HMAC-SHA256 of every byte before it under the shared key,
+                                 truncated to 16 bytes (:data:`TAG_SIZE`); version 1 had a
+                                 CRC-32 here
 
 A receiver drops (counts, never acts on) any datagram that is too short or too long, has the
-wrong magic, version or type, a length that does not match its counts, a bad CRC, counts that
+wrong magic, version or type, a length that does not match its counts, a bad tag (``auth``:
+another key, or altered on the way), counts that
 do not match the robot (``layout``), or a non-finite ``q``/``qdot`` (a non-finite shell reading
 is passed on: the controller then ignores that shell, see docs/live.md).
 """
 
 from __future__ import annotations
 
+import hashlib
+import hmac
 import math
 import struct
-import zlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,17 +58,20 @@ __all__ = [
     "MAX_DATAGRAM",
     "STATE",
     "STATE_HALT",
+    "TAG_SIZE",
     "VERSION",
     "Command",
     "DecodeError",
     "Layout",
     "State",
+    "check_tag",
     "decode_command",
     "encode_command",
+    "sign",
 ]
 
 MAGIC = b"SGLV"
-VERSION = 1
+VERSION = 2
 STATE = 1
 COMMAND = 2
 #: Largest datagram either side sends or accepts (one Ethernet frame's UDP payload).
@@ -82,7 +90,8 @@ FLAG_SHUTDOWN = 1 << 5
 HEADER = struct.Struct("<4sHHIIQq")
 _STATE_COUNTS = struct.Struct("<HHHH")
 _COMMAND_HEAD = struct.Struct("<QHHI")
-_CRC = struct.Struct("<I")
+#: Bytes of the truncated HMAC-SHA256 tag that ends every message.
+TAG_SIZE = 16
 
 Array = NDArray[np.float64]
 
@@ -135,19 +144,23 @@ class Layout:
         Joint position and velocity counts.
     shell_dofs
         DOF count of each shell, in the robot file's order.
+    key
+        The shared key every message is signed with (:func:`sign`; ``b""``: integrity only,
+        no authentication, allowed on loopback only, see docs/live.md).
     """
 
-    def __init__(self, nq: int, nv: int, shell_dofs: tuple[int, ...]) -> None:
+    def __init__(self, nq: int, nv: int, shell_dofs: tuple[int, ...], key: bytes = b"") -> None:
         self.nq, self.nv = nq, nv
+        self.key = key
         self.shell_dofs = shell_dofs
         self.nr = sum(shell_dofs)
         self.ns = len(shell_dofs)
         self._state = struct.Struct(
             f"<4sHHIIQqHHHH{nq}d{nv}d{self.nr}d{self.ns}q"
-        )  # everything but the CRC
+        )  # everything but the tag
         self._command = struct.Struct(f"<4sHHIIQqQHHI{nv}d")
-        self.state_size = self._state.size + _CRC.size
-        self.command_size = self._command.size + _CRC.size
+        self.state_size = self._state.size + TAG_SIZE
+        self.command_size = self._command.size + TAG_SIZE
         if self.state_size > MAX_DATAGRAM:
             raise ValueError(
                 f"a STATE message of this robot ({self.state_size} bytes) exceeds "
@@ -184,7 +197,7 @@ class Layout:
             *_floats(readings, self.nr, "readings"),
             *(_ns(s) for s in _floats(reading_stamps, self.ns, "reading_stamps")),
         )
-        return body + _CRC.pack(zlib.crc32(body))
+        return body + sign(self.key, body)
 
     def decode_state(self, data: bytes) -> State:
         """Parse a STATE datagram of this robot; :class:`DecodeError` names what is wrong."""
@@ -196,7 +209,7 @@ class Layout:
                 f"STATE of {len(data)} bytes{'' if counts is None else f' with counts {counts}'}; "
                 f"this robot's is {self.state_size} bytes with counts {self._counts()}",
             )
-        _check_crc(data)
+        check_tag(self.key, data)
         fields = self._state.unpack_from(data)
         if fields[7:11] != self._counts():
             raise DecodeError(
@@ -225,11 +238,13 @@ class Layout:
         self, session: int, seq: int, stamp: float, ack_seq: int, qdot: object, flags: int = 0
     ) -> bytes:
         """One COMMAND datagram."""
-        return encode_command(session, seq, stamp, ack_seq, qdot, flags, self._command, self.nv)
+        return encode_command(
+            session, seq, stamp, ack_seq, qdot, flags, self._command, self.nv, self.key
+        )
 
     def decode_command(self, data: bytes) -> Command:
         """Parse a COMMAND datagram of this robot."""
-        cmd = decode_command(data)
+        cmd = decode_command(data, self.key)
         if len(cmd.qdot) != self.nv:
             raise DecodeError("layout", f"COMMAND for {len(cmd.qdot)} joints; expected {self.nv}")
         return cmd
@@ -244,8 +259,10 @@ def encode_command(
     flags: int = 0,
     packer: struct.Struct | None = None,
     nv: int | None = None,
+    key: bytes = b"",
 ) -> bytes:
-    """One COMMAND datagram (``packer``/``nv``: a precompiled layout, see :class:`Layout`)."""
+    """One COMMAND datagram signed with ``key`` (``packer``/``nv``: a precompiled layout, see
+    :class:`Layout`)."""
     values = _floats(qdot, nv, "qdot")
     if packer is None:
         packer = struct.Struct(f"<4sHHIIQqQHHI{len(values)}d")
@@ -263,19 +280,19 @@ def encode_command(
         0,
         *values,
     )
-    return body + _CRC.pack(zlib.crc32(body))
+    return body + sign(key, body)
 
 
-def decode_command(data: bytes) -> Command:
-    """Parse any COMMAND datagram (its joint count is read from the message)."""
+def decode_command(data: bytes, key: bytes = b"") -> Command:
+    """Parse any COMMAND datagram signed with ``key`` (its joint count is read from it)."""
     _check_frame(data, COMMAND)
     head = HEADER.size + _COMMAND_HEAD.size
-    if len(data) < head + _CRC.size:
+    if len(data) < head + TAG_SIZE:
         raise DecodeError("length", f"COMMAND of {len(data)} bytes is shorter than its header")
     ack_seq, nv, _, _ = _COMMAND_HEAD.unpack_from(data, HEADER.size)
-    if len(data) != head + 8 * nv + _CRC.size:
+    if len(data) != head + 8 * nv + TAG_SIZE:
         raise DecodeError("length", f"COMMAND of {len(data)} bytes does not hold {nv} joints")
-    _check_crc(data)
+    check_tag(key, data)
     _, _, _, session, flags, seq, stamp = HEADER.unpack_from(data)
     qdot = struct.unpack_from(f"<{nv}d", data, head)
     if not all(map(math.isfinite, qdot)):
@@ -287,7 +304,7 @@ def _check_frame(data: bytes, expected: int) -> None:
     n = len(data)
     if n > MAX_DATAGRAM:
         raise DecodeError("oversized", f"datagram of {n} bytes > {MAX_DATAGRAM}")
-    if n < HEADER.size + _CRC.size:
+    if n < HEADER.size + TAG_SIZE:
         raise DecodeError("short", f"datagram of {n} bytes is shorter than a header")
     if data[:4] != MAGIC:
         raise DecodeError("magic", f"magic {bytes(data[:4])!r}, expected {MAGIC!r}")
@@ -298,10 +315,17 @@ def _check_frame(data: bytes, expected: int) -> None:
         raise DecodeError("type", f"message type {kind}, expected {expected}")
 
 
-def _check_crc(data: bytes) -> None:
-    (crc,) = _CRC.unpack_from(data, len(data) - _CRC.size)
-    if zlib.crc32(memoryview(data)[: -_CRC.size]) != crc:
-        raise DecodeError("crc", "CRC32 mismatch")
+def sign(key: bytes, body: bytes | memoryview) -> bytes:
+    """The tag that ends a message: HMAC-SHA256 of ``body`` under ``key``, first
+    :data:`TAG_SIZE` bytes (RFC 2104; truncation as in RFC 4868)."""
+    return hmac.digest(key, body, hashlib.sha256)[:TAG_SIZE]
+
+
+def check_tag(key: bytes, data: bytes) -> None:
+    """:class:`DecodeError` ``auth`` unless ``data`` ends with its tag under ``key``
+    (compared in constant time)."""
+    if not hmac.compare_digest(sign(key, memoryview(data)[:-TAG_SIZE]), data[-TAG_SIZE:]):
+        raise DecodeError("auth", "bad message tag (another key, or altered on the way)")
 
 
 def _counts_hint(data: bytes) -> tuple[int, ...] | None:

@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from shellguide.live.auth import KEY_ENV
 from shellguide.live.udp import UdpDriver
 
 __all__ = ["SimDriver"]
@@ -27,13 +28,16 @@ class SimDriver(UdpDriver):
     ----------
     scenario
         The scenario file the simulated robot runs.
+    key
+        The shared key (text), handed to the process in its environment.
     kwargs
         Passed to :class:`UdpDriver` (``layout``, ``shells``, ``resync_after``).
     """
 
-    def __init__(self, scenario: Path, **kwargs: Any) -> None:
+    def __init__(self, scenario: Path, key: str = "", **kwargs: Any) -> None:
         super().__init__("127.0.0.1", 0, **kwargs)
         self.scenario = scenario
+        self.key = key
         self._proc: subprocess.Popen[str] | None = None
         fd, name = tempfile.mkstemp(prefix="shellguide-sim-", suffix=".json")
         os.close(fd)
@@ -47,12 +51,14 @@ class SimDriver(UdpDriver):
         cmd = [
             sys.executable, "-m", "shellguide.cli", "sim-robot", str(self.scenario),
             "--connect", f"{host}:{port}", "--stats", str(self._stats_file), "--quiet",
+            *([] if self.key else ["--no-auth"]),
         ]  # fmt: skip
+        env = {**os.environ, KEY_ENV: self.key}
         # Its own session: a Ctrl-C at the terminal (SIGINT to the whole foreground process
         # group) must reach only the loop, which brakes to rest and then sends the FINAL
         # command the simulated robot exits on; a sim-robot killed with it would miss them.
         self._proc = subprocess.Popen(
-            cmd, stdout=subprocess.DEVNULL, text=True, start_new_session=True
+            cmd, stdout=subprocess.DEVNULL, text=True, start_new_session=True, env=env
         )
 
     def describe(self) -> str:

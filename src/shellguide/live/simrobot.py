@@ -36,9 +36,9 @@ from shellguide.scenario import Scenario
 __all__ = ["layout_of", "serve"]
 
 
-def layout_of(robot: Robot) -> Layout:
-    """The message layout of ``robot``."""
-    return Layout(robot.nq, robot.nv, tuple(s.n_dofs for s in robot.shells.values()))
+def layout_of(robot: Robot, key: bytes = b"") -> Layout:
+    """The message layout of ``robot``, its messages signed with ``key``."""
+    return Layout(robot.nq, robot.nv, tuple(s.n_dofs for s in robot.shells.values()), key)
 
 
 def serve(
@@ -52,14 +52,16 @@ def serve(
     idle_timeout: float = 5.0,
     record: Path | None = None,
     physics: bool = False,
+    key: bytes = b"",
 ) -> dict[str, Any]:
     """Run the simulated robot against a loop listening at ``host:port``; the counts.
 
     ``physics``: the scenario's MuJoCo model instead of the kinematic hand (also chosen by the
-    scenario's ``simulation: physics``), :mod:`shellguide.live.simworld`.
+    scenario's ``simulation: physics``), :mod:`shellguide.live.simworld`. ``key``: the
+    shared key every message is signed with.
     """
     robot = scenario.robot
-    layout = layout_of(robot)
+    layout = layout_of(robot, key)
     world = make_world(scenario, physics)
     qdot = np.zeros(robot.nv)
     shells = list(robot.shells)

@@ -1,14 +1,22 @@
 """``udp://HOST:PORT``: the loop listens for STATE datagrams and answers with COMMANDs.
 
 The robot side is the client: it sends a STATE whenever it has one (typically at its own
-control rate) from a socket of its choice; the loop sends each COMMAND to the address the last
-accepted STATE came from. Port 0 picks a free port (printed at start).
+control rate) from a socket of its choice. The driver locks onto the address of the first
+accepted STATE (the *peer*) and sends every COMMAND there; a STATE from any other address is
+refused (``foreign_peer``, reported once per address) until the peer has been silent for longer
+than ``resync_after`` (the state timeout: by then the loop brakes), so another process cannot
+take the robot over or silence it. Port 0 picks a free port (printed at start).
+
+Receiving is bounded per tick: :meth:`UdpDriver.poll` reads for at most ``receive_budget``
+seconds (and :data:`MAX_READS_PER_POLL` datagrams), a :meth:`~UdpDriver.prefetch` call during
+the loop's wait for at most :data:`PREFETCH_SLICE`; the newest fresh STATE wins.
 """
 
 from __future__ import annotations
 
 import math
 import socket
+import time
 from collections import Counter
 from urllib.parse import urlsplit
 
@@ -25,6 +33,12 @@ __all__ = ["UdpDriver", "parse_udp_uri"]
 RECEIVE_BUFFER = 4 << 20
 #: Datagrams read per poll at most (a flood cannot make one tick arbitrarily long).
 MAX_READS_PER_POLL = 256
+#: Seconds a :meth:`UdpDriver.prefetch` call reads at most (the loop's wait calls it again).
+PREFETCH_SLICE = 50e-6
+#: Datagrams between two looks at the clock while draining.
+_CLOCK_EVERY = 8
+#: A reading stamp this far ahead of its state's stamp (s) is flagged ``reading_future``.
+FUTURE_TOLERANCE = 1e-3
 
 
 def parse_udp_uri(uri: str) -> tuple[str, int]:
@@ -54,6 +68,9 @@ class UdpDriver(Driver):
         See :class:`~shellguide.live.sequencing.SequenceGate`.
     session
         This side's session id (sent in every COMMAND).
+    receive_budget
+        Seconds one :meth:`poll` may spend reading datagrams (the loop sets a share of its
+        period, ``LiveSettings.receive_share``).
     """
 
     def __init__(
@@ -64,8 +81,11 @@ class UdpDriver(Driver):
         shells: tuple[str, ...],
         resync_after: float,
         session: int = 0,
+        receive_budget: float = math.inf,
     ) -> None:
         self.host, self.port = host, port
+        self.resync_after = resync_after
+        self.receive_budget = receive_budget
         self.layout = layout
         self.counters: Counter[str] = Counter()
         self.gate = SequenceGate(resync_after, self.counters)
@@ -78,6 +98,9 @@ class UdpDriver(Driver):
         self._sock: socket.socket | None = None
         self._buf = bytearray(65536)
         self._peer: tuple[str, int] | None = None
+        self._peer_heard = -math.inf  # when the peer's last accepted STATE arrived
+        self._refused: set[tuple[str, int]] = set()
+        self._notices: list[str] = []
         self._best: tuple[State, tuple[str, int], float] | None = None
         self._seq = 0
 
@@ -113,19 +136,34 @@ class UdpDriver(Driver):
             "live",
             self.describe(),
             self.host,
-            "can send STATE datagrams, take over the robot and read its commands (the "
-            "protocol has no authentication)",
+            "can send STATE datagrams and read the commands; only a sender holding the key "
+            "is obeyed (docs/live.md, 'Authentication')",
         )
 
     def prefetch(self, now: float) -> None:
-        """Receive and decode what has arrived (called while the loop waits for its tick)."""
+        """Receive and decode what has arrived (called while the loop waits for its tick),
+        for at most :data:`PREFETCH_SLICE` seconds."""
+        self._drain(now, now + PREFETCH_SLICE)
+
+    def notices(self) -> list[str]:
+        """Lines to report since the last call (refused takeover attempts)."""
+        out, self._notices = self._notices, []
+        return out
+
+    def _drain(self, now: float, until: float) -> None:
+        """Read datagrams until none is left, ``until`` (perf_counter s) has passed or
+        :data:`MAX_READS_PER_POLL` were read; keep the newest fresh STATE of the peer."""
         sock = self._sock
         if sock is None:
             return
         c = self.counters
         buf = self._buf
         layout = self.layout
-        for _ in range(MAX_READS_PER_POLL):
+        clock = time.perf_counter
+        for i in range(MAX_READS_PER_POLL):
+            if i % _CLOCK_EVERY == _CLOCK_EVERY - 1 and clock() > until:
+                c["budget_exhausted"] += 1
+                return
             try:
                 n, peer = sock.recvfrom_into(buf)
             except (BlockingIOError, InterruptedError):
@@ -134,6 +172,9 @@ class UdpDriver(Driver):
                 c["socket_error"] += 1
                 continue
             c["received"] += 1
+            if peer != self._peer and now - self._peer_heard <= self.resync_after:
+                self._refuse(peer)
+                continue
             if n > MAX_DATAGRAM:
                 c["oversized"] += 1
                 continue
@@ -146,22 +187,45 @@ class UdpDriver(Driver):
                 continue
             if self._best is not None:
                 c["superseded"] += 1
+            if peer != self._peer:
+                if self._peer is not None:
+                    c["peer_changes"] += 1
+                    self._notices.append(
+                        f"new robot address {peer[0]}:{peer[1]} after "
+                        f"{_addr(self._peer)} was silent for longer than the state timeout"
+                    )
+                self._peer = peer
+            self._peer_heard = now
             self._best = (state, peer, now)
 
+    def _refuse(self, peer: tuple[str, int]) -> None:
+        self.counters["foreign_peer"] += 1
+        if peer not in self._refused and len(self._refused) < 64:
+            self._refused.add(peer)
+            assert self._peer is not None
+            self._notices.append(
+                f"refused datagrams from {_addr(peer)}: the robot at {_addr(self._peer)} is "
+                "being served (takeover refused)"
+            )
+
     def poll(self, now: float) -> DriverState | None:
-        """Drain pending datagrams (at most :data:`MAX_READS_PER_POLL`); the newest fresh one
+        """Drain pending datagrams (for at most ``receive_budget`` s); the newest fresh one
         since the last poll (``received``: when it was read from the socket)."""
-        self.prefetch(now)
+        self._drain(now, now + self.receive_budget)
         if self._best is None:
             return None
-        best, self._peer, received = self._best
+        best, _, received = self._best
         self._best = None
         readings = {}
         ages = {}
         for name, a, b, i in self._slices:
             readings[name] = best.readings[a:b]
             age = best.stamp - best.reading_stamps[i]
-            ages[name] = age if math.isfinite(age) else math.inf
+            # a reading stamped ahead of its state (another clock, int64 max) is no reading:
+            # -inf marks it (reading_future), inf an unusable stamp (reading_stale)
+            if not -FUTURE_TOLERANCE <= age < math.inf:
+                age = -math.inf if age < 0 else math.inf
+            ages[name] = age
         return DriverState(
             best.seq,
             best.session,
@@ -191,3 +255,7 @@ class UdpDriver(Driver):
         if self._sock is not None:
             self._sock.close()
             self._sock = None
+
+
+def _addr(peer: tuple[str, int]) -> str:
+    return f"{peer[0]}:{peer[1]}"
