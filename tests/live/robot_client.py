@@ -146,6 +146,8 @@ def main() -> None:
     while True:
         now = time.perf_counter()
         pushing = now - t0 < args.push_time or (args.until_final and not got_final)
+        # a late wake-up past the push time still sends every garbage datagram (loaded machine)
+        pushing = pushing or (args.mode == "garbage" and sent_garbage < args.garbage)
         if got_final or (not pushing and now - t0 >= args.push_time + args.silent_time):
             break
         if pushing:

@@ -58,7 +58,8 @@ def brake_step(
     if not moving.any():
         out[:] = 0.0
         return True
-    ratio = float(np.min(a_max[moving] * dt / speed[moving]))
+    with np.errstate(over="ignore"):  # a denormal speed: an infinite ratio, rest
+        ratio = float(np.min(a_max[moving] * dt / speed[moving]))
     if ratio >= 1.0:
         out[:] = 0.0  # no -0.0
         return True

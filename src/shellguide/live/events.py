@@ -69,7 +69,7 @@ class Events:
             print(f"live: braking events since the last status line: {text}", file=self.out)
         self._unreported.clear()
 
-    def warn(self, ticks: int, misses: int, thresholds: tuple[float, float]) -> None:
+    def warn(self, ticks: int, misses: float, thresholds: tuple[float, float]) -> None:
         """Warn (once per kind and status line) when a running fraction exceeds its
         threshold."""
         for kind, fraction, limit in _fractions(ticks, misses, self.braking, thresholds):
@@ -83,20 +83,20 @@ class Events:
 
 
 def _fractions(
-    ticks: int, misses: int, braking: Counter[str], thresholds: tuple[float, float]
+    ticks: int, misses: float, braking: Counter[str], thresholds: tuple[float, float]
 ) -> list[tuple[str, float, float]]:
-    n = max(ticks, 1)
     braked = sum(v for k, v in braking.items() if k != "shutdown")
     return [
-        ("deadline misses", misses / n, thresholds[0]),
-        ("braking", braked / n, thresholds[1]),
+        ("deadline misses", misses, thresholds[0]),
+        ("braking", braked / max(ticks, 1), thresholds[1]),
     ]
 
 
 def verdict(
-    ticks: int, misses: int, braking: Counter[str], thresholds: tuple[float, float]
+    ticks: int, misses: float, braking: Counter[str], thresholds: tuple[float, float]
 ) -> dict[str, Any]:
-    """``{"ok": bool, "problems": [...]}``: each fraction beyond its threshold is a problem."""
+    """``{"ok": bool, "problems": [...]}``: each fraction beyond its threshold is a problem
+    (``misses``: the share of scheduled ticks missed, ``TickStats.miss_fraction``)."""
     problems = [
         f"{kind} {100 * fraction:.2f}% > {100 * limit:g}%"
         for kind, fraction, limit in _fractions(ticks, misses, braking, thresholds)

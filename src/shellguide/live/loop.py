@@ -303,8 +303,10 @@ class LiveLoop:
         beyond them is not trusted: 1e308 would take 1e305 s to brake)."""
         finite = np.nan_to_num(measured, nan=0.0, posinf=0.0, neginf=0.0)
         qdot = np.clip(finite, -self.v_max, self.v_max)
-        lower, upper = controller_box(self.ctrl, q, qdot, self.period)
-        clip_to_box(qdot, lower, upper)
+        for lim in self.ctrl.limits.limits:  # no acceleration limit: the robot moves so
+            if isinstance(lim, PositionLimit):
+                lim.compute_bounds(q, qdot, self.period)
+                clip_to_box(qdot, lim.lower, lim.upper)
         self.ctrl.reset(qdot)
         self.cmd[:] = qdot
         self.sent[:] = qdot
@@ -376,8 +378,8 @@ class LiveLoop:
             ),
         }
 
-    def _misses(self) -> int:
-        return self.stats.deadline_misses + self.stats.skipped
+    def _misses(self) -> float:
+        return self.stats.miss_fraction()
 
     def _thresholds(self) -> tuple[float, float]:
         return (self.settings.max_miss_fraction, self.settings.max_braking_fraction)

@@ -4,7 +4,8 @@ A reading's age on the loop's clock is the state's age plus how much older than 
 reading was (both stamps on the sender's clock). A reading older than ``reading_timeout`` is
 *stale*; one stamped ahead of its state by more than
 :data:`~shellguide.live.udp.FUTURE_TOLERANCE` (1 ms; another clock, a stamp of int64 max) is
-*future* (the driver marks it with an age of ``-inf``). Neither makes a demand, and each is
+*future* (the UDP driver marks it with an age of ``-inf``; any driver's reading stamped more
+than the tolerance after its state is one). Neither makes a demand, and each is
 counted as a flag (``reading_stale``, ``reading_future``); a non-finite reading is passed on
 (the controller ignores that shell and flags it).
 """
@@ -18,6 +19,7 @@ import numpy as np
 
 from shellguide.live.conditioning import LowPass
 from shellguide.live.driver import DriverState
+from shellguide.live.udp import FUTURE_TOLERANCE
 
 __all__ = ["usable_readings"]
 
@@ -52,9 +54,10 @@ def usable_readings(
     usable = 0
     for name, value in last.readings.items():
         reading: tuple[float, ...] | None = value
-        age = since + last.reading_age[name]
-        if reading is None or not -math.inf < age <= timeout:  # nan (a bad stamp): stale
-            if age == -math.inf:
+        ahead = last.reading_age[name]  # < 0: stamped after its state
+        age = since + ahead
+        if reading is None or not (ahead >= -FUTURE_TOLERANCE and age <= timeout):  # nan: stale
+            if ahead < -FUTURE_TOLERANCE:
                 flag("reading_future", f"shell {name}'s reading is stamped ahead of its state")
             elif reading is not None:
                 flag("reading_stale", f"shell {name}'s reading is older than {timeout:g} s")

@@ -58,7 +58,11 @@ class SequenceGate:
             if seq > self.last_seq:
                 if seq > self.last_seq + 1:
                     c["lost"] += seq - self.last_seq - 1
-            elif now - self.last_accept > self.resync_after and stamp > self.last_stamp:
+            elif (
+                seq < self.last_seq  # an equal seq is always a duplicate, however late
+                and now - self.last_accept > self.resync_after
+                and stamp > self.last_stamp
+            ):
                 c["resyncs"] += 1
             else:
                 c["duplicate" if seq == self.last_seq else "out_of_order"] += 1
