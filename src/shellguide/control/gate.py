@@ -42,6 +42,9 @@ _READING_FLAGS = (
 #: A stamp further ahead (a sensor clock ahead, nanoseconds for seconds, a clock that restarted
 #: at ``reset()``) is flagged ``reading_future`` and the reading makes no demand.
 FUTURE_TOLERANCE = 1e-3
+#: Without ``input_timeout``, a stamped reading older than this (s) is still flagged
+#: ``reading_stale`` and makes no demand (a stamp is checked whenever one is given).
+STALE_TOLERANCE = 0.1
 INPUT_TIMEOUT = Flag("input_timeout")
 _F64 = np.dtype(np.float64)
 Q_NONFINITE = Flag("q_nonfinite")
@@ -230,9 +233,10 @@ class InputGate:
                 store[name] = None
                 flags.append(texts["reading_nonfinite"])
                 continue
-            if timeout is not None:
+            if timeout is not None or (stamps is not None and name in stamps):
                 stamp = clock if stamps is None or name not in stamps else stamps[name]
-                if not math.isfinite(stamp) or clock - stamp > timeout:
+                stale_after = STALE_TOLERANCE if timeout is None else timeout
+                if not math.isfinite(stamp) or clock - stamp > stale_after:
                     store[name] = None
                     flags.append(texts["reading_stale"])
                     continue
