@@ -75,7 +75,7 @@ def one_run(duration: float, rate: float, spin: float, fifo: int | None) -> dict
             "--duration", str(duration), "--summary", str(summary),
         ]  # fmt: skip
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=duration + 60)
-        if proc.returncode != 0:
+        if proc.returncode not in (0, 3):  # 3: the verdict failed (the numbers say why)
             raise RuntimeError(f"live failed: {proc.stderr}")
         out: dict[str, Any] = json.loads(summary.read_text())
         out["load_before"] = load_before

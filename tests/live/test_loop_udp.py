@@ -121,7 +121,8 @@ def test_ten_thousand_garbage_packets_never_move_the_robot(tmp_path: Path) -> No
     counters = json.loads((tmp_path / "summary.json").read_text())["driver_counters"]
     dropped = {k: v for k, v in counters.items() if k not in ("received", "accepted", "sent")}
     dropped.pop("superseded", None)
-    dropped.pop("budget_exhausted", None)  # polls cut short by the receive budget: no drop
+    for event in ("budget_exhausted", "socket_error", "send_error"):  # not datagram drops
+        dropped.pop(event, None)  # (socket errors: ICMP from the robot port once it exited)
     assert sum(dropped.values()) == 10_000, counters
     assert counters["received"] == counters["accepted"] + 10_000
     # Each kind of garbage was recognised as what it is.

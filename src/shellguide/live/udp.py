@@ -37,6 +37,8 @@ MAX_READS_PER_POLL = 256
 PREFETCH_SLICE = 50e-6
 #: Datagrams between two looks at the clock while draining.
 _CLOCK_EVERY = 8
+#: Datagrams read from the listening socket per poll while the peer is heard.
+_LISTENER_READS = 4
 #: A reading stamp this far ahead of its state's stamp (s) is flagged ``reading_future``.
 FUTURE_TOLERANCE = 1e-3
 
@@ -96,6 +98,7 @@ class UdpDriver(Driver):
             self._slices.append((name, start, start + n, i))
             start += n
         self._sock: socket.socket | None = None
+        self._peer_sock: socket.socket | None = None  # connected to the peer
         self._buf = bytearray(65536)
         self._peer: tuple[str, int] | None = None
         self._peer_heard = -math.inf  # when the peer's last accepted STATE arrived
@@ -114,17 +117,36 @@ class UdpDriver(Driver):
 
     def open(self) -> None:
         """Bind the socket (non-blocking)."""
-        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
-            # A large receive buffer: a loop the OS did not schedule for a while finds what
-            # arrived meanwhile (capped by net.core.rmem_max).
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER)
-            sock.bind((self.host, self.port))
+            # First without SO_REUSEPORT: a port another loop listens on is refused, as
+            # without it (it picks the port too, for port 0)
+            probe = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            try:
+                probe.bind((self.host, self.port))
+                port = int(probe.getsockname()[1])
+            finally:
+                probe.close()
+            self._sock = _bound(self.host, port)
         except OSError as exc:
-            sock.close()
             raise OSError(f"cannot listen on udp://{self.host}:{self.port}: {exc}") from exc
-        sock.setblocking(False)
-        self._sock = sock
+
+    def _lock(self, peer: tuple[str, int]) -> None:
+        """Serve ``peer`` from now on through a socket connected to it: the kernel delivers
+        the peer's datagrams there and everything else to the listening socket, so a flood
+        from other addresses costs the loop nothing while the peer is heard."""
+        if self._peer_sock is not None:
+            self._peer_sock.close()
+            self._peer_sock = None
+        self._peer = peer
+        if not hasattr(socket, "SO_REUSEPORT"):
+            return  # (not Linux/BSD: the listening socket serves, the peer check filters)
+        try:
+            sock = _bound(*self.address)
+            sock.connect(peer)
+        except OSError:
+            self.counters["peer_socket_error"] += 1
+            return
+        self._peer_sock = sock
 
     def describe(self) -> str:
         host, port = self.address
@@ -151,18 +173,28 @@ class UdpDriver(Driver):
         return out
 
     def _drain(self, now: float, until: float) -> None:
-        """Read datagrams until none is left, ``until`` (perf_counter s) has passed or
-        :data:`MAX_READS_PER_POLL` were read; keep the newest fresh STATE of the peer."""
-        sock = self._sock
-        if sock is None:
-            return
+        """Read the peer's datagrams, then the listening socket's (while the peer is heard,
+        at most :data:`_LISTENER_READS` of them: enough to notice a takeover attempt), until
+        none is left, ``until`` (perf_counter s) has passed or :data:`MAX_READS_PER_POLL`
+        were read; keep the newest fresh STATE of the peer."""
+        budget = [MAX_READS_PER_POLL]
+        if self._peer_sock is not None:
+            self._read(self._peer_sock, now, until, budget)
+        if self._sock is not None and budget[0] > 0:
+            if now - self._peer_heard <= self.resync_after:
+                budget[0] = min(budget[0], _LISTENER_READS)
+            self._read(self._sock, now, until, budget)
+
+    def _read(self, sock: socket.socket, now: float, until: float, budget: list[int]) -> None:
         c = self.counters
         buf = self._buf
         layout = self.layout
         clock = time.perf_counter
-        for i in range(MAX_READS_PER_POLL):
-            if i % _CLOCK_EVERY == _CLOCK_EVERY - 1 and clock() > until:
+        while budget[0] > 0:
+            budget[0] -= 1
+            if budget[0] % _CLOCK_EVERY == 0 and clock() > until:
                 c["budget_exhausted"] += 1
+                budget[0] = 0
                 return
             try:
                 n, peer = sock.recvfrom_into(buf)
@@ -191,10 +223,10 @@ class UdpDriver(Driver):
                 if self._peer is not None:
                     c["peer_changes"] += 1
                     self._notices.append(
-                        f"new robot address {peer[0]}:{peer[1]} after "
-                        f"{_addr(self._peer)} was silent for longer than the state timeout"
+                        f"new robot address {_addr(peer)} after {_addr(self._peer)} was "
+                        "silent for longer than the state timeout"
                     )
-                self._peer = peer
+                self._lock(peer)
             self._peer_heard = now
             self._best = (state, peer, now)
 
@@ -239,12 +271,13 @@ class UdpDriver(Driver):
 
     def send(self, qdot: Array, flags: int, ack_seq: int, now: float) -> bool:
         """Send one COMMAND to the last peer; ``False`` if none is known yet."""
-        if self._sock is None or self._peer is None:
+        sock = self._peer_sock or self._sock
+        if sock is None or self._peer is None:
             return False
         self._seq += 1
         data = self.layout.encode_command(self.session, self._seq, now, ack_seq, qdot, flags)
         try:
-            self._sock.sendto(data, self._peer)
+            sock.sendto(data, self._peer) if sock is self._sock else sock.send(data)
         except OSError:
             self.counters["send_error"] += 1
             return False
@@ -252,9 +285,27 @@ class UdpDriver(Driver):
         return True
 
     def close(self) -> None:
-        if self._sock is not None:
-            self._sock.close()
-            self._sock = None
+        for sock in (self._peer_sock, self._sock):
+            if sock is not None:
+                sock.close()
+        self._sock = self._peer_sock = None
+
+
+def _bound(host: str, port: int) -> socket.socket:
+    """A non-blocking UDP socket bound to ``host:port``, with a large receive buffer (a loop
+    the OS did not schedule for a while finds what arrived meanwhile; capped by
+    net.core.rmem_max) and ``SO_REUSEPORT`` (for the socket connected to the peer)."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER)
+        if hasattr(socket, "SO_REUSEPORT"):
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+        sock.bind((host, port))
+    except OSError:
+        sock.close()
+        raise
+    sock.setblocking(False)
+    return sock
 
 
 def _addr(peer: tuple[str, int]) -> str:
