@@ -37,7 +37,7 @@ MAX_READS_PER_POLL = 256
 PREFETCH_SLICE = 50e-6
 #: Datagrams between two looks at the clock while draining.
 _CLOCK_EVERY = 8
-#: Datagrams read from the listening socket per poll while the peer is heard.
+#: Datagrams read from the listening socket per tick while the peer is heard.
 _LISTENER_READS = 4
 #: A reading stamp this far ahead of its state's stamp (s) is flagged ``reading_future``.
 FUTURE_TOLERANCE = 1e-3
@@ -99,6 +99,7 @@ class UdpDriver(Driver):
             start += n
         self._sock: socket.socket | None = None
         self._peer_sock: socket.socket | None = None  # connected to the peer
+        self._listener_left = _LISTENER_READS
         self._buf = bytearray(65536)
         self._peer: tuple[str, int] | None = None
         self._peer_heard = -math.inf  # when the peer's last accepted STATE arrived
@@ -181,8 +182,9 @@ class UdpDriver(Driver):
         if self._peer_sock is not None:
             self._read(self._peer_sock, now, until, budget)
         if self._sock is not None and budget[0] > 0:
-            if now - self._peer_heard <= self.resync_after:
-                budget[0] = min(budget[0], _LISTENER_READS)
+            if now - self._peer_heard <= self.resync_after:  # (per tick: reset by poll)
+                budget[0] = min(budget[0], self._listener_left)
+                self._listener_left -= budget[0]
             self._read(self._sock, now, until, budget)
 
     def _read(self, sock: socket.socket, now: float, until: float, budget: list[int]) -> None:
@@ -244,6 +246,7 @@ class UdpDriver(Driver):
         """Drain pending datagrams (for at most ``receive_budget`` s); the newest fresh one
         since the last poll (``received``: when it was read from the socket)."""
         self._drain(now, now + self.receive_budget)
+        self._listener_left = _LISTENER_READS
         if self._best is None:
             return None
         best, _, received = self._best
