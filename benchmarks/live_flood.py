@@ -17,6 +17,7 @@ Target (issue 21): >= 95 % of deadlines met at 1 kHz under 50k packets/s on a qu
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import random
@@ -49,10 +50,8 @@ def flood(port: int, pps: float, duration: float, kind: str, out: Path) -> None:
     while (t := time.perf_counter() - t0) < duration:
         due = int(pps * t)
         while sent < due:
-            try:
+            with contextlib.suppress(OSError):  # (a full buffer: BlockingIOError)
                 sock.sendto(packets[sent % 64], ("127.0.0.1", port))
-            except (BlockingIOError, OSError):
-                pass
             sent += 1
         time.sleep(0.0005)
     out.write_text(json.dumps({"sent": sent, "seconds": time.perf_counter() - t0}))
@@ -71,7 +70,9 @@ def one_run(duration: float, pps: float, kind: str) -> dict[str, Any]:
             "--duration", str(duration), "--summary", str(summary),
         ]  # fmt: skip
         env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-        proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+        proc = subprocess.Popen(
+            cmd, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env
+        )
         assert proc.stderr is not None
         port = None
         for line in proc.stderr:

@@ -22,11 +22,11 @@ import argparse
 import importlib.util
 import json
 import math
+import os
 import random
 import socket
 import struct
 import sys
-import os
 import time
 from pathlib import Path
 

@@ -38,9 +38,7 @@ _step = st.fixed_dictionaries(
         "seq": st.one_of(st.just(-1), st.just(-1), st.integers(0, 2**64 - 1)),
         "stamp": st.one_of(st.just(-1.0), st.floats(-1e10, 1e10, allow_nan=False)),
         "measured": _measured,
-        "reading": st.tuples(
-            st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.floats(-0.3, 0.3)
-        ),
+        "reading": st.tuples(st.floats(-0.05, 0.05), st.floats(-0.05, 0.05), st.floats(-0.3, 0.3)),
         "reading_age": st.sampled_from([0.0, 0.0, 0.005, -0.5, -math.inf, math.inf, math.nan, 9e9]),
         "halt": st.sampled_from([False] * 9 + [True]),
     }
@@ -96,13 +94,13 @@ def _check_run(q0: np.ndarray, steps: list[Step]) -> None:
             if driver.counters["resyncs"] == resyncs:  # a resync restarts from the robot
                 assert np.all(np.abs(cmd - prev) <= a_max * period * (1 + TOL) + TOL)
             prev = cmd
-        for n in range(braking_ticks(robot, period) + 1):  # then a stop
+        for _ in range(braking_ticks(robot, period) + 1):  # then a stop
             tick(loop, driver, stopping=True)
             assert np.all(np.abs(driver.qdot - prev) <= a_max * period * (1 + TOL) + TOL)
             prev = driver.qdot
             if not prev.any():
                 break
-        assert not prev.any(), f"not at rest after {n} braking ticks"
+        assert not prev.any(), "not at rest after the braking time"
     assert np.all(driver.lowest >= lo - TOL) and np.all(driver.highest <= hi + TOL), (
         driver.lowest - lo,
         hi - driver.highest,

@@ -57,8 +57,12 @@ def test_command_round_trip() -> None:
         (lambda d: _recrc(d[:6] + struct.pack("<H", proto.COMMAND) + d[8:]), "type"),
         (lambda d: d[:50] + bytes([d[50] ^ 1]) + d[51:], "auth"),
         (lambda d: d[:-1] + bytes([d[-1] ^ 1]), "auth"),
-        (lambda d: proto.Layout(5, 5, (3, 3), b"another key of 16+ bytes").encode_state(
-            7, 42, 12.5, Q, [0.0] * 5, [0.0] * 6, [12.4, 12.5]), "auth"),
+        (
+            lambda d: proto.Layout(5, 5, (3, 3), b"another key of 16+ bytes").encode_state(
+                7, 42, 12.5, Q, [0.0] * 5, [0.0] * 6, [12.4, 12.5]
+            ),
+            "auth",
+        ),
         (lambda d: _recrc(d[: -proto.TAG_SIZE] + bytes(8) + d[-proto.TAG_SIZE :]), "length"),
         (
             lambda d: proto.Layout(6, 6, (3, 3), KEY).encode_state(

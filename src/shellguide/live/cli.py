@@ -69,9 +69,7 @@ def _key_options(parser: Any) -> None:
         type=Path,
         help="the shared key that signs every message (default: $SHELLGUIDE_LIVE_KEY)",
     )
-    parser.add_argument(
-        "--no-auth", action="store_true", help="no key (loopback addresses only)"
-    )
+    parser.add_argument("--no-auth", action="store_true", help="no key (loopback addresses only)")
 
 
 def _key(args: argparse.Namespace, host: str) -> bytes:

@@ -22,8 +22,8 @@ from typing import Any, TextIO
 import numpy as np
 
 from shellguide.control import Controller, ControllerConfig
-from shellguide.live import protocol as proto
 from shellguide.limits import PositionLimit
+from shellguide.live import protocol as proto
 from shellguide.live.braking import Braking, controller_box
 from shellguide.live.conditioning import LowPass, brake_step, braking_time, clip_to_box
 from shellguide.live.config import LiveSettings
@@ -321,10 +321,10 @@ class LiveLoop:
     def _event(self, reason: str | None) -> None:
         """Count watchdog transitions; the first of each kind is printed at once."""
         previous = self.notify.reason
-        if self.notify.transition(reason) and reason is None:
-            if self.reading_filters is not None and previous != "overrun":
-                for f in self.reading_filters.values():
-                    f.reset()  # resume from zero: the filtered reading ramps up
+        resumed = self.notify.transition(reason) and reason is None
+        if resumed and self.reading_filters is not None and previous != "overrun":
+            for f in self.reading_filters.values():
+                f.reset()  # resume from zero: the filtered reading ramps up
 
     def _notices(self) -> None:
         for line in self.driver.notices():
