@@ -25,7 +25,7 @@ from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
 from shellguide.live.driver import Driver, DriverState
 from shellguide.live.loop import LiveLoop
-from shellguide.live.signals import StopRequest
+from shellguide.runtime.signals import StopRequest
 
 Q0 = np.array([0.0, math.pi - 0.8, 0.0, math.pi / 2, 0.0])
 PUSH = (0.01, 0.0, 0.0)

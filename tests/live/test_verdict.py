@@ -18,7 +18,7 @@ from shellguide.live import protocol as proto
 from shellguide.live.config import LiveSettings
 from shellguide.live.events import EXIT_VERDICT, verdict
 from shellguide.live.loop import LiveLoop
-from shellguide.live.signals import StopRequest
+from shellguide.runtime.signals import StopRequest
 
 
 def test_verdict_fails_beyond_either_threshold() -> None:

@@ -142,7 +142,7 @@ def run_live_command(args: argparse.Namespace) -> int:
     from shellguide.live.config import load_live_config
     from shellguide.live.csvlog import TickLog
     from shellguide.live.loop import LiveLoop
-    from shellguide.live.signals import StopRequest, stop_on_signals
+    from shellguide.runtime.signals import StopRequest, stop_on_signals
 
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise UsageError(f"--duration {args.duration}: must be a number of seconds > 0")
@@ -229,7 +229,7 @@ def _format_summary(s: dict[str, Any]) -> str:
 
 def run_sim_robot(args: argparse.Namespace) -> int:
     """``shellguide sim-robot``."""
-    from shellguide.live.simrobot import serve, write_stats
+    from shellguide.live.simrobot import write_stats
     from shellguide.scenario import load_scenario
 
     host, _, port_text = args.connect.rpartition(":")
@@ -248,10 +248,27 @@ def run_sim_robot(args: argparse.Namespace) -> int:
     from shellguide.physics import dispatch
 
     dispatch.check(scenario, args.physics)  # a bad physics block: ConfigError, exit 2
-    stats = serve(
+    from shellguide.runtime.signals import StopRequest, stop_on_signals
+
+    with stop_on_signals(StopRequest()) as stop:
+        stats = _serve(args, scenario, host, int(port_text), key, stop)
+    if args.quiet:
+        if args.stats is not None:
+            args.stats.write_text(json.dumps(stats, indent=2) + "\n")
+    else:
+        write_stats(stats, args.stats)
+    return 0
+
+
+def _serve(
+    args: argparse.Namespace, scenario: Any, host: str, port: int, key: bytes, stop: Any
+) -> dict[str, Any]:
+    from shellguide.live.simrobot import serve
+
+    return serve(
         scenario,
         host,
-        int(port_text),
+        port,
         session=args.session,
         seq_start=args.seq_start,
         max_wait=args.max_wait,
@@ -259,10 +276,5 @@ def run_sim_robot(args: argparse.Namespace) -> int:
         record=args.record,
         physics=args.physics,
         key=key,
+        stop=stop,
     )
-    if args.quiet:
-        if args.stats is not None:
-            args.stats.write_text(json.dumps(stats, indent=2) + "\n")
-    else:
-        write_stats(stats, args.stats)
-    return 0

@@ -32,11 +32,11 @@ from shellguide.live.driver import Array, Driver, DriverState
 from shellguide.live.events import Events, verdict
 from shellguide.live.readings import usable_readings
 from shellguide.live.sequencing import restart_velocity
-from shellguide.live.signals import StopRequest
 from shellguide.live.singularity import SingularityScaler
 from shellguide.live.stats import TickStats
-from shellguide.live.timing import reduce_timer_slack, set_scheduling, wait_until
 from shellguide.robot import Robot
+from shellguide.runtime.signals import StopRequest
+from shellguide.runtime.timing import reduce_timer_slack, set_scheduling, wait_until
 
 __all__ = ["BRAKE_FLAGS", "LiveLoop"]
 

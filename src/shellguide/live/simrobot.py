@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import os
 import select
-import signal
 import socket
 import time
 from collections import Counter
@@ -31,6 +30,7 @@ import numpy as np
 from shellguide.live.protocol import FLAG_FINAL, Command, DecodeError, Layout
 from shellguide.live.simworld import make_world
 from shellguide.robot import Robot
+from shellguide.runtime.signals import StopRequest
 from shellguide.scenario import Scenario
 
 __all__ = ["layout_of", "serve"]
@@ -53,12 +53,14 @@ def serve(
     record: Path | None = None,
     physics: bool = False,
     key: bytes = b"",
+    stop: StopRequest | None = None,
 ) -> dict[str, Any]:
     """Run the simulated robot against a loop listening at ``host:port``; the counts.
 
     ``physics``: the scenario's MuJoCo model instead of the kinematic hand (also chosen by the
     scenario's ``simulation: physics``), :mod:`shellguide.live.simworld`. ``key``: the
-    shared key every message is signed with.
+    shared key every message is signed with. ``stop``: it ends when this is requested (the
+    command connects it to SIGTERM/SIGINT; no handler is installed here).
     """
     robot = scenario.robot
     layout = layout_of(robot, key)
@@ -67,13 +69,7 @@ def serve(
     shells = list(robot.shells)
     session = int.from_bytes(os.urandom(4), "little") if session is None else session
     counts: Counter[str] = Counter()
-    stop = {"signal": None}
-
-    def on_signal(signum: int, frame: object) -> None:
-        stop["signal"] = signal.Signals(signum).name  # type: ignore[assignment]
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    stop = StopRequest() if stop is None else stop
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.connect((host, port))
     rows: list[str] = []
@@ -82,7 +78,7 @@ def serve(
     last_cmd_time = t0 = time.perf_counter()
     max_step = np.zeros(robot.nv)
     end = "idle_timeout"
-    while stop["signal"] is None:
+    while not stop.requested:
         world.advance(qdot, time.perf_counter() - t0)
         q, measured, readings = world.sense()
         stamp = time.monotonic()
@@ -129,7 +125,7 @@ def serve(
             end = "final"
             break
     else:
-        end = str(stop["signal"])
+        end = str(stop.signal)
     sock.close()
     if record is not None:
         head = ",".join(["t", "flags", *(f"qdot_{j}" for j in robot.joint_names)])

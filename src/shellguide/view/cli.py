@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import re
-import signal
 import sys
 import threading
 import time
@@ -90,21 +89,18 @@ def _serve(server: Any, app: Any, url: str, host: str) -> int:
         print(warning, file=sys.stderr)
     # Ctrl-C / SIGTERM only set an event: the shutdown below then runs without a
     # KeyboardInterrupt landing in the middle of it (or before the wait has started).
+    from shellguide.runtime.signals import handle_signals
+
     stop = threading.Event()
-    previous = {
-        sig: signal.signal(sig, lambda _signum, _frame: stop.set())
-        for sig in (signal.SIGINT, signal.SIGTERM)
-    }
     print(f"shellguide view: {url}  (Ctrl-C to stop)", flush=True)
     try:
-        while not stop.wait(3600.0):
-            pass
+        with handle_signals(lambda _signum, _frame: stop.set()):
+            while not stop.wait(3600.0):
+                pass
         return 0
     finally:
         app.close()
         server.stop()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 
 def _live_inputs(args: argparse.Namespace) -> tuple[Any, Any, Any]:

@@ -17,8 +17,6 @@ hold, and an ordinary-priority holder waiting behind other processes for a CPU w
 
 from __future__ import annotations
 
-import contextlib
-import os
 import sys
 import threading
 import time
@@ -27,6 +25,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+
+from shellguide.runtime.timing import set_fifo
 
 __all__ = ["REALTIME_PRIORITY", "SIBLING_PRIORITY", "FixedRateLoop", "LoopStats"]
 
@@ -130,29 +130,23 @@ class FixedRateLoop:
         return self._thread.is_alive()
 
     def _become_realtime(self) -> None:
-        try:
-            param = os.sched_param(REALTIME_PRIORITY)
-            os.sched_setscheduler(0, os.SCHED_FIFO, param)  # 0: this thread (Linux)
-            self.realtime_active = True
-        except (AttributeError, OSError) as exc:  # no such call, or not permitted
-            self.realtime_error = f"SCHED_FIFO not available: {exc}"
+        problem = set_fifo(REALTIME_PRIORITY)  # this thread (Linux)
+        if problem is not None:  # no such call, or not permitted
+            self.realtime_error = f"SCHED_FIFO not available: {problem}"
             return
+        self.realtime_active = True
         self._siblings = []
         me = threading.get_native_id()
         for t in threading.enumerate():
             tid = t.native_id
             if tid is None or tid == me:
                 continue
-            try:
-                os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(SIBLING_PRIORITY))
+            if set_fifo(SIBLING_PRIORITY, tid) is None:  # (else: a thread that just ended)
                 self._siblings.append(tid)
-            except OSError:  # a thread that just ended
-                pass
 
     def _restore_siblings(self) -> None:
         for tid in getattr(self, "_siblings", []):
-            with contextlib.suppress(OSError):
-                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+            set_fifo(0, tid)
         self._siblings = []
 
     def _run(self) -> None:

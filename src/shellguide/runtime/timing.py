@@ -16,7 +16,7 @@ import sys
 import time
 from collections.abc import Callable
 
-__all__ = ["reduce_timer_slack", "set_scheduling", "wait_until"]
+__all__ = ["reduce_timer_slack", "set_fifo", "set_scheduling", "wait_until"]
 
 _PR_SET_TIMERSLACK = 29
 
@@ -32,6 +32,18 @@ def reduce_timer_slack() -> bool:
         return False
 
 
+def set_fifo(priority: int, tid: int = 0) -> str | None:
+    """Put thread ``tid`` (0: the calling one) under SCHED_FIFO at ``priority`` (1-99;
+    ``priority`` 0: back to SCHED_OTHER); ``None``, or why it could not (no permission: root
+    or CAP_SYS_NICE; not Linux)."""
+    try:
+        policy = os.SCHED_FIFO if priority > 0 else os.SCHED_OTHER
+        os.sched_setscheduler(tid, policy, os.sched_param(priority))
+    except (OSError, AttributeError) as exc:
+        return f"cannot use SCHED_FIFO priority {priority}: {exc}"
+    return None
+
+
 def set_scheduling(fifo_priority: int | None, cpus: list[int] | None) -> list[str]:
     """Apply the optional SCHED_FIFO priority and CPU affinity; one line per problem.
 
@@ -45,10 +57,9 @@ def set_scheduling(fifo_priority: int | None, cpus: list[int] | None) -> list[st
         except (OSError, ValueError, AttributeError) as exc:
             problems.append(f"cannot pin to CPUs {cpus}: {exc}")
     if fifo_priority is not None:
-        try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo_priority))
-        except (OSError, AttributeError) as exc:
-            problems.append(f"cannot use SCHED_FIFO priority {fifo_priority}: {exc}")
+        problem = set_fifo(fifo_priority)
+        if problem is not None:
+            problems.append(problem)
     return problems
 
 
