@@ -36,7 +36,9 @@ def register(sub: Any) -> None:
     live.add_argument("--config", type=Path, help="live configuration file (live:, controller:)")
     live.add_argument("--rate", type=float, help="loop rate in Hz (default 1000)")
     live.add_argument("--duration", type=float, help="stop (braking) after this many seconds")
-    live.add_argument("--log", type=Path, help="per-tick CSV log (shellguide run's columns)")
+    live.add_argument(
+        "--log", type=Path, help="per-tick log: FILE.csv (shellguide run's columns) or FILE.mcap"
+    )
     live.add_argument("--summary", type=Path, help="write the closing summary as JSON")
     _key_options(live)
     live.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -142,6 +144,7 @@ def run_live_command(args: argparse.Namespace) -> int:
     from shellguide.live.config import load_live_config
     from shellguide.live.csvlog import TickLog
     from shellguide.live.loop import LiveLoop
+    from shellguide.live.mcaplog import McapLog
     from shellguide.runtime.signals import StopRequest, stop_on_signals
 
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
@@ -167,10 +170,19 @@ def run_live_command(args: argparse.Namespace) -> int:
         try:
             if args.log is not None:
                 try:
-                    log = TickLog(args.log, robot, settings.log_flush)
+                    log = (
+                        McapLog(args.log, robot, settings.log_flush, settings.rate)
+                        if args.log.suffix == ".mcap"
+                        else TickLog(args.log, robot, settings.log_flush)
+                    )
                 except OSError as exc:
                     raise UsageError(
                         f"--log {args.log}: cannot write it ({exc.strerror})"
+                    ) from None
+                except ImportError:
+                    raise UsageError(
+                        f"--log {args.log}: an MCAP log needs the mcap package "
+                        "(pip install 'shellguide[live]'), or give FILE.csv"
                     ) from None
             loop = LiveLoop(robot, settings, config, driver, log)
             print(

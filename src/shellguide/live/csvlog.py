@@ -69,6 +69,15 @@ class TickLog:
     """
 
     def __init__(self, path: str | Path, robot: Robot, flush_interval: float) -> None:
+        self._columns(path, robot, flush_interval)
+        self._fd: int | None = os.open(
+            self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666
+        )
+        self._pending: list[str] = [",".join(self.columns) + "\n"]
+        self._offset = 0
+        self.flush(0.0)
+
+    def _columns(self, path: str | Path, robot: Robot, flush_interval: float) -> None:
         self.path = Path(path)
         self.nq, self.nv = robot.nq, robot.nv
         self.columns = header(robot)
@@ -81,14 +90,8 @@ class TickLog:
         self._multi = len(self._shells) > 1
         self._nan_psi = (math.nan,) * (len(self._shells) if self._multi else 0)
         self.flush_interval = flush_interval
-        self._fd: int | None = os.open(
-            self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666
-        )
-        self._pending: list[str] = [",".join(self.columns) + "\n"]
-        self._offset = 0
         self._last_flush = -math.inf
         self.rows = 0
-        self.flush(0.0)
 
     def row(
         self,
@@ -107,6 +110,22 @@ class TickLog:
         active_limits: str,
     ) -> None:
         """Queue one tick's row (formatted now; written at the next flush)."""
+        values = self._values(t, q, qdot, readings, clamped, n_active, fallback, solve_time)
+        values += [*qdot_measured, *live, *scales]
+        self._emit(values, solver, active_limits)
+
+    def _values(
+        self,
+        t: float,
+        q: tuple[float, ...] | list[float],
+        qdot: list[float],
+        readings: dict[str, tuple[float, ...] | None],
+        clamped: set[str],
+        n_active: int,
+        fallback: bool,
+        solve_time: float,
+    ) -> list[float]:
+        """The numeric columns of ``shellguide run``'s time series for one tick."""
         values: list[float] = [t, *q, *qdot, math.nan, math.nan, *self._nan_psi]
         seen: list[float] = []
         for name, ti, ri, n in self._shells:
@@ -120,7 +139,10 @@ class TickLog:
             values += [lin, rot, math.nan, 1.0 if name in clamped else 0.0]
             seen += r
         values += seen
-        values += [n_active, 1.0 if fallback else 0.0, solve_time, *qdot_measured, *live, *scales]
+        values += [n_active, 1.0 if fallback else 0.0, solve_time]
+        return values
+
+    def _emit(self, values: list[float], solver: str, active_limits: str) -> None:
         self._pending.append(self._fmt % (*values, solver, active_limits))
         self.rows += 1
 

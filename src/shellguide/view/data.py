@@ -193,6 +193,10 @@ def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Repla
     ViewError
         One line naming the file and what is missing or wrong.
     """
+    if Path(path).suffix == ".mcap":  # a live log (docs/live.md, "The MCAP log")
+        from shellguide.live.mcaplog import load_live_replay
+
+        return load_live_replay(Path(path), None if robot_file is None else Path(robot_file))
     directory = find_result_dir(Path(path))
     meta_file = directory / "metadata.json"
     meta = _read_json(meta_file)
