@@ -81,22 +81,16 @@ def parse_q(text: str, nq: int) -> list[float]:
     return values
 
 
-def _serve(server: Any, app: Any, url: str, host: str) -> int:
+def _serve(server: Any, app: Any, url: str, host: str, stop: threading.Event) -> int:
     from shellguide.view.server import exposure_warning
 
     warning = exposure_warning(host)
     if warning:
         print(warning, file=sys.stderr)
-    # Ctrl-C / SIGTERM only set an event: the shutdown below then runs without a
-    # KeyboardInterrupt landing in the middle of it (or before the wait has started).
-    from shellguide.runtime.signals import handle_signals
-
-    stop = threading.Event()
     print(f"shellguide view: {url}  (Ctrl-C to stop)", flush=True)
     try:
-        with handle_signals(lambda _signum, _frame: stop.set()):
-            while not stop.wait(3600.0):
-                pass
+        while not stop.wait(3600.0):
+            pass
         return 0
     finally:
         app.close()
@@ -171,7 +165,19 @@ def build_app(args: argparse.Namespace, server_factory: Callable[..., Any]) -> t
 
 
 def run_view(args: argparse.Namespace) -> int:
-    """Handler of ``shellguide view``: serve until interrupted; 2 on bad input."""
+    """Handler of ``shellguide view``: serve until interrupted; 2 on bad input.
+
+    Ctrl-C / SIGTERM only set an event, from the command's start: one during start-up can
+    no longer be swallowed by an import that catches it (issue 21: the server kept serving),
+    and the shutdown runs without a KeyboardInterrupt landing in the middle of it."""
+    from shellguide.runtime.signals import handle_signals
+
+    stop = threading.Event()
+    with handle_signals(lambda _signum, _frame: stop.set()):
+        return _start_and_serve(args, stop)
+
+
+def _start_and_serve(args: argparse.Namespace, stop: threading.Event) -> int:
     from shellguide.view.server import server_url, start_server
 
     try:
@@ -186,4 +192,4 @@ def run_view(args: argparse.Namespace) -> int:
         time.sleep(0.05)  # the controller thread asks for the policy as it starts
         if app.loop.realtime_error:
             print(f"shellguide view: note: {app.loop.realtime_error}", file=sys.stderr)
-    return _serve(server, app, server_url(server), args.host)
+    return _serve(server, app, server_url(server), args.host, stop)
