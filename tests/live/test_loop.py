@@ -156,7 +156,9 @@ def test_stale_readings_brake_fresh_state_alone_is_not_enough(paper_robot: sg.Ro
         old = 1.0 if 10 <= k < 40 else 0.0  # readings one second old, state fresh
         return {"reading_age": {"link3": old, "link5": old}}
 
-    loop, cmds, flags = _run(paper_robot, script, duration=0.3)
+    loop, cmds, flags = _run(
+        paper_robot, script, duration=1.0
+    )  # ticks by poll index: enough of them at any load
     stale = (flags & proto.FLAG_STATE_TIMEOUT) != 0
     # (poll 0 is the wait for the robot: tick i sees poll i + 1)
     assert stale[10:38].all() and not stale[:8].any() and not stale[40:].any()
