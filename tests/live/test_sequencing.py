@@ -83,3 +83,12 @@ def test_restart_velocity_is_the_measured_one_checked() -> None:
     )
     assert restart_velocity(old, state(2, 1, [0.3, -0.1]), 2).tolist() == [0.3, -0.1]  # type: ignore[union-attr]
     assert restart_velocity(old, state(2, 1, [math.nan, 0.0]), 2).tolist() == [0.0, 0.0]  # type: ignore[union-attr]
+
+
+def test_an_equal_seq_read_late_is_still_a_duplicate() -> None:
+    """A loop that reads a backlog late (a flood, a loaded machine) must not take a copy of
+    the last STATE, pushed or replayed, for a restart: only a lower seq can resync."""
+    g, c = _gate()
+    g.accept(1, 10, 0.0, 0.0)
+    assert not g.accept(1, 10, 1.0, 0.5)  # 1 s later, a later stamp: still a duplicate
+    assert c["duplicate"] == 1 and c["resyncs"] == 0
