@@ -25,7 +25,7 @@ from shellguide.live.config import LiveSettings
 from shellguide.live.csvlog import TickLog
 from shellguide.live.driver import Driver, DriverState
 from shellguide.live.loop import LiveLoop
-from shellguide.live.signals import StopRequest
+from shellguide.runtime.signals import StopRequest
 
 Q0 = np.array([0.0, math.pi - 0.8, 0.0, math.pi / 2, 0.0])
 PUSH = (0.01, 0.0, 0.0)
@@ -50,7 +50,8 @@ class ScriptedDriver(Driver):
         if fields is None:
             return None
         base: dict[str, Any] = {
-            "seq": self.k, "session": 1, "received": now, "q": Q0.copy(), "qdot": np.zeros(5),
+            "seq": self.k, "session": 1, "received": now, "q": Q0.copy(),
+            "qdot": np.zeros(len(fields.get("q", Q0))),
             "readings": {"link3": PUSH, "link5": (0.0, 0.0, 0.0)},
             "reading_age": {"link3": 0.0, "link5": 0.0}, "halt": False,
         }  # fmt: skip
@@ -155,7 +156,9 @@ def test_stale_readings_brake_fresh_state_alone_is_not_enough(paper_robot: sg.Ro
         old = 1.0 if 10 <= k < 40 else 0.0  # readings one second old, state fresh
         return {"reading_age": {"link3": old, "link5": old}}
 
-    loop, cmds, flags = _run(paper_robot, script, duration=0.3)
+    loop, cmds, flags = _run(
+        paper_robot, script, duration=1.0
+    )  # ticks by poll index: enough of them at any load
     stale = (flags & proto.FLAG_STATE_TIMEOUT) != 0
     # (poll 0 is the wait for the robot: tick i sees poll i + 1)
     assert stale[10:38].all() and not stale[:8].any() and not stale[40:].any()

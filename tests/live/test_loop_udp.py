@@ -121,10 +121,12 @@ def test_ten_thousand_garbage_packets_never_move_the_robot(tmp_path: Path) -> No
     counters = json.loads((tmp_path / "summary.json").read_text())["driver_counters"]
     dropped = {k: v for k, v in counters.items() if k not in ("received", "accepted", "sent")}
     dropped.pop("superseded", None)
+    for event in ("budget_exhausted", "socket_error", "send_error"):  # not datagram drops
+        dropped.pop(event, None)  # (socket errors: ICMP from the robot port once it exited)
     assert sum(dropped.values()) == 10_000, counters
     assert counters["received"] == counters["accepted"] + 10_000
     # Each kind of garbage was recognised as what it is.
-    for kind in ("magic", "version", "type", "crc", "layout", "nonfinite", "oversized"):
+    for kind in ("magic", "version", "type", "auth", "layout", "nonfinite", "oversized"):
         assert counters.get(kind, 0) >= robot["garbage"][kind], (kind, counters)
     assert counters["duplicate"] == robot["garbage"]["duplicate"]
     assert counters["out_of_order"] == robot["garbage"]["replay"]

@@ -26,10 +26,12 @@ import math
 import os
 from pathlib import Path
 
+from shellguide.control.result import StepResult
+from shellguide.live.driver import DriverState
 from shellguide.robot import Robot
 from shellguide.sim.columns import CONTROLLER_COLUMNS, TEXT_COLUMNS, base_columns, joint_columns
 
-__all__ = ["PAGE", "TickLog", "header"]
+__all__ = ["PAGE", "TickLog", "header", "log_tick"]
 
 #: The file page size (the unit in which Linux writes, and checks for fatal signals).
 PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
@@ -61,7 +63,17 @@ class TickLog:
     """
 
     def __init__(self, path: str | Path, robot: Robot, flush_interval: float) -> None:
+        self._columns(path, robot, flush_interval)
+        self._fd: int | None = os.open(
+            self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666
+        )
+        self._pending: list[str] = [",".join(self.columns) + "\n"]
+        self._offset = 0
+        self.flush(0.0)
+
+    def _columns(self, path: str | Path, robot: Robot, flush_interval: float) -> None:
         self.path = Path(path)
+        self.nq, self.nv = robot.nq, robot.nv
         self.columns = header(robot)
         self.n_numeric = len(self.columns) - 2
         self._fmt = ",".join(["%.9g"] * self.n_numeric) + ",%s,%s\n"
@@ -72,14 +84,8 @@ class TickLog:
         self._multi = len(self._shells) > 1
         self._nan_psi = (math.nan,) * (len(self._shells) if self._multi else 0)
         self.flush_interval = flush_interval
-        self._fd: int | None = os.open(
-            self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666
-        )
-        self._pending: list[str] = [",".join(self.columns) + "\n"]
-        self._offset = 0
         self._last_flush = -math.inf
         self.rows = 0
-        self.flush(0.0)
 
     def row(
         self,
@@ -98,6 +104,22 @@ class TickLog:
         active_limits: str,
     ) -> None:
         """Queue one tick's row (formatted now; written at the next flush)."""
+        values = self._values(t, q, qdot, readings, clamped, n_active, fallback, solve_time)
+        values += [*qdot_measured, *live, *scales]
+        self._emit(values, solver, active_limits)
+
+    def _values(
+        self,
+        t: float,
+        q: tuple[float, ...] | list[float],
+        qdot: list[float],
+        readings: dict[str, tuple[float, ...] | None],
+        clamped: set[str],
+        n_active: int,
+        fallback: bool,
+        solve_time: float,
+    ) -> list[float]:
+        """The numeric columns of ``shellguide run``'s time series for one tick."""
         values: list[float] = [t, *q, *qdot, math.nan, math.nan, *self._nan_psi]
         seen: list[float] = []
         for name, ti, ri, n in self._shells:
@@ -111,7 +133,10 @@ class TickLog:
             values += [lin, rot, math.nan, 1.0 if name in clamped else 0.0]
             seen += r
         values += seen
-        values += [n_active, 1.0 if fallback else 0.0, solve_time, *qdot_measured, *live, *scales]
+        values += [n_active, 1.0 if fallback else 0.0, solve_time]
+        return values
+
+    def _emit(self, values: list[float], solver: str, active_limits: str) -> None:
         self._pending.append(self._fmt % (*values, solver, active_limits))
         self.rows += 1
 
@@ -157,3 +182,41 @@ class TickLog:
         os.fsync(self._fd)
         os.close(self._fd)
         self._fd = None
+
+
+def log_tick(
+    log: TickLog,
+    cmd: list[float],
+    t: float,
+    age: float,
+    last: DriverState | None,
+    readings: dict[str, tuple[float, ...] | None],
+    result: StepResult | None,
+    reason: str | None,
+    live: tuple[float, float, int],
+    scales: list[float],
+) -> None:
+    """Queue the live loop's row of one tick.
+
+    ``t``: s since the first fresh state; ``age``: the state's age; ``live``: the tick's
+    lateness and compute time (s) and the COMMAND flags; ``reason``: the braking reason.
+    """
+    nq, nv = log.nq, log.nv
+    q = last.q.tolist() if last is not None else [math.nan] * nq
+    measured = last.qdot.tolist() if last is not None else [math.nan] * nv
+    seq = float(last.seq) if last is not None else math.nan
+    clamped: set[str] = set()
+    n_active, fallback, solve_time, solver, active = 0, False, 0.0, "", ""
+    if result is not None and reason is None:
+        info = result.info
+        clamped = {str(f.subject) for f in info.flags if f.kind == "reading_clamped"}
+        n_active, fallback, solve_time = len(info.active_limits), info.fallback, info.solve_time
+        solver, active = info.solver, ";".join(info.active_limits)
+    elif reason is not None:
+        solver = f"brake:{reason}"
+    lateness, compute, flags = live
+    row = (seq, age, lateness, compute, 1 if reason else 0, flags)
+    log.row(
+        t, q, cmd, readings, clamped, n_active, fallback, solve_time,
+        measured, row, scales, solver, active,
+    )  # fmt: skip

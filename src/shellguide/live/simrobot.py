@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import os
 import select
-import signal
 import socket
 import time
 from collections import Counter
@@ -31,14 +30,15 @@ import numpy as np
 from shellguide.live.protocol import FLAG_FINAL, Command, DecodeError, Layout
 from shellguide.live.simworld import make_world
 from shellguide.robot import Robot
+from shellguide.runtime.signals import StopRequest
 from shellguide.scenario import Scenario
 
 __all__ = ["layout_of", "serve"]
 
 
-def layout_of(robot: Robot) -> Layout:
-    """The message layout of ``robot``."""
-    return Layout(robot.nq, robot.nv, tuple(s.n_dofs for s in robot.shells.values()))
+def layout_of(robot: Robot, key: bytes = b"") -> Layout:
+    """The message layout of ``robot``, its messages signed with ``key``."""
+    return Layout(robot.nq, robot.nv, tuple(s.n_dofs for s in robot.shells.values()), key)
 
 
 def serve(
@@ -52,25 +52,23 @@ def serve(
     idle_timeout: float = 5.0,
     record: Path | None = None,
     physics: bool = False,
+    key: bytes = b"",
+    stop: StopRequest | None = None,
 ) -> dict[str, Any]:
     """Run the simulated robot against a loop listening at ``host:port``; the counts.
 
     ``physics``: the scenario's MuJoCo model instead of the kinematic hand (also chosen by the
-    scenario's ``simulation: physics``), :mod:`shellguide.live.simworld`.
+    scenario's ``simulation: physics``), :mod:`shellguide.live.simworld`. ``key``: the
+    shared key every message is signed with. ``stop``: it ends when this is requested (the
+    command connects it to SIGTERM/SIGINT; no handler is installed here).
     """
     robot = scenario.robot
-    layout = layout_of(robot)
+    layout = layout_of(robot, key)
     world = make_world(scenario, physics)
     qdot = np.zeros(robot.nv)
     session = int.from_bytes(os.urandom(4), "little") if session is None else session
     counts: Counter[str] = Counter()
-    stop = {"signal": None}
-
-    def on_signal(signum: int, frame: object) -> None:
-        stop["signal"] = signal.Signals(signum).name  # type: ignore[assignment]
-
-    signal.signal(signal.SIGTERM, on_signal)
-    signal.signal(signal.SIGINT, on_signal)
+    stop = StopRequest() if stop is None else stop
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.connect((host, port))
     rows: list[str] = []
@@ -79,7 +77,7 @@ def serve(
     last_cmd_time = t0 = time.perf_counter()
     max_step = np.zeros(robot.nv)
     end = "idle_timeout"
-    while stop["signal"] is None:
+    while not stop.requested:
         world.advance(qdot, time.perf_counter() - t0)
         _send_state(sock, layout, world, session, seq, counts)
         sent_seq = seq
@@ -104,7 +102,7 @@ def serve(
             end = "final"
             break
     else:
-        end = str(stop["signal"])
+        end = str(stop.signal)
     sock.close()
     if record is not None:
         head = ",".join(["t", "flags", *(f"qdot_{j}" for j in robot.joint_names)])
