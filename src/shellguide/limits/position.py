@@ -8,7 +8,7 @@ from numpy.typing import NDArray
 from shellguide import fastpath
 from shellguide.limits.base import Limit, frozen
 
-__all__ = ["PositionLimit"]
+__all__ = ["PositionLimit", "braking_speed"]
 
 
 class PositionLimit(Limit):
@@ -233,9 +233,19 @@ class PositionLimit(Limit):
         sampled-time bound ``sqrt(2 a d) - a dt / 2`` used before assumed every later tick had
         this tick's dt; a single late tick then made the joint cross its limit (issue 9).
         """
-        a_dt = self.a_max * dt
-        v = np.hypot(a_dt, np.sqrt(2.0 * self.a_max * d)) - a_dt
-        return np.asarray(np.fmax(v, 0.0), dtype=np.float64)  # inf - inf (dt ~ 1e300): 0
+        return braking_speed(d, self.a_max, dt)
+
+
+def braking_speed(
+    distance: NDArray[np.float64], a_max: NDArray[np.float64] | float, dt: float
+) -> NDArray[np.float64]:
+    """Largest speed ``v >= 0`` towards a limit at ``distance >= 0`` such that, after a tick
+    of ``dt`` at ``v``, braking at ``a_max`` still stops before it: ``v = sqrt((a dt)^2 +
+    2 a d) - a dt`` (see :meth:`PositionLimit._braking_speed`, which uses it per joint; the
+    collision damper of :mod:`shellguide.geometry` uses it per pair of bodies)."""
+    a_dt = a_max * dt
+    v = np.hypot(a_dt, np.sqrt(2.0 * a_max * distance)) - a_dt
+    return np.asarray(np.fmax(v, 0.0), dtype=np.float64)  # inf - inf (dt ~ 1e300): 0
 
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
