@@ -20,13 +20,15 @@ pair may separate or stay, never approach (the robot never moves by itself).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.geometry.model import CollisionModel
+from shellguide.geometry.witness import CapsuleEnds, Witnesses
 from shellguide.limits.position import braking_speed
 
 __all__ = ["CollisionConstraint", "CollisionRows", "scale_into"]
@@ -36,9 +38,10 @@ __all__ = ["CollisionConstraint", "CollisionRows", "scale_into"]
 class CollisionRows:
     """This tick's rows ``lower <= A qdot <= upper``, fixed-size and reused every tick.
 
-    The first ``count`` rows are the active pairs (closest first is *not* implied: pair
-    order); the others are ``A = 0, lower = -inf, upper = inf`` and bind nothing, so a solver
-    can take the whole fixed-shape arrays.
+    Each active pair gives one row per witness (coal's closest points, and the end caps of
+    its capsules within ``d_i``: :mod:`shellguide.geometry.witness`). The first ``count``
+    rows are set; the others are ``A = 0, lower = -inf, upper = inf`` and bind nothing, so a
+    solver can take the whole fixed-shape arrays.
 
     Attributes
     ----------
@@ -46,29 +49,35 @@ class CollisionRows:
         ``(max_rows, nv)``, ``(max_rows,)``, ``(max_rows,)``.
     count
         Number of active rows.
-    pairs
-        ``(max_rows,)`` index into :attr:`CollisionModel.pairs` of each active row.
-    distance, normal, witness_a, witness_b
-        Per active row: ``d`` (m), unit normal from ``b`` to ``a``, witness points (world).
+    witnesses
+        Per row: the pair, distance, witness points, normal and joints.
+    all_distances
+        ``(n_pairs,)``: every checked pair's distance (m) this tick.
     min_distance, closest_pair
-        Over *all* checked pairs this tick (``inf`` and ``-1`` without pairs).
+        Over all checked pairs (``inf`` and ``-1`` without pairs).
     below_safety
-        Number of pairs closer than the safety distance this tick.
+        Number of pairs closer than the safety distance.
     """
 
     A: NDArray[np.float64]
     lower: NDArray[np.float64]
     upper: NDArray[np.float64]
-    pairs: NDArray[np.intp]
-    distance: NDArray[np.float64]
-    normal: NDArray[np.float64]
-    witness_a: NDArray[np.float64]
-    witness_b: NDArray[np.float64]
+    witnesses: Witnesses
+    all_distances: NDArray[np.float64]
     count: int = 0
     min_distance: float = float("inf")
     closest_pair: int = -1
     below_safety: int = 0
-    all_distances: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def pairs(self) -> NDArray[np.intp]:
+        """Per row, the index of its pair in :attr:`CollisionModel.pairs`."""
+        return self.witnesses.pair
+
+    @property
+    def distance(self) -> NDArray[np.float64]:
+        """Per row, its witness distance (m)."""
+        return self.witnesses.distance
 
 
 def _column_masks(model: pin.Model) -> NDArray[np.float64]:
@@ -132,28 +141,24 @@ class CollisionConstraint:
             spec.braking_fraction if braking_fraction is None else braking_fraction
         )
         n_pairs = len(collision.pairs)
-        rows = n_pairs if max_rows is None else max_rows
+        self.ends = CapsuleEnds(self.geometry)
+        per_pair = [1 + 2 * ((p.geom_a in self.ends.ends) + (p.geom_b in self.ends.ends))
+                    for p in collision.pairs]
+        size = sum(per_pair) if max_rows is None else max_rows
         nv = robot.nv
         self.rows = CollisionRows(
-            np.zeros((rows, nv)),
-            np.full(rows, -np.inf),
-            np.full(rows, np.inf),
-            np.zeros(rows, dtype=np.intp),
-            np.zeros(rows),
-            np.zeros((rows, 3)),
-            np.zeros((rows, 3)),
-            np.zeros((rows, 3)),
-            all_distances=np.full(n_pairs, np.inf),
+            np.zeros((size, nv)),
+            np.full(size, -np.inf),
+            np.full(size, np.inf),
+            Witnesses.empty(size),
+            np.full(n_pairs, np.inf),
         )
-        masks = _column_masks(self.model)
-        self._mask_a = masks[[p.joint_a for p in collision.pairs]]
-        self._mask_b = masks[[p.joint_b for p in collision.pairs]]
-        # per-pair witness points and normals of every pair (filled each tick)
-        self._pa = np.zeros((n_pairs, 3))
-        self._pb = np.zeros((n_pairs, 3))
-        self._n = np.zeros((n_pairs, 3))
-        self._gap = np.zeros(rows)
-        self._bound = np.zeros(rows)
+        self._masks = _column_masks(self.model)
+        self._results: list[coal.DistanceResult] = [coal.DistanceResult()] * n_pairs
+        self._gap = np.zeros(size)
+        self._bound = np.zeros(size)
+        self._zero_v = np.zeros(nv)
+        self._motion = np.zeros((self.model.njoints, 4, 3))
 
     def update_distances(self, q: NDArray[np.float64]) -> None:
         """Forward kinematics, joint Jacobians and every pair's distance at ``q`` (coal)."""
@@ -161,25 +166,21 @@ class CollisionConstraint:
         pin.computeJointJacobians(model, data, q)
         pin.updateGeometryPlacements(model, data, gmodel, gdata)
         distances = self.rows.all_distances
-        for k in range(len(self.collision.pairs)):
+        for k in range(len(distances)):
             result = pin.computeDistance(gmodel, gdata, k)
-            d = float(result.min_distance)
-            distances[k] = d
-            self._pa[k] = result.getNearestPoint1()
-            self._pb[k] = result.getNearestPoint2()
-            # coal's normal points from a to b, also when touching or penetrating
-            self._n[k] = result.normal
-        np.negative(self._n, out=self._n)
+            self._results[k] = result
+            distances[k] = result.min_distance
 
     def compute_rows(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> CollisionRows:
-        """This tick's rows ``-u(d) <= n^T (J_a - J_b) qdot`` for the pairs within ``d_i``.
+        """This tick's rows ``-u(d) <= n^T (J_1(p_1) - J_2(p_2)) qdot``, one per witness of
+        every pair within ``d_i``.
 
-        ``qdot_prev`` is unused (the bound depends on the distance only; the signature is the
-        limits' one). The returned object is the same every tick, filled in place.
+        ``qdot_prev`` (the previous command, this tick's best guess of the speed) gives the
+        witnesses' drift acceleration, which the braking bound's deceleration discounts. The
+        returned object is the same every tick, filled in place.
         """
-        del qdot_prev
         self.update_distances(q)
         rows = self.rows
         distances = rows.all_distances
@@ -188,44 +189,94 @@ class CollisionConstraint:
         rows.closest_pair = int(np.argmin(distances)) if n_pairs else -1
         rows.min_distance = float(distances[rows.closest_pair]) if n_pairs else float("inf")
         near = np.flatnonzero(distances < self.influence_distance)
-        if len(near) > len(rows.lower):
-            near = near[np.argsort(distances[near])[: len(rows.lower)]]
-        m = len(near)
-        rows.count = m
-        rows.pairs[:m] = near
-        rows.distance[:m] = distances[near]
-        rows.normal[:m] = self._n[near]
-        rows.witness_a[:m] = self._pa[near]
-        rows.witness_b[:m] = self._pb[near]
-        self._fill_rows(near, m, dt)
+        near = near[np.argsort(distances[near], kind="stable")]  # closest first when full
+        witnesses = rows.witnesses
+        witnesses.count = 0
+        for k in near.tolist():
+            pair = self.collision.pairs[k]
+            joints = (pair.joint_a, pair.joint_b)
+            witnesses.add(k, self._results[k], joints)
+            self.ends.add_witnesses(
+                witnesses, k, self.geometry, self.geometry_data, (pair.geom_a, pair.geom_b),
+                joints,
+            )
+        m = rows.count = witnesses.count
+        self._fill_rows(m)
+        self._brake(q, qdot_prev, m, dt)
         rows.A[m:] = 0.0
         rows.lower[m:] = -np.inf
         return rows
 
-    def _fill_rows(self, near: NDArray[np.intp], m: int, dt: float) -> None:
-        """``A = n^T (J_a(p_a) - J_b(p_b))`` and the damper bounds of the ``m`` active rows."""
-        rows = self.rows
+    def _fill_rows(self, m: int) -> None:
+        """``A = n^T (J_1(p_1) - J_2(p_2))`` for the ``m`` active rows."""
         if m == 0:
             return
+        w = self.rows.witnesses
         J = self.data.J  # world frame: a point p on the body moves at v + w x p
         Jv, Jw = J[:3], J[3:]
-        n = rows.normal[:m]
-        A = rows.A[:m]
-        row_a = (n @ Jv + np.cross(rows.witness_a[:m], n) @ Jw) * self._mask_a[near]
-        row_b = (n @ Jv + np.cross(rows.witness_b[:m], n) @ Jw) * self._mask_b[near]
-        np.subtract(row_a, row_b, out=A)
+        n = w.normal[:m]
+        row_1 = (n @ Jv + _cross(w.point_1[:m], n) @ Jw) * self._masks[w.joint_1[:m]]
+        row_2 = (n @ Jv + _cross(w.point_2[:m], n) @ Jw) * self._masks[w.joint_2[:m]]
+        np.subtract(row_1, row_2, out=self.rows.A[:m])
+
+    def _brake(
+        self,
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        m: int,
+        dt: float,
+    ) -> None:
+        """The bounds ``-u(d)`` of the ``m`` active rows (module docstring)."""
+        if m == 0:
+            return
+        rows = self.rows
         gap = self._gap[:m]
         np.subtract(rows.distance[:m], self.safety_distance, out=gap)
         np.maximum(gap, 0.0, out=gap)
-        deceleration = self.braking_fraction * (np.abs(A) @ self.acceleration_limit)
+        deceleration = self.braking_fraction * (np.abs(rows.A[:m]) @ self.acceleration_limit)
+        if np.any(qdot != 0.0):  # the drift pulling the pair together is not available
+            deceleration += np.minimum(self._drift(q, qdot, m), 0.0)
+            np.maximum(deceleration, 0.0, out=deceleration)
         bound = self._bound[:m]
+        room = self.influence_distance - rows.distance[:m]
+        bound[:] = np.inf  # an end cap beyond d_i: no bound from the damper
         with np.errstate(divide="ignore", invalid="ignore"):
-            np.divide(
-                self.damper_gain * gap, self.influence_distance - rows.distance[:m], out=bound
-            )
+            np.divide(self.damper_gain * gap, room, out=bound, where=room > 0.0)
             np.minimum(bound, braking_speed(gap, deceleration, dt), out=bound)
         np.negative(bound, out=rows.lower[:m])
         rows.upper[:m] = np.inf
+
+    def _drift(
+        self, q: NDArray[np.float64], qdot: NDArray[np.float64], m: int
+    ) -> NDArray[np.float64]:
+        """``n^T (a_1 - a_2)`` per active row: the witness points' relative acceleration at
+        joint speed ``qdot`` and zero joint acceleration (centripetal and Coriolis terms)."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, qdot, self._zero_v)
+        motion = self._motion  # per joint, world axes at the world origin: v, w, a, alpha
+        for j in range(1, model.njoints):
+            placement = data.oMi[j]
+            v, a = placement.act(data.v[j]), placement.act(data.a[j])
+            motion[j, 0], motion[j, 1] = v.linear, v.angular
+            motion[j, 2], motion[j, 3] = a.linear, a.angular
+        w = self.rows.witnesses
+        total = np.zeros((m, 3))
+        for joints, points, sign in ((w.joint_1, w.point_1, 1.0), (w.joint_2, w.point_2, -1.0)):
+            per = motion[joints[:m]]
+            p = points[:m]
+            omega = per[:, 1]
+            point_v = per[:, 0] + _cross(omega, p)
+            total += sign * (per[:, 2] + _cross(per[:, 3], p) + _cross(omega, point_v))
+        return np.asarray(np.einsum("ij,ij->i", w.normal[:m], total), dtype=np.float64)
+
+
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise cross products of (m, 3) arrays (``np.cross`` costs ~10x more here)."""
+    return np.asarray(a[:, _I1] * b[:, _I2] - a[:, _I2] * b[:, _I1], dtype=np.float64)
+
+
+_I1 = np.array([1, 2, 0])
+_I2 = np.array([2, 0, 1])
 
 
 def scale_into(
