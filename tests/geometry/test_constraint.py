@@ -114,6 +114,9 @@ def _follow_damper(cc: CollisionConstraint, rng: np.random.Generator, robot: sg.
         steps = dt * a_max * np.sign(rows.A[mine])
         reach = np.einsum("ij,ij->i", rows.A[mine], steps)
         need = (rows.lower[mine] - rows.A[mine] @ qdot) / np.maximum(reach, 1e-12)
+        approach = float(np.max(-(rows.A[mine] @ qdot)))
+        if approach < 1e-3 and rows.all_distances[pair] < cc.safety_distance + 1e-3:
+            break  # settled on the safety distance: < 1 mm/s left to brake
         k = int(np.argmax(need))
         lam = float(np.clip(need[k], -1.0, 1.0))
         qdot = np.clip(qdot + lam * steps[k], -v_max, v_max)  # the velocity box holds too
@@ -122,6 +125,7 @@ def _follow_damper(cc: CollisionConstraint, rng: np.random.Generator, robot: sg.
     return min(smallest, float(cc.rows.all_distances[pair]))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["paper_table", "iiwa_self"])
 def test_braking_keeps_the_safety_distance(
     which: str, paper_robot: sg.Robot, rng: np.random.Generator
