@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 from tests.helpers import DATA
 
 import shellguide as sg
-from numpy.typing import NDArray
-
 from shellguide.geometry import (
     CollisionConstraint,
     CollisionModel,

@@ -117,8 +117,16 @@ def test_sphere_sphere_between_links() -> None:
 
 
 def test_distances_match_coal_directly(paper_robot: sg.Robot, rng: np.random.Generator) -> None:
-    spec = {"obstacles": [{"type": "box", "size": [0.4, 0.3, 0.2], "position": [0.4, 0.1, 0.2],
-                           "rpy": [0.1, 0.2, 0.3]}]}
+    spec = {
+        "obstacles": [
+            {
+                "type": "box",
+                "size": [0.4, 0.3, 0.2],
+                "position": [0.4, 0.1, 0.2],
+                "rpy": [0.1, 0.2, 0.3],
+            }
+        ]
+    }
     model = CollisionModel(paper_robot, parse_collision(spec))
     cc = CollisionConstraint(model)
     data = paper_robot.model.createData()
@@ -131,10 +139,18 @@ def test_distances_match_coal_directly(paper_robot: sg.Robot, rng: np.random.Gen
             for g in (pair.geom_a, pair.geom_b):
                 obj = model.geometry.geometryObjects[g]
                 poses.append(data.oMi[int(obj.parentJoint)] * obj.placement)
-            objects = [model.geometry.geometryObjects[g].geometry for g in (pair.geom_a, pair.geom_b)]
+            objects = [
+                model.geometry.geometryObjects[g].geometry for g in (pair.geom_a, pair.geom_b)
+            ]
             result = coal.DistanceResult()
-            coal.distance(objects[0], coal.Transform3s(poses[0].rotation, poses[0].translation), objects[1],
-                          coal.Transform3s(poses[1].rotation, poses[1].translation), coal.DistanceRequest(), result)
+            coal.distance(
+                objects[0],
+                coal.Transform3s(poses[0].rotation, poses[0].translation),
+                objects[1],
+                coal.Transform3s(poses[1].rotation, poses[1].translation),
+                coal.DistanceRequest(),
+                result,
+            )
             assert cc.rows.all_distances[k] == pytest.approx(result.min_distance, abs=1e-9)
 
 
@@ -193,7 +209,9 @@ def test_bad_obstacle_names_the_field(obstacle: dict[str, object], field: str) -
 
 
 def test_unknown_links_name_the_field(paper_robot: sg.Robot, tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match=r"collision\.obstacles\[0\]\.ignore_links\.base: unknown link; links are"):
+    with pytest.raises(
+        ConfigError, match=r"collision\.obstacles\[0\]\.ignore_links\.base: unknown link; links are"
+    ):
         _model(paper_robot, obstacles=[{"type": "plane", "ignore_links": ["base"]}])
     with pytest.raises(ConfigError, match=r"self_collision\.exclude\[0\]\.link9"):
         _model(paper_robot, self_collision={"exclude": [["link1", "link9"]]})
@@ -205,9 +223,15 @@ def test_unknown_links_name_the_field(paper_robot: sg.Robot, tmp_path: Path) -> 
 
 def test_inline_mesh_obstacle(paper_robot: sg.Robot) -> None:
     # a square of two triangles at z = 0.6 above the base, the capsule top is at 0.2905 + r
-    square = {"type": "mesh", "vertices": [[-1, -1, 0.6], [1, -1, 0.6], [1, 1, 0.6], [-1, 1, 0.6]],
-              "triangles": [[0, 1, 2], [0, 2, 3]]}
-    spec = {"self_collision": {"enabled": False}, "obstacles": [square],
-            "links": {n: {"enabled": False} for n in ("link2", "link3", "link4", "link5")}}
+    square = {
+        "type": "mesh",
+        "vertices": [[-1, -1, 0.6], [1, -1, 0.6], [1, 1, 0.6], [-1, 1, 0.6]],
+        "triangles": [[0, 1, 2], [0, 2, 3]],
+    }
+    spec = {
+        "self_collision": {"enabled": False},
+        "obstacles": [square],
+        "links": {n: {"enabled": False} for n in ("link2", "link3", "link4", "link5")},
+    }
     d = _distances(paper_robot, spec, np.zeros(5))
     np.testing.assert_allclose(d, [0.6 - 0.2905 - 0.05], atol=1e-6)

@@ -142,8 +142,10 @@ class CollisionConstraint:
         )
         n_pairs = len(collision.pairs)
         self.ends = CapsuleEnds(self.geometry)
-        per_pair = [1 + 2 * ((p.geom_a in self.ends.ends) + (p.geom_b in self.ends.ends))
-                    for p in collision.pairs]
+        per_pair = [
+            1 + 2 * ((p.geom_a in self.ends.ends) + (p.geom_b in self.ends.ends))
+            for p in collision.pairs
+        ]
         size = sum(per_pair) if max_rows is None else max_rows
         nv = robot.nv
         self.rows = CollisionRows(
@@ -197,7 +199,11 @@ class CollisionConstraint:
             joints = (pair.joint_a, pair.joint_b)
             witnesses.add(k, self._results[k], joints)
             self.ends.add_witnesses(
-                witnesses, k, self.geometry, self.geometry_data, (pair.geom_a, pair.geom_b),
+                witnesses,
+                k,
+                self.geometry,
+                self.geometry_data,
+                (pair.geom_a, pair.geom_b),
                 joints,
             )
         m = rows.count = witnesses.count
@@ -279,10 +285,10 @@ _I1 = np.array([1, 2, 0])
 _I2 = np.array([2, 0, 1])
 
 
-def scale_into(
-    qdot: NDArray[np.float64], A: NDArray[np.float64], b: NDArray[np.float64]
-) -> float:
-    """Scale ``qdot`` in place by the largest ``s`` in [0, 1] with ``A (s qdot) <= b``; return ``s``.
+def scale_into(qdot: NDArray[np.float64], A: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """Scale ``qdot`` in place by the largest ``s`` in [0, 1] with ``A (s qdot) <= b``.
+
+    Returns ``s``.
 
     For a closed-form strategy's limiter: the direction is kept, only the speed drops. With
     ``b >= 0`` (rest satisfies every row, as :class:`CollisionConstraint`'s rows do, written

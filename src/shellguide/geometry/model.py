@@ -122,8 +122,9 @@ class CollisionModel:
                 segments = urdf_link_segments(robot.model, link)
             self._add_link_capsules(link, segments, radius)
 
-    def _add_link_capsules(self, link: str, segments: Sequence[tuple[np.ndarray, np.ndarray]],
-                           radius: float) -> None:
+    def _add_link_capsules(
+        self, link: str, segments: Sequence[tuple[np.ndarray, np.ndarray]], radius: float
+    ) -> None:
         fid = self.robot.frame_id(link)
         frame = self.robot.model.frames[fid]
         for k, (p0, p1) in enumerate(segments):
@@ -181,7 +182,9 @@ class CollisionModel:
             if not path.is_absolute() and self.base_dir is not None:
                 path = self.base_dir / path
             if not path.is_file():
-                raise self._error(["collision", "self_collision", "srdf"], f"{str(path)!r} not found")
+                raise self._error(
+                    ["collision", "self_collision", "srdf"], f"{str(path)!r} not found"
+                )
             pin.removeCollisionPairs(self.robot.model, self.geometry, str(path), False)
         for key, pairs in (("exclude", sc.exclude), ("include", sc.include)):
             for k, (la, lb) in enumerate(pairs):

@@ -236,17 +236,6 @@ class PositionLimit(Limit):
         return braking_speed(d, self.a_max, dt)
 
 
-def braking_speed(
-    distance: NDArray[np.float64], a_max: NDArray[np.float64] | float, dt: float
-) -> NDArray[np.float64]:
-    """Largest speed ``v >= 0`` towards a limit at ``distance >= 0`` such that, after a tick
-    of ``dt`` at ``v``, braking at ``a_max`` still stops before it: ``v = sqrt((a dt)^2 +
-    2 a d) - a dt`` (see :meth:`PositionLimit._braking_speed`, which uses it per joint; the
-    collision damper of :mod:`shellguide.geometry` uses it per pair of bodies)."""
-    a_dt = a_max * dt
-    v = np.hypot(a_dt, np.sqrt(2.0 * a_max * distance)) - a_dt
-    return np.asarray(np.fmax(v, 0.0), dtype=np.float64)  # inf - inf (dt ~ 1e300): 0
-
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
@@ -298,3 +287,15 @@ def braking_speed(
         unknown = ~np.isfinite(q)
         self.upper[~np.isfinite(self.q_max) | unknown] = np.inf
         self.lower[~np.isfinite(self.q_min) | unknown] = -np.inf
+
+
+def braking_speed(
+    distance: NDArray[np.float64], a_max: NDArray[np.float64] | float, dt: float
+) -> NDArray[np.float64]:
+    """Largest speed ``v >= 0`` towards a limit at ``distance >= 0`` such that, after a tick
+    of ``dt`` at ``v``, braking at ``a_max`` still stops before it: ``v = sqrt((a dt)^2 +
+    2 a d) - a dt`` (see :meth:`PositionLimit._braking_speed`, which uses it per joint; the
+    collision damper of :mod:`shellguide.geometry` uses it per pair of bodies)."""
+    a_dt = a_max * dt
+    v = np.hypot(a_dt, np.sqrt(2.0 * a_max * distance)) - a_dt
+    return np.asarray(np.fmax(v, 0.0), dtype=np.float64)  # inf - inf (dt ~ 1e300): 0
