@@ -184,3 +184,32 @@ def test_scale_into_keeps_direction_and_meets_rows() -> None:
     assert scale_into(inside, A, b) == 1.0
     np.testing.assert_array_equal(inside, [0.1, 0.1])
     assert scale_into(np.array([1.0, 1.0]), A, np.array([-0.1, 1.0, 1.0])) == 0.0
+
+
+def test_drift_is_the_second_derivative_at_constant_speed(
+    paper_robot: sg.Robot, rng: np.random.Generator
+) -> None:
+    # against a plane the distance is the core's (a capsule end's centre) height minus the
+    # radius: along q(t) = q + qdot t, d''(0) is the core's acceleration along the normal.
+    # (Between two moving bodies n^T (a_1 - a_2) leaves out the normal's turning, which only
+    # separates: the drift is then conservative.)
+    spec = {"obstacles": [TABLE], "influence_distance": 1e3, "self_collision": {"enabled": False}}
+    cc = _precise(_constraint(paper_robot, **spec))
+    probe = _precise(_constraint(paper_robot, **spec))
+    h = 1e-4
+    checked = 0
+    for _ in range(20):
+        q = rng.uniform(-2.0, 2.0, 5)
+        qdot = rng.uniform(-2.0, 2.0, 5)
+        rows = cc.compute_rows(q, qdot, 1e-3)
+        main = [int(np.flatnonzero(rows.pairs[: rows.count] == p)[0]) for p in range(4)]
+        drift = cc._drift(q, qdot, rows.count)
+        d = []
+        for s in (-1.0, 0.0, 1.0):
+            probe.update_distances(q + s * h * qdot)
+            d.append(probe.rows.all_distances[:4].copy())
+        second = (d[0] - 2 * d[1] + d[2]) / h**2
+        for pair, k in enumerate(main):
+            assert drift[k] == pytest.approx(second[pair], abs=1e-3 * (1 + abs(second[pair])))
+            checked += 1
+    assert checked == 80

@@ -28,7 +28,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.geometry.model import CollisionModel
-from shellguide.geometry.witness import CapsuleEnds, Witnesses
+from shellguide.geometry.witness import CapsuleEnds, Witnesses, sweep_radius
 from shellguide.limits.position import braking_speed
 
 __all__ = ["CollisionConstraint", "CollisionRows", "scale_into"]
@@ -161,6 +161,11 @@ class CollisionConstraint:
         self._bound = np.zeros(size)
         self._zero_v = np.zeros(nv)
         self._motion = np.zeros((self.model.njoints, 4, 3))
+        objects = self.geometry.geometryObjects
+        self._radii = [
+            (sweep_radius(objects[p.geom_a].geometry), sweep_radius(objects[p.geom_b].geometry))
+            for p in collision.pairs
+        ]
 
     def update_distances(self, q: NDArray[np.float64]) -> None:
         """Forward kinematics, joint Jacobians and every pair's distance at ``q`` (coal)."""
@@ -197,7 +202,8 @@ class CollisionConstraint:
         for k in near.tolist():
             pair = self.collision.pairs[k]
             joints = (pair.joint_a, pair.joint_b)
-            witnesses.add(k, self._results[k], joints)
+            radii = self._radii[k]
+            witnesses.add(k, self._results[k], joints, radii)
             self.ends.add_witnesses(
                 witnesses,
                 k,
@@ -205,6 +211,7 @@ class CollisionConstraint:
                 self.geometry_data,
                 (pair.geom_a, pair.geom_b),
                 joints,
+                radii,
             )
         m = rows.count = witnesses.count
         self._fill_rows(m)
@@ -255,8 +262,10 @@ class CollisionConstraint:
     def _drift(
         self, q: NDArray[np.float64], qdot: NDArray[np.float64], m: int
     ) -> NDArray[np.float64]:
-        """``n^T (a_1 - a_2)`` per active row: the witness points' relative acceleration at
-        joint speed ``qdot`` and zero joint acceleration (centripetal and Coriolis terms)."""
+        """``n^T (a_1 - a_2)`` per active row: the relative acceleration of the witnesses'
+        core points (a capsule's or sphere's witness moved by its radius onto the segment or
+        centre, whose distance is the pair's plus the radii) at joint speed ``qdot`` and zero
+        joint acceleration (centripetal and Coriolis terms)."""
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q, qdot, self._zero_v)
         motion = self._motion  # per joint, world axes at the world origin: v, w, a, alpha
@@ -267,13 +276,15 @@ class CollisionConstraint:
             motion[j, 2], motion[j, 3] = a.linear, a.angular
         w = self.rows.witnesses
         total = np.zeros((m, 3))
-        for joints, points, sign in ((w.joint_1, w.point_1, 1.0), (w.joint_2, w.point_2, -1.0)):
+        n = w.normal[:m]
+        sides = ((w.joint_1, w.point_1, w.radius_1, 1.0), (w.joint_2, w.point_2, w.radius_2, -1.0))
+        for joints, points, radii, sign in sides:
             per = motion[joints[:m]]
-            p = points[:m]
+            p = points[:m] + sign * radii[:m, None] * n  # the core: away from the other body
             omega = per[:, 1]
             point_v = per[:, 0] + _cross(omega, p)
             total += sign * (per[:, 2] + _cross(per[:, 3], p) + _cross(omega, point_v))
-        return np.asarray(np.einsum("ij,ij->i", w.normal[:m], total), dtype=np.float64)
+        return np.asarray(np.einsum("ij,ij->i", n, total), dtype=np.float64)
 
 
 def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:

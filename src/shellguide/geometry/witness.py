@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-__all__ = ["CapsuleEnds", "Witnesses"]
+__all__ = ["CapsuleEnds", "Witnesses", "sweep_radius"]
 
 
 @dataclass(eq=False)
@@ -35,6 +35,8 @@ class Witnesses:
     joint_1: NDArray[np.intp]
     joint_2: NDArray[np.intp]
     pair: NDArray[np.intp]
+    radius_1: NDArray[np.float64]
+    radius_2: NDArray[np.float64]
     count: int = 0
 
     @classmethod
@@ -48,6 +50,8 @@ class Witnesses:
             np.zeros(size, dtype=np.intp),
             np.zeros(size, dtype=np.intp),
             np.zeros(size, dtype=np.intp),
+            np.zeros(size),
+            np.zeros(size),
         )
 
     def add(
@@ -55,10 +59,12 @@ class Witnesses:
         pair: int,
         result: coal.DistanceResult,
         joints: tuple[int, int],
+        radii: tuple[float, float],
         swapped: bool = False,
     ) -> None:
         """Append coal's result of ``distance(o1, o2)`` (``swapped``: ``o1`` is the pair's
-        second body). Ignored when full."""
+        second body); ``radii``: the bodies' sweep radii (capsule, sphere; else 0), the
+        distance of each witness from its body's core. Ignored when full."""
         k = self.count
         if k >= len(self.distance):
             return
@@ -74,6 +80,7 @@ class Witnesses:
         self.point_2[k] = second
         self.normal[k] = -normal
         self.joint_1[k], self.joint_2[k] = joints
+        self.radius_1[k], self.radius_2[k] = radii
 
 
 class CapsuleEnds:
@@ -97,6 +104,7 @@ class CapsuleEnds:
         data: pin.GeometryData,
         geoms: tuple[int, int],
         joints: tuple[int, int],
+        radii: tuple[float, float],
     ) -> None:
         """Append the end caps of the pair's capsules (both sides) against the other body."""
         for side in (0, 1):
@@ -119,4 +127,11 @@ class CapsuleEnds:
                     self.request,
                     result,
                 )
-                out.add(pair, result, joints, swapped=side == 1)
+                out.add(pair, result, joints, radii, swapped=side == 1)
+
+
+def sweep_radius(shape: coal.CollisionGeometry) -> float:
+    """A capsule's or sphere's radius (its witness points lie that far from its core), else 0."""
+    if isinstance(shape, (coal.Capsule, coal.Sphere)):
+        return float(shape.radius)
+    return 0.0
