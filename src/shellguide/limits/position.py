@@ -235,7 +235,6 @@ class PositionLimit(Limit):
         """
         return braking_speed(d, self.a_max, dt)
 
-
     def compute_bounds(
         self, q: NDArray[np.float64], qdot_prev: NDArray[np.float64], dt: float
     ) -> None:
