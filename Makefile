@@ -89,7 +89,7 @@ bench-view: $(DEV_STAMP) browser
 # shorter counts and a 20 s soak; docs/safety.md). SHELLGUIDE_HYPOTHESIS=explore: random
 # examples with hypothesis's database instead of the fixed CI ones.
 test-long: $(TEST_STAMP)
-	SHELLGUIDE_LONG=1 SHELLGUIDE_SOAK_TICKS=60000 $(PY) -m pytest -q tests/safety
+	SHELLGUIDE_LONG=1 SHELLGUIDE_SOAK_TICKS=60000 $(PY) -m pytest -q tests/safety tests/geometry
 
 # The person, the springs and the robot in MuJoCo (docs/physics.md): Table 3 x 6 methods.
 physics: $(PHYSICS_STAMP)

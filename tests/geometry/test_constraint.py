@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from numpy.typing import NDArray
@@ -24,6 +26,11 @@ OBSTACLES = [
     {"type": "box", "size": [0.2, 0.3, 0.4], "position": [-0.3, 0.4, 0.2], "rpy": [0.3, 0, 1]},
     {"type": "capsule", "points": [[0.2, -0.5, 0.0], [0.3, 0.5, 0.6]], "radius": 0.05},
 ]
+
+#: Random pushes per robot in the braking property: 1,000 (issue 23's count) under
+#: ``SHELLGUIDE_LONG=1`` (``make test-long``), 100 in ``make test`` (1,000 took ~10 min per
+#: robot at load 15; the property and its bound are the same).
+BRAKING_CASES = 1000 if os.environ.get("SHELLGUIDE_LONG", "") == "1" else 100
 
 
 def _constraint(robot: sg.Robot, **spec: object) -> CollisionConstraint:
@@ -135,7 +142,7 @@ def test_braking_keeps_the_safety_distance(
     else:
         robot = sg.load_robot(IIWA)
         cc = _constraint(robot)
-    worst = min(_follow_damper(cc, rng, robot) for _ in range(1000))
+    worst = min(_follow_damper(cc, rng, robot) for _ in range(BRAKING_CASES))
     assert worst >= cc.safety_distance - 1e-3
 
 
