@@ -42,15 +42,17 @@ from shellguide.cli_scenarios import (
     validate_files,
 )
 from shellguide.errors import ConfigError
+from shellguide.physics import prefer_offscreen_rendering
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
-#: The scenario files ``reproduce`` runs (Table 3), in the repository's ``scenarios/``.
+#: The scenario files ``reproduce`` runs (Table 3): the repository's ``scenarios/``, shipped in
+#: the package as ``shellguide/resources/scenarios`` (a link to it in a checkout).
 PAPER_SCENARIOS = ("paper_trajectory1.yaml", "paper_trajectory2.yaml", "paper_trajectory3.yaml")
 
 
 def _default_scenarios_dir() -> Path:
-    return Path(__file__).resolve().parents[2] / "scenarios"
+    return Path(__file__).resolve().parent / "resources" / "scenarios"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -324,6 +326,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``shellguide`` console script; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    prefer_offscreen_rendering()
     try:
         return _dispatch(args)
     except ConfigError as exc:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -115,11 +114,3 @@ class Robot:
         """Whether any joint has a finite position limit."""
         return self.position_lower is not None
 
-
-def __getattr__(name: str) -> Any:
-    """``load_robot`` and ``robot_from_config`` moved to :mod:`shellguide.loading`."""
-    if name in ("load_robot", "robot_from_config"):
-        from shellguide import loading
-
-        return getattr(loading, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -9,16 +9,23 @@
 * :mod:`shellguide.physics.render`: offscreen pictures (EGL or OSMesa);
 * :mod:`shellguide.physics.dispatch`: ``simulation: kinematic | physics`` for the CLI.
 
-Importing this package does not import MuJoCo; the modules that need it do. Without a display
-(no ``DISPLAY``) and without ``MUJOCO_GL`` set, it sets ``MUJOCO_GL=egl`` so that MuJoCo,
-imported later, renders offscreen (docs/physics.md); an explicit ``MUJOCO_GL`` always wins.
+Importing this package does not import MuJoCo (the modules that need it do) and changes nothing
+in the process: :func:`prefer_offscreen_rendering` is what the command line calls first.
 """
 
 import os as _os
 
-if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
-    _os.environ["MUJOCO_GL"] = "egl"
-
 from shellguide.physics.config import PhysicsSpec
 
-__all__ = ["PhysicsSpec"]
+__all__ = ["PhysicsSpec", "prefer_offscreen_rendering"]
+
+
+def prefer_offscreen_rendering() -> None:
+    """Without a display (no ``DISPLAY``) and without ``MUJOCO_GL`` set, set ``MUJOCO_GL=egl``.
+
+    MuJoCo reads ``MUJOCO_GL`` once, when it is first imported, so this must run before: the
+    command line (:func:`shellguide.cli.main`) calls it on start, so that ``--render`` works
+    offscreen (docs/physics.md). An explicit ``MUJOCO_GL`` always wins.
+    """
+    if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
+        _os.environ["MUJOCO_GL"] = "egl"
