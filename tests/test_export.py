@@ -9,11 +9,11 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.helpers import ROOT
 
 import shellguide as sg
 from shellguide.export import robot_to_mjcf, write_mjcf
 
-ROOT = Path(__file__).resolve().parent.parent
 ROBOTS = [ROOT / "configs" / "robot_5dof.yaml", ROOT / "tests" / "data" / "robot_iiwa7.yaml"]
 
 
