@@ -10,7 +10,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-_LINT = "import sys; from importlinter.cli import lint_imports_command; sys.exit(lint_imports_command())"
+_LINT = "import sys; from importlinter.cli import lint_imports_command as c; sys.exit(c())"
 
 # Imports every module of the package in a fresh process and prints what changed in os.environ.
 _IMPORT_ALL = """

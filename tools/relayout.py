@@ -19,10 +19,12 @@ tree mirrors the source tree. Not shipped: tools/ is outside the package.
 from __future__ import annotations
 
 import argparse
+import io
 import re
 import shutil
 import subprocess
 import sys
+import tokenize
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -231,6 +233,42 @@ def rewrite_text(text: str, table: dict[str, str], paths: dict[str, str]) -> str
     return _PATH.sub(path, text)
 
 
+def _prose_rows(text: str) -> dict[int, str]:
+    """Rows (0-based) of docstrings and comment lines, each with its continuation prefix."""
+    rows: dict[int, str] = {}
+    lines = text.splitlines()
+    for tok in tokenize.generate_tokens(io.StringIO(text).readline):
+        if tok.type == tokenize.COMMENT and lines[tok.start[0] - 1].lstrip().startswith("#"):
+            line = lines[tok.start[0] - 1]
+            rows[tok.start[0] - 1] = line[: len(line) - len(line.lstrip())] + "# "
+        elif tok.type == tokenize.STRING and tok.string.lstrip("rbuRBU")[:3] in ('"""', "'''"):
+            first = lines[tok.start[0] - 1]
+            indent = first[: len(first) - len(first.lstrip())]
+            start = tok.start[0] - (0 if first.lstrip() == tok.string.splitlines()[0] else -1)
+            for row in range(start - 1, tok.end[0]):
+                rows[row] = indent
+    return rows
+
+
+def wrap_long_lines(text: str, limit: int = 100) -> str:
+    """Docstring and comment lines that a longer module name pushed past ``limit``, wrapped."""
+    try:
+        rows = _prose_rows(text)
+    except (tokenize.TokenError, SyntaxError, IndentationError):
+        return text
+    out: list[str] = []
+    for row, line in enumerate(text.split("\n")):
+        prefix = rows.get(row)
+        while prefix is not None and len(line) > limit and "noqa" not in line:
+            cut = line.rfind(" ", len(prefix) + 1, limit + 1)
+            if cut <= len(prefix):
+                break
+            out.append(line[:cut].rstrip())
+            line = prefix + line[cut + 1 :]
+        out.append(line)
+    return "\n".join(out)
+
+
 def contracts_block() -> str:
     """The import-linter contracts of the layered package (between the markers)."""
     layers = "\n".join(f'    "{layer}",' for layer in LAYERS)
@@ -316,6 +354,8 @@ def rewrite_files(root: Path, dry: bool) -> None:
     for path in text_files(root):
         old = path.read_text()
         new = rewrite_text(old, table, paths)
+        if path.suffix == ".py" and new != old:
+            new = wrap_long_lines(new)
         if path.name == "pyproject.toml":
             new = write_contracts(new)
         if new != old:
