@@ -96,6 +96,13 @@ FIXUPS = (
         "`benchmarks/sensitivity.py` (the study above)",
     ),
     (
+        "docs/architecture.md",
+        "This page describes the package as `tools/relayout.py` lays it out. Until the script has "
+        "run on a\ncheckout, the modules still sit at their old places; its `MODULES` table gives "
+        "the old name of\nevery module below.\n\n",
+        "",
+    ),
+    (
         "docs/api.md",
         "`shellguide.control` re-exports the controller names for code written before the split.",
         "",
