@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
+
+#: How long a test waits for a condition: generous, so that the suite passes on a loaded
+#: machine (load 4 on two cores); a condition that holds returns at once.
+WAIT_S = 60.0
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = ROOT / "configs"
@@ -52,3 +57,13 @@ def scenario_writer(directory: Path) -> Callable[..., Path]:
         return path
 
     return write
+
+
+def wait_until(condition: Callable[[], bool], timeout: float = WAIT_S) -> bool:
+    """Poll ``condition`` every 5 ms until it holds (True) or ``timeout`` seconds pass (False)."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True

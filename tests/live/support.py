@@ -85,7 +85,7 @@ def read_log(path: Path) -> tuple[list[str], list[dict[str, str]]]:
     return header, [dict(zip(header, r, strict=True)) for r in rows[1:]]
 
 
-def wait_until_driving(log: Path, timeout: float = 20.0) -> None:
+def wait_until_driving(log: Path, timeout: float = 60.0) -> None:
     """Block until the loop's log shows a non-zero command (the robot is being driven)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:

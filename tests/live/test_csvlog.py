@@ -7,10 +7,10 @@ import math
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
+from tests.helpers import wait_until
 
 import shellguide as sg
 from shellguide.live.csvlog import PAGE, TickLog, header
@@ -101,7 +101,7 @@ def test_killed_process_leaves_whole_rows(tmp_path: Path) -> None:
         [sys.executable, "-c", _WRITER, str(robot), str(path)], stdout=subprocess.PIPE, text=True
     )
     assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
-    time.sleep(0.3)
+    assert wait_until(lambda: sum(map(bool, path.read_text().splitlines())) > 110)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=10)
     text = path.read_text()

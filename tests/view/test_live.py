@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.helpers import wait_until
 
 import shellguide as sg
 
@@ -29,15 +29,6 @@ def app(paper_robot: sg.Robot) -> Iterator[LiveApp]:
     server.stop()
 
 
-def _wait(cond, timeout: float = 3.0) -> bool:  # type: ignore[no-untyped-def]
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return False
-
-
 def _point(robot: sg.Robot, q: np.ndarray, shell: str) -> np.ndarray:
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, q)
@@ -49,7 +40,7 @@ def test_push_moves_the_shell_point_along_the_push(app: LiveApp) -> None:
     start = _point(robot, app.q, "link3")
     R = robot.frame_pose(app.q, "link3_shell").rotation
     app.set_reading("link3", np.array([0.01, 0.0, 0.0]), np.array([1.0, 0.0, 0.0, 0.0]))
-    assert _wait(lambda: np.linalg.norm(_point(robot, app.q, "link3") - start) > 0.005)
+    assert wait_until(lambda: np.linalg.norm(_point(robot, app.q, "link3") - start) > 0.005)
     moved = _point(robot, app.q, "link3") - start
     push = R[:, 0]  # the reading's tx, in the world
     cos = float(moved @ push) / float(np.linalg.norm(moved))
@@ -73,13 +64,13 @@ def test_gizmo_pose_is_clamped_to_the_shell_range(app: LiveApp) -> None:
 
 def test_release_stops_and_reset_returns(app: LiveApp) -> None:
     app.set_reading("link3", np.array([0.01, 0.0, 0.0]), np.array([1.0, 0.0, 0.0, 0.0]))
-    assert _wait(lambda: np.linalg.norm(app.qdot) > 1e-3)
+    assert wait_until(lambda: np.linalg.norm(app.qdot) > 1e-3)
     app.release("link3")
     assert np.all(app.readings["link3"] == 0.0)
     assert tuple(app.gizmos["link3"].position) == (0.0, 0.0, 0.0)
-    assert _wait(lambda: np.linalg.norm(app.qdot) < 1e-9)
+    assert wait_until(lambda: np.linalg.norm(app.qdot) < 1e-9)
     app.reset()
-    assert _wait(lambda: np.allclose(app.q, Q0))
+    assert wait_until(lambda: np.allclose(app.q, Q0))
 
 
 def test_solver_switch_keeps_the_acceleration_limit(paper_robot: sg.Robot) -> None:

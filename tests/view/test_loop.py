@@ -7,6 +7,7 @@ import threading
 import time
 
 import pytest
+from tests.helpers import wait_until
 
 from shellguide.view.loop import FixedRateLoop
 
@@ -17,7 +18,7 @@ def test_ticks_follow_the_deadlines_and_restore_the_switch_interval() -> None:
     loop = FixedRateLoop(lambda: calls.append(time.perf_counter()), 0.002, window=500)
     loop.start()
     assert sys.getswitchinterval() <= 0.0002 + 1e-12
-    time.sleep(0.3)
+    assert wait_until(lambda: loop.ticks >= 150)
     loop.stop()
     assert sys.getswitchinterval() == before
     assert not loop.running
@@ -42,9 +43,8 @@ def test_far_behind_skips_instead_of_bursting() -> None:
 
     loop = FixedRateLoop(tick, 0.001, max_lag=0.02)
     loop.start()
-    time.sleep(0.2)
+    assert wait_until(lambda: loop.skipped >= 50)
     loop.stop()
-    assert loop.skipped >= 50
     assert loop.stats().skipped == loop.skipped
 
 
@@ -54,8 +54,7 @@ def test_an_exception_stops_the_loop_and_is_kept() -> None:
 
     loop = FixedRateLoop(tick, 0.001)
     loop.start()
-    time.sleep(0.05)
-    assert not loop.running
+    assert wait_until(lambda: not loop.running)
     assert isinstance(loop.error, RuntimeError)
     loop.stop()
 
@@ -72,7 +71,7 @@ def test_realtime_is_granted_or_explained() -> None:
     main = threading.get_native_id()
     loop = FixedRateLoop(lambda: seen.append(os.sched_getscheduler(0)), 0.001, realtime=True)
     loop.start()
-    time.sleep(0.05)
+    assert wait_until(lambda: len(seen) > 0)
     sibling = os.sched_getscheduler(main)
     loop.stop()
     assert seen

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -10,6 +9,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
+from tests.helpers import wait_until
 
 from shellguide.view.data import load_replay
 from shellguide.view.plots import downsample
@@ -87,12 +87,9 @@ def test_play_advances_and_stops_at_the_end(app: ReplayApp) -> None:
     app.speed.value = "4x"
     app.toggle_play()
     assert app.playing
-    time.sleep(0.3)
-    t = float(app.slider.value)
-    assert t > 0.1
-    time.sleep(0.3)  # 0.4 s of run at 4x: the end
+    assert wait_until(lambda: float(app.slider.value) > 0.1)
+    assert wait_until(lambda: not app.playing)  # 0.4 s of run at 4x: the end
     assert float(app.slider.value) == pytest.approx(app.replay.duration, abs=1e-9)
-    assert not app.playing
     app.toggle_play()  # from the end: starts over
     assert float(app.slider.value) < 0.1
 
