@@ -104,7 +104,8 @@ FIXUPS = (
     ),
     (
         "docs/api.md",
-        "`shellguide.control` re-exports the controller names for code written before the split.",
+        "`shellguide.control` re-exports the controller names for code written before the split."
+        "\n\n",
         "",
     ),
 )
