@@ -1,19 +1,16 @@
 """Move shellguide into its layers (docs/architecture.md); run once at the repository root.
 
     python tools/relayout.py            # move, rewrite, write the contracts, then ruff --fix
-    python tools/relayout.py --dry-run  # print what it would do
+    python tools/relayout.py --dry-run  # print what it would do (nothing once it is done)
 
-Idempotent: a move whose source is gone and whose target exists is done; the rewrite maps only
-old names, and no new name starts with an old one. Every move is a ``git mv`` (history follows
-the files); modules it does not know stay where they are and are reported when they sit at the
-top level (the ``exhaustive`` layers contract fails on them until they are placed in LAYERS).
-
-References are rewritten by one mapping (old dotted module -> new dotted module) in src/,
-tests/, benchmarks/, examples/, docs/, README.md, Makefile and pyproject.toml:
-``from shellguide.x import y``, ``import shellguide.x``, ``from shellguide import x`` where x is
-a module, any dotted string (``mock.patch`` targets, ``python -m``, ``:mod:`` roles) and file
-paths (``src/shellguide/x.py``, ``tests/test_x.py``). Tests move with their modules, so the test
-tree mirrors the source tree. Not shipped: tools/ is outside the package.
+Idempotent: a done move (source gone, target there) is skipped and no new name starts with an
+old one. Every move is a ``git mv``; unknown modules stay where they are, and one at the top
+level is reported (the ``exhaustive`` layers contract fails until LAYERS places it). One mapping
+(old dotted module -> new) rewrites src/, tests/, benchmarks/, examples/, docs/, README.md,
+Makefile and pyproject.toml: ``from shellguide.x import y``, ``import shellguide.x``, ``from
+shellguide import x`` of a module, dotted strings (``mock.patch`` targets, ``python -m``,
+``:mod:``) and file paths (``src/shellguide/x.py``, ``tests/test_x.py``); tests move with their
+modules, so the test tree mirrors the source tree. Not shipped: tools/ is outside the package.
 """
 
 from __future__ import annotations
@@ -43,8 +40,7 @@ MODULES: dict[str, str] = {
     **{_S + m: _S + "core." + m for m in ("errors", "numbers", "guards", "diagnostics")},
     **{_S + m: _S + "core." + m for m in ("fastpath", "exposure", "io")},
     **{_S + m: _S + "model." + m for m in ("dh", "urdf", "robot", "shells", "kinematics")},
-    _S + "loading": _S + "model.loading",
-    _S + "export": _S + "model.export",
+    **{_S + m: _S + "model." + m for m in ("loading", "export")},
     _S + "config": _S + "model.robot_file",
     _S + "shaping": _S + "tasks.shaping",
     _S + "tasks.base": _S + "tasks.task",
@@ -57,20 +53,13 @@ MODULES: dict[str, str] = {
     _S + "input_spec": _S + "scenarios.input_spec",
     _S + "overrides": _S + "scenarios.overrides",
     _S + "physics.config": _S + "scenarios.physics_spec",
-    _S + "physics.metrics": _S + "physics.physics_metrics",
-    _S + "physics.runner": _S + "physics.physics_runner",
-    _S + "physics.plots": _S + "physics.physics_plots",
+    **{_S + "physics." + m: _S + "physics.physics_" + m for m in ("metrics", "runner", "plots")},
     _S + "report": _S + "results.report",
     _S + "plots": _S + "results.plots",
     _S + "cli_scenarios": _S + "results.cli_scenarios",
-    _S + "live.cli": _S + "live.live_cli",
-    _S + "live.config": _S + "live.live_config",
-    _S + "live.loop": _S + "live.live_loop",
+    **{_S + "live." + m: _S + "live.live_" + m for m in ("cli", "config", "loop")},
     _S + "live.protocol": _S + "live.wire_protocol",
-    _S + "view.cli": _S + "view.view_cli",
-    _S + "view.errors": _S + "view.view_errors",
-    _S + "view.loop": _S + "view.view_loop",
-    _S + "view.plots": _S + "view.view_plots",
+    **{_S + "view." + m: _S + "view.view_" + m for m in ("cli", "errors", "loop", "plots")},
     _S + "sweep.cli": _S + "sweep.sweep_cli",
     # Tooling and studies leave the package.
     _S + "view.browser": "tests.view.browser",
@@ -127,8 +116,7 @@ LAYERS = (
     "core",
 )
 
-#: Type-only imports that close a cycle (sim/physics summaries read their run's type); kept
-#: until one summary module needs no runner type (issue 19 item 2).
+#: Type-only imports closing a cycle (a summary names its runner's type; issue 19 item 2).
 TYPE_ONLY_CYCLES = (
     "shellguide.sim.metrics -> shellguide.sim.runner",
     "shellguide.physics.physics_metrics -> shellguide.physics.physics_runner",
