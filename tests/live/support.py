@@ -104,3 +104,16 @@ def wait_until_driving(log: Path, timeout: float = 60.0) -> None:
 def qdot_of(rows: list[dict[str, str]], joints: list[str]) -> np.ndarray:
     """The commanded joint velocities of the log rows (N x nv)."""
     return np.array([[float(r[f"qdot_{j}"]) for j in joints] for r in rows])
+
+
+def udp_backlog(port: int) -> int:
+    """Bytes waiting in the receive queue of the UDP socket bound to ``port`` (Linux's
+    /proc/net/udp); 0 once the loop has read every datagram sent to it."""
+    total = 0
+    for table in ("/proc/net/udp", "/proc/net/udp6"):
+        with open(table) as f:
+            for line in f.readlines()[1:]:
+                fields = line.split()
+                if int(fields[1].rsplit(":", 1)[1], 16) == port:
+                    total += int(fields[4].split(":")[1], 16)
+    return total

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tests.helpers import wait_until
 from tests.live.support import (
     RATE,
     ROBOT,
@@ -24,6 +25,7 @@ from tests.live.support import (
     read_log,
     run_client,
     start_live,
+    udp_backlog,
     wait_until_driving,
 )
 
@@ -104,7 +106,7 @@ def test_ten_thousand_garbage_packets_never_move_the_robot(tmp_path: Path) -> No
         tmp_path, "garbage", port, "robot", "--push-time", "0.8", "--silent-time", "0.2"
     )
     assert client.wait(timeout=30) == 0
-    time.sleep(0.1)  # the loop reads what is still queued
+    assert wait_until(lambda: udp_backlog(port) == 0)  # the loop reads what is still queued
     live.send_signal(signal.SIGINT)
     status, _, err = finish(live)
     assert status == 0, err
