@@ -174,7 +174,8 @@ def test_one_stale_shell_makes_no_demand_the_other_still_drives(paper_robot: sg.
     _, both, _ = _run(paper_robot, lambda k: {"readings": {"link3": PUSH, "link5": (0, 0.01, 0)}})
     _, one, flags = _run(paper_robot, script)
     assert not np.any(flags & proto.FLAG_STATE_TIMEOUT)
-    assert np.abs(one).max() > 0 and not np.allclose(one[:20], both[:20])
+    n = min(20, len(one), len(both))  # a loaded machine runs fewer ticks in the same time
+    assert np.abs(one).max() > 0 and not np.allclose(one[:n], both[:n])
 
 
 def test_command_filter_stays_in_the_box_and_smooths(paper_robot: sg.Robot) -> None:
