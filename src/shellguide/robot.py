@@ -113,4 +113,3 @@ class Robot:
     def has_position_limits(self) -> bool:
         """Whether any joint has a finite position limit."""
         return self.position_lower is not None
-
