@@ -19,7 +19,6 @@ qdot) and what was sent (``last_state_t``, counts by garbage kind).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib.util
 import json
 import math
@@ -140,16 +139,6 @@ def main() -> None:
             if cmd.flags & 2:
                 got_final = True
 
-    def send_garbage(due: int, push: bytes) -> None:
-        nonlocal sent_garbage
-        while sent_garbage < due:
-            kind = KINDS[sent_garbage % len(KINDS)]
-            if kind == "replay" and not old_push:
-                kind = "random"
-            sock.send(_garbage(kind, b"", push, old_push, rng))
-            counts[kind] += 1
-            sent_garbage += 1
-
     k = 0
     while True:
         now = time.perf_counter()
@@ -165,7 +154,13 @@ def main() -> None:
                     last_tick = now - t0 + 2 * period >= args.push_time
                     share = int(args.garbage * (now - t0) / args.push_time) + 1
                     due = args.garbage if last_tick else min(args.garbage, share)
-                    send_garbage(due, push)
+                    while sent_garbage < due:
+                        kind = KINDS[sent_garbage % len(KINDS)]
+                        if kind == "replay" and not old_push:
+                            kind = "random"
+                        sock.send(_garbage(kind, b"", push, old_push, rng))
+                        counts[kind] += 1
+                        sent_garbage += 1
                     if seq % 10 == 0:
                         old_push = push
             except OSError:
@@ -175,9 +170,6 @@ def main() -> None:
         receive()
         k += 1
         time.sleep(max(0.0, t0 + k * period - time.perf_counter()))
-    if args.mode == "garbage":  # the last push tick was skipped (a loaded machine): the rest
-        with contextlib.suppress(OSError):
-            send_garbage(args.garbage, state(0.03, seq - 1))
     receive()
     sock.close()
     result = {
