@@ -139,8 +139,11 @@ def test_bad_set_value_is_blamed_on_the_command_line(capsys, write_scenario) -> 
     assert "controller.damping" in err and "(from --set controller.damping=-1)" in err
 
 
-def test_host_error_names_the_argument(capsys: pytest.CaptureFixture[str]) -> None:
+def test_host_error_names_the_argument(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     """A host that does not resolve said "cannot write results" (issue 21 item 9)."""
+    monkeypatch.setenv("SHELLGUIDE_LIVE_KEY", "k" * 32)  # the key is checked before the host
     scenario = str(Path(__file__).parent.parent / "scenarios" / "paper_trajectory1.yaml")
     argv = ["sim-robot", scenario, "--connect", "no-such-host.invalid:9000", "--quiet"]
     assert main(argv) == 2
