@@ -86,8 +86,12 @@ def test_replay_draws_the_robot_and_the_slider_moves_it(
         browser.navigate(server_url(server))
         first = _wait_drawn(browser, at_start)
         (tmp_path / "replay.png").write_bytes(browser.screenshot_png())
-        # Not vacuous: the same points moved to an empty part of the floor are background.
-        empty = at_start + np.array([-380.0, 130.0])
+        # Not vacuous: the same points squeezed into an empty patch of floor (below the
+        # robot, right of the axes gizmo; the camera frames the robot, so no fixed offset
+        # stays off it) are background.
+        span = np.ptp(at_start, axis=0) + 1e-9
+        unit = (at_start - at_start.min(axis=0)) / span
+        empty = np.array([80.0, 555.0]) + unit * np.array([110.0, 85.0])
         assert drawn_fraction(first, empty) < 0.3
 
         left, width, x0, y0 = browser.evaluate(SLIDER_JS)
