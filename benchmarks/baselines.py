@@ -22,8 +22,8 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 import shellguide as sg
-from shellguide.export import robot_to_mjcf
-from shellguide.shaping import deadband_ramp
+from shellguide.model.export import robot_to_mjcf
+from shellguide.tasks.shaping import deadband_ramp
 
 Array = NDArray[np.float64]
 
@@ -58,7 +58,7 @@ class ShellTermSpec:
 
     def set_reading(self, reading: Array | None) -> None:
         """``t = gain * (|r| - deadband) r / |r|`` with the deadband ramp's weight factor
-        (as shellguide's ShellTask, :func:`shellguide.shaping.deadband_ramp`), inactive
+        (as shellguide's ShellTask, :func:`shellguide.tasks.shaping.deadband_ramp`), inactive
         within the deadband.
 
         The reading must already be within the shell's range (the benchmark's recorded

@@ -33,7 +33,7 @@ from benchmarks.guidance_targets import (
     tick_cost,
     urdf_arms,
 )
-from shellguide.scenario import Scenario
+from shellguide.scenarios.scenario import Scenario
 from shellguide.sim.runner import run_method
 
 #: Today's default before issue 20: absolute damping, no low-pass, no yield, axial weight 30.

@@ -35,7 +35,7 @@ from benchmarks.guidance_cases import axial_ratio, deadband_slope, near_deadband
 from benchmarks.guidance_issue20 import checks as issue20_checks
 from benchmarks.guidance_issue20 import measure as issue20_measure
 from benchmarks.guidance_plot import plot_tradeoff
-from shellguide.scenario import Scenario, load_scenario
+from shellguide.scenarios.scenario import Scenario, load_scenario
 from shellguide.sim.runner import run_method
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -28,7 +28,7 @@ import pinocchio as pin
 
 import shellguide as sg
 from benchmarks.guidance_cases import PAPER_Q0, PAPER_ROBOT, ROOT, axial_ratio
-from shellguide.scenario import Scenario
+from shellguide.scenarios.scenario import Scenario
 from shellguide.sim.runner import run_method
 from shellguide.sim.trajectory import HandInput, ShellHand
 
@@ -187,7 +187,7 @@ def soak_offsets(overrides: Mapping[str, Any], ticks: int = 6000) -> dict[str, f
 def physics_forces(scenario: Scenario, method: str, mass_scale: float) -> dict[str, float]:
     """Mean hand force (N), share at the stop and jitter of one physics run, sleeves' mass
     scaled by ``mass_scale``."""
-    from shellguide.physics.runner import run_physics
+    from shellguide.physics.physics_runner import run_physics
 
     if mass_scale != 1.0:
         robot = scenario.robot

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from shellguide.cli import PAPER_SCENARIOS
-from shellguide.scenario import load_scenario
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.history import History
 from shellguide.sim.runner import run_method
 

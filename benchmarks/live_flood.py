@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from shellguide.live.protocol import Layout
+from shellguide.live.wire_protocol import Layout
 
 ROOT = Path(__file__).resolve().parent.parent
 ROBOT = ROOT / "configs" / "robot_5dof.yaml"

@@ -19,8 +19,8 @@ import time
 from pathlib import Path
 
 from shellguide.cli import PAPER_SCENARIOS
-from shellguide.physics.runner import run_physics
-from shellguide.scenario import load_scenario
+from shellguide.physics.physics_runner import run_physics
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.runner import run_method
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -21,7 +21,7 @@ def simulation_throughput() -> list[dict[str, Any]]:
     Table 3 scenarios (``scenarios/paper_trajectory{1,2,3}.yaml``) through
     :func:`shellguide.sim.runner.run_method` (eqs. 30-33 person model, ``Controller.step``,
     integration, per-tick metrics), without writing files."""
-    from shellguide.scenario import load_scenario
+    from shellguide.scenarios.scenario import load_scenario
     from shellguide.sim.runner import run_method
 
     root = Path(__file__).resolve().parent.parent / "scenarios"

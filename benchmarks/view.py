@@ -30,19 +30,19 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from tests.view.browser import Browser
+from tests.view.probe import coloured_mask, drawn_fraction, project, robot_points
 
 import shellguide as sg
-from shellguide.report import write_results
-from shellguide.scenario import load_scenario
+from shellguide.results.report import write_results
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.runner import compare
-from shellguide.view.browser import Browser
 from shellguide.view.data import load_replay
 from shellguide.view.geometry import CAMERA_FOV, look_direction, robot_drawing
 from shellguide.view.live import LiveApp
-from shellguide.view.loop import FixedRateLoop
-from shellguide.view.probe import coloured_mask, drawn_fraction, project, robot_points
 from shellguide.view.replay import ReplayApp
 from shellguide.view.server import free_port, server_url, start_server
+from shellguide.view.view_loop import FixedRateLoop
 
 ROOT = Path(__file__).resolve().parents[1]
 W, H = 1400, 900

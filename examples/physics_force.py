@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from shellguide.physics.runner import run_physics
-from shellguide.scenario import load_scenario
+from shellguide.physics.physics_runner import run_physics
+from shellguide.scenarios.scenario import load_scenario
 
 root = Path(__file__).resolve().parent.parent
 scenario = load_scenario(root / "scenarios" / "paper_trajectory1.yaml")

@@ -12,7 +12,7 @@ import pytest
 from tests.helpers import ROOT, read_numeric_csv, scenario_dict
 
 from shellguide.cli import main
-from shellguide.scenario import load_scenario
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.runner import run_method
 
 SHELLGUIDE = [sys.executable, "-m", "shellguide.cli"]
@@ -189,7 +189,7 @@ def _check_complete(where: Path, ticks: int, methods: list[str]) -> None:
 
 _DIE_WHILE_WRITING = """
 import os, sys
-import shellguide.io as io, shellguide.report as report
+import shellguide.core.io as io, shellguide.results.report as report
 mode, n = sys.argv[1], int(sys.argv[2])
 calls = [0]
 real_write, real_replace = io.atomic_write_bytes, os.replace

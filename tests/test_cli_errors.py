@@ -10,7 +10,7 @@ from tests.helpers import ROBOT, scenario_dict
 
 import shellguide as sg
 from shellguide.cli import main
-from shellguide.errors import ConfigError
+from shellguide.core.errors import ConfigError
 
 
 def _robot_with_two_bad_shells(tmp_path: Path) -> Path:

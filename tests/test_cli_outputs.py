@@ -9,10 +9,10 @@ import os
 import pytest
 from tests.helpers import scenario_dict
 
-import shellguide.io as io
+import shellguide.core.io as io
 import shellguide.sim.runner as runner
 from shellguide.cli import main
-from shellguide.io import STAGING_MARK
+from shellguide.core.io import STAGING_MARK
 
 
 def _error(capsys: pytest.CaptureFixture[str], argv: list[str], *needles: str) -> str:

@@ -13,7 +13,7 @@ from tests.helpers import DATA, scenario_dict
 import shellguide as sg
 from shellguide.cli import main
 from shellguide.frames import shell_frames, unsensed_pushes
-from shellguide.scenario import load_scenario
+from shellguide.scenarios.scenario import load_scenario
 
 
 def _ur5(tmp_path: Path) -> Path:
@@ -87,7 +87,7 @@ def test_a_world_push_along_the_shell_axis_is_warned(
 def test_a_live_sim_push_along_the_shell_axis_is_warned(
     write_scenario, capsys: pytest.CaptureFixture[str]
 ) -> None:  # type: ignore[no-untyped-def]
-    from shellguide.live.cli import make_driver
+    from shellguide.live.live_cli import make_driver
 
     robot = sg.load_robot(scenario_dict()["robot"])
     q0 = np.array([0, np.pi, 0, np.pi / 2, 0])

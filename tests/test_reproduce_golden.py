@@ -1,7 +1,7 @@
 """``shellguide reproduce``'s tables and time series stay bit-identical (issue 19, target 1).
 
 The three paper trajectories are run with every method in process (what ``reproduce`` runs),
-and each method's time-series CSV (:func:`shellguide.report.timeseries_csv`, the measured
+and each method's time-series CSV (:func:`shellguide.results.report.timeseries_csv`, the measured
 ``solve_time`` column removed) is hashed with SHA-256; the summary row is kept whole except its
 measured timings (:data:`TIMING_KEYS`). A physics run of ``physics_world_push.yaml`` (its first
 :data:`PHYSICS_TICKS` ticks) is pinned the same way. Both are compared against the goldens in
@@ -60,7 +60,7 @@ def _plain(value: Any) -> Any:
 
 
 def _entry(scenario: Any, result: Any) -> dict[str, Any]:
-    from shellguide.report import timeseries_csv
+    from shellguide.results.report import timeseries_csv
 
     summary = {k: v for k, v in result.summary.items() if k not in TIMING_KEYS}
     return {"csv_sha256": csv_digest(timeseries_csv(scenario, result)), "summary": _plain(summary)}
@@ -68,9 +68,9 @@ def _entry(scenario: Any, result: Any) -> dict[str, Any]:
 
 def current() -> dict[str, Any]:
     """The outputs of today's code, in the goldens' layout."""
-    from shellguide.cli_scenarios import load_with_overrides
-    from shellguide.physics.dispatch import simulate
-    from shellguide.scenario import load_scenario
+    from shellguide.results.cli_scenarios import load_with_overrides
+    from shellguide.results.dispatch import simulate
+    from shellguide.scenarios.scenario import load_scenario
 
     out: dict[str, Any] = {}
     for name in PAPER:

@@ -16,8 +16,8 @@ Twists are ordered [linear; angular] throughout (Pinocchio's order); see docs/co
 from importlib import metadata as _metadata
 
 from shellguide.control import SOLVERS, Controller, ControllerConfig, StepInfo, StepResult
-from shellguide.diagnostics import ActiveBound, Flag
-from shellguide.errors import (
+from shellguide.core.diagnostics import ActiveBound, Flag
+from shellguide.core.errors import (
     BackendNotInstalledError,
     ConcurrentStepError,
     ConfigError,
@@ -26,7 +26,8 @@ from shellguide.errors import (
     SingularMatrixError,
     UnknownShellError,
 )
-from shellguide.kinematics import (
+from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
+from shellguide.model.kinematics import (
     Configuration,
     RobotState,
     ShellKinematics,
@@ -34,10 +35,9 @@ from shellguide.kinematics import (
     shell_jacobian,
     split_rotation_translation,
 )
-from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
-from shellguide.loading import load_robot, robot_from_config
-from shellguide.robot import Robot
-from shellguide.shells import Shell, reduction_matrix, selection_matrix
+from shellguide.model.loading import load_robot, robot_from_config
+from shellguide.model.robot import Robot
+from shellguide.model.shells import Shell, reduction_matrix, selection_matrix
 from shellguide.solvers.backends import QPBackend, QPResult, available_backends
 from shellguide.tasks import PostureTask, ShellTask, Task, TaskTerm, TickContext
 

@@ -10,15 +10,15 @@ sweep | atlas``.
   default (direction-keeping) QP.
 * ``shellguide validate FILE...``: check scenario and robot files without running anything.
 * ``shellguide view RESULT_DIR`` / ``view --live ROBOT.yaml``: 3-D replay or live guidance in
-  a local web page (:mod:`shellguide.view.cli`, docs/view.md).
+  a local web page (:mod:`shellguide.view.view_cli`, docs/view.md).
 * ``shellguide live ROBOT --driver URI`` and ``shellguide sim-robot SCENARIO --connect
-  HOST:PORT``: :mod:`shellguide.live.cli` (docs/live.md).
+  HOST:PORT``: :mod:`shellguide.live.live_cli` (docs/live.md).
 * ``shellguide sweep SWEEP.yaml --out DIR`` and ``shellguide atlas DIR``:
-  :mod:`shellguide.sweep.cli` (docs/sweeps.md).
+  :mod:`shellguide.sweep.sweep_cli` (docs/sweeps.md).
 
 ``--out`` defaults to ``results``: each scenario's results go to ``<out>/<scenario name>``.
 ``--set inputs.0.amplitude=0.05`` overrides any scenario field before validation
-(:mod:`shellguide.overrides`), reported under the same path as a value in the file.
+(:mod:`shellguide.scenarios.overrides`), reported under the same path as a value in the file.
 
 Exit status: 0 success, 2 a configuration/scenario/argument error (one message naming the
 file, the field and what is valid; a traceback only with ``--debug``), 130 interrupted.
@@ -34,7 +34,10 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from shellguide.cli_scenarios import (
+from shellguide.core.errors import ConfigError, error_lines
+from shellguide.core.guards import GuardSettingError
+from shellguide.physics import prefer_offscreen_rendering
+from shellguide.results.cli_scenarios import (
     DEFAULT_OUT,
     UsageError,
     formats_argument,
@@ -42,9 +45,6 @@ from shellguide.cli_scenarios import (
     prepare_default_out,
     validate_files,
 )
-from shellguide.errors import ConfigError, error_lines
-from shellguide.guards import GuardSettingError
-from shellguide.physics import prefer_offscreen_rendering
 
 __all__ = ["PAPER_SCENARIOS", "build_parser", "main"]
 
@@ -171,13 +171,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="where the paper_trajectory*.yaml files are (default: the repository's scenarios/)",
     )
-    from shellguide.view.cli import register as register_view
+    from shellguide.view.view_cli import register as register_view
 
     register_view(sub)  # shellguide view (docs/view.md)
-    from shellguide.live.cli import register as register_live
+    from shellguide.live.live_cli import register as register_live
 
     register_live(sub)  # live, sim-robot (docs/live.md)
-    from shellguide.sweep.cli import register as register_sweep
+    from shellguide.sweep.sweep_cli import register as register_sweep
 
     register_sweep(sub)  # sweep, atlas (docs/sweeps.md)
     from shellguide.frames import register as register_frames
@@ -192,7 +192,7 @@ def _prepare_out(out: Path, force: bool) -> None:
     import shutil
     import tempfile
 
-    from shellguide.io import STAGING_MARK, is_nonempty_dir, remove_stale_staging
+    from shellguide.core.io import STAGING_MARK, is_nonempty_dir, remove_stale_staging
 
     if out.is_symlink() and not out.exists():
         raise UsageError(f"--out {out}: is a symbolic link to nothing ({os.readlink(out)})")
@@ -258,10 +258,10 @@ def _progress_bar(total: int, desc: str, enabled: bool):  # type: ignore[no-unty
 def _run_scenarios(
     paths: Sequence[Path], args: argparse.Namespace, methods: Sequence[str] | None
 ) -> int:
+    from shellguide.core.guards import repeated
     from shellguide.frames import unsensed_pushes
-    from shellguide.guards import repeated
-    from shellguide.physics import dispatch
-    from shellguide.report import format_table, write_results
+    from shellguide.results import dispatch
+    from shellguide.results.report import format_table, write_results
     from shellguide.sim.runner import RunResult
 
     if args.render is not None and args.render < 0:
@@ -289,7 +289,7 @@ def _run_scenarios(
         prepare_default_out(args.out, [s.name for s in scenarios], args.force)
     else:
         _prepare_out(args.out, args.force)
-    from shellguide.plots import PlotStyle
+    from shellguide.results.plots import PlotStyle
 
     if not 1.0 <= args.figure_width <= 20.0:
         raise UsageError(f"--figure-width {args.figure_width}: give inches in [1, 20]")

@@ -24,8 +24,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from shellguide.robot import Robot
-    from shellguide.scenario import Scenario
+    from shellguide.model.robot import Robot
+    from shellguide.scenarios.scenario import Scenario
 
 __all__ = [
     "UNSENSED_ANGLE",
@@ -169,17 +169,15 @@ def register(subparsers: Any) -> None:
 def run_frames(args: argparse.Namespace) -> int:
     """Handler of ``shellguide frames``."""
     from shellguide import load_robot
-    from shellguide.cli_scenarios import UsageError
-    from shellguide.config import load_yaml
-    from shellguide.view.cli import parse_q
-    from shellguide.view.errors import ViewError
+    from shellguide.model.robot_file import load_yaml
+    from shellguide.results.cli_scenarios import UsageError, parse_joint_values
 
     path: Path = args.file
     if not path.is_file():
         raise UsageError(f"{path}: no such file (give a robot or scenario YAML file)")
     data = load_yaml(path)
     if isinstance(data, dict) and "robot" in data and "initial_q" in data:
-        from shellguide.scenario import load_scenario
+        from shellguide.scenarios.scenario import load_scenario
 
         sc = load_scenario(path)
         robot, q = sc.robot, np.asarray(sc.q0, dtype=np.float64)
@@ -190,9 +188,9 @@ def run_frames(args: argparse.Namespace) -> int:
         q = np.zeros(robot.nq)
     if args.q is not None:
         try:
-            q = np.array(parse_q(args.q, robot.nq))
-        except ViewError as exc:
-            raise UsageError(str(exc).replace("--q0", "--q")) from None
+            q = np.array(parse_joint_values(args.q, robot.nq, "--q"))
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
     frames = shell_frames(robot, q)
     if args.json:
         doc = {"robot": robot.name, "q": q.tolist(), "shells": [f.as_dict() for f in frames]}

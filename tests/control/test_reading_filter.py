@@ -11,7 +11,7 @@ import pytest
 import shellguide as sg
 from shellguide.control.guidance_defaults import READING_TIME_CONSTANT
 from shellguide.control.reading_filter import ReadingFilter
-from shellguide.errors import FieldError
+from shellguide.core.errors import FieldError
 
 
 def test_step_response_is_one_minus_exp() -> None:

@@ -11,7 +11,7 @@ import pytest
 from tests.helpers import DATA
 
 import shellguide as sg
-from shellguide.errors import ConfigError
+from shellguide.core.errors import ConfigError
 from shellguide.geometry import CollisionConstraint, CollisionModel, parse_collision
 
 IIWA = DATA / "robot_iiwa7.yaml"

@@ -31,7 +31,7 @@ import time
 from pathlib import Path
 
 # The protocol module alone (numpy only): no start-up cost of Pinocchio in this process.
-_PROTOCOL = Path(__file__).resolve().parents[2] / "src/shellguide/live/protocol.py"
+_PROTOCOL = Path(__file__).resolve().parents[2] / "src/shellguide/live/wire_protocol.py"
 _spec = importlib.util.spec_from_file_location("sg_live_protocol", _PROTOCOL)
 assert _spec is not None and _spec.loader is not None
 P = importlib.util.module_from_spec(_spec)

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 import shellguide as sg
-from shellguide.live import loop as loop_module
+from shellguide.live import live_loop as loop_module
 from shellguide.live.driver import Driver, DriverState
 from shellguide.live.sequencing import SequenceGate
 

@@ -13,8 +13,8 @@ from tests.live.support import KEY
 
 from shellguide.cli import main
 from shellguide.live.auth import KEY_ENV
-from shellguide.live.protocol import STATE_HALT, Layout
 from shellguide.live.udp import UdpDriver
+from shellguide.live.wire_protocol import STATE_HALT, Layout
 
 ROOT = Path(__file__).resolve().parents[2]
 ROBOT = str(ROOT / "configs" / "robot_5dof.yaml")

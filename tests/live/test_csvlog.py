@@ -14,8 +14,8 @@ from tests.helpers import wait_until
 
 import shellguide as sg
 from shellguide.live.csvlog import PAGE, TickLog, header
-from shellguide.report import timeseries_csv
-from shellguide.scenario import load_scenario
+from shellguide.results.report import timeseries_csv
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.runner import run_method
 
 ROOT = Path(__file__).resolve().parents[2]

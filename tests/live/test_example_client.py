@@ -8,7 +8,7 @@ import math
 import sys
 from pathlib import Path
 
-from shellguide.live.protocol import FLAG_FINAL, Layout
+from shellguide.live.wire_protocol import FLAG_FINAL, Layout
 
 KEY = b"example-test-key-0123456789"
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "udp_robot_client.py"

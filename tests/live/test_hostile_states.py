@@ -19,8 +19,8 @@ from tests.live.simulated import Clock, SimulatedRobot, Step, braking_ticks, sim
 from tests.safety.support import SAFETY, examples
 
 import shellguide as sg
-from shellguide.live.config import LiveSettings
-from shellguide.live.loop import LiveLoop
+from shellguide.live.live_config import LiveSettings
+from shellguide.live.live_loop import LiveLoop
 
 IIWA = sg.load_robot(Path(__file__).resolve().parents[1] / "data" / "robot_iiwa7.yaml")
 RATE = 500.0

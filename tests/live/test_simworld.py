@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from shellguide.live.simworld import KinematicWorld, PhysicsWorld, make_world
-from shellguide.scenario import load_scenario
+from shellguide.scenarios.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 

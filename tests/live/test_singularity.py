@@ -9,7 +9,7 @@ import pytest
 
 import shellguide as sg
 from shellguide.live.singularity import SingularityScaler, _condition, scale_demand, scale_factor
-from shellguide.shaping import deadband_ramp
+from shellguide.tasks.shaping import deadband_ramp
 
 #: q2 = pi folds the paper robot's arm: the link-3 shell's task Jacobian is singular there;
 #: q2 = pi - 0.2 has kappa ~ 63, pi - 0.8 ~ 13 (below the default band 17..30).

@@ -11,13 +11,13 @@ from typing import Any
 import numpy as np
 import pytest
 from tests.live.support import client_result, finish, run_client, start_live
-from tests.live.test_loop import ScriptedDriver
+from tests.live.test_live_loop import ScriptedDriver
 
 import shellguide as sg
-from shellguide.live import protocol as proto
-from shellguide.live.config import LiveSettings
+from shellguide.live import wire_protocol as proto
 from shellguide.live.events import EXIT_VERDICT, verdict
-from shellguide.live.loop import LiveLoop
+from shellguide.live.live_config import LiveSettings
+from shellguide.live.live_loop import LiveLoop
 from shellguide.runtime.signals import StopRequest
 
 

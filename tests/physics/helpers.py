@@ -8,7 +8,7 @@ from typing import Any
 import yaml
 from tests.helpers import ROBOT
 
-from shellguide.scenario import Scenario, load_scenario
+from shellguide.scenarios.scenario import Scenario, load_scenario
 
 __all__ = ["ROBOT", "physics_dict", "scenario", "write"]
 

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from tests.physics.helpers import scenario
 
-from shellguide.paths import StraightPath
-from shellguide.physics.config import HandSpec
+from shellguide.hand.inputs import LinePath, harmonic
+from shellguide.hand.paths import StraightPath
 from shellguide.physics.hand import Hand
 from shellguide.physics.model import build_model
-from shellguide.physics.runner import run_physics
-from shellguide.sim.inputs import LinePath, harmonic
+from shellguide.physics.physics_runner import run_physics
+from shellguide.scenarios.physics_spec import HandSpec
 
 
 def _setup(tmp_path: Path):  # type: ignore[no-untyped-def]

@@ -11,8 +11,8 @@ import pytest
 from tests.physics.helpers import scenario
 
 import shellguide as sg
-from shellguide.physics.config import PhysicsSpec, ServoSpec
 from shellguide.physics.model import build_model
+from shellguide.scenarios.physics_spec import PhysicsSpec, ServoSpec
 
 
 def test_sleeves_sit_on_the_pinocchio_shell_frames(paper_robot: sg.Robot, rng) -> None:

@@ -12,7 +12,7 @@ import pytest
 from tests.physics.helpers import physics_dict, scenario, write
 
 from shellguide.cli import main
-from shellguide.physics.runner import run_physics
+from shellguide.physics.physics_runner import run_physics
 
 
 def test_cli_renders_frames_in_a_fresh_process(tmp_path: Path) -> None:

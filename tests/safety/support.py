@@ -29,8 +29,8 @@ from hypothesis.database import DirectoryBasedExampleDatabase
 from numpy.typing import NDArray
 
 import shellguide as sg
-from shellguide.config import load_yaml
-from shellguide.controller import StepResult
+from shellguide.control import StepResult
+from shellguide.model.robot_file import load_yaml
 from shellguide.solvers.qp import available_backends
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -12,7 +12,7 @@ import pytest
 from tests.safety.support import assert_command_safe, robot_variant
 
 import shellguide as sg
-from shellguide.errors import ConcurrentStepError
+from shellguide.core.errors import ConcurrentStepError
 from shellguide.solvers.backends import QPBackend, QPResult, make_backend
 
 DT = 1e-3

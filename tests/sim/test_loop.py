@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from tests.helpers import SCENARIOS
 
-from shellguide.cli_scenarios import load_with_overrides
 from shellguide.control import Controller
-from shellguide.scenario import load_scenario
+from shellguide.results.cli_scenarios import load_with_overrides
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.loop import run_loop
 from shellguide.sim.plant import HeldReadingsPlant, KinematicPlant, TickMotion, driven_shells
 from shellguide.sim.recorder import TickRecord

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from tests.helpers import scenario_dict
 
-from shellguide.scenario import Scenario, load_scenario
+from shellguide.scenarios.scenario import Scenario, load_scenario
 from shellguide.sim.history import INITIAL_TICKS
 from shellguide.sim.runner import run_method
 

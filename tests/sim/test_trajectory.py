@@ -10,8 +10,8 @@ import pytest
 from tests.helpers import ROBOT, SCENARIOS, scenario_dict
 
 import shellguide as sg
-from shellguide.scenario import load_scenario
-from shellguide.sim.inputs import harmonic
+from shellguide.hand.inputs import harmonic
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.metrics import psi
 from shellguide.sim.runner import run_method
 from shellguide.sim.trajectory import HandInput, ShellHand
@@ -200,7 +200,7 @@ def test_spring_force_and_rotation_input(write_scenario) -> None:
 
 
 def test_a_world_waypoint_path_moves_the_kinematic_hand_along_the_world() -> None:
-    from shellguide.paths import StraightPath
+    from shellguide.hand.paths import StraightPath
 
     robot = sg.load_robot(ROBOT)
     shell = robot.shell("link3")

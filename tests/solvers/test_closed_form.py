@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from shellguide.errors import SingularMatrixError
+from shellguide.core.errors import SingularMatrixError
 from shellguide.solvers import closed_form as cf
 
 

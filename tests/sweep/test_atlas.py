@@ -12,7 +12,7 @@ import yaml
 from tests.sweep.helpers import SCENARIOS, write_sweep
 
 from shellguide.cli import main
-from shellguide.config import load_yaml
+from shellguide.model.robot_file import load_yaml
 from shellguide.sweep import store
 from shellguide.sweep.atlas import AtlasError, make_atlas
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from tests.sweep.helpers import write_sweep
 
-from shellguide.errors import ConfigError
+from shellguide.core.errors import ConfigError
 from shellguide.sweep import spec as spec_module
 from shellguide.sweep import store
 from shellguide.sweep.axes import MAX_CHECKED, PathAxis, values_to_check

@@ -9,9 +9,9 @@ import pytest
 from tests.sweep.helpers import ROOT, SCENARIOS, write_sweep
 
 import shellguide
-from shellguide.config import load_yaml
-from shellguide.errors import ConfigError
-from shellguide.scenario import scenario_from_mapping
+from shellguide.core.errors import ConfigError
+from shellguide.model.robot_file import load_yaml
+from shellguide.scenarios.scenario import scenario_from_mapping
 from shellguide.sweep.spec import load_sweep, registered_methods
 
 

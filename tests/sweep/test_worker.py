@@ -6,7 +6,7 @@ from pathlib import Path
 
 from tests.sweep.helpers import SCENARIOS, write_sweep
 
-from shellguide.scenario import scenario_from_mapping
+from shellguide.scenarios.scenario import scenario_from_mapping
 from shellguide.sim.runner import run_method
 from shellguide.sweep.spec import load_sweep
 from shellguide.sweep.worker import TIMING_METRICS, flatten_summary, run_cell, run_chunk

@@ -11,7 +11,7 @@ import pytest
 from tests.helpers import ROOT
 
 import shellguide as sg
-from shellguide.diagnostics import Flag
+from shellguide.core.diagnostics import Flag
 from shellguide.limits import Limit
 from shellguide.solvers.backends import QPBackend, QPResult
 

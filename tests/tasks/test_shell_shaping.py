@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import shellguide as sg
-from shellguide.control.config import SOLVERS
-from shellguide.shaping import along_across_rows, deadband_ramp, smoothstep
+from shellguide.control.controller_config import SOLVERS
 from shellguide.tasks import ShellTask
+from shellguide.tasks.shaping import along_across_rows, deadband_ramp, smoothstep
 
 SEEDS = range(12)
 EPS = 1e-9

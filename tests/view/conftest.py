@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 from tests.helpers import scenario_dict, scenario_writer
 
-from shellguide.report import write_results
-from shellguide.scenario import load_scenario
+from shellguide.results.report import write_results
+from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.runner import compare
 
 #: Shared with the browser test: long enough for the robot to move visibly.

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.view.browser import Browser, find_chromium
 
 import shellguide as sg
-from shellguide.view.browser import Browser, find_chromium
 
 pytest.importorskip("viser", reason="the view extra (viser) is not installed")
 if find_chromium() is None:
@@ -24,10 +24,11 @@ if find_chromium() is None:
         allow_module_level=True,
     )
 
+from tests.view.probe import coloured_mask, drawn_fraction, project, robot_points
+
 from shellguide.view.data import load_replay
 from shellguide.view.geometry import CAMERA_FOV
 from shellguide.view.live import LiveApp
-from shellguide.view.probe import coloured_mask, drawn_fraction, project, robot_points
 from shellguide.view.replay import ReplayApp
 from shellguide.view.server import server_url, start_server
 

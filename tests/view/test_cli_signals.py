@@ -10,7 +10,7 @@ from typing import Any
 
 import pytest
 
-from shellguide.view import cli
+from shellguide.view import view_cli as cli
 
 
 class _Closable:

@@ -162,8 +162,9 @@ def test_the_base_to_joint_one_segment_is_drawn() -> None:
 
 
 def test_the_camera_frames_the_robot_and_gizmos_scale_with_it(paper_robot: sg.Robot) -> None:
+    from tests.view.probe import project
+
     from shellguide.view.geometry import CAMERA_FOV, look_direction, pose_points
-    from shellguide.view.probe import project
 
     q = np.array([0.0, np.pi, 0.0, np.pi / 2, 0.0])
     points = pose_points(paper_robot, q)

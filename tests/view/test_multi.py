@@ -13,9 +13,9 @@ from shellguide.cli import main
 
 pytest.importorskip("viser", reason="the view extra (viser) is not installed")
 
-from shellguide.view.cli import build_app
 from shellguide.view.multi import MultiReplayApp, load_replays
 from shellguide.view.server import start_server
+from shellguide.view.view_cli import build_app
 
 
 def _compare_two(tmp_path: Path) -> Path:
@@ -30,7 +30,7 @@ def _compare_two(tmp_path: Path) -> Path:
 
 
 def _args(path: Path) -> argparse.Namespace:
-    from shellguide.view.cli import register
+    from shellguide.view.view_cli import register
 
     parser = argparse.ArgumentParser()
     register(parser.add_subparsers())

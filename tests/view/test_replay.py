@@ -12,7 +12,7 @@ import pytest
 from tests.helpers import wait_until
 
 from shellguide.view.data import load_replay
-from shellguide.view.plots import downsample
+from shellguide.view.view_plots import downsample
 
 viser = pytest.importorskip("viser", reason="the view extra (viser) is not installed")
 

@@ -32,18 +32,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide.control.config import SOLVERS, ControllerConfig
+from shellguide.control.controller_config import SOLVERS, ControllerConfig
 from shellguide.control.fallback import Decision, FallbackChain
 from shellguide.control.gate import InputGate, real_array
 from shellguide.control.guidance_defaults import reading_time_constant
 from shellguide.control.reading_filter import ReadingFilter
 from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, strategy_inputs
-from shellguide.diagnostics import Flag
-from shellguide.errors import ConcurrentStepError, short_repr
-from shellguide.kinematics import Configuration
+from shellguide.core.diagnostics import Flag
+from shellguide.core.errors import ConcurrentStepError, short_repr
 from shellguide.limits import Limit
-from shellguide.robot import Robot
+from shellguide.model.kinematics import Configuration
+from shellguide.model.robot import Robot
 from shellguide.solvers.strategy import STRATEGIES, Status, Strategy
 from shellguide.tasks import ShellTask, Task, TermStack, TickContext
 
@@ -193,7 +193,7 @@ class Controller:
         Raises
         ------
         ValueError
-            Wrong shapes, unknown shell names (:class:`~shellguide.errors.UnknownShellError`),
+            Wrong shapes, unknown shell names (:class:`~shellguide.core.errors.UnknownShellError`),
             non-numeric values (strings, booleans, complex), ``dt`` not a finite number > 0,
             ``now`` not finite, malformed ``stamps``: programming errors; they leave the
             previous command and the clock unchanged. Numerical trouble never raises: see the

@@ -4,7 +4,7 @@ Everything a tick receives passes here first. Programming errors (wrong shapes, 
 non-numeric values, a bad ``dt`` or clock) raise ``ValueError`` and leave the clock unchanged;
 problems of the data itself (non-finite or out-of-range readings, stale readings, no fresh
 input at all, a non-finite ``q``) are handled and reported as
-:class:`~shellguide.diagnostics.Flag` values.
+:class:`~shellguide.core.diagnostics.Flag` values.
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from shellguide.diagnostics import Flag
-from shellguide.errors import UnknownShellError, check_shell, short_repr
-from shellguide.numbers import real_float
+from shellguide.core.diagnostics import Flag
+from shellguide.core.errors import UnknownShellError, check_shell, short_repr
+from shellguide.core.numbers import real_float
 
 if TYPE_CHECKING:
-    from shellguide.robot import Robot
+    from shellguide.model.robot import Robot
     from shellguide.tasks import TickContext
 
 __all__ = ["FUTURE_TOLERANCE", "InputGate", "real_array"]

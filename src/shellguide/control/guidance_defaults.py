@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from shellguide.control.config import ControllerConfig
+    from shellguide.control.controller_config import ControllerConfig
 
 __all__ = [
     "READING_TIME_CONSTANT",

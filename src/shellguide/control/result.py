@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.diagnostics import ActiveBound, Flag
+from shellguide.core.diagnostics import ActiveBound, Flag
 from shellguide.solvers.limiting import LimiterName
 
 __all__ = ["StepInfo", "StepResult"]
@@ -37,10 +37,10 @@ class StepInfo:
     limiter
         For closed-form commands: ``"none"``, ``"clip"``, ``"scale"`` or ``"scale->clip"``.
     active_limits
-        Each bound the command touches, an :class:`~shellguide.diagnostics.ActiveBound`
+        Each bound the command touches, an :class:`~shellguide.core.diagnostics.ActiveBound`
         (``joint``, ``limit``, ``side``) whose text is ``"<joint>:<limit>_<lower|upper>"``.
     flags
-        Input problems handled this tick, each a :class:`~shellguide.diagnostics.Flag`
+        Input problems handled this tick, each a :class:`~shellguide.core.diagnostics.Flag`
         (``kind``, ``subject``) whose text is one of ``reading_nonfinite:<shell>``,
         ``reading_clamped:<shell>``, ``no_reading:<shell>``, ``reading_stale:<shell>``,
         ``reading_future:<shell>``, ``input_timeout``, ``q_nonfinite``,

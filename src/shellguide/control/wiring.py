@@ -7,13 +7,13 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.control.config import ControllerConfig, shell_weights
+from shellguide.control.controller_config import ControllerConfig, shell_weights
 from shellguide.control.gate import real_array
 from shellguide.control.guidance_defaults import relative_damping, shell_yield
-from shellguide.diagnostics import ActiveBound, Flag
-from shellguide.errors import FieldError, check_shell
+from shellguide.core.diagnostics import ActiveBound, Flag
+from shellguide.core.errors import FieldError, check_shell
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 from shellguide.solvers.closed_form import ClosedFormParameters
 from shellguide.solvers.strategy import STRATEGIES, StrategyInputs
 from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm, TermStack

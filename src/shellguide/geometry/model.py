@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from shellguide.errors import ConfigError
+from shellguide.core.errors import ConfigError
 from shellguide.geometry.schema import CollisionSpec, Obstacle
 from shellguide.geometry.shapes import (
     capsule,
@@ -25,7 +25,7 @@ from shellguide.geometry.shapes import (
     obstacle_shape,
     urdf_link_segments,
 )
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 
 __all__ = ["CollisionModel", "PairInfo"]
 

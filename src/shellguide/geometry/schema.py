@@ -1,7 +1,8 @@
 """The ``collision:`` section (robot file) and ``obstacles:`` (robot file or scenario).
 
 Validated by pydantic with the same number parsing as the robot file (``pi/2`` and friends,
-:mod:`shellguide.config`); :func:`parse_collision` and :func:`parse_obstacles` turn a mapping
+:mod:`shellguide.model.robot_file`); :func:`parse_collision` and :func:`parse_obstacles` turn a
+mapping
 into these models, with errors naming the file and the field (``obstacles[1].size``).
 Units: m, rad.
 """
@@ -14,7 +15,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from shellguide.config import (
+from shellguide.model.robot_file import (
     FiniteNumber,
     NonNegativeNumber,
     PositiveNumber,
@@ -187,7 +188,7 @@ class CollisionSpec(_Strict):
 
 
 def parse_collision(data: Any, file: str | Path | None = None) -> CollisionSpec:
-    """Validate a ``collision:`` mapping; a :class:`~shellguide.errors.ConfigError` naming
+    """Validate a ``collision:`` mapping; a :class:`~shellguide.core.errors.ConfigError` naming
     the field otherwise."""
     return validate_file(CollisionSpec, data, file)
 

@@ -9,7 +9,7 @@ between its joint and the next one.
   the joint axis, then the common normal. Each non-zero leg is one capsule; a link with
   ``a_i = b_i = 0`` gets a sphere at its joint.
 * URDF links without ``<collision>``: the segment from the link origin to its next joint
-  (else its next fixed frame), the segment :func:`shellguide.urdf.link_geometry` puts the
+  (else its next fixed frame), the segment :func:`shellguide.model.urdf.link_geometry` puts the
   default shell on (twice its point); none: a sphere at the origin.
 """
 
@@ -23,7 +23,6 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.dh import DHParameters
 from shellguide.geometry.schema import (
     BoxObstacle,
     CapsuleObstacle,
@@ -32,7 +31,8 @@ from shellguide.geometry.schema import (
     PlaneObstacle,
     SphereObstacle,
 )
-from shellguide.urdf import link_geometry
+from shellguide.model.dh import DHParameters
+from shellguide.model.urdf import link_geometry
 
 __all__ = ["capsule_placement", "dh_link_segments", "obstacle_shape", "urdf_link_segments"]
 

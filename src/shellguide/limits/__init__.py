@@ -15,8 +15,8 @@ joint already beyond a position limit), the command goes to the nearest point of
 box, i.e. it decelerates as fast as the acceleration limit allows, and the joint is flagged.
 """
 
-from shellguide.limits.base import AccelerationLimit, Limit, VelocityLimit
 from shellguide.limits.intersection import CONFLICT_TOLERANCE, LimitSet
+from shellguide.limits.limit import AccelerationLimit, Limit, VelocityLimit
 from shellguide.limits.position import PositionLimit
 
 __all__ = [

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.limits.base import Limit
+from shellguide.limits.limit import Limit
 
 __all__ = ["CONFLICT_TOLERANCE", "LimitSet"]
 

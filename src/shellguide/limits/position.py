@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.limits.base import Limit, frozen
+from shellguide.limits.limit import Limit, frozen
 
 __all__ = ["PositionLimit", "braking_speed"]
 

@@ -1,7 +1,7 @@
 """The shared key that signs every live message (protocol version 2, docs/live.md).
 
 Both sides sign each STATE and COMMAND with HMAC-SHA256 under one shared key
-(:func:`shellguide.live.protocol.sign`); a message with another tag is dropped as ``auth``.
+(:func:`shellguide.live.wire_protocol.sign`); a message with another tag is dropped as ``auth``.
 The key is read from a file (``--key-file``) or from the environment variable
 :data:`KEY_ENV`: its bytes as they are (a file's trailing newline removed), at least
 :data:`MIN_KEY_BYTES` of them. Authentication is on by default: without a key the commands
@@ -16,7 +16,7 @@ import secrets
 from collections.abc import Mapping
 from pathlib import Path
 
-from shellguide.exposure import is_loopback
+from shellguide.core.exposure import is_loopback
 
 __all__ = ["KEY_ENV", "MIN_KEY_BYTES", "new_key", "resolve_key"]
 

@@ -18,7 +18,7 @@ import pinocchio as pin
 from shellguide.control import Controller
 from shellguide.live.conditioning import brake_step, clip_to_box
 from shellguide.live.driver import Array, DriverState
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 
 __all__ = ["Braking", "controller_box"]
 

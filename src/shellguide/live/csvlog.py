@@ -28,7 +28,7 @@ from pathlib import Path
 
 from shellguide.control.result import StepResult
 from shellguide.live.driver import DriverState
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 from shellguide.sim.columns import CONTROLLER_COLUMNS, TEXT_COLUMNS, base_columns, joint_columns
 
 __all__ = ["PAGE", "TickLog", "header", "log_tick"]

@@ -1,9 +1,9 @@
 """The driver interface of the live loop: read the robot's state, send a command, close.
 
-A driver is what connects :func:`shellguide.live.loop.run_live` to a robot. Two exist:
+A driver is what connects :func:`shellguide.live.live_loop.run_live` to a robot. Two exist:
 
 * ``udp://HOST:PORT``: :class:`~shellguide.live.udp.UdpDriver`, the binary protocol of
-  :mod:`shellguide.live.protocol` for a robot driver written in any language;
+  :mod:`shellguide.live.wire_protocol` for a robot driver written in any language;
 * ``sim://SCENARIO.yaml``: :class:`~shellguide.live.simdriver.SimDriver`, the same UDP driver
   talking to a ``shellguide sim-robot`` process it starts (robot and person of the scenario).
 

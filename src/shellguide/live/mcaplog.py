@@ -8,7 +8,7 @@ column of the CSV log (:mod:`shellguide.live.csvlog`; a NaN is ``null``), its lo
 tick's time. Records are not chunked and are written every ``log_flush`` s, so a killed run
 leaves every tick up to its last flush: :func:`read_ticks` stops at a truncated last record
 (a file without its closing summary is still read). :func:`export_csv` writes the CSV log
-from it; :func:`load_live_replay` is what ``view`` replays.
+from it; :func:`shellguide.view.data.load_live_replay` is what ``view`` replays.
 """
 
 from __future__ import annotations
@@ -17,17 +17,12 @@ import json
 import math
 import os
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any, cast
-
-import numpy as np
+from typing import IO, Any, cast
 
 from shellguide.live.csvlog import TickLog
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 
-if TYPE_CHECKING:
-    from shellguide.view.data import Replay
-
-__all__ = ["TOPIC", "McapLog", "export_csv", "load_live_replay", "read_ticks"]
+__all__ = ["TOPIC", "McapLog", "export_csv", "read_ticks"]
 
 #: The topic of the per-tick messages.
 TOPIC = "/shellguide/tick"
@@ -158,46 +153,3 @@ def export_csv(mcap_path: str | Path, csv_path: str | Path) -> int:
             )
             fh.write(",".join(cells) + "\n")
     return len(rows)
-
-
-def load_live_replay(path: Path, robot_file: Path | None) -> Replay:
-    """A :class:`~shellguide.view.data.Replay` of a live MCAP log (``view run.mcap``)."""
-    import shellguide as sg
-    from shellguide.view.data import Replay, RunData
-    from shellguide.view.errors import ViewError
-
-    meta, rows = read_ticks(path)
-    if not rows:
-        raise ViewError(f"{path}: no tick messages on {TOPIC} (not a shellguide live log?)")
-    robot_path = robot_file or (Path(meta["robot"]) if meta.get("robot") else None)
-    if robot_path is None:
-        raise ViewError(f"{path}: names no robot file; give --robot")
-    robot = sg.load_robot(robot_path)
-
-    def column(name: str) -> np.ndarray:
-        return np.array([np.nan if r.get(name) is None else r[name] for r in rows], dtype=float)
-
-    t = column("t")
-    q = np.column_stack([column(f"q_{j}") for j in robot.joint_names])
-    qdot = np.column_stack([column(f"qdot_{j}") for j in robot.joint_names])
-    keep = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qdot), axis=1) & np.isfinite(t)
-    if not keep.any():
-        raise ViewError(f"{path}: no tick with a finite q and command")
-    readings = {
-        name: np.column_stack([column(f"reading_{name}_{d}") for d in shell.dofs])[keep]
-        for name, shell in robot.shells.items()
-    }
-    run = RunData(
-        "live", "live", t[keep], q[keep], qdot[keep], column("psi_deg")[keep], {}, readings
-    )
-    dt = 1.0 / float(meta.get("rate_hz", "1000"))
-    return Replay(
-        path,
-        f"live log {path.name}",
-        robot,
-        {"live": run},
-        dt,
-        float(run.t[-1]),
-        None,
-        tuple(robot.shells),
-    )

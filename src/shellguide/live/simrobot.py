@@ -27,11 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from shellguide.live.protocol import FLAG_FINAL, Command, DecodeError, Layout
 from shellguide.live.simworld import make_world
-from shellguide.robot import Robot
+from shellguide.live.wire_protocol import FLAG_FINAL, Command, DecodeError, Layout
+from shellguide.model.robot import Robot
 from shellguide.runtime.signals import StopRequest
-from shellguide.scenario import Scenario
+from shellguide.scenarios.scenario import Scenario
 
 __all__ = ["layout_of", "serve"]
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from shellguide.live.driver import Array
-from shellguide.scenario import Scenario
+from shellguide.scenarios.scenario import Scenario
 from shellguide.sim.plant import KinematicPlant
 
 if TYPE_CHECKING:
@@ -73,7 +73,7 @@ class PhysicsWorld(_RealTimeWorld):
 
 def make_world(scenario: Scenario, physics: bool) -> Any:
     """The world ``sim-robot`` runs: physics if asked for or the scenario says so."""
-    from shellguide.physics.dispatch import uses_physics
+    from shellguide.results.dispatch import uses_physics
 
     if uses_physics(scenario, physics):
         return PhysicsWorld(scenario)

@@ -11,7 +11,8 @@ is MoveIt Servo's::
 and it multiplies the shell's demanded link twist before the controller sees it, so the
 controller's hard limits still hold exactly (MoveIt Servo scales the Cartesian command before
 its inverse kinematics in the same way). Each part of the reading (translation, rotation)
-demands ``gain * (|r| - deadband)`` along ``r / |r|`` (:func:`shellguide.shaping.deadband_ramp`),
+demands ``gain * (|r| - deadband)`` along ``r / |r|``
+(:func:`shellguide.tasks.shaping.deadband_ramp`),
 so scaling the reading by ``s`` would cut the demand by more than ``s``; the scaler scales the
 part's *excess* beyond its deadband instead (:func:`scale_demand`)::
 
@@ -39,9 +40,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.kinematics import ShellKinematics, selected_reduced_jacobian
-from shellguide.robot import Robot
-from shellguide.shells import Shell
+from shellguide.model.kinematics import ShellKinematics, selected_reduced_jacobian
+from shellguide.model.robot import Robot
+from shellguide.model.shells import Shell
 
 __all__ = ["SingularityScaler", "scale_demand", "scale_factor"]
 

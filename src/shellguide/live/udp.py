@@ -22,10 +22,10 @@ from urllib.parse import urlsplit
 
 import numpy as np
 
-from shellguide.exposure import exposure_warning
+from shellguide.core.exposure import exposure_warning
 from shellguide.live.driver import Array, Driver, DriverState
-from shellguide.live.protocol import MAX_DATAGRAM, DecodeError, Layout, State
 from shellguide.live.sequencing import SequenceGate
+from shellguide.live.wire_protocol import MAX_DATAGRAM, DecodeError, Layout, State
 
 __all__ = ["UdpDriver", "parse_udp_uri"]
 

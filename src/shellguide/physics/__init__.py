@@ -1,13 +1,13 @@
 """The person, the shell springs and the robot in one MuJoCo simulation (docs/physics.md).
 
-* :mod:`shellguide.physics.config`: the scenario's ``physics:`` block (no MuJoCo needed);
-* :mod:`shellguide.physics.model`: the MJCF of :mod:`shellguide.export` plus each shell's
+* :mod:`shellguide.scenarios.physics_spec`: the scenario's ``physics:`` block (no MuJoCo needed);
+* :mod:`shellguide.physics.model`: the MJCF of :mod:`shellguide.model.export` plus each shell's
   passive mechanism (springs, dampers, stops), velocity servos and the hand's mocap bodies;
 * :mod:`shellguide.physics.hand`: the hand impedance between a mocap body and its shell;
-* :mod:`shellguide.physics.runner`: the control loop (physics at a finer step than control);
-* :mod:`shellguide.physics.metrics`: interaction force, work, time at the stops, energy;
+* :mod:`shellguide.physics.physics_runner`: the control loop (physics at a finer step than control);
+* :mod:`shellguide.physics.physics_metrics`: interaction force, work, time at the stops, energy;
 * :mod:`shellguide.physics.render`: offscreen pictures (EGL or OSMesa);
-* :mod:`shellguide.physics.dispatch`: ``simulation: kinematic | physics`` for the CLI.
+* :mod:`shellguide.results.dispatch`: ``simulation: kinematic | physics`` for the CLI.
 
 Importing this package does not import MuJoCo (the modules that need it do) and changes nothing
 in the process: :func:`prefer_offscreen_rendering` is what the command line calls first.
@@ -15,7 +15,7 @@ in the process: :func:`prefer_offscreen_rendering` is what the command line call
 
 import os as _os
 
-from shellguide.physics.config import PhysicsSpec
+from shellguide.scenarios.physics_spec import PhysicsSpec
 
 __all__ = ["PhysicsSpec", "prefer_offscreen_rendering"]
 

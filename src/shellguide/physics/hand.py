@@ -1,6 +1,6 @@
 """The person's hand: a mocap body on a path, coupled to its shell's sleeve by a spring-damper.
 
-The hand's reference pose ``(p_h, R_h)`` moves along a :class:`~shellguide.paths.HandPath`;
+The hand's reference pose ``(p_h, R_h)`` moves along a :class:`~shellguide.hand.paths.HandPath`;
 the arm's impedance (``physics.hand``) pulls the sleeve's origin (the shell's reference point)
 towards it:
 
@@ -21,9 +21,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.paths import HandPath, PathSample
-from shellguide.physics.config import HandSpec
+from shellguide.hand.paths import HandPath, PathSample
 from shellguide.physics.model import ShellMechanism
+from shellguide.scenarios.physics_spec import HandSpec
 
 __all__ = ["Hand"]
 

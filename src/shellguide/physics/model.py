@@ -1,6 +1,7 @@
 """The MuJoCo model: the robot's exported MJCF plus the shells' mechanisms, servos and hands.
 
-Built from the same robot (file) as the controller, through :func:`shellguide.export.robot_to_mjcf`
+Built from the same robot (file) as the controller, through
+:func:`shellguide.model.export.robot_to_mjcf`
 (whose site and Jacobian agreement with Pinocchio is tested), then extended:
 
 * per shell, a *sleeve* body at the shell frame (``<shell>_shell`` site) carrying one passive
@@ -29,10 +30,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.export import robot_to_mjcf
-from shellguide.physics.config import PhysicsSpec
-from shellguide.robot import Robot
-from shellguide.shells import Shell
+from shellguide.model.export import robot_to_mjcf
+from shellguide.model.robot import Robot
+from shellguide.model.shells import Shell
+from shellguide.scenarios.physics_spec import PhysicsSpec
 
 __all__ = ["SLEEVE_LENGTH", "SLEEVE_RADIUS", "PhysicsModel", "ShellMechanism", "build_model"]
 

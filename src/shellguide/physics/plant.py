@@ -20,14 +20,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.paths import HandPath, world_path
+from shellguide.hand.inputs import LinePath
+from shellguide.hand.paths import HandPath, world_path
 from shellguide.physics.energy import EnergyLedger
 from shellguide.physics.hand import Hand
 from shellguide.physics.model import PhysicsModel, ShellMechanism, build_model
 from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
-from shellguide.scenario import Scenario
-from shellguide.sim.inputs import LinePath
+from shellguide.scenarios.scenario import Scenario
 from shellguide.sim.plant import HandMotion, Sensed, TickMotion, driven_shells
 
 __all__ = ["PhysicsMotion", "PhysicsPlant", "encoder_reading", "hand_paths"]
@@ -37,7 +37,7 @@ Array = NDArray[np.float64]
 
 def hand_paths(scenario: Scenario, pm: PhysicsModel, data: mujoco.MjData) -> dict[str, HandPath]:
     """Each driven shell's hand path: the scenario's input, the same
-    :class:`~shellguide.sim.inputs.LinePath` the kinematic hand follows (harmonic, eq. 30; ramp;
+    :class:`~shellguide.hand.inputs.LinePath` the kinematic hand follows (harmonic, eq. 30; ramp;
     step; recorded), or its ``physics.paths`` world path, which replaces it."""
     spec = scenario.spec
     out: dict[str, HandPath] = {}

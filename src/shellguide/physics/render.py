@@ -17,8 +17,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.physics.config import RenderSpec
 from shellguide.physics.model import PhysicsModel
+from shellguide.scenarios.physics_spec import RenderSpec
 
 __all__ = ["RenderUnavailableError", "render_frames", "strip_png"]
 

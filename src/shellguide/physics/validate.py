@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from shellguide.errors import ConfigError
+from shellguide.core.errors import ConfigError
 
 if TYPE_CHECKING:
-    from shellguide.scenario import Scenario
+    from shellguide.scenarios.scenario import Scenario
 
 __all__ = ["check_physics"]
 

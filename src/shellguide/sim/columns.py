@@ -1,7 +1,9 @@
 """The time-series column schema: one definition for every writer and the reader.
 
-``timeseries_<method>.csv`` (:func:`shellguide.report.timeseries_csv`, the physics columns of
-:mod:`shellguide.physics.runner`), the live loop's log (:mod:`shellguide.live.csvlog`) and the
+``timeseries_<method>.csv`` (:func:`shellguide.results.report.timeseries_csv`, the physics columns
+of
+:mod:`shellguide.physics.physics_runner`), the live loop's log (:mod:`shellguide.live.csvlog`) and
+the
 viewer's reader (:mod:`shellguide.view.data`) name their columns with these functions, in the
 order of :func:`base_columns` (docs/scenarios.md)::
 

@@ -3,7 +3,7 @@
 psi is the angle between the link's Cartesian velocity (the velocity of the shell's reference
 point on the link, produced by the commanded ``qdot``) and the shell's motion imparted by the
 hand (``Q_l u_d``, signed by the direction of the push). The paper does not say whether the
-sign counts; :func:`psi` offers both (see :class:`shellguide.scenario.PsiSpec`).
+sign counts; :func:`psi` offers both (see :class:`shellguide.scenarios.scenario.PsiSpec`).
 """
 
 from __future__ import annotations
@@ -16,11 +16,11 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.core.style import method_label
 from shellguide.sim.guidance_metrics import jitter, mean_deflection, share_at_range
-from shellguide.style import method_label
 
 if TYPE_CHECKING:
-    from shellguide.scenario import Scenario
+    from shellguide.scenarios.scenario import Scenario
     from shellguide.sim.result import RunResult
 
 __all__ = ["finite_stats", "first_stroke", "json_safe", "psi", "summarize", "summarize_run"]

@@ -28,8 +28,8 @@ from numpy.typing import NDArray
 from shellguide.sim.trajectory import ShellHand, hand_inputs
 
 if TYPE_CHECKING:
-    from shellguide.robot import Robot
-    from shellguide.scenario import Scenario
+    from shellguide.model.robot import Robot
+    from shellguide.scenarios.scenario import Scenario
 
 __all__ = [
     "HandMotion",

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.control.result import StepInfo
-from shellguide.kinematics import RobotState
+from shellguide.model.kinematics import RobotState
 from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.plant import Sensed, TickMotion
@@ -27,7 +27,7 @@ from shellguide.sim.result import RunResult
 from shellguide.sim.steplog import StepLog
 
 if TYPE_CHECKING:
-    from shellguide.scenario import Scenario
+    from shellguide.scenarios.scenario import Scenario
 
 __all__ = ["Recorder", "RunRecorder", "TickRecord"]
 

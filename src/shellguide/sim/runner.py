@@ -14,7 +14,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from shellguide.control import Controller
-from shellguide.scenario import Scenario
+from shellguide.scenarios.scenario import Scenario
 from shellguide.sim.loop import run_loop
 from shellguide.sim.metrics import summarize_run
 from shellguide.sim.plant import KinematicPlant
@@ -36,7 +36,7 @@ def run_method(
     Parameters
     ----------
     scenario
-        A loaded scenario (:func:`shellguide.scenario.load_scenario`).
+        A loaded scenario (:func:`shellguide.scenarios.scenario.load_scenario`).
     method
         One of ``scenario.methods``.
     controller

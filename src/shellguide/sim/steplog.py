@@ -1,7 +1,7 @@
 """What the controller said each tick, recorded the same way by every runner.
 
 The kinematic runner (:mod:`shellguide.sim.runner`) and the physics runner
-(:mod:`shellguide.physics.runner`) both keep, per tick, four fields of
+(:mod:`shellguide.physics.physics_runner`) both keep, per tick, four fields of
 :class:`~shellguide.StepInfo` as :class:`~shellguide.sim.history.History` columns and two as
 text lists, and count the active limits and the statuses over the run.
 """

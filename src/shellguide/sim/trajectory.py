@@ -13,7 +13,7 @@ Each tick ``t_{k-1} -> t_k``:
    ``p_sp``): the plane through the shell's reference point perpendicular to the link axis,
    and rotations about that axis only; then clamped to ``p_max`` again (counted).
 
-A hand may also follow a world waypoint path (:class:`~shellguide.paths.WaypointPath`, the
+A hand may also follow a world waypoint path (:class:`~shellguide.hand.paths.WaypointPath`, the
 physics simulation's ``physics.paths``): it then moves the shell by the path's world increment;
 the axial part is lost in step 2 (the mechanism has no axial motion).
 
@@ -31,10 +31,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.paths import WaypointPath
-from shellguide.robot import Robot
-from shellguide.shells import Shell
-from shellguide.sim.inputs import LinePath, harmonic
+from shellguide.hand.inputs import LinePath, harmonic
+from shellguide.hand.paths import WaypointPath
+from shellguide.model.robot import Robot
+from shellguide.model.shells import Shell
 
 __all__ = ["HandInput", "ShellHand", "hand_inputs"]
 
@@ -46,7 +46,7 @@ class HandInput:
     """A person moving one shell (eq. 30): ``d(t) = D sin(2 pi f (t - start))`` along ``u_d``.
 
     The harmonic fields are those of a scenario's classic ``inputs`` entry; ``path`` (a
-    :class:`~shellguide.sim.inputs.LinePath`: ramp, step, recording, world direction...)
+    :class:`~shellguide.hand.inputs.LinePath`: ramp, step, recording, world direction...)
     replaces them when given (:func:`hand_inputs` builds them from a scenario). ``direction``
     is ``u_d`` in the shell frame (perpendicular to the link axis); the optional rotation
     turns the shell about the axis by ``R sin(2 pi f_r (t - start))``; stiffnesses only turn
@@ -67,7 +67,7 @@ class HandInput:
 
     def line_path(self) -> LinePath | WaypointPath:
         """This input's path: ``path``, or the harmonic fields as a
-        :class:`~shellguide.sim.inputs.LinePath`."""
+        :class:`~shellguide.hand.inputs.LinePath`."""
         if self.path is not None:
             return self.path
         u = np.asarray(self.direction, dtype=np.float64)

@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.errors import BackendNotInstalledError
-from shellguide.solvers.protocol import QPBackend, QPResult
+from shellguide.core.errors import BackendNotInstalledError
+from shellguide.solvers.backend_protocol import QPBackend, QPResult
 
 __all__ = [
     "DIRECT_BACKENDS",

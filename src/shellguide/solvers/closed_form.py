@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.errors import SingularMatrixError
+from shellguide.core.errors import SingularMatrixError
 from shellguide.tasks import TaskTerm
 
 __all__ = [

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.tasks.base import TaskTerm
+from shellguide.tasks.task import TaskTerm
 
 __all__ = ["OverBudgetError", "SNSResult", "SNSSolver", "sns", "task_scaling_factor"]
 

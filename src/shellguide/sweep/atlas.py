@@ -29,7 +29,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
-from shellguide.errors import ShellguideError
+from shellguide.core.errors import ShellguideError
 from shellguide.sweep import store, units
 
 __all__ = ["DEFAULT_METRICS", "AtlasError", "make_atlas"]
@@ -294,7 +294,7 @@ def _winners(
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from shellguide.style import method_colours
+    from shellguide.core.style import method_colours
 
     xs, ys = grids[chosen[0]][0], grids[chosen[0]][1]
     stack = np.stack([grids[m][2] for m in chosen])  # (methods, ny, nx)

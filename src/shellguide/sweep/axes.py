@@ -2,7 +2,8 @@
 
 Every axis has a ``name`` (its column in the result table), a number of values, and for
 value ``k`` the parameter columns it records and the dotted-path overrides
-(:mod:`shellguide.overrides`) it applies to the scenario mapping. The method axis is special:
+(:mod:`shellguide.scenarios.overrides`) it applies to the scenario mapping. The method axis is
+special:
 it chooses which controller a cell runs (see :class:`MethodChoice`).
 """
 

@@ -18,9 +18,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from shellguide.config import parse_number
-from shellguide.overrides import apply_overrides
-from shellguide.scenario import RobotMemo, scenario_from_mapping
+from shellguide.model.robot_file import parse_number
+from shellguide.scenarios.overrides import apply_overrides
+from shellguide.scenarios.scenario import RobotMemo, scenario_from_mapping
 from shellguide.sim.runner import run_method
 from shellguide.sweep.plan import Cell, SweepPlan
 

@@ -13,8 +13,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from shellguide.guards import MAX_TICKS
-from shellguide.overrides import apply_overrides
+from shellguide.core.guards import MAX_TICKS
+from shellguide.scenarios.overrides import apply_overrides
 from shellguide.sweep.axes import Axis, MethodAxis, MethodChoice, product_size
 
 __all__ = ["Cell", "SweepPlan", "deep_merge", "method_mapping"]

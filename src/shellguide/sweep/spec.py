@@ -23,7 +23,7 @@ N}`` or ``{log: [a, b], n: N}``), or one of the special axes:
 * ``trajectory``: named sets of overrides, ``{slow: {inputs.0.frequency: 0.5}, ...}``.
 
 Every value is checked against the scenario schema itself (one override at a time, with the
-first method) before any work: a bad one is a :class:`~shellguide.errors.ConfigError` naming
+first method) before any work: a bad one is a :class:`~shellguide.core.errors.ConfigError` naming
 the sweep file and ``axes.<key>``. A combination of values that only fails together is
 recorded as that cell's error when it runs.
 """
@@ -38,12 +38,12 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from shellguide.config import load_yaml
-from shellguide.errors import ConfigError
-from shellguide.guards import MAX_TICKS
-from shellguide.overrides import OverrideError, apply_overrides, parse_path
-from shellguide.robot import Robot
-from shellguide.scenario import RobotMemo, scenario_from_mapping
+from shellguide.core.errors import ConfigError
+from shellguide.core.guards import MAX_TICKS
+from shellguide.model.robot import Robot
+from shellguide.model.robot_file import load_yaml
+from shellguide.scenarios.overrides import OverrideError, apply_overrides, parse_path
+from shellguide.scenarios.scenario import RobotMemo, scenario_from_mapping
 from shellguide.sweep.axes import (
     Axis,
     JointAxis,
@@ -282,7 +282,8 @@ def load_sweep(
     progress: Callable[[str], None] | None = None,
 ) -> SweepPlan:
     """Load and validate a sweep file (see the module docstring); cells of more than
-    ``max_ticks`` control ticks are refused (as :func:`shellguide.scenario.load_scenario`).
+    ``max_ticks`` control ticks are refused (as
+    :func:`shellguide.scenarios.scenario.load_scenario`).
     ``progress`` receives a status line every few seconds while validation runs long.
 
     Raises

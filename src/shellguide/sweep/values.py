@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from shellguide.config import parse_number
+from shellguide.model.robot_file import parse_number
 
 __all__ = ["LAZY_ABOVE", "Grid", "expand_values", "parse_scalar"]
 

@@ -1,7 +1,8 @@
 """Running cells: what a worker process executes (in-process, on a LocalCluster or a cluster).
 
-A cell is validated by the scenario schema (:func:`shellguide.scenario.scenario_from_mapping`)
-and simulated with its ``simulation`` model (:func:`shellguide.physics.dispatch.simulate`:
+A cell is validated by the scenario schema
+(:func:`shellguide.scenarios.scenario.scenario_from_mapping`)
+and simulated with its ``simulation`` model (:func:`shellguide.results.dispatch.simulate`:
 the kinematic plant, or MuJoCo for ``simulation: physics``, whose rows then carry the force
 and energy columns too, no frames rendered); its row holds the parameters and
 every summary metric (nested mappings flattened to ``name.key`` columns). A cell that raises
@@ -22,9 +23,9 @@ import traceback
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from shellguide.errors import ConfigError
-from shellguide.physics.dispatch import check, simulate
-from shellguide.scenario import RobotMemo, scenario_from_mapping
+from shellguide.core.errors import ConfigError
+from shellguide.results.dispatch import check, simulate
+from shellguide.scenarios.scenario import RobotMemo, scenario_from_mapping
 from shellguide.sweep.plan import SweepPlan
 
 __all__ = ["TIMING_METRICS", "describe_error", "flatten_summary", "run_cell", "run_chunk"]

@@ -1,6 +1,6 @@
 """Tasks: the least-squares terms that the QP and the closed-form strategies share.
 
-* :mod:`shellguide.tasks.base`: the protocol (:class:`Task`, :class:`TaskTerm`,
+* :mod:`shellguide.tasks.task`: the protocol (:class:`Task`, :class:`TaskTerm`,
   :class:`TickContext`);
 * :mod:`shellguide.tasks.shell`: a shell's rotation and translation terms (eqs. 23-26, 28);
 * :mod:`shellguide.tasks.axial`: a pushed shell's unsensed (axial) motion kept small (QP only);
@@ -9,9 +9,9 @@
 """
 
 from shellguide.tasks.axial import AxialTask
-from shellguide.tasks.base import Task, TaskTerm, TickContext
 from shellguide.tasks.posture import PostureTask
 from shellguide.tasks.shell import ShellTask
 from shellguide.tasks.stack import TermStack
+from shellguide.tasks.task import Task, TaskTerm, TickContext
 
 __all__ = ["AxialTask", "PostureTask", "ShellTask", "Task", "TaskTerm", "TermStack", "TickContext"]

@@ -20,9 +20,9 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.shaping import unsensed_rows
-from shellguide.tasks.base import Task, TaskTerm, TickContext
+from shellguide.tasks.shaping import unsensed_rows
 from shellguide.tasks.shell import ShellTask
+from shellguide.tasks.task import Task, TaskTerm, TickContext
 
 __all__ = ["AxialTask"]
 

@@ -24,9 +24,9 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.shaping import unsensed_rows
-from shellguide.tasks.base import Task, TickContext
+from shellguide.tasks.shaping import unsensed_rows
 from shellguide.tasks.shell import ShellTask
+from shellguide.tasks.task import Task, TickContext
 
 __all__ = ["RelativeDamping"]
 

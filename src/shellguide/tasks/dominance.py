@@ -27,9 +27,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from shellguide.shaping import smoothstep
-from shellguide.tasks.base import Task, TickContext
+from shellguide.tasks.shaping import smoothstep
 from shellguide.tasks.shell import ShellTask
+from shellguide.tasks.task import Task, TickContext
 
 __all__ = ["ShellYield"]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.tasks.base import Task, TaskTerm, TickContext
+from shellguide.tasks.task import Task, TaskTerm, TickContext
 
 __all__ = ["PostureTask"]
 

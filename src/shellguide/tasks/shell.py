@@ -2,7 +2,7 @@
 
 A shell gives two terms, its rotation and its translation (eqs. 24-26), because they have
 different units and scales; how a reading becomes a continuous demand is in
-:mod:`shellguide.shaping` and docs/guidance.md.
+:mod:`shellguide.tasks.shaping` and docs/guidance.md.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.shaping import along_across_rows, deadband_ramp
-from shellguide.shells import Shell
-from shellguide.tasks.base import Task, TaskTerm, TickContext
+from shellguide.model.shells import Shell
+from shellguide.tasks.shaping import along_across_rows, deadband_ramp
+from shellguide.tasks.task import Task, TaskTerm, TickContext
 
 __all__ = ["ShellTask"]
 
@@ -28,7 +28,7 @@ class ShellTask(Task):
     Each part (translation, rotation) asks ``gain * (|r| - deadband) r / |r|`` beyond its
     deadband and nothing within it, so the demand is a continuous function of the reading;
     its QP weight rises smoothly from 0 at the deadband to full weight ``ramp`` beyond it
-    (:func:`shellguide.shaping.deadband_ramp`), so no term switches on or off. A shell
+    (:func:`shellguide.tasks.shaping.deadband_ramp`), so no term switches on or off. A shell
     configured as a hold task keeps full weight within its deadband (the link stays still).
 
     With ``objective="direction"`` (the QP's default) the translation rows are turned into

@@ -8,7 +8,7 @@ from typing import overload
 import numpy as np
 from numpy.typing import NDArray
 
-from shellguide.tasks.base import TaskTerm
+from shellguide.tasks.task import TaskTerm
 
 __all__ = ["TermStack"]
 

@@ -4,6 +4,6 @@
 The modules that need viser import it when used; this package imports nothing heavy.
 """
 
-from shellguide.view.errors import ViewError
+from shellguide.view.view_errors import ViewError
 
 __all__ = ["ViewError"]

@@ -1,6 +1,6 @@
 """A result directory read back for replay: robot, methods, per-tick time series.
 
-The directory is the one :func:`shellguide.report.write_results` writes for one scenario
+The directory is the one :func:`shellguide.results.report.write_results` writes for one scenario
 (``summary.json``, ``metadata.json``, ``timeseries_<method>.csv``). Nothing here writes.
 
 Every problem is a :class:`ViewError` whose message is one line naming the file (and the
@@ -19,12 +19,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 import shellguide as sg
-from shellguide.errors import ConfigError
-from shellguide.robot import Robot
+from shellguide.core.errors import ConfigError
+from shellguide.model.robot import Robot
 from shellguide.sim.columns import PSI_PREFIX, TEXT_COLUMNS, joint_columns, reading_columns
-from shellguide.view.errors import ViewError
+from shellguide.view.view_errors import ViewError
 
-__all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_replay"]
+__all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_live_replay", "load_replay"]
 
 Array = NDArray[np.float64]
 
@@ -203,8 +203,6 @@ def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Repla
         One line naming the file and what is missing or wrong.
     """
     if Path(path).suffix == ".mcap":  # a live log (docs/live.md, "The MCAP log")
-        from shellguide.live.mcaplog import load_live_replay
-
         return load_live_replay(Path(path), None if robot_file is None else Path(robot_file))
     directory = find_result_dir(Path(path))
     meta_file = directory / "metadata.json"
@@ -239,4 +237,46 @@ def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Repla
         duration,
         psi_shell,
         driven,
+    )
+
+
+def load_live_replay(path: Path, robot_file: Path | None) -> Replay:
+    """A :class:`~shellguide.view.data.Replay` of a live MCAP log (``view run.mcap``)."""
+    import shellguide as sg
+    from shellguide.live.mcaplog import TOPIC, read_ticks
+
+    meta, rows = read_ticks(path)
+    if not rows:
+        raise ViewError(f"{path}: no tick messages on {TOPIC} (not a shellguide live log?)")
+    robot_path = robot_file or (Path(meta["robot"]) if meta.get("robot") else None)
+    if robot_path is None:
+        raise ViewError(f"{path}: names no robot file; give --robot")
+    robot = sg.load_robot(robot_path)
+
+    def column(name: str) -> np.ndarray:
+        return np.array([np.nan if r.get(name) is None else r[name] for r in rows], dtype=float)
+
+    t = column("t")
+    q = np.column_stack([column(f"q_{j}") for j in robot.joint_names])
+    qdot = np.column_stack([column(f"qdot_{j}") for j in robot.joint_names])
+    keep = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qdot), axis=1) & np.isfinite(t)
+    if not keep.any():
+        raise ViewError(f"{path}: no tick with a finite q and command")
+    readings = {
+        name: np.column_stack([column(f"reading_{name}_{d}") for d in shell.dofs])[keep]
+        for name, shell in robot.shells.items()
+    }
+    run = RunData(
+        "live", "live", t[keep], q[keep], qdot[keep], column("psi_deg")[keep], {}, readings
+    )
+    dt = 1.0 / float(meta.get("rate_hz", "1000"))
+    return Replay(
+        path,
+        f"live log {path.name}",
+        robot,
+        {"live": run},
+        dt,
+        float(run.t[-1]),
+        None,
+        tuple(robot.shells),
     )

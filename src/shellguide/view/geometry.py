@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 
 __all__ = [
     "CAMERA_FOV",

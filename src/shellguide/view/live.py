@@ -3,7 +3,7 @@
 Each shell carries a gizmo (viser transform controls) in its own frame, restricted to the
 DOFs the shell senses: translation in its plane (``tx, ty``, within ``range_translation``)
 and rotation about its axis (``rz``). The gizmo's offset *is* the shell reading. A
-:class:`~shellguide.view.loop.FixedRateLoop` steps the controller at its rate (default
+:class:`~shellguide.view.view_loop.FixedRateLoop` steps the controller at its rate (default
 1 kHz), ``Controller.step`` then integration of the command over ``dt``, while a second
 thread draws the robot at ``page_hz``. Releasing a gizmo lets the shell spring back to
 neutral (unless "hold on release" is ticked). The solver selector swaps the controller
@@ -22,12 +22,12 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide import SOLVERS, Controller, ControllerConfig
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 from shellguide.sim.loop import run_tick
 from shellguide.sim.plant import HeldReadingsPlant
 from shellguide.view.geometry import CAMERA_FOV, look_direction, pose_points, robot_drawing
-from shellguide.view.loop import FixedRateLoop
 from shellguide.view.scene import Arrow, RobotView, setup_scene
+from shellguide.view.view_loop import FixedRateLoop
 
 __all__ = ["LiveApp"]
 

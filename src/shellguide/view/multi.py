@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from shellguide.view.data import Replay, find_result_dir, load_replay
-from shellguide.view.errors import ViewError
 from shellguide.view.replay import ReplayApp
+from shellguide.view.view_errors import ViewError
 
 __all__ = ["MultiReplayApp", "load_replays", "scenario_dirs"]
 

@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.style import method_colours, rgb
+from shellguide.core.style import method_colours, rgb
 from shellguide.view.data import Replay, RunData
 from shellguide.view.geometry import (
     CAMERA_FOV,
@@ -29,8 +29,8 @@ from shellguide.view.geometry import (
     pose_points,
     robot_drawing,
 )
-from shellguide.view.plots import ReplayPlots
 from shellguide.view.scene import Arrow, RobotView, psi_color, setup_scene
+from shellguide.view.view_plots import ReplayPlots
 
 __all__ = ["SPEEDS", "ReplayApp"]
 

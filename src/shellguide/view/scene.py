@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.robot import Robot
+from shellguide.model.robot import Robot
 from shellguide.view.geometry import RobotDrawing, rotation_to_wxyz
 
 __all__ = ["Arrow", "RobotView", "psi_color", "setup_scene", "z_to"]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import socket
 from typing import Any
 
-from shellguide.exposure import exposure_warning as _exposure_warning
-from shellguide.view.errors import ViewError
+from shellguide.core.exposure import exposure_warning as _exposure_warning
+from shellguide.view.view_errors import ViewError
 
 __all__ = ["DEFAULT_HOST", "DEFAULT_PORT", "exposure_warning", "free_port", "start_server"]
 

@@ -1,0 +1,1 @@
+"""Foundations every layer may use: errors, number checks, guards, diagnostics, files."""

@@ -1,0 +1,1 @@
+"""Results on disk: time series, summaries, figures, the CLI's scenario options."""

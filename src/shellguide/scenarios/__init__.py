@@ -1,0 +1,1 @@
+"""Scenario files: schema, hand inputs, dotted overrides, the physics block."""

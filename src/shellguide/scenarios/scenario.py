@@ -1,0 +1,382 @@
+"""Schema of scenario files (YAML): a robot, a person's shell inputs and the methods to compare.
+
+A scenario names the robot configuration (path relative to the scenario file), optional
+overrides of its shells (gain, range ``p_max``, reference point...), the initial joint angles,
+the sampling period and duration, the shell inputs of the quasi-Cartesian procedure of
+eqs. 30-33, the base controller parameters, the methods to compare (each a name and controller
+overrides) and the definition of the angle psi (section 6.3). Every field and its default is
+documented in docs/scenarios.md.
+
+Every problem is a :class:`~shellguide.core.errors.ConfigError` naming the file, the field path and
+what would be valid.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping, MutableMapping, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field, ValidationError, model_validator
+
+from shellguide.control import ControllerConfig
+from shellguide.control.controller_config import resolve_shell_weights, shell_weights
+from shellguide.core.errors import ConfigError, FieldError, unknown_shell_message
+from shellguide.core.guards import MAX_TICKS, repeated, ticks_problem
+from shellguide.model.loading import robot_from_config
+from shellguide.model.robot import Robot
+from shellguide.model.robot_file import (
+    SHELL_IDENTITY,
+    FiniteNumber,
+    PositiveNumber,
+    RobotFile,
+    ShellOverride,
+    ShellSpec,
+    _Strict,
+    load_yaml,
+    valid_keys,
+    validate_file,
+)
+from shellguide.scenarios.input_spec import ShellInputSpec, read_recordings
+from shellguide.scenarios.physics_spec import PhysicsSpec
+
+__all__ = [
+    "SHELL_IDENTITY",
+    "MethodSpec",
+    "PsiSpec",
+    "Scenario",
+    "ScenarioFile",
+    "ShellInputSpec",
+    "ShellOverride",
+    "load_scenario",
+    "scenario_from_mapping",
+]
+
+RobotMemo = MutableMapping[tuple[str, str, str], Robot]  #: by file, its digest, shell overrides
+
+
+class MethodSpec(_Strict):
+    """One method to compare: a name (used in tables, file names and plots) and overrides."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.+-]+$")
+    label: str | None = None
+    controller: dict[str, Any] = Field(default_factory=dict)
+
+
+class PsiSpec(_Strict):
+    """Definition of psi, the angle between the link point's velocity and the hand's motion.
+
+    ``definition``: ``"line"`` (default) is the acute angle between the velocity and the line
+    of ``Q_l u_d`` (0..90 deg: how far the link moves off the line the person pushes along);
+    ``"direction"`` is the angle to the signed motion of the hand (0..180 deg: a link still
+    moving the old way after the hand reverses counts as up to 180 deg). psi is undefined
+    (NaN, excluded from the statistics) where the link point's speed is below ``min_speed``
+    (m/s) and on ticks where the hand does not move the shell (before its start time).
+
+    Near a reversal of the motion the link point's velocity along ``u_d`` passes through zero
+    while its small parasitic components need not: psi spikes towards 90 deg there whatever
+    the strategy. The summary therefore also reports ``max_psi_moving_deg``, the maximum over
+    ticks where the speed is at least ``moving_fraction`` of the run's peak speed.
+    """
+
+    shell: str | None = None
+    definition: Literal["line", "direction"] = "line"
+    min_speed: PositiveNumber = 1e-6
+    moving_fraction: Annotated[float, Field(ge=0, lt=1)] = 0.1
+
+
+class ScenarioFile(_Strict):
+    """Top level of a scenario file (see docs/scenarios.md)."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9_.+-]+$")
+    description: str = ""
+    robot: str
+    shells: dict[str, ShellOverride] = Field(default_factory=dict)
+    initial_q: list[FiniteNumber]
+    dt: PositiveNumber
+    duration: PositiveNumber
+    inputs: list[ShellInputSpec] = Field(min_length=1)
+    controller: dict[str, Any] = Field(default_factory=dict)
+    methods: list[MethodSpec] = Field(min_length=1)
+    psi: PsiSpec = Field(default_factory=PsiSpec)
+    # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
+    simulation: Literal["kinematic", "physics"] = "kinematic"
+    physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
+
+    @model_validator(mode="after")
+    def _check(self) -> ScenarioFile:
+        if dup := repeated([m.name for m in self.methods]):
+            raise ValueError(f"method names must be unique, repeated: {dup}")
+        if self.duration < self.dt:
+            raise ValueError(
+                f"duration ({self.duration} s) must be at least one tick dt ({self.dt} s)"
+            )
+        return self
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, resolved against its robot.
+
+    Attributes
+    ----------
+    spec
+        The validated file contents.
+    file
+        The scenario file.
+    robot_file
+        The robot configuration it names.
+    robot
+        The robot, with the scenario's shell overrides applied.
+    q0
+        Initial joint angles.
+    configs
+        A :class:`ControllerConfig` per method name (base controller + method overrides).
+    psi_shell
+        The shell whose psi is reported.
+    sha256
+        Hash of the scenario file's bytes followed by the robot file's (and its URDF's and
+        recorded inputs').
+    recordings
+        The columns of each recorded input's CSV file, by input index.
+    """
+
+    spec: ScenarioFile
+    file: Path
+    robot_file: Path
+    robot: Robot
+    q0: NDArray[np.float64]
+    configs: dict[str, ControllerConfig]
+    psi_shell: str
+    sha256: str
+    recordings: Mapping[int, Mapping[str, NDArray[np.float64]]] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+        return self.spec.name
+
+    @property
+    def n_ticks(self) -> int:
+        """Number of control ticks, ``round(duration / dt)``."""
+        return max(1, round(self.spec.duration / self.spec.dt))
+
+    @property
+    def methods(self) -> list[str]:
+        """Method names in file order."""
+        return [m.name for m in self.spec.methods]
+
+    def method(self, name: str) -> ControllerConfig:
+        """Controller configuration of method ``name`` (ValueError naming the valid ones)."""
+        if name not in self.configs:
+            raise ValueError(f"unknown method {name!r}; scenario {self.name!r} has {self.methods}")
+        return self.configs[name]
+
+
+def _validate(data: Any, file: Path) -> ScenarioFile:
+    """:func:`validate_file`, with unknown keys reported with the valid ones."""
+    try:
+        return validate_file(ScenarioFile, data, file)
+    except ConfigError as exc:
+        problems: list[tuple[Sequence[str | int], str]] = []
+        for loc, msg in exc.locations:
+            if msg.startswith("unknown key") and loc:
+                keys = valid_keys(ScenarioFile, loc)
+                msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
+            problems.append((loc, msg))
+        raise ConfigError(file, problems) from None
+
+
+def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
+    return ConfigError(file, [(path, msg)])
+
+
+def _load_robot(spec: ScenarioFile, file: Path, memo: RobotMemo | None) -> tuple[Robot, Path]:
+    robot_file = (file.parent / spec.robot).resolve()
+    if not robot_file.is_file():
+        raise _problem(
+            file,
+            ["robot"],
+            f"robot file not found: {robot_file} (paths are relative to the scenario file)",
+        )
+    overrides = json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True)
+    key = (str(robot_file), hashlib.sha256(robot_file.read_bytes()).hexdigest(), overrides)
+    if memo is not None and key in memo:
+        return memo[key], robot_file
+    robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
+    valid = [s.name for s in robot_spec.shells]
+    shells = list(robot_spec.shells)
+    for name, override in spec.shells.items():
+        if name not in valid:
+            raise _problem(file, ["shells", name], unknown_shell_message(name, valid))
+        changes = {k: v for k, v in override.model_dump().items() if v is not None}
+        k = valid.index(name)
+        try:
+            shells[k] = ShellSpec.model_validate({**shells[k].model_dump(), **changes})
+        except ValidationError as exc:  # (a change each field accepts, jointly invalid)
+            error = exc.errors()[0]
+            where = ["shells", name, *error["loc"]]
+            raise _problem(file, where, str(error["msg"])) from None
+    robot_spec = robot_spec.model_copy(update={"shells": shells})
+    robot = robot_from_config(robot_spec, file=robot_file)
+    if memo is not None:
+        memo[key] = robot
+    return robot, robot_file
+
+
+def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
+    """A method's controller: the base, overridden field by field (``weights`` per shell and
+    part: a part a method leaves out keeps the base's)."""
+    merged = {**base, **over}
+    if isinstance(base.get("weights"), Mapping) and isinstance(over.get("weights"), Mapping):
+        weights = {s: dict(w) if isinstance(w, Mapping) else w for s, w in base["weights"].items()}
+        for shell, w in over["weights"].items():
+            old = weights.get(shell)
+            if isinstance(old, Mapping) and isinstance(w, Mapping):
+                weights[shell] = {**old, **{k: v for k, v in w.items() if v is not None}}
+            else:
+                weights[shell] = w
+        merged["weights"] = weights
+    return merged
+
+
+def _controller_configs(
+    spec: ScenarioFile, robot: Robot, file: Path
+) -> dict[str, ControllerConfig]:
+    """Each method's :class:`ControllerConfig`, validated by :meth:`ControllerConfig.from_mapping`
+    (the one schema); a problem is located where the field was set."""
+    valid_shells = list(robot.shells)
+
+    def check_shells(raw: Mapping[str, Any], where: list[str | int]) -> None:
+        weights = raw.get("weights")
+        for shell in weights if isinstance(weights, Mapping) else ():
+            if shell not in valid_shells:
+                msg = unknown_shell_message(shell, valid_shells)
+                raise _problem(file, [*where, "weights", shell], msg)
+
+    base = spec.controller
+    check_shells(base, ["controller"])
+    try:
+        ControllerConfig.from_mapping(base)
+    except FieldError as exc:
+        if exc.path[:1] != ("posture_weight",):  # posture needs the method's solver
+            raise _problem(file, ["controller", *exc.path], str(exc)) from None
+    configs: dict[str, ControllerConfig] = {}
+    for i, m in enumerate(spec.methods):
+        over = m.controller
+        here: list[str | int] = ["methods", i, "controller"]
+        check_shells(over, here)
+        try:
+            cfg = ControllerConfig.from_mapping(_merge(base, over))
+        except FieldError as exc:
+            key = exc.path[0] if exc.path else None
+            set_here = key in over or key not in base
+            where = here if set_here else ["controller"]
+            raise _problem(file, [*where, *exc.path], str(exc)) from None
+        ref = cfg.posture_reference
+        if ref is not None and len(ref) != robot.nq:
+            where = here if "posture_reference" in over else ["controller"]
+            msg = f"needs {robot.nq} joint angles (one per joint {list(robot.joint_names)})"
+            raise _problem(file, [*where, "posture_reference"], f"{msg}, got {len(ref)}")
+        resolved = {  # a part left out keeps the robot file's weight for that shell
+            s: resolve_shell_weights(robot.shell(s), shell_weights(cfg, s)) for s in cfg.weights
+        }
+        configs[m.name] = replace(cfg, weights=resolved)
+    return configs
+
+
+def load_scenario(path: str | Path, *, max_ticks: int = MAX_TICKS) -> Scenario:
+    """Load and validate a scenario file (at most ``max_ticks`` ticks) and its robot.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file (the scenario or the robot file), the field path and what is valid.
+    """
+    file = Path(path)
+    return scenario_from_mapping(
+        load_yaml(file), file, source=file.read_bytes(), max_ticks=max_ticks
+    )
+
+
+def scenario_from_mapping(
+    data: Any,
+    file: str | Path,
+    *,
+    robots: RobotMemo | None = None,
+    source: bytes | None = None,
+    max_ticks: int = MAX_TICKS,
+) -> Scenario:
+    """Validate a scenario given as a mapping (e.g. a file's contents with ``--set`` overrides
+    applied, :mod:`shellguide.scenarios.overrides`).
+
+    Parameters
+    ----------
+    data
+        The raw mapping, as :func:`shellguide.model.robot_file.load_yaml` returns it.
+    file
+        Where the scenario lives: relative paths (``robot``, recorded inputs) are resolved
+        against it and errors name it.
+    robots
+        A memo shared between calls (a ``dict``): scenarios of one robot file (same bytes) and
+        shell overrides then share one :class:`Robot`, not re-parsed (the sweep's cells).
+    source
+        The bytes hashed into ``Scenario.sha256`` (default: ``data`` as canonical JSON).
+    max_ticks
+        The most ticks ``duration / dt`` may give (a run must fit in memory).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_scenario`.
+    """
+    file = Path(file)
+    spec = _validate(data, file)
+    if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
+        raise _problem(file, ["duration"], too_long)
+    robot, robot_file = _load_robot(spec, file, robots)
+    if len(spec.initial_q) != robot.nq:
+        raise _problem(
+            file,
+            ["initial_q"],
+            f"needs {robot.nq} joint angles (one per joint "
+            f"{list(robot.joint_names)}), got {len(spec.initial_q)}",
+        )
+    q0 = np.asarray(spec.initial_q, dtype=np.float64)
+    if bad := robot.position_limit_violations(q0):
+        msg = "outside the robot's joint position limits: " + "; ".join(bad)
+        raise _problem(file, ["initial_q"], msg)
+    valid_shells = list(robot.shells)
+    for i, inp in enumerate(spec.inputs):
+        if inp.shell not in valid_shells:
+            raise _problem(
+                file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells)
+            )
+    recordings = read_recordings(spec.inputs, file)
+    driven = list(dict.fromkeys(i.shell for i in spec.inputs))
+    psi_shell = spec.psi.shell if spec.psi.shell is not None else driven[0]
+    if psi_shell not in valid_shells:
+        raise _problem(file, ["psi", "shell"], unknown_shell_message(psi_shell, valid_shells))
+    if psi_shell not in driven:
+        raise _problem(
+            file,
+            ["psi", "shell"],
+            f"shell {psi_shell!r} has no input; psi needs a driven shell: {driven}",
+        )
+    configs = _controller_configs(spec, robot, file)
+    if source is None:
+        source = json.dumps(data, sort_keys=True, default=str).encode()
+    hashed = source + robot_file.read_bytes()
+    if robot.urdf is not None:  # a URDF robot's kinematics live in the URDF file
+        hashed += robot.urdf.read_bytes()
+    for i in sorted(recordings):
+        hashed += (file.parent / str(spec.inputs[i].file)).read_bytes()
+    digest = hashlib.sha256(hashed).hexdigest()
+    return Scenario(
+        spec, file, robot_file, robot, q0, configs, psi_shell, digest, recordings=recordings
+    )
