@@ -78,6 +78,8 @@ def test_a_world_push_along_the_shell_axis_is_warned(
     assert "inputs[0]" in line and "unsensed z axis" in line and "0 deg" in line
     assert main(["run", str(path), "--out", str(path.parent / "out"), "--no-plots"]) == 0
     assert "shellguide: warning:" in capsys.readouterr().err
+    meta = json.loads(next((path.parent / "out").glob("*/metadata.json")).read_text())
+    assert meta["warnings"] == [line]  # the flag the result keeps
     assert main(["frames", str(path)]) == 0
     assert "unsensed z axis" in capsys.readouterr().err
     sideways = scenario_dict()  # [1, 0, 0] in the shell frame: sensed

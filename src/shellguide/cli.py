@@ -269,9 +269,11 @@ def _run_scenarios(
     overrides = getattr(args, "overrides", [])
     # every file (and --out) checked before any work
     scenarios = [load_with_overrides(p, overrides, args.max_ticks) for p in paths]
+    warned: dict[str, list[str]] = {}
     for s in scenarios:
         dispatch.check(s, args.physics)
-        for line in unsensed_pushes(s):  # a push the shell cannot read (docs/urdf.md)
+        warned[s.name] = unsensed_pushes(s)  # pushes a shell cannot read (docs/urdf.md)
+        for line in warned[s.name]:  # printed here, kept in metadata.json's "warnings"
             print(f"shellguide: warning: {line}", file=sys.stderr)
     if dup := repeated([s.name for s in scenarios]):
         raise UsageError(f"two scenarios have the same name {dup}: their results would collide")
@@ -320,6 +322,7 @@ def _run_scenarios(
             extra_files=extra,
             formats=args.formats,
             style=style,
+            warnings=warned[s.name],
         )
         summaries = {m: r.summary for m, r in results.items()}
         print(format_table(s.name, summaries))

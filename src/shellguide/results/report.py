@@ -144,8 +144,12 @@ def file_hashes(scenario: Scenario) -> dict[str, str]:
     return out
 
 
-def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[str, Any]:
-    """Provenance of a run: versions, scenario and robot files with their hash, command, time."""
+def metadata(
+    scenario: Scenario, command: Sequence[str] | None = None, warnings: Sequence[str] = ()
+) -> dict[str, Any]:
+    """Provenance of a run: versions, scenario and robot files with their hash, command, time,
+    and the warnings the command printed about the scenario (``warnings``: e.g. a push along a
+    shell's unsensed axis, :func:`shellguide.frames.unsensed_pushes`)."""
     return {
         "scenario": scenario.name,
         "scenario_file": str(scenario.file.resolve()),
@@ -160,6 +164,7 @@ def metadata(scenario: Scenario, command: Sequence[str] | None = None) -> dict[s
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         "platform": platform.platform(),
         "versions": _versions(),
+        "warnings": list(warnings),
     }
 
 
@@ -219,12 +224,14 @@ def write_results(
     extra_files: Callable[[Path], None] | None = None,
     formats: Sequence[str] = ("png",),
     style: PlotStyle | None = None,
+    warnings: Sequence[str] = (),
 ) -> Path:
     """Write one scenario's results under ``out_dir/<scenario name>`` (all or nothing).
 
     ``extra_files(stage)`` may add files to the staged directory (the physics simulation's
     force plots and pictures). ``formats`` and ``style``: the figures' file formats and size
-    (:mod:`shellguide.results.plots`). Returns the scenario's result directory.
+    (:mod:`shellguide.results.plots`); ``warnings`` are kept in metadata.json. Returns the
+    scenario's result directory.
     """
     final = Path(out_dir) / scenario.name
     summaries = {name: r.summary for name, r in results.items()}
@@ -237,7 +244,7 @@ def write_results(
             extra_files(stage)
         atomic_write_text(
             stage / "metadata.json",
-            json.dumps(metadata(scenario, command), indent=2, default=_json_default),
+            json.dumps(metadata(scenario, command, warnings), indent=2, default=_json_default),
         )
         atomic_write_text(
             stage / "summary.json",
