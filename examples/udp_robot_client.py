@@ -11,8 +11,9 @@ link-3 shell is pushed for two seconds, so it can be tried as it is::
 Both sides sign every message with the shared key (HMAC-SHA256, from ``--key-file`` or the
 environment variable ``SHELLGUIDE_LIVE_KEY``; ``--no-auth`` on both sides, loopback only, signs
 with the empty key). The message layout (protocol version 2) is documented in docs/live.md; this
-file implements it independently of shellguide. Each cycle: read the robot, send a STATE, apply the newest COMMAND
-received. A COMMAND with the FINAL flag is the last one (zero): the loop has stopped.
+file implements it independently of shellguide. Each cycle: read the robot, send a STATE,
+apply the newest COMMAND received. A COMMAND with the FINAL flag is the last one (zero): the
+loop has stopped.
 
 Your robot's controller must itself stop the robot if commands stop arriving (a watchdog of its
 own, e.g. 50 ms): shellguide cannot brake a robot it can no longer reach.
