@@ -23,6 +23,7 @@ from shellguide.core.numbers import real_float
 
 if TYPE_CHECKING:
     from shellguide.model.robot import Robot
+    from shellguide.model.shells import Shell
     from shellguide.tasks import TickContext
 
 __all__ = ["FUTURE_TOLERANCE", "InputGate", "real_array"]
@@ -178,15 +179,10 @@ class InputGate:
             out[name] = value  # a non-finite stamp makes the reading stale
         return out
 
-    def _sanitise(
-        self,
-        readings: Mapping[str, ArrayLike | None] | None,
-        stamps: Mapping[str, float] | None,
-        store: dict[str, list[float] | None],
-        flags: list[Flag],
-    ) -> bool:
-        """Fill ``store`` with the usable readings (Python floats, clamped to the shell's
-        range) or ``None``; whether the input timed out altogether."""
+    def _check_readings(
+        self, readings: Mapping[str, ArrayLike | None] | None
+    ) -> Mapping[str, ArrayLike | None]:
+        """``readings`` (``None``: no reading), checked to be a mapping of known shells."""
         if readings is None:
             readings = {}
         if type(readings) is not dict and not isinstance(readings, Mapping):  # (dict: fast)
@@ -198,6 +194,18 @@ class InputGate:
         for name in readings:
             if name not in shells:
                 raise UnknownShellError(name, shells, "readings")
+        return readings
+
+    def _sanitise(
+        self,
+        readings: Mapping[str, ArrayLike | None] | None,
+        stamps: Mapping[str, float] | None,
+        store: dict[str, list[float] | None],
+        flags: list[Flag],
+    ) -> bool:
+        """Fill ``store`` with the usable readings (Python floats, clamped to the shell's
+        range) or ``None``; whether the input timed out altogether."""
+        readings = self._check_readings(readings)
         timeout, clock = self.timeout, self.clock
         fresh: dict[str, float] = {}  # committed only once every reading has been accepted
         for name, shell, shape, t_index, r_index, texts, t_pick in self._inputs:
@@ -210,17 +218,7 @@ class InputGate:
             if type(value) is np.ndarray and value.dtype is _F64 and value.shape == shape:
                 values = value.tolist()  # the usual float64 array: read, not copied
             else:
-                r = real_array(value, copy=True)
-                if r is None:
-                    raise ValueError(
-                        f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)} "
-                        f"(real: no booleans, strings or complex), got {short_repr(value)}"
-                    )
-                if r.shape != shape:
-                    raise ValueError(
-                        f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
-                        f"{list(shell.dofs)}, got shape {r.shape}"
-                    )
+                r = _reading_array(name, shell, shape, value)
                 # Python floats: a reading has a handful of entries, where NumPy calls cost more.
                 values = r.tolist()
             if not all(map(math.isfinite, values)):
@@ -272,6 +270,29 @@ class InputGate:
             newest = max((t for t in last_fresh.values() if t <= clock), default=-math.inf)
             return clock - newest > timeout
         return False
+
+
+def _reading_array(name: str, shell: Shell, shape: tuple[int], value: object) -> Array:
+    """A reading that is not the usual float64 array, as a float64 copy, checked to be real
+    numbers of the shell's shape (the slow path of ``InputGate._sanitise``).
+
+    Raises
+    ------
+    ValueError
+        Naming ``readings[name]``, the shell's DOFs and what was given.
+    """
+    r = real_array(value, copy=True)
+    if r is None:
+        raise ValueError(
+            f"readings[{name!r}] must be {shell.n_dofs} numbers {list(shell.dofs)} "
+            f"(real: no booleans, strings or complex), got {short_repr(value)}"
+        )
+    if r.shape != shape:
+        raise ValueError(
+            f"readings[{name!r}] must have shape ({shell.n_dofs},) for DOFs "
+            f"{list(shell.dofs)}, got shape {r.shape}"
+        )
+    return r
 
 
 def _picker(index: list[int]) -> Callable[[list[float]], tuple[float, ...]]:
