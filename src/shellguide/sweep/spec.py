@@ -275,24 +275,10 @@ def _path_axis(ld: _Loader, key: str, spec: Any) -> PathAxis:
     return PathAxis(key, _values(ld, ["axes", key], spec))
 
 
-def load_sweep(
-    path: str | Path,
-    *,
-    max_ticks: int = MAX_TICKS,
-    progress: Callable[[str], None] | None = None,
-) -> SweepPlan:
-    """Load and validate a sweep file (see the module docstring); cells of more than
-    ``max_ticks`` control ticks are refused (as
-    :func:`shellguide.scenarios.scenario.load_scenario`).
-    ``progress`` receives a status line every few seconds while validation runs long.
-
-    Raises
-    ------
-    ConfigError
-        Naming the sweep file, the field (``axes.<key>``...) and what would be valid.
-    """
-    file = Path(path).resolve()
-    ld = _Loader(file, max_ticks, progress)
+def _read_sweep_file(
+    ld: _Loader, file: Path
+) -> tuple[str, Mapping[str, Any], Mapping[str, Any], dict[str, Any]]:
+    """The sweep's name, ``set`` and ``axes``, and the scenario file's mapping (shapes checked)."""
     data = load_yaml(file)
     if not isinstance(data, dict):
         raise ld.fail([], f"expected a mapping at the top level, got {type(data).__name__}")
@@ -319,21 +305,19 @@ def load_sweep(
     raw = load_yaml(ld.scenario_file)
     if not isinstance(raw, dict):
         raise ld.fail(["scenario"], f"{ld.scenario_file} is not a mapping of scenario fields")
+    return name, fixed, axes_spec, raw
 
-    methods = _methods(ld, axes_spec.get("method"), raw)
+
+def _sweep_axes(
+    ld: _Loader,
+    axes_spec: Mapping[str, Any],
+    methods: MethodAxis,
+    base_map: Mapping[str, Any],
+    scenario: Any,
+) -> list[Axis]:
+    """The axes in the file's order (``method`` innermost if not given), every value checked
+    with the first method (:meth:`_Loader.check`); no two axes may write one column."""
     first = methods.choices[0]
-    for key in fixed:
-        try:
-            parse_path(str(key))
-        except OverrideError as exc:
-            raise ld.fail(["set", str(key)], str(exc)) from None
-    # the file alone (its duration may be long: ``set`` can shorten it)
-    ld.check(raw, first, [], ["scenario"], "the scenario file", max_ticks=sys.maxsize)
-    base_map = apply_overrides(raw, {str(k): v for k, v in fixed.items()})
-    scenario = ld.check(base_map, first, [], ["set"], "the fixed overrides")
-    for choice in methods.choices[1:]:
-        ld.check(base_map, choice, [], ["axes", "method"], f"method {choice.name!r}")
-
     axes: list[Axis] = []
     for key, spec in axes_spec.items():
         key = str(key)
@@ -360,6 +344,43 @@ def load_sweep(
     dup = sorted({c for c in columns if columns.count(c) > 1})
     if dup:
         raise ld.fail(["axes"], f"two axes write the same column {dup}")
+    return axes
+
+
+def load_sweep(
+    path: str | Path,
+    *,
+    max_ticks: int = MAX_TICKS,
+    progress: Callable[[str], None] | None = None,
+) -> SweepPlan:
+    """Load and validate a sweep file (see the module docstring); cells of more than
+    ``max_ticks`` control ticks are refused (as
+    :func:`shellguide.scenarios.scenario.load_scenario`).
+    ``progress`` receives a status line every few seconds while validation runs long.
+
+    Raises
+    ------
+    ConfigError
+        Naming the sweep file, the field (``axes.<key>``...) and what would be valid.
+    """
+    file = Path(path).resolve()
+    ld = _Loader(file, max_ticks, progress)
+    name, fixed, axes_spec, raw = _read_sweep_file(ld, file)
+    methods = _methods(ld, axes_spec.get("method"), raw)
+    first = methods.choices[0]
+    for key in fixed:
+        try:
+            parse_path(str(key))
+        except OverrideError as exc:
+            raise ld.fail(["set", str(key)], str(exc)) from None
+    # the file alone (its duration may be long: ``set`` can shorten it)
+    ld.check(raw, first, [], ["scenario"], "the scenario file", max_ticks=sys.maxsize)
+    base_map = apply_overrides(raw, {str(k): v for k, v in fixed.items()})
+    scenario = ld.check(base_map, first, [], ["set"], "the fixed overrides")
+    for choice in methods.choices[1:]:
+        ld.check(base_map, choice, [], ["axes", "method"], f"method {choice.name!r}")
+
+    axes = _sweep_axes(ld, axes_spec, methods, base_map, scenario)
     digest = hashlib.sha256()
     for f in (file, ld.scenario_file, scenario.robot_file):
         digest.update(Path(f).read_bytes())
