@@ -30,7 +30,14 @@ import pyarrow.parquet as pq
 from numpy.typing import NDArray
 
 from shellguide.core.errors import ShellguideError
-from shellguide.sweep import store, units
+from shellguide.sweep import store
+from shellguide.sweep.atlas_figures import (
+    Grid,
+    draw_distribution,
+    draw_heatmaps,
+    draw_winners,
+    level_text,
+)
 
 __all__ = ["DEFAULT_METRICS", "AtlasError", "make_atlas"]
 
@@ -127,12 +134,6 @@ def _pick_axes(table: pa.Table, params: list[str], x: str | None, y: str | None)
     return x, y
 
 
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.3g}"
-    return str(v)
-
-
 def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
@@ -164,22 +165,6 @@ def _finite(col: dict[str, list[Any]], metric: str, method: str) -> NDArray[np.f
     )
 
 
-def _ticks(ax: Any, xs: list[Any], ys: list[Any]) -> None:
-    sx = max(1, len(xs) // 8)
-    sy = max(1, len(ys) // 8)
-    ax.set_xticks(range(0, len(xs), sx), [_fmt(v) for v in xs[::sx]], rotation=45)
-    ax.set_yticks(range(0, len(ys), sy), [_fmt(v) for v in ys[::sy]])
-
-
-def _save(fig: Any, base: Path, formats: Sequence[str]) -> list[Path]:
-    written = []
-    for ext in formats:
-        path = base.with_name(f"{base.name}.{ext}")  # names hold dots (q0.joint2)
-        fig.savefig(path, dpi=120, bbox_inches="tight")
-        written.append(path)
-    return written
-
-
 def make_atlas(
     out: str | Path,
     *,
@@ -197,8 +182,6 @@ def make_atlas(
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out = Path(out)
     if reduce not in _REDUCE:
         raise AtlasError(f"--reduce {reduce!r}: valid are {sorted(_REDUCE)}")
@@ -225,45 +208,17 @@ def make_atlas(
     dest = Path(out_dir) if out_dir is not None else out / "atlas"
     dest.mkdir(parents=True, exist_ok=True)
     grids = {m: _grid(col, metric, x, y, m, reduce) for m in chosen}
-    xs, ys = grids[chosen[0]][0], grids[chosen[0]][1]
-    stack = np.stack([g for _, _, g in grids.values()])
-    finite = stack[np.isfinite(stack)]
-    vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    written: list[Path] = []
     tag = f"{_slug(metric)}__{_slug(x)}__{_slug(y)}"
-
-    ncols = min(len(chosen), 4)
-    nrows = math.ceil(len(chosen) / ncols)
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(3.6 * ncols + 1, 3.4 * nrows), squeeze=False, layout="constrained"
-    )
-    image: Any = None
-    for k, (ax, m) in enumerate(zip(axes.flat, chosen, strict=False)):
-        image = ax.imshow(
-            grids[m][2], origin="lower", aspect="auto", vmin=vmin, vmax=vmax, cmap="viridis"
-        )
-        ax.set_title(str(labels[m]), fontsize=9)
-        ax.set_xlabel(units.label(x))
-        if k % ncols == 0:
-            ax.set_ylabel(units.label(y))
-        _ticks(ax, xs, ys)
-    for ax in list(axes.flat)[len(chosen) :]:
-        ax.set_visible(False)
-    bar_label = f"{units.label(metric)} ({reduce} over the other axes)"
-    fig.colorbar(image, ax=axes, label=bar_label, shrink=0.9)
-    written += _save(fig, dest / f"heatmap_{tag}", formats)
-    plt.close(fig)
-
-    fig, ax = plt.subplots(figsize=(1.6 * len(chosen) + 2, 3.6), layout="constrained")
+    names = (metric, x, y)
+    written = draw_heatmaps(grids, chosen, labels, names, reduce, dest / f"heatmap_{tag}", formats)
     data = [_finite(col, metric, m) for m in chosen]
-    ok = [i for i, d in enumerate(data) if d.size]
-    if ok:
-        ax.violinplot([data[i] for i in ok], positions=ok, showmedians=True)
-    ax.set_xticks(range(len(chosen)), [str(labels[m]) for m in chosen], rotation=20, ha="right")
-    ax.set_ylabel(units.label(metric))
-    ax.set_title(f"{metric} over all cells")
-    written += _save(fig, dest / f"distribution_{_slug(metric)}", formats)
-    plt.close(fig)
+    written += draw_distribution(
+        data,
+        [str(labels[m]) for m in chosen],
+        metric,
+        dest / f"distribution_{_slug(metric)}",
+        formats,
+    )
 
     summary, winner_files = _winners(
         grids, chosen, labels, metric, x, y, better, tie, reduce, dest, tag, formats, col
@@ -276,7 +231,7 @@ def make_atlas(
 
 
 def _winners(
-    grids: dict[str, tuple[list[Any], list[Any], NDArray[np.float64]]],
+    grids: dict[str, Grid],
     chosen: list[str],
     labels: dict[str, Any],
     metric: str,
@@ -290,12 +245,6 @@ def _winners(
     formats: Sequence[str],
     col: dict[str, list[Any]],
 ) -> tuple[str, list[Path]]:
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
-    from shellguide.core.style import method_colours
-
     xs, ys = grids[chosen[0]][0], grids[chosen[0]][1]
     stack = np.stack([grids[m][2] for m in chosen])  # (methods, ny, nx)
     score = stack if better == "low" else -stack
@@ -308,36 +257,11 @@ def _winners(
     winner[n_best == 0] = np.nan
     codes = np.where(winner == -1, len(chosen), winner)  # ties get the last colour
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.0), layout="constrained")
-    colours: list[Any] = [*method_colours(chosen).values(), (0.7, 0.7, 0.7, 1)]  # style.py
-    ax.imshow(codes, origin="lower", aspect="auto", cmap=ListedColormap(colours),
-              vmin=-0.5, vmax=len(chosen) + 0.5, interpolation="nearest")  # fmt: skip
     names = [str(labels[m]) for m in chosen] + [f"tie (within {tie:.0%})"]
-    drawn = sorted({int(c) for c in codes[np.isfinite(codes)]})  # only what the map shows
-    ax.legend(
-        [Patch(color=colours[k]) for k in drawn],
-        [names[k] for k in drawn],
-        fontsize=7,
-        loc="upper left",
-        bbox_to_anchor=(1.02, 1.0),
-    )
-    ax.set_title(f"{reduce_word(better)} {metric}", fontsize=9)
-    ax.set_xlabel(units.label(x))
-    ax.set_ylabel(units.label(y))
-    _ticks(ax, xs, ys)
-    written = _save(fig, dest / f"winners_{tag}", formats)
-    plt.close(fig)
-
-    csv = [",".join([x, y, "winner", *chosen])]
-    for r, yv in enumerate(ys):
-        for c, xv in enumerate(xs):
-            who = "+".join(m for k, m in enumerate(chosen) if is_best[k, r, c]) or ""
-            texts = ["" if not np.isfinite(stack[k, r, c]) else repr(float(stack[k, r, c]))
-                     for k in range(len(chosen))]  # fmt: skip
-            csv.append(",".join([_fmt(xv), _fmt(yv), who, *texts]))
-    csv_path = dest / f"winners_{tag}.csv"
-    csv_path.write_text("\n".join(csv) + "\n")
-    written.append(csv_path)
+    title = f"{reduce_word(better)} {metric}"
+    axes = (x, y, xs, ys)
+    written = draw_winners(codes, chosen, names, axes, title, dest / f"winners_{tag}", formats)
+    written.append(_winners_csv(stack, is_best, chosen, axes, dest / f"winners_{tag}.csv"))
 
     n_cells = int(np.isfinite(best).sum())
     lines = [
@@ -359,6 +283,26 @@ def _winners(
             f"| {labels[m]} ({m}) | {won} | {tied} | " + " | ".join(stats) + f" | {errs} |"
         )
     return "\n".join(lines), written
+
+
+def _winners_csv(
+    stack: NDArray[np.float64],
+    is_best: NDArray[np.bool_],
+    chosen: list[str],
+    axes: tuple[str, str, list[Any], list[Any]],
+    csv_path: Path,
+) -> Path:
+    """Write the winners map's values: per (x, y) cell the winner(s) and every method's value."""
+    x, y, xs, ys = axes
+    csv = [",".join([x, y, "winner", *chosen])]
+    for r, yv in enumerate(ys):
+        for c, xv in enumerate(xs):
+            who = "+".join(m for k, m in enumerate(chosen) if is_best[k, r, c]) or ""
+            texts = ["" if not np.isfinite(stack[k, r, c]) else repr(float(stack[k, r, c]))
+                     for k in range(len(chosen))]  # fmt: skip
+            csv.append(",".join([level_text(xv), level_text(yv), who, *texts]))
+    csv_path.write_text("\n".join(csv) + "\n")
+    return csv_path
 
 
 def reduce_word(better: str) -> str:
