@@ -57,8 +57,8 @@ def _default_scenarios_dir() -> Path:
     return Path(__file__).resolve().parent / "resources" / "scenarios"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser (exposed for documentation and tests)."""
+def _common_options() -> argparse.ArgumentParser:
+    """The options ``run``, ``compare`` and ``reproduce`` share (a parent parser)."""
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument(
         "--out",
@@ -110,16 +110,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="physics runs: N offscreen frames per method (frames_<method>.png)",
     )
+    return common
 
-    parser = argparse.ArgumentParser(
-        prog="shellguide",
-        description="Simulate a person guiding a robot through its link shells and compare "
-        "inverse-kinematics strategies (paper section 6).",
-    )
-    from shellguide import __version__
 
-    parser.add_argument("--version", action="version", version=f"shellguide {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_scenario_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """``run``, ``compare``, ``validate`` and ``reproduce``, in this order (of ``--help``)."""
+    common = _common_options()
     overrides = argparse.ArgumentParser(add_help=False)
     overrides.add_argument(
         "--set",
@@ -171,18 +167,28 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="where the paper_trajectory*.yaml files are (default: the repository's scenarios/)",
     )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for documentation and tests)."""
+    parser = argparse.ArgumentParser(
+        prog="shellguide",
+        description="Simulate a person guiding a robot through its link shells and compare "
+        "inverse-kinematics strategies (paper section 6).",
+    )
+    from shellguide import __version__
+
+    parser.add_argument("--version", action="version", version=f"shellguide {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_scenario_commands(sub)
+    from shellguide.frames import register as register_frames
+    from shellguide.live.live_cli import register as register_live
+    from shellguide.sweep.sweep_cli import register as register_sweep
     from shellguide.view.view_cli import register as register_view
 
-    register_view(sub)  # shellguide view (docs/view.md)
-    from shellguide.live.live_cli import register as register_live
-
-    register_live(sub)  # live, sim-robot (docs/live.md)
-    from shellguide.sweep.sweep_cli import register as register_sweep
-
-    register_sweep(sub)  # sweep, atlas (docs/sweeps.md)
-    from shellguide.frames import register as register_frames
-
-    register_frames(sub)  # frames (docs/urdf.md)
+    # view, live + sim-robot, sweep + atlas, frames (docs/view.md, live.md, sweeps.md, urdf.md)
+    for register in (register_view, register_live, register_sweep, register_frames):
+        register(sub)
     return parser
 
 
