@@ -146,8 +146,17 @@ def test_live_gizmo_drag_moves_the_robot(browser: Browser, paper_robot: sg.Robot
             break
         assert np.hypot(seen[0], seen[1]) > 1e-3, "dragging the gizmo gave no reading"
         assert not np.allclose(app.q, q0, atol=1e-3)
-        # Let go: the shell springs back, the command goes to rest.
-        _until(lambda: bool(np.all(app.readings["link3"] == 0)), PATIENCE, "the release")
+        # Let go: the shell springs back, the command goes to rest. The headless page can miss
+        # a release event while it is busy (seen once in four full-suite runs at load ~1): the
+        # release is sent again until the shell is back, as a person would let go again.
+        released = lambda: bool(np.all(app.readings["link3"] == 0))  # noqa: E731
+        for _ in range(3):
+            try:
+                _until(released, 15.0, "the release")
+                break
+            except AssertionError:
+                browser.mouse("mouseReleased", start[0] - 40, start[1] + 24)
+        _until(released, PATIENCE, "the release")
         _until(lambda: float(np.linalg.norm(app.qdot)) < 1e-6, PATIENCE, "the robot to stop")
         assert app.loop.error is None
     finally:
