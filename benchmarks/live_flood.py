@@ -29,11 +29,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from benchmarks.live_loopback import live_command
 from shellguide.live.wire_protocol import Layout
 
 ROOT = Path(__file__).resolve().parent.parent
-ROBOT = ROOT / "configs" / "robot_5dof.yaml"
-SCENARIO = ROOT / "scenarios" / "two_shells.yaml"
 
 
 def flood(port: int, pps: float, duration: float, kind: str, out: Path) -> None:
@@ -64,11 +63,7 @@ def one_run(duration: float, pps: float, kind: str) -> dict[str, Any]:
         cfg.write_text("live:\n  rate: 1000\n  status_interval: 0\n")
         summary = Path(tmp) / "summary.json"
         load_before = os.getloadavg()
-        cmd = [
-            sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
-            "--driver", f"sim://{SCENARIO}", "--config", str(cfg),
-            "--duration", str(duration), "--summary", str(summary),
-        ]  # fmt: skip
+        cmd = live_command(cfg, duration, summary)
         env = {**os.environ, "PYTHONUNBUFFERED": "1"}
         proc = subprocess.Popen(
             cmd, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env

@@ -59,6 +59,16 @@ def bare_step_median(n: int = 3000) -> float:
     return statistics.median(times[n // 10 :])
 
 
+def live_command(cfg: Path, duration: float, summary: Path) -> list[str]:
+    """``shellguide live`` on the paper robot against ``sim-robot`` for ``duration`` s, with the
+    live configuration ``cfg``, writing its summary to ``summary`` (also benchmarks.live_flood)."""
+    return [
+        sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
+        "--driver", f"sim://{SCENARIO}", "--config", str(cfg),
+        "--duration", str(duration), "--summary", str(summary),
+    ]  # fmt: skip
+
+
 def one_run(duration: float, rate: float, spin: float, fifo: int | None) -> dict[str, Any]:
     """One live run; its summary plus the load around it."""
     with tempfile.TemporaryDirectory() as tmp:
@@ -69,11 +79,7 @@ def one_run(duration: float, rate: float, spin: float, fifo: int | None) -> dict
         cfg.write_text(text)
         summary = Path(tmp) / "summary.json"
         load_before = os.getloadavg()
-        cmd = [
-            sys.executable, "-m", "shellguide.cli", "live", str(ROBOT),
-            "--driver", f"sim://{SCENARIO}", "--config", str(cfg),
-            "--duration", str(duration), "--summary", str(summary),
-        ]  # fmt: skip
+        cmd = live_command(cfg, duration, summary)
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=duration + 60)
         if proc.returncode not in (0, 3):  # 3: the verdict failed (the numbers say why)
             raise RuntimeError(f"live failed: {proc.stderr}")

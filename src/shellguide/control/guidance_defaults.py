@@ -35,26 +35,27 @@ def _is_default_qp(cfg: ControllerConfig) -> bool:
     return cfg.solver == "qp" and cfg.objective == "direction"
 
 
+def _in_effect(given: float | None, default: float, cfg: ControllerConfig) -> float:
+    """``given``, or ``default`` for the default QP and 0 (off) for any other configuration."""
+    if given is None:
+        return default if _is_default_qp(cfg) else 0.0
+    return float(given)
+
+
 def relative_damping(cfg: ControllerConfig) -> float:
     """The QP's relative damping ``rho`` in effect (0: the QP uses ``damping``)."""
     if cfg.solver != "qp":
         return 0.0
-    if cfg.relative_damping is None:
-        return RELATIVE_DAMPING if _is_default_qp(cfg) else 0.0
-    return float(cfg.relative_damping)
+    return _in_effect(cfg.relative_damping, RELATIVE_DAMPING, cfg)
 
 
 def shell_yield(cfg: ControllerConfig) -> float:
     """The QP's shell-yield ratio in effect (0: off)."""
     if cfg.solver != "qp":
         return 0.0
-    if cfg.shell_yield is None:
-        return SHELL_YIELD if _is_default_qp(cfg) else 0.0
-    return float(cfg.shell_yield)
+    return _in_effect(cfg.shell_yield, SHELL_YIELD, cfg)
 
 
 def reading_time_constant(cfg: ControllerConfig) -> float:
     """The readings' low-pass time constant in effect (s; 0: off)."""
-    if cfg.reading_time_constant is None:
-        return READING_TIME_CONSTANT if _is_default_qp(cfg) else 0.0
-    return float(cfg.reading_time_constant)
+    return _in_effect(cfg.reading_time_constant, READING_TIME_CONSTANT, cfg)
