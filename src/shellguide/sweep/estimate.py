@@ -7,7 +7,9 @@ tick varies with the pose and the push), after a warm-up run. With Dask (the def
 starts the cluster the sweep would start and times the pieces on every worker at once, so the
 estimate includes what the real run pays besides the ticks: starting the workers, importing
 shellguide and loading the robot in each, stopping them, and the workers' contention for this
-machine's cores (its current load). ``--workers 0`` times them in this process.
+machine's cores (its current load). ``--workers 0`` times them in this process. Each piece
+runs as its cell will (:func:`~shellguide.results.dispatch.simulate`: MuJoCo for a
+``simulation: physics`` sweep).
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ from dataclasses import dataclass
 from typing import Any
 
 from shellguide.model.robot_file import parse_number
+from shellguide.results.dispatch import simulate
 from shellguide.scenarios.overrides import apply_overrides
 from shellguide.scenarios.scenario import RobotMemo, scenario_from_mapping
-from shellguide.sim.runner import run_method
 from shellguide.sweep.plan import Cell, SweepPlan
 
 __all__ = [
@@ -85,7 +87,7 @@ def calibrate(plan: SweepPlan, cells: Mapping[str, Sequence[int]]) -> Calibratio
     first = plan.cell(next(iter(cells.values()))[0])
     try:  # warm-up: imports, the robot, solver set-up are not per tick
         scenario = scenario_from_mapping(_short(first, 10), plan.scenario_file, robots=robots)
-        run_method(scenario, first.method)
+        simulate(scenario, first.method, frames=0)
     except Exception:
         pass
     first_load = time.perf_counter() - t0
@@ -101,7 +103,7 @@ def calibrate(plan: SweepPlan, cells: Mapping[str, Sequence[int]]) -> Calibratio
                     _short(cell, CALIBRATION_TICKS), plan.scenario_file, robots=robots
                 )
                 t2 = time.perf_counter()
-                run_method(scenario, method)
+                simulate(scenario, method, frames=0)  # MuJoCo for a physics cell
             except Exception:  # the sweep will record it; cost it as a cheap cell
                 continue
             overhead.append(t2 - t1)
