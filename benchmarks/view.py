@@ -35,6 +35,7 @@ from tests.view.probe import coloured_mask, drawn_fraction, project, robot_point
 
 import shellguide as sg
 from shellguide.results.report import write_results
+from shellguide.runtime.scheduler import FixedRateLoop
 from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.runner import compare
 from shellguide.view.data import load_replay
@@ -42,7 +43,6 @@ from shellguide.view.geometry import CAMERA_FOV, look_direction, robot_drawing
 from shellguide.view.live import LiveApp
 from shellguide.view.replay import ReplayApp
 from shellguide.view.server import free_port, server_url, start_server
-from shellguide.view.view_loop import FixedRateLoop
 
 ROOT = Path(__file__).resolve().parents[1]
 W, H = 1400, 900
@@ -141,7 +141,7 @@ def live(b: Browser, seconds: float, realtime: bool = False) -> dict[str, Any]:
         state["q"] = np.asarray(pin.integrate(robot.model, state["q"], out.qdot * 1e-3))
 
     load_before = _load()
-    loop = FixedRateLoop(tick, 1e-3, window=int(1000 * seconds), realtime=realtime)
+    loop = FixedRateLoop(tick, 1e-3, realtime=realtime)
     loop.start()
     time.sleep(seconds)
     alone = loop.stats()
@@ -152,7 +152,6 @@ def live(b: Browser, seconds: float, realtime: bool = False) -> dict[str, Any]:
     app.loop = FixedRateLoop(
         app._tick,
         app.dt,
-        window=int(1000 * seconds),
         name="shellguide-controller",
         realtime=realtime,
     )
@@ -191,11 +190,11 @@ def live(b: Browser, seconds: float, realtime: bool = False) -> dict[str, Any]:
         "joint_motion_norm_rad": moved,
         "window_s": t1 - t0,
         "controller_ticks_per_s": (app.loop.ticks - k0) / (t1 - t0),
-        "controller_stats": st.__dict__,
+        "controller_stats": {**st.summary(), "rate_hz": st.rate_hz()},
         "page_frames_sent_per_s": (app.page_frames - f0) / (t1 - t0),
         "browser_ws_frames_per_s": frames.size / (t1 - t0),
         "browser_frame_gap_ms_p50_p99_max": [float(np.percentile(gaps, p)) for p in (50, 99, 100)],
-        "baseline_controller_alone": alone.__dict__,
+        "baseline_controller_alone": {**alone.summary(), "rate_hz": alone.rate_hz()},
         "load_before": load_before,
         "load_after": _load(),
     }
@@ -229,17 +228,18 @@ def figure(b: Browser, result: Path, out: Path) -> None:
 
 def _print_live(key: str, lv: dict[str, Any]) -> None:
     cs, al = lv["controller_stats"], lv["baseline_controller_alone"]
+    late = cs["jitter"]
     gaps = "/".join(f"{g:.0f}" for g in lv["browser_frame_gap_ms_p50_p99_max"])
     print(
         f"{key} drag (held: {lv['drag_held']}, SCHED_FIFO: {lv['realtime']}): controller "
         f"{lv['controller_ticks_per_s']:.1f} ticks/s, late p50/p99/max "
-        f"{cs['lateness_p50_us']:.0f}/{cs['lateness_p99_us']:.0f}/{cs['lateness_max_us']:.0f} us, "
-        f"skipped {cs['skipped']}; page sent {lv['page_frames_sent_per_s']:.1f}/s, browser "
+        f"{late['p50_us']:.0f}/{late['p99_us']:.0f}/{late['max_us']:.0f} us, "
+        f"skipped {cs['skipped_ticks']}; page sent {lv['page_frames_sent_per_s']:.1f}/s, browser "
         f"received {lv['browser_ws_frames_per_s']:.1f} ws frames/s (gap p50/p99/max {gaps} ms)"
     )
     print(
         f"  baseline, controller alone: {al['rate_hz']:.1f} ticks/s, late p99 "
-        f"{al['lateness_p99_us']:.0f} us; load {lv['load_before']} -> {lv['load_after']}"
+        f"{al['jitter']['p99_us']:.0f} us; load {lv['load_before']} -> {lv['load_after']}"
     )
 
 

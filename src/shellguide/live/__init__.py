@@ -6,7 +6,7 @@
   the simulated robot process;
 * :mod:`~shellguide.live.live_loop`: the fixed-rate loop; :mod:`~shellguide.live.conditioning`,
   :mod:`~shellguide.live.singularity`: braking, filters, singularity scaling;
-* :mod:`~shellguide.live.stats`, :mod:`~shellguide.live.csvlog`: what it measures and logs.
+* :mod:`~shellguide.runtime.stats`, :mod:`~shellguide.live.csvlog`: what it measures and logs.
 
 See docs/live.md.
 """

@@ -1,6 +1,7 @@
 """The fixed-rate live loop: read the driver, run ``Controller.step``, send the command.
 
-Each tick ``k`` is scheduled at ``t0 + k / rate``. It polls the driver for the newest fresh
+Each tick ``k`` is scheduled at ``t0 + k / rate`` (:class:`~shellguide.runtime.scheduler.Schedule`,
+which skips the deadlines of whole periods missed). It polls the driver for the newest fresh
 state, decides whether it may drive (watchdogs, in this order: stop requested, state timeout,
 halt requested by the robot, every reading stale), conditions the readings (low-pass filter,
 singularity scaling), runs the controller, conditions the command (low-pass filter, clipped to
@@ -33,10 +34,10 @@ from shellguide.live.live_config import LiveSettings
 from shellguide.live.readings import usable_readings
 from shellguide.live.sequencing import restart_velocity
 from shellguide.live.singularity import SingularityScaler
-from shellguide.live.stats import TickStats
 from shellguide.model.robot import Robot
+from shellguide.runtime.scheduler import Schedule
 from shellguide.runtime.signals import StopRequest
-from shellguide.runtime.timing import reduce_timer_slack, set_scheduling, wait_until
+from shellguide.runtime.timing import reduce_timer_slack, set_scheduling
 
 __all__ = ["BRAKE_FLAGS", "LiveLoop"]
 
@@ -98,7 +99,10 @@ class LiveLoop:
         nv = robot.nv
         self.cmd: Array = np.zeros(nv)
         self.sent: Array = np.zeros(nv)
-        self.stats = TickStats()
+        self.schedule = Schedule(self.period, max_lag=self.period, spin=settings.spin)
+        self.stats = self.schedule.stats
+        self.overrun_brakes = 0  # ticks whose command was late and replaced by a braking step
+        self.braking_ticks = 0
         self.notify = Events(self.out)
         self.events = self.notify.events  # watchdog transitions by reason
         self.max_step_ratio = 0.0  # max_j |dqdot_j| / (a_max_j dt) over the run: <= 1
@@ -144,7 +148,6 @@ class LiveLoop:
         gc.freeze()
         gc_was_enabled = gc.isenabled()
         gc.disable()  # no collector pause inside a tick; gen-0 runs after status lines
-        period, spin = self.period, self.settings.spin
         status_every = self.settings.status_interval
         stopping = False
         t0 = time.perf_counter()
@@ -152,12 +155,10 @@ class LiveLoop:
             if not self._wait_for_robot(stop):
                 self.end_reason = stop.signal or "stopped"
                 return self.summary(0.0, slack)
-            t0 = time.perf_counter()
+            t0 = self.schedule.start()
             next_status = t0 + status_every if status_every > 0 else math.inf
-            k = 0
             while True:
-                t_sched = t0 + k * period
-                wait_until(t_sched, spin, self.driver.prefetch)
+                t_sched = self.schedule.wait(self.driver.prefetch)
                 if not stopping and (
                     stop.requested or (duration is not None and t_sched - t0 >= duration)
                 ):
@@ -170,17 +171,12 @@ class LiveLoop:
                     break
                 now = time.perf_counter()
                 if now >= next_status:
-                    print(f"live: {self.stats.status(now - t0)}", file=self.out, flush=True)
+                    status = f"{self.stats.status(now - t0)} braking={self.braking_ticks}"
+                    print(f"live: {status}", file=self.out, flush=True)
                     self.notify.report()
                     self.notify.warn(self.stats.ticks, self._misses(), self._thresholds())
                     next_status = now + status_every
                     gc.collect(0)
-                k += 1
-                behind = time.perf_counter() - (t0 + k * period)
-                if behind >= period:  # woke too late for whole periods: skip, never catch up
-                    skip = int(behind // period)
-                    k += skip
-                    self.stats.skipped += skip
             self._final(time.perf_counter())
             self.notify.report()
         except BaseException:
@@ -240,7 +236,7 @@ class LiveLoop:
                 late = time.perf_counter() - t_sched > self.deadline
                 if late and self.settings.overrun == "brake":
                     reason = "overrun"
-                    self.stats.overrun_brakes += 1
+                    self.overrun_brakes += 1
                 else:
                     self._set_command(candidate, synced)
         if reason is not None:
@@ -251,7 +247,7 @@ class LiveLoop:
             self.ctrl.reset(self.cmd)
             if self.command_filter is not None:
                 self.command_filter.reset(self.cmd)
-            self.stats.braking_ticks += 1
+            self.braking_ticks += 1
         flags = 0 if reason is None else proto.FLAG_BRAKING | BRAKE_FLAGS[reason]
         self._event(reason)
         ack = 0 if last is None else last.seq
@@ -262,7 +258,7 @@ class LiveLoop:
         self.sent[:] = self.cmd
         self.driver.send(self.cmd, flags, ack, now)
         t_sent = time.perf_counter()
-        self.stats.record(lateness, t_sent - now, t_sent - t_sched > self.deadline)
+        self.schedule.done(t_sched, now, t_sent, self.deadline)
         if self.log is not None:
             age = math.nan if last is None else now - last.received
             live = (lateness, t_sent - now, flags)
@@ -367,6 +363,8 @@ class LiveLoop:
             "cpus": self.settings.cpus,
             "scheduling_problems": self.scheduling_problems,
             **self.stats.summary(),
+            "overrun_brakes": self.overrun_brakes,
+            "braking_ticks": self.braking_ticks,
             "watchdog_events": dict(self.events),
             "braking_by_reason": dict(self.notify.braking),
             "flags": dict(self.notify.flags),

@@ -1,10 +1,15 @@
-"""Waiting for the next tick: a sleep, then a short busy-wait; the process's timer slack.
+"""Waiting for the next tick (a sleep, then a short busy-wait), the timer slack, real time.
 
 Linux wakes a sleeping thread up to its *timer slack* late (50 µs by default);
 :func:`reduce_timer_slack` sets it to 1 ns for this process (``prctl(PR_SET_TIMERSLACK)``).
 The busy-wait (``spin`` seconds before each deadline) absorbs the rest of the wake-up latency
 at the price of that much CPU time per tick. None of this makes the loop real time
 (docs/live.md, "What it does not promise").
+
+Real-time priority has one helper, :func:`set_fifo` (SCHED_FIFO for a thread): the live loop
+uses it through :func:`set_scheduling` (its ``--fifo-priority`` and ``--cpus``), the
+``view --live`` controller thread through :class:`RealtimeThreads` (itself and, lower, its
+process's other threads).
 """
 
 from __future__ import annotations
@@ -13,12 +18,26 @@ import ctypes
 import ctypes.util
 import os
 import sys
+import threading
 import time
 from collections.abc import Callable
 
-__all__ = ["reduce_timer_slack", "set_fifo", "set_scheduling", "wait_until"]
+__all__ = [
+    "REALTIME_PRIORITY",
+    "SIBLING_PRIORITY",
+    "RealtimeThreads",
+    "reduce_timer_slack",
+    "set_fifo",
+    "set_scheduling",
+    "wait_until",
+]
 
 _PR_SET_TIMERSLACK = 29
+
+#: SCHED_FIFO priority of a real-time loop thread (1..99; low: above ordinary processes only).
+REALTIME_PRIORITY = 10
+#: SCHED_FIFO priority given to the process's other threads while a real-time loop runs.
+SIBLING_PRIORITY = 5
 
 
 def reduce_timer_slack() -> bool:
@@ -61,6 +80,38 @@ def set_scheduling(fifo_priority: int | None, cpus: list[int] | None) -> list[st
         if problem is not None:
             problems.append(problem)
     return problems
+
+
+class RealtimeThreads:
+    """SCHED_FIFO for the calling thread (``REALTIME_PRIORITY``) and, at ``SIBLING_PRIORITY``,
+    for the process's other threads, whose interpreter lock it needs (no priority inversion);
+    :meth:`restore_siblings` puts those back under SCHED_OTHER."""
+
+    def __init__(self) -> None:
+        self.active = False
+        self.error: str | None = None
+        self._siblings: list[int] = []
+
+    def acquire(self) -> None:
+        """Call from the loop's thread; ``active``, or ``error`` says why not."""
+        problem = set_fifo(REALTIME_PRIORITY)  # this thread (Linux)
+        if problem is not None:  # no such call, or not permitted
+            self.error = f"SCHED_FIFO not available: {problem}"
+            return
+        self.active = True
+        me = threading.get_native_id()
+        for t in threading.enumerate():
+            tid = t.native_id
+            if tid is None or tid == me:
+                continue
+            if set_fifo(SIBLING_PRIORITY, tid) is None:  # (else: a thread that just ended)
+                self._siblings.append(tid)
+
+    def restore_siblings(self) -> None:
+        """The other threads back under SCHED_OTHER (the loop's own ends with it)."""
+        for tid in self._siblings:
+            set_fifo(0, tid)
+        self._siblings = []
 
 
 def wait_until(deadline: float, spin: float, during: Callable[[float], None] | None = None) -> None:

@@ -163,6 +163,7 @@ def _sweep(args: argparse.Namespace) -> int:
     _require_sweep_extra("sweep")
     from shellguide import __version__
     from shellguide.core.guards import MAX_TICKS
+    from shellguide.runtime.signals import handle_signals
     from shellguide.sweep import store
     from shellguide.sweep.engine import ExecOptions, SweepSetupError, execute
     from shellguide.sweep.estimate import estimate, format_estimate
@@ -192,37 +193,38 @@ def _sweep(args: argparse.Namespace) -> int:
         out, flush_s=args.flush_seconds, meta=part_metadata(plan.name, plan.digest)
     )
     done: set[int] = set()
-    previous = signal.signal(signal.SIGTERM, _terminate)  # a batch system's stop: save first
-    try:
-        if not resuming:
-            store.start(out, plan, __version__)
-        done = store.done_cells(out, plan, lambda line: print(line, file=sys.stderr))
-        todo = Todo.of(plan.n_cells, done)
-        done = set(todo.done)
-        if resuming:
+    # a batch system's stop (SIGTERM) saves first; the handler it replaced comes back after
+    with handle_signals(_terminate, (signal.SIGTERM,)):
+        try:
+            if not resuming:
+                store.start(out, plan, __version__)
+            done = store.done_cells(out, plan, lambda line: print(line, file=sys.stderr))
+            todo = Todo.of(plan.n_cells, done)
+            done = set(todo.done)
+            if resuming:
+                print(
+                    f"resuming {plan.name}: {len(done)} of {plan.n_cells} cells done, "
+                    f"{len(todo)} to run",
+                    flush=True,
+                )
+            opts = ExecOptions(args.workers, scheduler, args.chunk, not args.no_progress)
+            stats = execute(plan, todo, writer, opts, done_before=len(done))
+            table = store.consolidate(out, plan)  # atomic: an interrupt leaves the parts
+        except KeyboardInterrupt:
             print(
-                f"resuming {plan.name}: {len(done)} of {plan.n_cells} cells done, "
-                f"{len(todo)} to run",
-                flush=True,
+                f"shellguide: interrupted; {len(done) + writer.written} of {plan.n_cells} cells "
+                f"saved in {out}; continue with --resume",
+                file=sys.stderr,
             )
-        opts = ExecOptions(args.workers, scheduler, args.chunk, not args.no_progress)
-        stats = execute(plan, todo, writer, opts, done_before=len(done))
-        table = store.consolidate(out, plan)  # atomic: an interrupt leaves the parts
-    except KeyboardInterrupt:
-        print(
-            f"shellguide: interrupted; {len(done) + writer.written} of {plan.n_cells} cells "
-            f"saved in {out}; continue with --resume",
-            file=sys.stderr,
-        )
-        return 130
-    except SweepSetupError as exc:
-        raise UsageError(str(exc)) from None
-    except OSError as exc:  # the results could not be written (full disk, permissions)
-        reason = exc.strerror or " ".join(str(exc).split())
-        file = f" ({exc.filename})" if exc.filename else ""
-        raise UsageError(f"--out {out}: cannot write the sweep's files: {reason}{file}") from None
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+            return 130
+        except SweepSetupError as exc:
+            raise UsageError(str(exc)) from None
+        except OSError as exc:  # the results could not be written (full disk, permissions)
+            reason = exc.strerror or " ".join(str(exc).split())
+            file = f" ({exc.filename})" if exc.filename else ""
+            raise UsageError(
+                f"--out {out}: cannot write the sweep's files: {reason}{file}"
+            ) from None
     rate = stats.ran / stats.wall_s if stats.wall_s > 0 else float("nan")
     print(
         f"{plan.name}: {stats.ran} cells run in {stats.wall_s:.1f} s on {stats.workers} "

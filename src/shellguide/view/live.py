@@ -3,7 +3,7 @@
 Each shell carries a gizmo (viser transform controls) in its own frame, restricted to the
 DOFs the shell senses: translation in its plane (``tx, ty``, within ``range_translation``)
 and rotation about its axis (``rz``). The gizmo's offset *is* the shell reading. A
-:class:`~shellguide.view.view_loop.FixedRateLoop` steps the controller at its rate (default
+:class:`~shellguide.runtime.scheduler.FixedRateLoop` steps the controller at its rate (default
 1 kHz), ``Controller.step`` then integration of the command over ``dt``, while a second
 thread draws the robot at ``page_hz``. Releasing a gizmo lets the shell spring back to
 neutral (unless "hold on release" is ticked). The solver selector swaps the controller
@@ -23,11 +23,11 @@ from numpy.typing import NDArray
 
 from shellguide import SOLVERS, Controller, ControllerConfig
 from shellguide.model.robot import Robot
+from shellguide.runtime.scheduler import FixedRateLoop
 from shellguide.sim.loop import run_tick
 from shellguide.sim.plant import HeldReadingsPlant
 from shellguide.view.geometry import CAMERA_FOV, look_direction, pose_points, robot_drawing
 from shellguide.view.scene import Arrow, RobotView, setup_scene
-from shellguide.view.view_loop import FixedRateLoop
 
 __all__ = ["LiveApp"]
 
@@ -254,8 +254,9 @@ class LiveApp:
         if self.loop.realtime:
             err += "  \nreal-time: " + (self.loop.realtime_error or "SCHED_FIFO")
         return (
-            f"controller {st.rate_hz:.0f} Hz (target {1.0 / self.dt:.0f}), step p99 "
-            f"{st.tick_p99_us:.0f} us, late p99 {st.lateness_p99_us:.0f} us, skipped "
+            f"controller {st.rate_hz():.0f} Hz (target {1.0 / self.dt:.0f}), step p99 "
+            f"{1e6 * st.compute.percentile(99):.0f} us, late p99 "
+            f"{1e6 * st.lateness.percentile(99):.0f} us, skipped "
             f"{st.skipped}  \nlast command: {self.last_solver}{err}"
         )
 

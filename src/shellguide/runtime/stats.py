@@ -1,8 +1,10 @@
-"""Timing statistics of the live loop in constant memory: 1-µs histograms, exact maxima.
+"""Timing statistics of a fixed-rate loop in constant memory: 1-µs histograms, exact maxima.
 
 A run of any length is summarised by p50/p99/max of the tick's lateness (wake-up after its
-scheduled start: the period jitter) and of its compute time (wake-up to command sent), and by
-counts of deadline misses and skipped ticks.
+scheduled start: the period jitter) and of its compute time (wake-up to the end of its work,
+for the live loop the command sent), by counts of deadline misses and skipped ticks, and by
+the rate achieved. The live loop (``shellguide live``) and the ``view --live`` controller thread
+both keep theirs in a :class:`TickStats` (the live loop's adds its braking counters).
 """
 
 from __future__ import annotations
@@ -63,51 +65,58 @@ class Histogram:
 
 
 class TickStats:
-    """What the loop measures of itself."""
+    """What a fixed-rate loop measures of itself (:class:`~shellguide.runtime.scheduler.Schedule`
+    counts the skipped ticks)."""
 
     def __init__(self) -> None:
         self.lateness = Histogram()
         self.compute = Histogram()
         self.ticks = 0
         self.deadline_misses = 0
-        self.overrun_brakes = 0
         self.skipped = 0
-        self.braking_ticks = 0
+        self.first_start = math.nan
+        self.last_start = math.nan
 
-    def record(self, lateness: float, compute: float, missed: bool) -> None:
-        """One tick: how late it woke, how long until its command was sent, whether late."""
+    def record(self, lateness: float, compute: float, missed: bool, start: float) -> None:
+        """One tick started at ``start`` (s): how late it woke, how long its work took,
+        whether it missed its deadline."""
         self.ticks += 1
         self.lateness.add(lateness)
         self.compute.add(compute)
         if missed:
             self.deadline_misses += 1
+        if self.ticks == 1:
+            self.first_start = start
+        self.last_start = start
 
     def miss_fraction(self) -> float:
         """Deadline misses (skipped ticks included) per scheduled tick."""
         scheduled = self.ticks + self.skipped
         return (self.deadline_misses + self.skipped) / scheduled if scheduled else 0.0
 
+    def rate_hz(self) -> float:
+        """Ticks per second between the first and the last tick's start (0 before two)."""
+        span = self.last_start - self.first_start
+        return (self.ticks - 1) / span if self.ticks >= 2 and span > 0 else 0.0
+
     def status(self, elapsed: float) -> str:
-        """The live status line."""
+        """The status line: ticks, jitter, compute time and misses."""
         lat, comp = self.lateness, self.compute
         return (
             f"t={elapsed:7.1f}s ticks={self.ticks} "
             f"jitter p50/p99/max={_us(lat.percentile(50))}/{_us(lat.percentile(99))}/"
             f"{_us(lat.max)}us compute p50/p99/max={_us(comp.percentile(50))}/"
             f"{_us(comp.percentile(99))}/{_us(comp.max)}us "
-            f"misses={self.deadline_misses + self.skipped} ({100 * self.miss_fraction():.3f}%) "
-            f"braking={self.braking_ticks}"
+            f"misses={self.deadline_misses + self.skipped} ({100 * self.miss_fraction():.3f}%)"
         )
 
     def summary(self) -> dict[str, Any]:
-        """The closing summary's timing part."""
+        """The timing summary (what a run's closing summary reports)."""
         return {
             "ticks": self.ticks,
             "skipped_ticks": self.skipped,
             "deadline_misses": self.deadline_misses,
             "deadline_miss_fraction": self.miss_fraction(),
-            "overrun_brakes": self.overrun_brakes,
-            "braking_ticks": self.braking_ticks,
             "jitter": self.lateness.summary(),
             "compute": self.compute.summary(),
         }

@@ -1,4 +1,4 @@
-"""The fixed-rate loop: deadlines that do not drift, skipping when far behind, errors kept."""
+"""The one scheduler: deadlines that do not drift, skipping when far behind, errors kept."""
 
 from __future__ import annotations
 
@@ -9,13 +9,13 @@ import time
 import pytest
 from tests.helpers import wait_until
 
-from shellguide.view.view_loop import FixedRateLoop
+from shellguide.runtime.scheduler import FixedRateLoop, Schedule
 
 
 def test_ticks_follow_the_deadlines_and_restore_the_switch_interval() -> None:
     before = sys.getswitchinterval()
     calls: list[float] = []
-    loop = FixedRateLoop(lambda: calls.append(time.perf_counter()), 0.002, window=500)
+    loop = FixedRateLoop(lambda: calls.append(time.perf_counter()), 0.002)
     loop.start()
     assert sys.getswitchinterval() <= 0.0002 + 1e-12
     assert wait_until(lambda: loop.ticks >= 150)
@@ -30,7 +30,8 @@ def test_ticks_follow_the_deadlines_and_restore_the_switch_interval() -> None:
     assert n - 1 <= elapsed / 0.002 + 1.5
     assert n - 1 >= 0.5 * elapsed / 0.002  # generous: a shared machine
     st = loop.stats()
-    assert st.ticks == n and st.rate_hz > 0 and st.tick_p99_us >= st.tick_p50_us >= 0
+    assert st.ticks == n and st.rate_hz() > 0
+    assert st.compute.percentile(99) >= st.compute.percentile(50) >= 0
 
 
 def test_far_behind_skips_instead_of_bursting() -> None:
@@ -82,3 +83,24 @@ def test_realtime_is_granted_or_explained() -> None:
     else:
         assert loop.realtime_error and "SCHED_FIFO" in loop.realtime_error
         assert os.SCHED_FIFO not in seen
+
+
+def test_schedule_skips_whole_periods_missed_and_counts_them() -> None:
+    schedule = Schedule(0.001, max_lag=0.001)
+    t0 = schedule.start()
+    assert schedule.wait() == t0  # tick 0 is due at once
+    time.sleep(0.01)  # ten periods late
+    schedule.done(t0, t0, time.perf_counter(), deadline=0.0005)
+    due = schedule.wait()
+    assert schedule.stats.skipped >= 9 and due == t0 + schedule.k * 0.001
+    assert schedule.stats.deadline_misses == 1 and schedule.stats.ticks == 1
+
+
+def test_schedule_within_its_lag_runs_every_deadline() -> None:
+    schedule = Schedule(0.001, max_lag=0.05)
+    t0 = schedule.start()
+    for k in range(5):
+        due = schedule.wait()
+        assert due == t0 + k * 0.001
+        schedule.done(due, time.perf_counter(), time.perf_counter())
+    assert schedule.stats.skipped == 0 and schedule.stats.ticks == 5

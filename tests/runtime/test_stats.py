@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from shellguide.live.stats import Histogram, TickStats
+from shellguide.runtime.stats import Histogram, TickStats
 
 
 def test_percentiles_within_one_microsecond_and_exact_max() -> None:
@@ -30,7 +30,15 @@ def test_empty_and_overflow() -> None:
 def test_miss_fraction_counts_skipped_ticks() -> None:
     s = TickStats()
     for i in range(98):
-        s.record(1e-6, 1e-4, missed=i == 0)
+        s.record(1e-6, 1e-4, missed=i == 0, start=i * 1e-3)
     s.skipped = 2
     assert s.miss_fraction() == 3 / 100
     assert "misses=3 (3.000%)" in s.status(1.0)
+
+
+def test_rate_is_ticks_over_the_span_of_their_starts() -> None:
+    s = TickStats()
+    assert s.rate_hz() == 0.0
+    for i in range(11):
+        s.record(0.0, 0.0, False, start=2.0 + i * 0.002)
+    assert abs(s.rate_hz() - 500.0) < 1e-6
