@@ -13,11 +13,11 @@ limit; for the same reason the loop gives the controller that configuration on e
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from shellguide.control import Controller
 from shellguide.live.conditioning import brake_step, clip_to_box
 from shellguide.live.driver import Array, DriverState
+from shellguide.model.kinematics import integrate
 from shellguide.model.robot import Robot
 
 __all__ = ["Braking", "controller_box"]
@@ -79,6 +79,5 @@ class Braking:
             return
         elapsed = until - self.t_est
         if elapsed > 0.0:
-            step = sent * elapsed
-            self.q_est = np.asarray(pin.integrate(self.robot.model, self.q_est, step))
+            self.q_est = integrate(self.robot.model, self.q_est, sent, elapsed)
             self.t_est = until

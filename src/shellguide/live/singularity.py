@@ -37,10 +37,9 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
-from shellguide.model.kinematics import ShellKinematics, selected_reduced_jacobian
+from shellguide.model.kinematics import ShellKinematics, integrate, selected_reduced_jacobian
 from shellguide.model.robot import Robot
 from shellguide.model.shells import Shell
 
@@ -155,8 +154,8 @@ class SingularityScaler:
             return 1.0  # no usable direction: scale (the conservative choice)
         v = np.zeros(self.robot.nv)
         v[shell.reacting] = d * (PROBE_STEP / norm)
-        k_plus = self._kappa_at(pin.integrate(self.robot.model, q, v), name)
-        k_minus = self._kappa_at(pin.integrate(self.robot.model, q, -v), name)
+        k_plus = self._kappa_at(integrate(self.robot.model, q, v, 1.0), name)
+        k_minus = self._kappa_at(integrate(self.robot.model, q, -v, 1.0), name)
         slope = (k_plus - k_minus) / (2.0 * PROBE_STEP)
         if math.isnan(slope):
             return 1.0

@@ -97,6 +97,17 @@ class Configuration:
         for frame_id, jacobian in self._targets:
             np.copyto(jacobian, pin.getFrameJacobian(model, data, frame_id, pin.LOCAL))
 
+    def update_frames(self, q: NDArray[np.float64] | None = None) -> None:
+        """Forward kinematics only at ``q`` (default: the current ``q``): joint and frame
+        placements, no Jacobians (what a drawing or the simulated hand reads)."""
+        if q is not None:
+            self.q[:] = q
+        pin.framesForwardKinematics(self.model, self.data, self.q)
+
+    def joint_pose(self, joint: int) -> pin.SE3:
+        """World pose of joint ``joint`` at the last update (a reference into the data)."""
+        return self.data.oMi[joint]
+
     def frame_pose(self, frame: int | str) -> pin.SE3:
         """World pose of a frame (id or name) at the last :meth:`update` with ``frames``
         (a reference into the data: copy to keep it)."""

@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.model.kinematics import integrate
 from shellguide.sim.trajectory import ShellHand, hand_inputs
 
 if TYPE_CHECKING:
@@ -196,7 +196,7 @@ class KinematicPlant:
             direction, push = hand.hand_direction(s)
             moves[s] = HandMotion(direction, push, hand.hand_turn(s))
         frames = hand.snapshot_frames()
-        self._q = np.asarray(pin.integrate(self.robot.model, self._q, qdot * dt))
+        self._q = integrate(self.robot.model, self._q, qdot, dt)
         self._qdot = qdot.copy()
         hand.project(frames, self._q)  # eq. 33: back onto the mechanism's feasible set
         clamps = {s: hand.clamps[s] - self._clamps_before.get(s, 0) for s in self.driven}
@@ -225,6 +225,6 @@ class HeldReadingsPlant:
 
     def advance(self, qdot: Array, dt: float) -> TickMotion:
         """Integrate ``qdot`` over ``dt`` (one reference swap: readers see a whole ``q``)."""
-        self.q = np.asarray(pin.integrate(self.robot.model, self.q, qdot * dt))
+        self.q = integrate(self.robot.model, self.q, qdot, dt)
         self.qdot = qdot
         return TickMotion({}, {})

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from shellguide.hand.inputs import LinePath, harmonic
 from shellguide.hand.paths import WaypointPath
+from shellguide.model.kinematics import Configuration
 from shellguide.model.robot import Robot
 from shellguide.model.shells import Shell
 
@@ -139,13 +140,14 @@ class ShellHand:
     Notes
     -----
     Keep one instance per simulation; :meth:`reset` puts every shell at neutral (eq. 31).
-    The instance has its own ``pin.Data``.
+    The instance has its own kinematic state
+    (a :class:`~shellguide.model.kinematics.Configuration`).
     """
 
     def __init__(self, robot: Robot, inputs: Sequence[HandInput]) -> None:
         self.robot = robot
         self.model = robot.model
-        self.data = robot.model.createData()
+        self.state = Configuration(robot)
         by_shell: dict[str, list[HandInput]] = {}
         for i in inputs:
             by_shell.setdefault(i.shell, []).append(i)
@@ -159,11 +161,11 @@ class ShellHand:
     # ------------------------------------------------------------------ frames
     def update(self, q: Array) -> None:
         """Forward kinematics at ``q`` (shell frames)."""
-        pin.framesForwardKinematics(self.model, self.data, q)
+        self.state.update_frames(q)
 
     def frame(self, shell: Shell) -> pin.SE3:
         """World pose of a shell's neutral frame at the last :meth:`update`."""
-        return self.data.oMf[shell.frame_id]
+        return self.state.frame_pose(shell.frame_id)
 
     # ------------------------------------------------------------------ procedure
     def reset(self, q: Array) -> None:

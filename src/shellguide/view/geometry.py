@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.model.kinematics import Configuration
 from shellguide.model.robot import Robot
 
 __all__ = [
@@ -243,9 +244,8 @@ def robot_drawing(robot: Robot, *, skeleton: bool = False) -> RobotDrawing:
     """What to draw for ``robot``: URDF visuals where it has them (unless ``skeleton``)."""
     model = robot.model
     visuals = None if skeleton else _urdf_visuals(robot)
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    origins = [np.asarray(data.oMi[j].translation) for j in range(model.njoints)]
+    state = Configuration(robot, pin.neutral(model))
+    origins = [np.asarray(state.joint_pose(j).translation) for j in range(model.njoints)]
     reach = 0.0
     joints: list[JointDrawing] = []
     for j in range(1, model.njoints):
@@ -280,13 +280,13 @@ def bounding_sphere(points: Array) -> tuple[Array, float]:
 
 def pose_points(robot: Robot, qs: Array) -> Array:
     """Every joint origin and shell point of ``robot`` at each configuration of ``qs``."""
-    model, data = robot.model, robot.model.createData()
+    state = Configuration(robot)
     frames = [s.frame_id for s in robot.shells.values()]
     out = [np.zeros(3)]
     for q in np.asarray(qs, dtype=np.float64).reshape(-1, robot.nq):
-        pin.framesForwardKinematics(model, data, q)
-        out += [np.asarray(data.oMi[j].translation) for j in range(1, model.njoints)]
-        out += [np.asarray(data.oMf[f].translation) for f in frames]
+        state.update_frames(q)
+        out += [np.asarray(state.joint_pose(j).translation) for j in range(1, robot.model.njoints)]
+        out += [np.asarray(state.frame_pose(f).translation) for f in frames]
     return np.asarray(out)
 
 

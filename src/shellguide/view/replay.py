@@ -20,6 +20,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.core.style import method_colours, rgb
+from shellguide.model.kinematics import Configuration
 from shellguide.view.data import Replay, RunData
 from shellguide.view.geometry import (
     CAMERA_FOV,
@@ -119,14 +120,12 @@ class ReplayApp:
             default=0.0,
         )
         speed = 0.0
-        model, data = self.robot.model, self.robot.model.createData()
+        state = Configuration(self.robot)
         for run in self.replay.runs.values():
             for k in np.linspace(0, run.n_ticks - 1, min(run.n_ticks, 150)).astype(int):
+                state.update(run.q[k], frames=False)
                 for s in self.replay.driven:
-                    fid = self.robot.shells[s].frame_id
-                    J = pin.computeFrameJacobian(
-                        model, data, run.q[k], fid, pin.LOCAL_WORLD_ALIGNED
-                    )
+                    J = state.shell_jacobian(s, "world")
                     speed = max(speed, float(np.linalg.norm(J[:3] @ run.qdot[k])))
         push_scale = 0.25 * reach / defl if defl > 1e-9 else 1.0
         velocity_scale = 0.3 * reach / speed if speed > 1e-9 else 1.0

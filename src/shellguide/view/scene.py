@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.model.kinematics import Configuration
 from shellguide.model.robot import Robot
 from shellguide.view.geometry import RobotDrawing, rotation_to_wxyz
 
@@ -139,7 +140,8 @@ class RobotView:
     ) -> None:
         self.robot = robot
         self.model = robot.model
-        self.data = robot.model.createData()
+        self.state = Configuration(robot)
+        self.data = self.state.data  # its Pinocchio data (the pages' frame Jacobians)
         self.prefix = prefix
         r = drawing.radius
         self.root = scene.add_frame(prefix, show_axes=False)
@@ -242,9 +244,9 @@ class RobotView:
 
     def set_pose(self, q: Array, readings: Mapping[str, Array] | None = None) -> None:
         """Move the drawing to configuration ``q``; displace sleeves by their readings."""
-        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=np.float64))
+        self.state.update_frames(np.asarray(q, dtype=np.float64))
         for j, node in self.joint_nodes:
-            M = self.data.oMi[j]
+            M = self.state.joint_pose(j)
             node.position = tuple(float(x) for x in M.translation)
             node.wxyz = rotation_to_wxyz(M.rotation)
         for name, sleeve in self.sleeves.items():
@@ -267,8 +269,7 @@ class RobotView:
     def shell_pose(self, name: str) -> pin.SE3:
         """World pose of a shell's neutral frame at the last :meth:`set_pose` (no offset)."""
         shell = self.robot.shells[name]
-        pin.updateFramePlacement(self.model, self.data, shell.frame_id)
-        return self.data.oMf[shell.frame_id]
+        return self.state.frame_pose(shell.frame_id)
 
     def set_visible(self, visible: bool) -> None:
         """Show or hide this robot."""
