@@ -46,8 +46,19 @@ def _wait(condition, timeout: float, what: str) -> None:  # type: ignore[no-unty
         time.sleep(0.02)
 
 
-@pytest.mark.parametrize("where", ["in-process", "dask"])
-@pytest.mark.parametrize("signum", [signal.SIGKILL, signal.SIGINT, signal.SIGTERM])
+#: SIGINT and SIGTERM end the same way in the client (a KeyboardInterrupt: sweep_cli turns
+#: SIGTERM into one), so on a Dask cluster, whose difference is where the cells run, SIGKILL
+#: and SIGTERM are enough; in-process every signal is tried.
+KILLS = [
+    ("in-process", signal.SIGKILL),
+    ("in-process", signal.SIGINT),
+    ("in-process", signal.SIGTERM),
+    ("dask", signal.SIGKILL),
+    ("dask", signal.SIGTERM),
+]
+
+
+@pytest.mark.parametrize(("where", "signum"), KILLS)
 def test_a_killed_sweep_keeps_its_finished_cells(
     tmp_path: Path, where: str, signum: signal.Signals
 ) -> None:

@@ -106,11 +106,6 @@ class ShellInputSpec(_Strict):
             )
         return self
 
-    @property
-    def translates(self) -> bool:
-        """Whether this input moves the hand along a direction (not rotation only)."""
-        return self.type in ("ramp", "recorded") or bool(self.amplitude)
-
 
 def read_recordings(
     inputs: Sequence[ShellInputSpec], file: Path
