@@ -137,6 +137,20 @@ def test_late_tick_sends_the_brake_not_the_late_command(paper_robot: sg.Robot) -
     assert np.abs(cmds).max() > 0.1
 
 
+def test_the_summary_counts_what_the_schedule_and_the_brakes_saw(paper_robot: sg.Robot) -> None:
+    """The shared tick statistics (runtime.stats) and the loop's braking counters in one
+    summary: every tick misses a 1 ns deadline, each one is an overrun brake."""
+    loop, _, flags = _run(paper_robot, lambda k: {}, deadline=1e-9)
+    s = loop.summary(0.12, False)
+    ticks = len(flags) - 1  # every tick sends once; the FINAL zero is not a tick
+    assert s["ticks"] == ticks == loop.stats.ticks > 0
+    assert s["deadline_misses"] == ticks and s["deadline_miss_fraction"] > 0.99
+    overruns = int(np.count_nonzero(flags[:-1] & proto.FLAG_OVERRUN))
+    assert s["overrun_brakes"] == overruns > 0
+    assert s["braking_ticks"] == int(np.count_nonzero(flags[:-1] & proto.FLAG_BRAKING)) == ticks
+    assert s["jitter"]["p50_us"] is not None and s["compute"]["max_us"] > 0
+
+
 def test_halt_brakes_and_resumes(paper_robot: sg.Robot) -> None:
     def script(k: int) -> dict[str, Any]:
         return {"halt": 15 <= k < 35}

@@ -125,3 +125,22 @@ def test_one_configuration_updates_shell_and_frame_jacobians_and_integrates(
     assert {name: id(j) for name, j in state.jacobians.items()} == arrays
     assert sg.RobotState is sg.Configuration and sg.ShellKinematics is sg.Configuration
     assert not hasattr(paper_robot, "data")  # no robot-wide data nobody updates
+
+
+def test_update_frames_is_forward_kinematics_without_jacobians(paper_robot: sg.Robot) -> None:
+    """The placements-only update (the simulated hand, the view's drawings) gives the joint
+    and frame poses of Pinocchio's forward kinematics at the same ``q``, bit for bit."""
+    rng = np.random.default_rng(11)
+    state = sg.Configuration(paper_robot)
+    data = paper_robot.model.createData()
+    for _ in range(5):
+        q = rng.uniform(-np.pi, np.pi, paper_robot.nq)
+        state.update_frames(q)
+        pin.framesForwardKinematics(paper_robot.model, data, q)
+        np.testing.assert_array_equal(state.q, q)
+        for j in range(paper_robot.model.njoints):
+            np.testing.assert_array_equal(state.joint_pose(j).homogeneous, data.oMi[j].homogeneous)
+        for shell in paper_robot.shells.values():
+            np.testing.assert_array_equal(
+                state.frame_pose(shell.frame_id).homogeneous, data.oMf[shell.frame_id].homogeneous
+            )
