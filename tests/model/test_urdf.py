@@ -212,14 +212,6 @@ def test_urdf_that_is_not_a_file_is_not_called_missing(
 XARM = "xarm7_mimic.urdf"  # an xArm7-like arm whose finger joint mimics the gripper's drive
 
 
-def test_a_live_mimic_joint_is_refused_naming_it_its_driver_and_the_fix(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError) as err:
-        sg.load_robot(_robot(tmp_path, XARM))
-    msg = str(err.value)
-    assert len(msg.splitlines()) == 1
-    assert "'left_finger_joint' mimics joint 'drive_joint'" in msg and "locked_joints" in msg
-
-
 def test_a_mimic_locked_alone_still_breaks_its_driver_and_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match=r"left_finger_joint.*drive_joint"):
         sg.load_robot(_robot(tmp_path, XARM, locked_joints={"left_finger_joint": 0.0}))

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from shellguide.core.errors import ConfigError
 from shellguide.model.robot import Robot
 
 __all__ = ["robot_to_mjcf", "write_mjcf"]
@@ -91,9 +92,24 @@ def robot_to_mjcf(robot: Robot) -> str:
 
     Raises
     ------
+    ConfigError
+        If the robot has mimic joints (MJCF export does not model them).
     ValueError
         If the model has a joint that is not a 1-DOF revolute or prismatic joint.
     """
+    if robot.mimics:
+        m = robot.mimics[0]
+        raise ConfigError(
+            robot.source,
+            [
+                (
+                    ["urdf"],
+                    f"joint {m.name!r} mimics joint {m.driver!r}: the physics simulation does "
+                    "not model mimic joints; run it kinematic (simulation: kinematic), or lock "
+                    f"both with locked_joints {{{m.name}: value, {m.driver}: value}}",
+                )
+            ],
+        )
     model = robot.model
     root = ET.Element("mujoco", model=robot.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")

@@ -14,6 +14,8 @@ from numpy.typing import NDArray
 
 from shellguide.core.errors import ConfigError
 from shellguide.model.dh import DHParameters, build_dh_model
+from shellguide.model.joint_limits import Limits, Problem, limit_arrays
+from shellguide.model.mimic import read_mimics
 from shellguide.model.robot import Robot
 from shellguide.model.robot_file import RobotFile, ShellSpec, load_yaml, validate_file
 from shellguide.model.shells import Shell
@@ -23,7 +25,6 @@ from shellguide.model.urdf import (
     body_chain,
     joint_axis_local,
     link_geometry,
-    mimic_joints,
     parse_urdf,
     serial_chain_model,
 )
@@ -68,81 +69,25 @@ def _err(file: str | Path | None, path: Sequence[str | int], msg: str) -> Config
     return ConfigError(file, [(path, msg)])
 
 
-def _limit_arrays(
-    spec: RobotFile,
-    joint_names: Sequence[str],
-    file: str | Path | None,
-    urdf_velocity: NDArray[np.float64] | None = None,
-    urdf_lower: NDArray[np.float64] | None = None,
-    urdf_upper: NDArray[np.float64] | None = None,
-) -> tuple[
-    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None
-]:
-    n = len(joint_names)
-    by_name = {j.name: (i, j) for i, j in enumerate(spec.joints)}
-    for name, (i, _) in by_name.items():
-        if name not in joint_names:
-            raise _err(
-                file,
-                ["joints", i, "name"],
-                f"unknown joint {name!r}; joints are {list(joint_names)}",
-            )
-    vel = np.empty(n)
-    acc = np.empty(n)
-    lo = np.full(n, -np.inf) if urdf_lower is None else urdf_lower.copy()
-    hi = np.full(n, np.inf) if urdf_upper is None else urdf_upper.copy()
-    for k, name in enumerate(joint_names):
-        idx, js = by_name.get(name, (None, None))
-        v = js.velocity_limit if js is not None else None
-        if (
-            v is None
-            and urdf_velocity is not None
-            and np.isfinite(urdf_velocity[k])
-            and urdf_velocity[k] > 0
-        ):
-            v = float(urdf_velocity[k])
-        if v is None:
-            v = spec.default_velocity_limit
-        a = js.acceleration_limit if js is not None else None
-        if a is None:
-            a = spec.default_acceleration_limit
-        path: list[str | int] = ["joints", idx] if idx is not None else ["joints"]
-        if v is None:
-            raise _err(
-                file,
-                [*path, "velocity_limit"] if idx is not None else ["default_velocity_limit"],
-                f"joint {name!r} has no velocity limit: give a positive number (rad/s)",
-            )
-        if a is None:
-            raise _err(
-                file,
-                [*path, "acceleration_limit"]
-                if idx is not None
-                else ["default_acceleration_limit"],
-                f"joint {name!r} has no acceleration limit: give a positive number (rad/s^2)",
-            )
-        vel[k], acc[k] = v, a
-        if js is not None and js.position_limit is not None:
-            lo[k], hi[k] = js.position_limit
-    if not (np.isfinite(lo).any() or np.isfinite(hi).any()):
-        return vel, acc, None, None
-    return vel, acc, lo, hi
-
-
 def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None) -> Robot:
     rows = tuple(DHParameters(r.a, r.b, r.alpha, r.theta_offset) for r in rows_spec)
     n = len(rows)
+    problems: list[Problem] = []
     if spec.joints and len(spec.joints) != n:
-        raise _err(
-            file,
-            ["joints"],
-            f"a DH robot needs one joint entry per DH row: {n} rows, {len(spec.joints)} joints",
+        problems.append(
+            (
+                ["joints"],
+                f"a DH robot needs one joint entry per DH row: {n} rows, {len(spec.joints)} joints",
+            )
         )
+        spec = spec.model_copy(update={"joints": []})  # the entries cannot be matched to rows
     joint_names = (
         [j.name for j in spec.joints] if spec.joints else [f"joint{i + 1}" for i in range(n)]
     )
     link_names = [f"link{i + 1}" for i in range(n)]
-    vel, acc, lo, hi = _limit_arrays(spec, joint_names, file)
+    limits, limit_problems = limit_arrays(spec, joint_names)
+    vel, _, lo, hi = limits
+    vel = np.where(np.isnan(vel), np.inf, vel)  # a missing limit is reported below
     model = build_dh_model(
         rows, joint_names, link_names, lower=lo, upper=hi, velocity=vel, name=spec.name
     )
@@ -152,15 +97,24 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
         for i in range(n)
     }
     return _assemble(
-        spec, model, joint_names, link_names, (vel, acc, lo, hi), defaults, file, dh=rows
+        spec,
+        model,
+        (joint_names, link_names),
+        limits,
+        defaults,
+        file,
+        problems + limit_problems,
+        dh=rows,
     )
 
 
 def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     tree = parse_urdf(urdf, file)
-    mimics = mimic_joints(urdf)
-    model = serial_chain_model(tree, spec.tip_link, spec.locked_joints, file, mimics)
-    joint_names = [str(model.names[j]) for j in range(1, model.njoints)]
+    model, mimics = serial_chain_model(
+        tree, spec.tip_link, spec.locked_joints, file, read_mimics(urdf)
+    )
+    independent = [j for j in range(1, model.njoints) if model.joints[j].nv == 1]
+    joint_names = [str(model.names[j]) for j in sorted(independent, key=_velocity_of(model))]
     if spec.tip_link is not None:
         link_names = body_chain(model, spec.tip_link)
     else:
@@ -170,28 +124,54 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     # Pinocchio reports +-max float for joints without limits (continuous joints too).
     urdf_lo[np.abs(urdf_lo) > 1e10] = -np.inf
     urdf_hi[np.abs(urdf_hi) > 1e10] = np.inf
-    vel, acc, lo, hi = _limit_arrays(
-        spec, joint_names, file, np.asarray(model.velocityLimit, dtype=float), urdf_lo, urdf_hi
-    )
+    urdf_velocity = np.asarray(model.velocityLimit, dtype=float)
+    by_name = {m.name: m for m in mimics}
+    limits, problems = limit_arrays(spec, joint_names, urdf_velocity, urdf_lo, urdf_hi, by_name)
     defaults = {link: link_geometry(model, link) for link in link_names}
     return _assemble(
-        spec, model, joint_names, link_names, (vel, acc, lo, hi), defaults, file, urdf=urdf
+        spec,
+        model,
+        (joint_names, link_names),
+        limits,
+        defaults,
+        file,
+        problems,
+        urdf=urdf,
+        mimics=mimics,
     )
+
+
+def _velocity_of(model: pin.Model) -> Any:
+    """Sort key: a joint's index in the velocity vector."""
+    return lambda j: int(model.joints[j].idx_v)
+
+
+def _moving_joints(model: pin.Model, joint: int) -> list[int]:
+    """The joints with a velocity of their own that move joint ``joint``'s body, root first
+    (a mimic moves with its driver's column, which is in the list already)."""
+    return [int(j) for j in model.supports[joint] if j > 0 and model.joints[int(j)].nv == 1]
 
 
 def _assemble(
     spec: RobotFile,
     model: pin.Model,
-    joint_names: Sequence[str],
-    link_names: Sequence[str],
-    limits: tuple[Any, Any, Any, Any],
+    names: tuple[Sequence[str], Sequence[str]],
+    limits: Limits,
     defaults: dict[str, LinkGeometry],
     file: str | Path | None,
+    problems: Sequence[Problem],
     **kinematics: Any,
 ) -> Robot:
-    """Resolve the shells against the model and build the :class:`Robot` (DH or URDF)."""
+    """Resolve the shells against the model and build the :class:`Robot` (DH or URDF); the
+    ``problems`` found so far and the shells' reported together (one :class:`ConfigError`)."""
+    joint_names, link_names = names
     vel, acc, lo, hi = limits
-    shells = _resolve_shells(model, spec.shells, link_names, joint_names, defaults, file)
+    try:
+        shells = _resolve_shells(model, spec.shells, link_names, joint_names, defaults, file)
+    except ConfigError as exc:
+        raise ConfigError(file, [*problems, *exc.locations]) from None
+    if problems:
+        raise ConfigError(file, problems)
     return Robot(
         spec.name,
         model,
@@ -257,7 +237,7 @@ def _resolve_shell(
         )
     link_frame = model.frames[model.getFrameId(s.link)]
     parent_joint = int(link_frame.parentJoint)
-    chain = [int(j) for j in model.supports[parent_joint] if j > 0]
+    chain = _moving_joints(model, parent_joint)
     chain_v = [int(model.joints[j].idx_v) for j in chain]
     if s.reacting_joints is None:
         reacting = chain_v
@@ -297,7 +277,8 @@ def _resolve_shell(
     if model.existFrame(frame_name):
         raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
     fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
-    direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file)
+    own_is_mimic = model.joints[parent_joint].nv == 0 and parent_joint > 0
+    direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file, own_is_mimic)
     return Shell.from_spec(
         s,
         frame_id=int(fid),
@@ -327,11 +308,13 @@ def _direct_rotation_joint(
     chain: Sequence[int],
     joint_names: Sequence[str],
     file: str | Path | None,
+    own_is_mimic: bool = False,
 ) -> int | None:
     """The joint ``direct_rotations`` turns for shell ``s`` (eq. 28), or None.
 
     By default the link's own joint, if its axis lies within :data:`DIRECT_ROTATION_ANGLE` of
-    the shell axis (a fixed angle: the joint turns the link rigidly); else none, and
+    the shell axis (a fixed angle: the joint turns the link rigidly); none when that joint is a
+    mimic (its driver turns two joints at once) or no joint is aligned, and
     ``direct_rotations`` keeps the shell's rotation task. A joint named in the file must move
     the link; one whose axis is farther than that angle from the shell axis at the neutral
     configuration gets a :class:`DirectRotationWarning`.
@@ -339,7 +322,7 @@ def _direct_rotation_joint(
     chain_v = [int(model.joints[j].idx_v) for j in chain]
     field: list[str | int] = ["shells", i, "direct_rotation_joint"]
     if s.direct_rotation_joint is None:
-        if not chain:
+        if not chain or own_is_mimic:
             return None
         own = chain[-1]
         aligned = _axis_angle_deg(model, own, own, placement) <= math.degrees(DIRECT_ROTATION_ANGLE)

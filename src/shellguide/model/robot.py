@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from shellguide.core.errors import UnknownShellError
 from shellguide.model.dh import DHParameters
+from shellguide.model.mimic import MimicJoint
 from shellguide.model.shells import Shell
 
 __all__ = ["Robot"]
@@ -44,6 +45,9 @@ class Robot:
         The URDF file when the robot was given by one.
     source
         File the robot was loaded from, if any.
+    mimics
+        The URDF's mimic joints left on the chain (:mod:`shellguide.model.mimic`): not in
+        ``joint_names`` (no velocity of their own), moved by their drivers' columns.
     """
 
     name: str
@@ -58,6 +62,7 @@ class Robot:
     dh: tuple[DHParameters, ...] | None = None
     source: Path | None = None
     urdf: Path | None = None
+    mimics: tuple[MimicJoint, ...] = ()
 
     @property
     def nq(self) -> int:
@@ -68,6 +73,26 @@ class Robot:
     def nv(self) -> int:
         """Number of joint velocities (the controller's decision variables)."""
         return int(self.model.nv)
+
+    @property
+    def all_joint_names(self) -> tuple[str, ...]:
+        """``joint_names`` then the mimic joints': the order of :meth:`with_mimics`."""
+        return self.joint_names + tuple(m.name for m in self.mimics)
+
+    def with_mimics(
+        self, values: NDArray[np.float64], *, positions: bool = False
+    ) -> NDArray[np.float64]:
+        """A joint velocity (or, with ``positions``, a configuration) ``values`` of the
+        ``nv`` independent joints with every mimic joint's appended (:attr:`all_joint_names`
+        order): ``qdot_mimic = multiplier * qdot_driver`` (``q_mimic = multiplier * q_driver
+        + offset``), for a robot that commands its mimic joints itself."""
+        v = np.asarray(values, dtype=np.float64)
+        if v.shape != (self.nv,):
+            raise ValueError(f"values must have shape ({self.nv},), got {v.shape}")
+        extra = [
+            m.multiplier * v[m.driver_index] + (m.offset if positions else 0.0) for m in self.mimics
+        ]
+        return np.concatenate([v, np.asarray(extra, dtype=np.float64)])
 
     def neutral(self) -> NDArray[np.float64]:
         """Neutral configuration (all zeros for revolute joints)."""

@@ -11,10 +11,10 @@ chain, so :func:`serial_chain_model` turns the parsed tree into one:
 4. continuous joints (Pinocchio's unbounded revolute joints, two configuration numbers
    ``cos q, sin q``) become revolute joints without position limits, so every configuration
    shellguide sees is one angle per joint;
-5. mimic joints (``<mimic joint="driver"/>``, a gripper's second finger) are refused while
-   the mimic or its driver is still movable: Pinocchio's URDF parser would make the mimic an
-   independent joint, so the kinematics and the commands would break the constraint. Both
-   are locked with ``locked_joints`` (or left off the chain by ``tip_link``).
+5. mimic joints (``<mimic joint="driver"/>``, a gripper's second finger) left on the chain
+   follow their driver (:mod:`shellguide.model.mimic`): they have no velocity of their own and
+   the driver's Jacobian column includes their motion; locking that would break a mimic
+   constraint is refused naming the joint and the fix.
 """
 
 from __future__ import annotations
@@ -24,7 +24,6 @@ import math
 import os
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +33,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.core.errors import ConfigError
+from shellguide.model.mimic import MimicJoint, apply_mimics, lock_problems, mimic_axis
 
 __all__ = [
     "LinkGeometry",
@@ -41,7 +41,6 @@ __all__ = [
     "body_chain",
     "joint_axis_local",
     "link_geometry",
-    "mimic_joints",
     "parse_urdf",
     "serial_chain_model",
 ]
@@ -140,35 +139,6 @@ def parse_urdf(urdf: Path, file: str | Path | None) -> pin.Model:
     return model
 
 
-def mimic_joints(urdf: Path) -> dict[str, str]:
-    """``{mimic joint: the joint it mimics}`` of a URDF file (empty when none or unreadable)."""
-    try:
-        root = ET.parse(urdf).getroot()
-    except (OSError, ET.ParseError):
-        return {}  # parse_urdf has read it already: nothing here to add to its message
-    out: dict[str, str] = {}
-    for joint in root.iter("joint"):
-        mimic = joint.find("mimic")
-        if mimic is not None and joint.get("name") and mimic.get("joint"):
-            out[str(joint.get("name"))] = str(mimic.get("joint"))
-    return out
-
-
-def _refuse_mimics(model: pin.Model, mimics: Mapping[str, str], file: str | Path | None) -> None:
-    """One line naming a mimic joint still movable (or whose driver is) and the fix."""
-    movable = {str(model.names[j]) for j in range(1, model.njoints)}
-    for mimic, driver in mimics.items():
-        if mimic in movable or driver in movable:
-            raise _err(
-                file,
-                ["urdf"],
-                f"joint {mimic!r} mimics joint {driver!r}: mimic joints are not supported "
-                "(the mimic would move on its own, breaking the constraint); lock both with "
-                f"locked_joints {{{mimic}: value, {driver}: value}}, or give tip_link to end "
-                "the chain before them",
-            )
-
-
 def body_chain(model: pin.Model, link: str) -> list[str]:
     """The links (body frames) from the root to ``link``, root first."""
     names: list[str] = []
@@ -195,47 +165,71 @@ def _joint_config(model: pin.Model, j: int, value: float) -> NDArray[np.float64]
     return np.array([value])
 
 
+def _lock_targets(
+    model: pin.Model,
+    tip_link: str | None,
+    locked: Mapping[str, float],
+    file: str | Path | None,
+    mimics: Mapping[str, MimicJoint],
+) -> dict[int, float]:
+    """``{joint index: value}`` to lock: ``locked`` and the joints off the chain to
+    ``tip_link``; every problem of the two fields (and of the mimics they fix) at once."""
+    names = [str(model.names[j]) for j in range(1, model.njoints)]
+    problems: list[tuple[Sequence[str | int], str]] = []
+    to_lock: dict[int, float] = {}
+    for name, value in locked.items():
+        if name not in names:
+            problems.append(
+                (["locked_joints", name], f"unknown joint {name!r}; joints are {names}")
+            )
+        else:
+            to_lock[names.index(name) + 1] = float(value)
+    off_chain: list[str] = []
+    if tip_link is not None:
+        bodies = _body_names(model)
+        if tip_link not in bodies:
+            problems.append((["tip_link"], f"unknown link {tip_link!r}; links are {bodies}"))
+        else:
+            parent = int(model.frames[model.getFrameId(tip_link)].parentJoint)
+            chain = {int(j) for j in model.supports[parent]}
+            off_chain = [names[j - 1] for j in range(1, model.njoints) if j not in chain]
+    problems += lock_problems(mimics, locked, off_chain, tip_link)
+    for name in off_chain:
+        to_lock.setdefault(names.index(name) + 1, 0.0)
+    for j, value in to_lock.items():
+        jm, name = model.joints[j], names[j - 1]
+        lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
+        if jm.nq == 1 and name in locked and not lo - 1e-12 <= value <= hi + 1e-12:
+            problems.append(
+                (
+                    ["locked_joints", name],
+                    f"{value} is outside joint {name!r}'s limits [{lo}, {hi}]",
+                )
+            )
+    if problems:
+        raise ConfigError(file, problems)
+    return to_lock
+
+
 def _lock(
     model: pin.Model,
     tip_link: str | None,
     locked: Mapping[str, float],
     file: str | Path | None,
+    mimics: Mapping[str, MimicJoint],
 ) -> pin.Model:
-    names = [str(model.names[j]) for j in range(1, model.njoints)]
-    to_lock: dict[int, float] = {}
-    for name, value in locked.items():
-        if name not in names:
-            raise _err(file, ["locked_joints", name], f"unknown joint {name!r}; joints are {names}")
-        to_lock[names.index(name) + 1] = float(value)
-    if tip_link is not None:
-        bodies = _body_names(model)
-        if tip_link not in bodies:
-            raise _err(file, ["tip_link"], f"unknown link {tip_link!r}; links are {bodies}")
-        parent = int(model.frames[model.getFrameId(tip_link)].parentJoint)
-        chain = {int(j) for j in model.supports[parent]}
-        for j in range(1, model.njoints):
-            if j not in chain and j not in to_lock:
-                to_lock[j] = 0.0
+    to_lock = _lock_targets(model, tip_link, locked, file, mimics)
+    if not to_lock:
+        return model
     q_ref = np.asarray(pin.neutral(model), dtype=np.float64).copy()
     for j, value in to_lock.items():
         jm = model.joints[j]
-        lo = model.lowerPositionLimit[jm.idx_q]
-        hi = model.upperPositionLimit[jm.idx_q]
-        name = names[j - 1]
-        if jm.nq == 1:
-            if str(name) not in locked:  # the default: 0 clipped into the limits
-                value = float(np.clip(value, lo, hi))
-            elif not lo - 1e-12 <= value <= hi + 1e-12:
-                raise _err(
-                    file,
-                    ["locked_joints", name],
-                    f"{value} is outside joint {name!r}'s limits [{lo}, {hi}]",
-                )
-        elif jm.nv != 1:
+        if jm.nq == 1 and str(model.names[j]) not in locked:  # the default: 0 clipped
+            lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
+            value = float(np.clip(value, lo, hi))
+        elif jm.nq != 1 and jm.nv != 1:
             continue  # a multi-DOF joint locked at its neutral configuration
         q_ref[jm.idx_q : jm.idx_q + jm.nq] = _joint_config(model, j, value)
-    if not to_lock:
-        return model
     return pin.buildReducedModel(model, sorted(to_lock), q_ref)
 
 
@@ -325,14 +319,14 @@ def serial_chain_model(
     tip_link: str | None,
     locked: Mapping[str, float],
     file: str | Path | None,
-    mimics: Mapping[str, str] | None = None,
-) -> pin.Model:
-    """Lock joints, check the result is a chain of 1-DOF joints, refuse live ``mimics``
-    (:func:`mimic_joints`), unbound continuous joints."""
-    reduced = _lock(model, tip_link, locked, file)
+    mimics: Mapping[str, MimicJoint] | None = None,
+) -> tuple[pin.Model, tuple[MimicJoint, ...]]:
+    """Lock joints, check the result is a chain of 1-DOF joints, unbound continuous joints,
+    make the ``mimics`` left on it follow their drivers (:func:`~shellguide.model.mimic.
+    apply_mimics`); the model and those mimics."""
+    reduced = _lock(model, tip_link, locked, file, mimics or {})
     _check_chain(reduced, file)
-    _refuse_mimics(reduced, mimics or {}, file)
-    return _unbounded_to_revolute(reduced)
+    return apply_mimics(_unbounded_to_revolute(reduced), mimics or {}, file)
 
 
 def joint_axis_local(model: pin.Model, j: int) -> NDArray[np.float64]:
@@ -341,6 +335,8 @@ def joint_axis_local(model: pin.Model, j: int) -> NDArray[np.float64]:
         return np.array([0.0, 0.0, 1.0])
     jm = model.joints[j]
     kind = jm.shortname()
+    if kind == "JointModelMimic":
+        return mimic_axis(model, j)
     if kind[-1] in "XYZ" and not kind.endswith("Unaligned"):
         axis = np.zeros(3)
         axis["XYZ".index(kind[-1])] = 1.0

@@ -114,7 +114,11 @@ def validate_files(files: Sequence[Path], overrides: Sequence[str], *, debug: bo
             if isinstance(data, dict) and ("dh" in data or "urdf" in data):
                 robot = load_robot(path)
                 shells = list(robot.shells)
-                print(f"ok: {path}: robot {robot.name!r}, {robot.nv} joints, shells {shells}")
+                mimics = [
+                    f"{m.name} = {m.multiplier:g} * {m.driver} + {m.offset:g}" for m in robot.mimics
+                ]
+                also = f", mimic joints {mimics}" if mimics else ""
+                print(f"ok: {path}: robot {robot.name!r}, {robot.nv} joints{also}, shells {shells}")
             else:
                 s = load_with_overrides(path, overrides)
                 print(f"ok: {path}: scenario {s.name!r}, {s.n_ticks} ticks, methods {s.methods}")
