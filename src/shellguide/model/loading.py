@@ -103,7 +103,7 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
         limits,
         defaults,
         file,
-        problems + limit_problems,
+        problems or limit_problems,  # (entries not matched to rows have no limits to check)
         dh=rows,
     )
 

@@ -15,28 +15,25 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping, MutableMapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from shellguide.control import ControllerConfig
 from shellguide.control.controller_config import resolve_shell_weights, shell_weights
 from shellguide.core.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.core.guards import MAX_TICKS, repeated, ticks_problem
-from shellguide.model.loading import robot_from_config
 from shellguide.model.robot import Robot
 from shellguide.model.robot_file import (
     SHELL_IDENTITY,
     FiniteNumber,
     PositiveNumber,
-    RobotFile,
     ShellOverride,
-    ShellSpec,
     _Strict,
     load_yaml,
     valid_keys,
@@ -44,11 +41,13 @@ from shellguide.model.robot_file import (
 )
 from shellguide.scenarios.input_spec import ShellInputSpec, read_recordings
 from shellguide.scenarios.physics_spec import PhysicsSpec
+from shellguide.scenarios.scenario_robot import RobotMemo, load_scenario_robot, robot_problems
 
 __all__ = [
     "SHELL_IDENTITY",
     "MethodSpec",
     "PsiSpec",
+    "RobotMemo",
     "Scenario",
     "ScenarioFile",
     "ShellInputSpec",
@@ -56,8 +55,6 @@ __all__ = [
     "load_scenario",
     "scenario_from_mapping",
 ]
-
-RobotMemo = MutableMapping[tuple[str, str, str], Robot]  #: by file, its digest, shell overrides
 
 
 class MethodSpec(_Strict):
@@ -108,10 +105,15 @@ class ScenarioFile(_Strict):
     simulation: Literal["kinematic", "physics"] = "kinematic"
     physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
 
+    @field_validator("methods")
+    @classmethod
+    def _unique_methods(cls, methods: list[MethodSpec]) -> list[MethodSpec]:
+        if dup := repeated([m.name for m in methods]):
+            raise ValueError(f"method names must be unique, repeated: {dup}")
+        return methods
+
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
-        if dup := repeated([m.name for m in self.methods]):
-            raise ValueError(f"method names must be unique, repeated: {dup}")
         if self.duration < self.dt:
             raise ValueError(
                 f"duration ({self.duration} s) must be at least one tick dt ({self.dt} s)"
@@ -196,39 +198,6 @@ def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
     return ConfigError(file, [(path, msg)])
 
 
-def _load_robot(spec: ScenarioFile, file: Path, memo: RobotMemo | None) -> tuple[Robot, Path]:
-    robot_file = (file.parent / spec.robot).resolve()
-    if not robot_file.is_file():
-        raise _problem(
-            file,
-            ["robot"],
-            f"robot file not found: {robot_file} (paths are relative to the scenario file)",
-        )
-    overrides = json.dumps({k: v.model_dump() for k, v in spec.shells.items()}, sort_keys=True)
-    key = (str(robot_file), hashlib.sha256(robot_file.read_bytes()).hexdigest(), overrides)
-    if memo is not None and key in memo:
-        return memo[key], robot_file
-    robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
-    valid = [s.name for s in robot_spec.shells]
-    shells = list(robot_spec.shells)
-    for name, override in spec.shells.items():
-        if name not in valid:
-            raise _problem(file, ["shells", name], unknown_shell_message(name, valid))
-        changes = {k: v for k, v in override.model_dump().items() if v is not None}
-        k = valid.index(name)
-        try:
-            shells[k] = ShellSpec.model_validate({**shells[k].model_dump(), **changes})
-        except ValidationError as exc:  # (a change each field accepts, jointly invalid)
-            error = exc.errors()[0]
-            where = ["shells", name, *error["loc"]]
-            raise _problem(file, where, str(error["msg"])) from None
-    robot_spec = robot_spec.model_copy(update={"shells": shells})
-    robot = robot_from_config(robot_spec, file=robot_file)
-    if memo is not None:
-        memo[key] = robot
-    return robot, robot_file
-
-
 def _merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
     """A method's controller: the base, overridden field by field (``weights`` per shell and
     part: a part a method leaves out keeps the base's)."""
@@ -252,12 +221,14 @@ def _controller_configs(
     (the one schema); a problem is located where the field was set."""
     valid_shells = list(robot.shells)
 
+    problems: list[tuple[Sequence[str | int], str]] = []
+
     def check_shells(raw: Mapping[str, Any], where: list[str | int]) -> None:
         weights = raw.get("weights")
         for shell in weights if isinstance(weights, Mapping) else ():
             if shell not in valid_shells:
                 msg = unknown_shell_message(shell, valid_shells)
-                raise _problem(file, [*where, "weights", shell], msg)
+                problems.append(([*where, "weights", shell], msg))
 
     base = spec.controller
     check_shells(base, ["controller"])
@@ -265,7 +236,7 @@ def _controller_configs(
         ControllerConfig.from_mapping(base)
     except FieldError as exc:
         if exc.path[:1] != ("posture_weight",):  # posture needs the method's solver
-            raise _problem(file, ["controller", *exc.path], str(exc)) from None
+            problems.append((["controller", *exc.path], str(exc)))
     configs: dict[str, ControllerConfig] = {}
     for i, m in enumerate(spec.methods):
         over = m.controller
@@ -275,18 +246,25 @@ def _controller_configs(
             cfg = ControllerConfig.from_mapping(_merge(base, over))
         except FieldError as exc:
             key = exc.path[0] if exc.path else None
-            set_here = key in over or key not in base
-            where = here if set_here else ["controller"]
-            raise _problem(file, [*where, *exc.path], str(exc)) from None
+            where = here if key in over or key not in base else ["controller"]
+            entry = ([*where, *exc.path], str(exc))
+            if entry not in problems:  # a base error once, not once per method
+                problems.append(entry)
+            continue
         ref = cfg.posture_reference
         if ref is not None and len(ref) != robot.nq:
             where = here if "posture_reference" in over else ["controller"]
             msg = f"needs {robot.nq} joint angles (one per joint {list(robot.joint_names)})"
-            raise _problem(file, [*where, "posture_reference"], f"{msg}, got {len(ref)}")
+            problems.append(([*where, "posture_reference"], f"{msg}, got {len(ref)}"))
+            continue
         resolved = {  # a part left out keeps the robot file's weight for that shell
-            s: resolve_shell_weights(robot.shell(s), shell_weights(cfg, s)) for s in cfg.weights
+            s: resolve_shell_weights(robot.shell(s), shell_weights(cfg, s))
+            for s in cfg.weights
+            if s in valid_shells  # (an unknown one is reported)
         }
         configs[m.name] = replace(cfg, weights=resolved)
+    if problems:
+        raise ConfigError(file, problems)
     return configs
 
 
@@ -339,36 +317,21 @@ def scenario_from_mapping(
     spec = _validate(data, file)
     if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
         raise _problem(file, ["duration"], too_long)
-    robot, robot_file = _load_robot(spec, file, robots)
-    if len(spec.initial_q) != robot.nq:
-        raise _problem(
-            file,
-            ["initial_q"],
-            f"needs {robot.nq} joint angles (one per joint "
-            f"{list(robot.joint_names)}), got {len(spec.initial_q)}",
-        )
+    robot, robot_file = load_scenario_robot(spec, file, robots)
+    problems = robot_problems(spec, robot)
+    try:
+        recordings = read_recordings(spec.inputs, file)
+    except ConfigError as exc:
+        problems += exc.locations
+    try:
+        configs = _controller_configs(spec, robot, file)
+    except ConfigError as exc:
+        problems += exc.locations
+    if problems:
+        raise ConfigError(file, problems)
     q0 = np.asarray(spec.initial_q, dtype=np.float64)
-    if bad := robot.position_limit_violations(q0):
-        msg = "outside the robot's joint position limits: " + "; ".join(bad)
-        raise _problem(file, ["initial_q"], msg)
-    valid_shells = list(robot.shells)
-    for i, inp in enumerate(spec.inputs):
-        if inp.shell not in valid_shells:
-            raise _problem(
-                file, ["inputs", i, "shell"], unknown_shell_message(inp.shell, valid_shells)
-            )
-    recordings = read_recordings(spec.inputs, file)
     driven = list(dict.fromkeys(i.shell for i in spec.inputs))
     psi_shell = spec.psi.shell if spec.psi.shell is not None else driven[0]
-    if psi_shell not in valid_shells:
-        raise _problem(file, ["psi", "shell"], unknown_shell_message(psi_shell, valid_shells))
-    if psi_shell not in driven:
-        raise _problem(
-            file,
-            ["psi", "shell"],
-            f"shell {psi_shell!r} has no input; psi needs a driven shell: {driven}",
-        )
-    configs = _controller_configs(spec, robot, file)
     if source is None:
         source = json.dumps(data, sort_keys=True, default=str).encode()
     hashed = source + robot_file.read_bytes()
