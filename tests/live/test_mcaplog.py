@@ -76,3 +76,51 @@ def test_live_writes_an_mcap_log(tmp_path: Path) -> None:
     assert client.wait(timeout=20) == 0
     _, rows = read_ticks(log)
     assert len(rows) > 20 and any(r["qdot_joint1"] for r in rows)
+
+
+def test_live_export_writes_the_csv_from_the_command_line(
+    tmp_path: Path, paper_robot: sg.Robot, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from shellguide.cli import main
+
+    _write(tmp_path / "run.mcap", paper_robot, 20)
+    out = tmp_path / "run.csv"
+    assert main(["live-export", str(tmp_path / "run.mcap"), "--csv", str(out)]) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {out}: 20 ticks"
+    rows = list(csv.DictReader(out.read_text().splitlines()))
+    assert len(rows) == 20 and float(rows[4]["q_joint5"]) == pytest.approx(0.04)
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        (None, "not found"),
+        (b"t,q_joint1\n0,0\n", "not an MCAP file"),
+        (b"\x89MCAP0\r\n" + b"\x00garbage" * 20, "no tick messages"),
+    ],
+)
+def test_live_export_of_a_missing_or_garbled_log_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: bytes | None, expected: str
+) -> None:
+    from shellguide.cli import main
+
+    log = tmp_path / "run.mcap"
+    if content is not None:
+        log.write_bytes(content)
+    assert main(["live-export", str(log), "--csv", str(tmp_path / "out.csv")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith(f"shellguide: error: LOG: {log}")
+    assert expected in err[0]
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_live_export_to_a_missing_directory_is_one_line(
+    tmp_path: Path, paper_robot: sg.Robot, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from shellguide.cli import main
+
+    _write(tmp_path / "run.mcap", paper_robot, 5)
+    out = tmp_path / "no_dir" / "run.csv"
+    assert main(["live-export", str(tmp_path / "run.mcap"), "--csv", str(out)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("shellguide: error: ") and "no_dir" in err[0]

@@ -3,6 +3,7 @@
 * ``shellguide live ROBOT.yaml --driver URI``: the fixed-rate loop against ``udp://HOST:PORT``
   or ``sim://SCENARIO.yaml`` (docs/live.md).
 * ``shellguide sim-robot SCENARIO.yaml --connect HOST:PORT``: the simulated robot and person.
+* ``shellguide live-export LOG.mcap --csv OUT.csv``: a live MCAP log as CSV (no padding lines).
 """
 
 from __future__ import annotations
@@ -63,6 +64,48 @@ def register(sub: Any) -> None:
     _key_options(sim)
     sim.add_argument("--debug", action="store_true", help="show tracebacks")
     sim.set_defaults(handler=run_sim_robot)
+
+    export = sub.add_parser(
+        "live-export",
+        help="write a live MCAP log (live --log FILE.mcap) as CSV (docs/live.md)",
+        description="Write the ticks of a live MCAP log as the CSV log's columns, without the "
+        "CSV log's padding lines; a log cut short by a kill exports up to its last flush.",
+    )
+    export.add_argument("log", type=Path, help="the MCAP log (shellguide live --log FILE.mcap)")
+    export.add_argument("--csv", type=Path, required=True, help="the CSV file to write")
+    export.add_argument("--debug", action="store_true", help="show tracebacks")
+    export.set_defaults(handler=run_live_export)
+
+
+#: The first bytes of every MCAP file (the format's magic).
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+def run_live_export(args: argparse.Namespace) -> int:
+    """``shellguide live-export LOG.mcap --csv OUT.csv``: one line naming the argument for a
+    missing, unreadable, non-MCAP or empty log."""
+    from shellguide.live.mcaplog import export_csv
+
+    log: Path = args.log
+    if not log.is_file():
+        what = "is a directory" if log.is_dir() else "not found"
+        raise UsageError(f"LOG: {log}: {what} (give the file 'shellguide live --log X.mcap' wrote)")
+    try:
+        with open(log, "rb") as fh:
+            magic = fh.read(len(_MCAP_MAGIC))
+    except OSError as exc:
+        raise UsageError(f"LOG: {log}: cannot be read ({exc.strerror})") from None
+    if magic != _MCAP_MAGIC:
+        raise UsageError(
+            f"LOG: {log}: not an MCAP file (it does not start with MCAP's magic bytes); give a "
+            "log written by 'shellguide live --log X.mcap'"
+        )
+    try:
+        rows = export_csv(log, args.csv)
+    except ValueError as exc:
+        raise UsageError(f"LOG: {exc} (the log is garbled or holds no tick)") from None
+    print(f"wrote {args.csv}: {rows} ticks")
+    return 0
 
 
 def _key_options(parser: Any) -> None:
