@@ -164,8 +164,62 @@ def test_live_gizmo_drag_moves_the_robot(browser: Browser, paper_robot: sg.Robot
         server.stop()
 
 
+#: The scenario selector: the combobox input the ``scenario`` label names (or null).
+FIND_SELECTOR = """const label = [...document.querySelectorAll('label')].find(
+    l => l.textContent.trim() === 'scenario');
+  const input = label && document.getElementById(label.htmlFor);"""
+#: The centre of the scenario selector, or null while it is not laid out.
+SELECTOR_JS = f"""(() => {{
+  {FIND_SELECTOR}
+  if (!input) return null;
+  const r = input.getBoundingClientRect();
+  return r.width > 0 ? [r.left + r.width / 2, r.top + r.height / 2] : null;
+}})()"""
+#: The scenario the page's selector shows.
+SELECTOR_VALUE_JS = f"(() => {{ {FIND_SELECTOR} return input ? input.value : null; }})()"
+#: The centre of the visible option called %s of an open selector's list, or null.
+OPTION_JS = """(() => {
+  const option = [...document.querySelectorAll('[role=option]')].find(
+    o => o.textContent.trim() === %s && o.getBoundingClientRect().width > 0);
+  if (!option) return null;
+  const r = option.getBoundingClientRect();
+  return [r.left + r.width / 2, r.top + r.height / 2];
+})()"""
+
+
+def _click(browser: Browser, x: float, y: float) -> None:
+    browser.mouse("mouseMoved", x, y, buttons=0)
+    browser.mouse("mousePressed", x, y)
+    browser.mouse("mouseReleased", x, y)
+
+
+def _choose(browser: Browser, option: str) -> None:
+    """Open the scenario selector with a click and click ``option`` in its list, as a person
+    does (the list opens on the next frame: waited for, the click repeated if it was lost)."""
+    found: list[list[float]] = []
+
+    def list_open() -> bool:
+        at = browser.evaluate(OPTION_JS % repr(option))
+        if at is None:
+            return False
+        found.append(at)
+        return True
+
+    _until(lambda: browser.evaluate(SELECTOR_JS) is not None, PATIENCE, "the scenario selector")
+    end = time.monotonic() + PATIENCE
+    while not found:
+        _click(browser, *browser.evaluate(SELECTOR_JS))
+        try:
+            _until(list_open, 10.0, f"the selector's option {option!r}")
+        except AssertionError:
+            if time.monotonic() > end:
+                raise
+    _click(browser, *found[-1])
+
+
 def test_a_multi_scenario_page_switches_scenario(browser: Browser, tmp_path: Path) -> None:
-    """The README's ``compare A B --out results/cmp`` then ``view results/cmp``."""
+    """The README's ``compare A B --out results/cmp`` then ``view results/cmp``: a person
+    clicks the scenario selector and chooses the second scenario; the page shows it."""
     from tests.view.test_multi import _compare_two
 
     from shellguide.view.multi import MultiReplayApp, load_replays
@@ -174,19 +228,34 @@ def test_a_multi_scenario_page_switches_scenario(browser: Browser, tmp_path: Pat
     app = MultiReplayApp(server, load_replays(_compare_two(tmp_path)))
     try:
         browser.navigate(server_url(server))
-        first = app.app.methods["dls"].run.q[0]
-        _wait_drawn(browser, _pixels(app.app, app.robot_of("first"), first))
-        _until(lambda: "scenario" in browser.evaluate("document.body.innerText"), PATIENCE,
-               "the scenario selector")  # fmt: skip
-        app.selector.value = "second"  # what choosing it in the page does
-        second = app.app.methods["dls"].run.q[0]
-        moved = _pixels(app.app, app.robot_of("second"), second)
-        assert (
-            np.max(np.linalg.norm(moved - _pixels(app.app, app.robot_of("first"), first), axis=1))
-            > 5
+        first_q = app.app.methods["dls"].run.q[0]
+        at_first = _pixels(app.app, app.robot_of("first"), first_q)
+        first = _wait_drawn(browser, at_first)
+        assert str(app.selector.value) == "first"
+        before = app.app
+        _choose(browser, "second")
+        _until(lambda: app.app is not before, PATIENCE, "the server to show the second scenario")
+        assert app.scenario == "second" and str(app.selector.value) == "second"
+        second_q = app.app.methods["dls"].run.q[0]
+        at_second = _pixels(app.app, app.robot_of("second"), second_q)
+        assert np.max(np.linalg.norm(at_second - at_first, axis=1)) > 5  # a visible change
+        moved = _wait_drawn(browser, at_second)
+        changed = np.any(first[:, :PANEL_X] != moved[:, :PANEL_X], axis=2)
+        robot_area = coloured_mask(first)[:, :PANEL_X] | coloured_mask(moved)[:, :PANEL_X]
+        assert changed[robot_area].mean() > 0.2, "the drawn robot did not change"
+        _until(
+            lambda: (
+                browser.evaluate(
+                    SELECTOR_JS.replace(
+                        "return r.width > 0 ? [r.left + r.width / 2, r.top + r.height / 2] : null;",
+                        "return input.value;",
+                    )
+                )
+                == "second"
+            ),
+            PATIENCE,
+            "the page's selector to show 'second'",
         )
-        _wait_drawn(browser, moved)
-        assert "second" in browser.evaluate("document.body.innerText")
     finally:
         app.close()
         server.stop()
