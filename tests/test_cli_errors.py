@@ -139,3 +139,47 @@ def test_every_problem_of_a_scenario_file_is_reported_by_validate_and_run_alike(
         "methods[0].controller.solver",
         "methods[1].controller.weights.link7",
     ]
+
+
+def test_a_schema_problem_and_the_problems_against_the_robot_come_together(
+    tmp_path: Path,
+) -> None:
+    """A bad value (schema) no longer hides an unknown link or joint (checks on the robot)."""
+    path = _urdf_robot_with_errors_in_every_section(tmp_path)
+    data = yaml.safe_load(path.read_text())
+    del data["locked_joints"]
+    data["joints"].append({"name": "joint2", "velocity_limit": -1.0})
+    data["unknown_key"] = 1
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError) as err:
+        sg.load_robot(path)
+    assert [field for field, _ in err.value.problems] == [
+        "joints[2].velocity_limit",
+        "unknown_key",
+        "joints[0].name",
+        "joints[1].name",
+        "shells[0].link",
+        "shells[1].reacting_joints[0]",
+    ]
+
+
+def test_a_bad_list_entry_does_not_renumber_the_others(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    good = {"shell": "link3", "direction": [1, 0, 0], "amplitude": 0.1, "frequency": 1}
+    data = scenario_dict(
+        inputs=[
+            {**good, "direction": [0, 0, 0]},  # schema: removed to check the rest
+            good,
+            {**good, "shell": "link9"},  # against the robot: inputs[2], not inputs[1]
+        ],
+        methods=[{"name": "dls"}, {"name": "dls"}],
+    )
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(yaml.safe_dump(data))
+    assert main(["validate", str(scenario)]) == 2
+    validate = capsys.readouterr().err
+    assert main(["run", str(scenario), "--out", str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err == validate
+    fields = [line.split(": ")[3] for line in validate.splitlines()]
+    assert fields == ["inputs[0]", "methods[1].name", "inputs[2].shell"]

@@ -8,13 +8,12 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.model.file_validation import Problem
 from shellguide.model.mimic import MimicJoint
 from shellguide.model.robot_file import RobotFile
 
 __all__ = ["Limits", "Problem", "limit_arrays"]
 
-#: A problem of a file: its field path and one line saying what is wrong and what is valid.
-Problem = tuple[Sequence[str | int], str]
 #: Velocity, acceleration, lower and upper position limits (the last two ``None`` if none).
 Limits = tuple[
     NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None, NDArray[np.float64] | None

@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 from shellguide.core.errors import ConfigError
 from shellguide.model.dh import DHParameters, build_dh_model
+from shellguide.model.file_validation import PartialFile, validate_partial
 from shellguide.model.joint_limits import Limits, Problem, limit_arrays
 from shellguide.model.mimic import read_mimics
 from shellguide.model.robot import Robot
@@ -29,7 +30,13 @@ from shellguide.model.urdf import (
     serial_chain_model,
 )
 
-__all__ = ["DIRECT_ROTATION_ANGLE", "DirectRotationWarning", "load_robot", "robot_from_config"]
+__all__ = [
+    "DIRECT_ROTATION_ANGLE",
+    "DirectRotationWarning",
+    "load_robot",
+    "robot_from_config",
+    "robot_with_problems",
+]
 
 #: A joint turns a shell about its own axis (``direct_rotations``, eq. 28) only if the joint's
 #: axis lies within this angle of the shell axis (at the link's own joint, a fixed angle).
@@ -49,9 +56,23 @@ def load_robot(path: str | Path) -> Robot:
         Naming the file, the field and what would be valid.
     """
     p = Path(path)
-    data = load_yaml(p)
-    spec = validate_file(RobotFile, data, p)
-    return robot_from_config(spec, file=p)
+    return robot_with_problems(validate_partial(RobotFile, load_yaml(p), p), p)
+
+
+def robot_with_problems(partial: PartialFile[RobotFile], file: str | Path) -> Robot:
+    """:func:`robot_from_config` on a validated file, or the schema's problems of a bad one
+    (:func:`~shellguide.model.file_validation.validate_partial`) raised together with those
+    the rest of the file has against its robot (one :class:`ConfigError`)."""
+    if not partial.problems:
+        return robot_from_config(partial.spec, file=file)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the rest of a bad file: its problems only
+            robot_from_config(partial.spec, file=file)
+    except ConfigError as exc:
+        if exc.file == str(file):
+            raise ConfigError(file, partial.with_more(exc.locations)) from None
+    raise ConfigError(file, partial.problems)
 
 
 def robot_from_config(spec: RobotFile | dict[str, Any], *, file: str | Path | None = None) -> Robot:

@@ -13,10 +13,9 @@ from __future__ import annotations
 import ast
 import math
 import operator
-import typing
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import yaml
 from pydantic import (
@@ -24,7 +23,6 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
-    ValidationError,
     create_model,
     field_validator,
     model_validator,
@@ -39,6 +37,7 @@ from shellguide.core.guards import (
     repeated,
     too_deep,
 )
+from shellguide.model.file_validation import valid_keys, validate_file, validate_partial
 
 __all__ = [
     "SHELL_IDENTITY",
@@ -51,6 +50,7 @@ __all__ = [
     "parse_number",
     "valid_keys",
     "validate_file",
+    "validate_partial",
 ]
 
 _BINARY: dict[type[ast.operator], Callable[[float, float], float]] = {
@@ -269,20 +269,26 @@ class RobotFile(_Strict):
     default_acceleration_limit: PositiveNumber | None = None
     shells: list[ShellSpec] = Field(default_factory=list)
 
+    @field_validator("joints")
+    @classmethod
+    def _unique_joints(cls, joints: list[JointSpec]) -> list[JointSpec]:
+        if dup := set(repeated([j.name for j in joints])):
+            raise ValueError(f"joint names must be unique, repeated: {sorted(dup)}")
+        return joints
+
+    @field_validator("shells")
+    @classmethod
+    def _unique_shells(cls, shells: list[ShellSpec]) -> list[ShellSpec]:
+        if dup := set(repeated([s.name for s in shells])):
+            raise ValueError(f"shell names must be unique, repeated: {sorted(dup)}")
+        return shells
+
     @model_validator(mode="after")
     def _one_kinematics(self) -> RobotFile:
         if (self.dh is None) == (self.urdf is None):
             raise ValueError("give exactly one of 'dh' (a list of DH rows) and 'urdf' (a path)")
         if self.dh is not None and (self.tip_link is not None or self.locked_joints):
             raise ValueError("tip_link and locked_joints apply to URDF robots only (not 'dh')")
-        names = [j.name for j in self.joints]
-        dup = set(repeated(names))
-        if dup:
-            raise ValueError(f"joint names must be unique, repeated: {sorted(dup)}")
-        shell_names = [s.name for s in self.shells]
-        dup = set(repeated(shell_names))
-        if dup:
-            raise ValueError(f"shell names must be unique, repeated: {sorted(dup)}")
         return self
 
 
@@ -325,75 +331,3 @@ def load_yaml(path: str | Path) -> Any:
     if deep:
         raise ConfigError(p, [((), f"lists or mappings nested deeper than {MAX_NESTING} levels")])
     return data
-
-
-M = TypeVar("M", bound=BaseModel)
-
-
-def _submodel(annotation: Any) -> type[BaseModel] | None:
-    """The pydantic model inside ``Model | None``, ``list[Model]`` or ``dict[str, Model]``."""
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _submodel(arg)
-        if found is not None:
-            return found
-    return None
-
-
-def valid_keys(model: type[BaseModel], loc: Sequence[str | int]) -> list[str]:
-    """Valid keys of the mapping that holds the last element of ``loc`` inside ``model``."""
-    current: type[BaseModel] | None = model
-    for part in loc[:-1]:
-        if current is None:
-            return []
-        if isinstance(part, str) and part in current.model_fields:
-            current = _submodel(current.model_fields[part].annotation)
-        # list indices and dict keys stay on the element model
-    return [] if current is None else list(current.model_fields)
-
-
-def _describe(err: Mapping[str, Any], model: type[BaseModel], loc: Sequence[str | int]) -> str:
-    kind = err.get("type", "")
-    msg = str(err.get("msg", "invalid"))
-    if kind == "extra_forbidden":
-        keys = valid_keys(model, loc) if loc else []
-        if keys:
-            return f"unknown key {loc[-1]!r}; valid keys here are {keys}"
-        return "unknown key (check the spelling; see docs/configuration.md for valid keys)"
-    if kind == "missing":
-        return "required field is missing"
-    if kind in ("too_short", "too_long"):
-        ctx = err.get("ctx") or {}
-        n = ctx.get("min_length") if kind == "too_short" else ctx.get("max_length")
-        got = ctx.get("actual_length")
-        bound = "at least" if kind == "too_short" else "at most"
-        return f"wrong length: expected {bound} {n} values, got {got}"
-    if kind == "value_error":  # our own validators' messages say what they got
-        return msg.removeprefix("Value error, ")
-    given = err.get("input")
-    if given is not None and not isinstance(given, (dict, list)):
-        return f"{msg} (got {short_repr(given)})"
-    return msg
-
-
-def validate_file(model: type[M], data: Any, file: str | Path | None) -> M:
-    """Validate ``data`` against ``model``; errors become a :class:`ConfigError`."""
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(
-            file, [((), f"expected a mapping at the top level, got {type(data).__name__}")]
-        )
-    try:
-        return model.model_validate(data)
-    except ValidationError as exc:
-        problems = []
-        for err in exc.errors():
-            loc = [p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))]
-            # pydantic adds union branch tags such as 'list[...]' to the path: drop them.
-            loc = [
-                p for p in loc if not (isinstance(p, str) and ("[" in p or p in ("float", "str")))
-            ]
-            problems.append((loc, _describe(err, model, loc)))
-        raise ConfigError(file, problems) from None

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -22,12 +23,13 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
 from shellguide.control import ControllerConfig
 from shellguide.control.controller_config import resolve_shell_weights, shell_weights
 from shellguide.core.errors import ConfigError, FieldError, unknown_shell_message
-from shellguide.core.guards import MAX_TICKS, repeated, ticks_problem
+from shellguide.core.guards import MAX_TICKS, ticks_problem
+from shellguide.model.file_validation import PartialFile, Problem
 from shellguide.model.robot import Robot
 from shellguide.model.robot_file import (
     SHELL_IDENTITY,
@@ -37,7 +39,7 @@ from shellguide.model.robot_file import (
     _Strict,
     load_yaml,
     valid_keys,
-    validate_file,
+    validate_partial,
 )
 from shellguide.scenarios.input_spec import ShellInputSpec, read_recordings
 from shellguide.scenarios.physics_spec import PhysicsSpec
@@ -104,13 +106,6 @@ class ScenarioFile(_Strict):
     # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
     simulation: Literal["kinematic", "physics"] = "kinematic"
     physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
-
-    @field_validator("methods")
-    @classmethod
-    def _unique_methods(cls, methods: list[MethodSpec]) -> list[MethodSpec]:
-        if dup := repeated([m.name for m in methods]):
-            raise ValueError(f"method names must be unique, repeated: {dup}")
-        return methods
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
@@ -180,18 +175,37 @@ class Scenario:
         return self.configs[name]
 
 
-def _validate(data: Any, file: Path) -> ScenarioFile:
-    """:func:`validate_file`, with unknown keys reported with the valid ones."""
+def _with_valid_keys(problems: Sequence[Problem]) -> list[Problem]:
+    """Unknown keys reported with the valid ones."""
+    out: list[Problem] = []
+    for loc, msg in problems:
+        if msg.startswith("unknown key") and loc:
+            keys = valid_keys(ScenarioFile, loc)
+            msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
+        out.append((loc, msg))
+    return out
+
+
+def _validate(data: Any, file: Path) -> PartialFile[ScenarioFile]:
+    """:func:`validate_partial` with unknown keys reported with the valid ones."""
     try:
-        return validate_file(ScenarioFile, data, file)
+        partial = validate_partial(ScenarioFile, data, file)
     except ConfigError as exc:
-        problems: list[tuple[Sequence[str | int], str]] = []
-        for loc, msg in exc.locations:
-            if msg.startswith("unknown key") and loc:
-                keys = valid_keys(ScenarioFile, loc)
-                msg = f"unknown key {loc[-1]!r}; valid keys here are {keys}" if keys else msg
-            problems.append((loc, msg))
-        raise ConfigError(file, problems) from None
+        raise ConfigError(file, _with_valid_keys(exc.locations)) from None
+    return replace(partial, problems=_with_valid_keys(partial.problems))
+
+
+def _repeated_methods(spec: ScenarioFile) -> list[Problem]:
+    """A method name used again: one problem per repeat, at its entry."""
+    names = [m.name for m in spec.methods]
+    return [
+        (
+            ["methods", i, "name"],
+            f"method names must be unique: {name!r} is methods[{names.index(name)}]'s too",
+        )
+        for i, name in enumerate(names)
+        if names.index(name) != i
+    ]
 
 
 def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
@@ -314,11 +328,32 @@ def scenario_from_mapping(
         As :func:`load_scenario`.
     """
     file = Path(file)
-    spec = _validate(data, file)
+    partial = _validate(data, file)
+    if not partial.problems:
+        return _resolve(partial.spec, data, file, robots, source, max_ticks)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the rest of a bad file: its problems only
+            _resolve(partial.spec, data, file, robots, source, max_ticks)
+    except ConfigError as exc:
+        if exc.file == str(file):
+            raise ConfigError(file, partial.with_more(exc.locations)) from None
+    raise ConfigError(file, partial.problems)
+
+
+def _resolve(
+    spec: ScenarioFile,
+    data: Any,
+    file: Path,
+    robots: RobotMemo | None,
+    source: bytes | None,
+    max_ticks: int,
+) -> Scenario:
+    """The scenario resolved against its robot; every problem of the file at once."""
     if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
         raise _problem(file, ["duration"], too_long)
     robot, robot_file = load_scenario_robot(spec, file, robots)
-    problems = robot_problems(spec, robot)
+    problems = _repeated_methods(spec) + robot_problems(spec, robot)
     try:
         recordings = read_recordings(spec.inputs, file)
     except ConfigError as exc:

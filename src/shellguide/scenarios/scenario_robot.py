@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import MutableMapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -13,9 +14,9 @@ import numpy as np
 from pydantic import ValidationError
 
 from shellguide.core.errors import ConfigError, unknown_shell_message
-from shellguide.model.loading import robot_from_config
+from shellguide.model.loading import robot_with_problems
 from shellguide.model.robot import Robot
-from shellguide.model.robot_file import RobotFile, ShellSpec, load_yaml, validate_file
+from shellguide.model.robot_file import RobotFile, ShellSpec, load_yaml, validate_partial
 
 if TYPE_CHECKING:
     from shellguide.scenarios.scenario import ScenarioFile
@@ -45,7 +46,8 @@ def load_scenario_robot(
     key = (str(robot_file), hashlib.sha256(robot_file.read_bytes()).hexdigest(), overrides)
     if memo is not None and key in memo:
         return memo[key], robot_file
-    robot_spec = validate_file(RobotFile, load_yaml(robot_file), robot_file)
+    partial = validate_partial(RobotFile, load_yaml(robot_file), robot_file)
+    robot_spec = partial.spec
     valid = [s.name for s in robot_spec.shells]
     shells = list(robot_spec.shells)
     for name, override in spec.shells.items():
@@ -60,7 +62,7 @@ def load_scenario_robot(
             where = ["shells", name, *error["loc"]]
             raise _problem(file, where, str(error["msg"])) from None
     robot_spec = robot_spec.model_copy(update={"shells": shells})
-    robot = robot_from_config(robot_spec, file=robot_file)
+    robot = robot_with_problems(replace(partial, spec=robot_spec), robot_file)
     if memo is not None:
         memo[key] = robot
     return robot, robot_file
