@@ -174,3 +174,30 @@ def test_the_physics_export_refuses_mimic_joints_in_one_line(tmp_path: Path) -> 
         robot_to_mjcf(robot)
     assert len(str(err.value).splitlines()) == 1
     assert "'left_finger_joint' mimics joint 'drive_joint': the physics" in str(err.value)
+
+
+def test_a_mimic_of_a_joint_off_the_chain_is_refused_naming_it_and_the_fix(
+    tmp_path: Path,
+) -> None:
+    """The finger mimics a joint on another branch, which tip_link leaves off the chain."""
+    text = XARM.read_text().replace(
+        '<mimic joint="drive_joint" multiplier="1" offset="0"/>',
+        '<mimic joint="side_joint" multiplier="2" offset="0"/>',
+    ).replace(
+        "</robot>",
+        '<link name="side"/><joint name="side_joint" type="revolute"><parent link="link7"/>'
+        '<child link="side"/><origin xyz="0 0.05 0"/><axis xyz="1 0 0"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="2"/></joint></robot>',
+    )
+    urdf = tmp_path / "branch.urdf"
+    urdf.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        sg.load_robot(_robot_file(tmp_path, urdf, shells=[], tip_link="left_finger"))
+    assert str(err.value).splitlines() == [
+        f"{tmp_path / 'robot.yaml'}: tip_link: joint 'left_finger_joint' mimics joint "
+        "'side_joint', which is off the chain to 'left_finger', so the mimic cannot follow it; "
+        "lock the mimic too with locked_joints {left_finger_joint: 0}"
+    ]
+    fixed = {"tip_link": "left_finger", "locked_joints": {"left_finger_joint": 0.0}}
+    robot = sg.load_robot(_robot_file(tmp_path, urdf, shells=[], **fixed))
+    assert robot.nv == 8 and not robot.mimics
