@@ -180,14 +180,18 @@ def test_a_mimic_of_a_joint_off_the_chain_is_refused_naming_it_and_the_fix(
     tmp_path: Path,
 ) -> None:
     """The finger mimics a joint on another branch, which tip_link leaves off the chain."""
-    text = XARM.read_text().replace(
-        '<mimic joint="drive_joint" multiplier="1" offset="0"/>',
-        '<mimic joint="side_joint" multiplier="2" offset="0"/>',
-    ).replace(
-        "</robot>",
-        '<link name="side"/><joint name="side_joint" type="revolute"><parent link="link7"/>'
-        '<child link="side"/><origin xyz="0 0.05 0"/><axis xyz="1 0 0"/>'
-        '<limit lower="-1" upper="1" effort="1" velocity="2"/></joint></robot>',
+    text = (
+        XARM.read_text()
+        .replace(
+            '<mimic joint="drive_joint" multiplier="1" offset="0"/>',
+            '<mimic joint="side_joint" multiplier="2" offset="0"/>',
+        )
+        .replace(
+            "</robot>",
+            '<link name="side"/><joint name="side_joint" type="revolute"><parent link="link7"/>'
+            '<child link="side"/><origin xyz="0 0.05 0"/><axis xyz="1 0 0"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="2"/></joint></robot>',
+        )
     )
     urdf = tmp_path / "branch.urdf"
     urdf.write_text(text)
