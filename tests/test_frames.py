@@ -100,3 +100,14 @@ def test_a_live_sim_push_along_the_shell_axis_is_warned(
     make_driver(f"sim://{path}", robot, 0.02)
     err = capsys.readouterr().err
     assert "shellguide: warning:" in err and "unsensed z axis" in err
+
+
+def test_frames_names_the_mimic_joints_that_are_not_in_q(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = tmp_path / "xarm.yaml"
+    fields = {"urdf": str(DATA / "urdf" / "xarm7_mimic.urdf"), "default_acceleration_limit": 10}
+    robot.write_text(yaml.safe_dump({**fields, "shells": [{"name": "s", "link": "link5"}]}))
+    assert main(["frames", str(robot)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1] == "mimic joint left_finger_joint = 1 * drive_joint + 0 (not in q)"

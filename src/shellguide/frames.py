@@ -102,6 +102,10 @@ def _fmt(v: Array) -> str:
 def format_frames(robot: Robot, q: Array, frames: list[ShellFrame]) -> str:
     """The text ``shellguide frames`` prints."""
     lines = [f"robot {robot.name} at q = {_fmt(q)} (world frame, m)"]
+    lines += [  # not in q: they move with their drivers (docs/urdf.md, mimic joints)
+        f"mimic joint {m.name} = {m.multiplier:g} * {m.driver} + {m.offset:g} (not in q)"
+        for m in robot.mimics
+    ]
     for f in frames:
         lines.append(f"shell {f.name} on link {f.link}, moved by {', '.join(f.joints)}")
         lines.append(f"  point   {_fmt(f.point)}")

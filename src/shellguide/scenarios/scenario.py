@@ -196,16 +196,20 @@ def _validate(data: Any, file: Path) -> PartialFile[ScenarioFile]:
 
 
 def _repeated_methods(spec: ScenarioFile) -> list[Problem]:
-    """A method name used again: one problem per repeat, at its entry."""
-    names = [m.name for m in spec.methods]
-    return [
-        (
-            ["methods", i, "name"],
-            f"method names must be unique: {name!r} is methods[{names.index(name)}]'s too",
-        )
-        for i, name in enumerate(names)
-        if names.index(name) != i
-    ]
+    """A method name used again: one problem per repeat, at its entry (linear time: names are
+    looked up in a dict, issue 9)."""
+    first: dict[str, int] = {}
+    problems: list[Problem] = []
+    for i, m in enumerate(spec.methods):
+        k = first.setdefault(m.name, i)
+        if k != i:
+            problems.append(
+                (
+                    ["methods", i, "name"],
+                    f"method names must be unique, repeated: [{m.name!r}] (methods[{k}]'s name)",
+                )
+            )
+    return problems
 
 
 def _problem(file: Path, path: Sequence[str | int], msg: str) -> ConfigError:
