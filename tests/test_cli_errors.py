@@ -67,11 +67,18 @@ def _urdf_robot_with_errors_in_every_section(tmp_path: Path) -> Path:
     return path
 
 
-def test_every_locked_joint_problem_of_a_robot_file_is_reported(tmp_path: Path) -> None:
+def test_every_problem_of_a_urdf_robot_file_is_reported(tmp_path: Path) -> None:
     with pytest.raises(ConfigError) as err:
         sg.load_robot(_urdf_robot_with_errors_in_every_section(tmp_path))
     fields = [field for field, _ in err.value.problems]
-    assert fields == ["locked_joints.no_such_joint", "locked_joints.joint1"]
+    assert fields == [
+        "locked_joints.no_such_joint",
+        "locked_joints.joint1",
+        "joints[0].name",
+        "joints[1].name",
+        "shells[0].link",
+        "shells[1].reacting_joints[0]",
+    ]
 
 
 def test_every_joints_and_shells_problem_of_a_robot_file_is_reported(tmp_path: Path) -> None:

@@ -131,7 +131,7 @@ def _from_dh(spec: RobotFile, rows_spec: Sequence[Any], file: str | Path | None)
 
 def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     tree = parse_urdf(urdf, file)
-    model, mimics = serial_chain_model(
+    model, mimics, chain_problems = serial_chain_model(
         tree, spec.tip_link, spec.locked_joints, file, read_mimics(urdf)
     )
     independent = [j for j in range(1, model.njoints) if model.joints[j].nv == 1]
@@ -148,6 +148,7 @@ def _from_urdf(spec: RobotFile, urdf: Path, file: str | Path | None) -> Robot:
     urdf_velocity = np.asarray(model.velocityLimit, dtype=float)
     by_name = {m.name: m for m in mimics}
     limits, problems = limit_arrays(spec, joint_names, urdf_velocity, urdf_lo, urdf_hi, by_name)
+    problems = chain_problems + problems
     defaults = {link: link_geometry(model, link) for link in link_names}
     return _assemble(
         spec,

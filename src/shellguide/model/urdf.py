@@ -33,6 +33,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide.core.errors import ConfigError
+from shellguide.model.file_validation import Problem
 from shellguide.model.mimic import MimicJoint, apply_mimics, lock_problems, mimic_axis
 
 __all__ = [
@@ -171,11 +172,12 @@ def _lock_targets(
     locked: Mapping[str, float],
     file: str | Path | None,
     mimics: Mapping[str, MimicJoint],
-) -> dict[int, float]:
-    """``{joint index: value}`` to lock: ``locked`` and the joints off the chain to
-    ``tip_link``; every problem of the two fields (and of the mimics they fix) at once."""
+) -> tuple[dict[int, float], list[Problem]]:
+    """``{joint index: value}`` to lock: ``locked`` (its unknown joints left out) and the
+    joints off the chain to ``tip_link``; and every problem of the two fields (and of the
+    mimics they fix)."""
     names = [str(model.names[j]) for j in range(1, model.njoints)]
-    problems: list[tuple[Sequence[str | int], str]] = []
+    problems: list[Problem] = []
     to_lock: dict[int, float] = {}
     for name, value in locked.items():
         if name not in names:
@@ -206,9 +208,7 @@ def _lock_targets(
                     f"{value} is outside joint {name!r}'s limits [{lo}, {hi}]",
                 )
             )
-    if problems:
-        raise ConfigError(file, problems)
-    return to_lock
+    return to_lock, problems
 
 
 def _lock(
@@ -217,10 +217,10 @@ def _lock(
     locked: Mapping[str, float],
     file: str | Path | None,
     mimics: Mapping[str, MimicJoint],
-) -> pin.Model:
-    to_lock = _lock_targets(model, tip_link, locked, file, mimics)
+) -> tuple[pin.Model, list[Problem]]:
+    to_lock, problems = _lock_targets(model, tip_link, locked, file, mimics)
     if not to_lock:
-        return model
+        return model, problems
     q_ref = np.asarray(pin.neutral(model), dtype=np.float64).copy()
     for j, value in to_lock.items():
         jm = model.joints[j]
@@ -230,7 +230,7 @@ def _lock(
         elif jm.nq != 1 and jm.nv != 1:
             continue  # a multi-DOF joint locked at its neutral configuration
         q_ref[jm.idx_q : jm.idx_q + jm.nq] = _joint_config(model, j, value)
-    return pin.buildReducedModel(model, sorted(to_lock), q_ref)
+    return pin.buildReducedModel(model, sorted(to_lock), q_ref), problems
 
 
 def _branches(model: pin.Model, j: int) -> list[str]:
@@ -320,13 +320,19 @@ def serial_chain_model(
     locked: Mapping[str, float],
     file: str | Path | None,
     mimics: Mapping[str, MimicJoint] | None = None,
-) -> tuple[pin.Model, tuple[MimicJoint, ...]]:
+) -> tuple[pin.Model, tuple[MimicJoint, ...], list[Problem]]:
     """Lock joints, check the result is a chain of 1-DOF joints, unbound continuous joints,
     make the ``mimics`` left on it follow their drivers (:func:`~shellguide.model.mimic.
-    apply_mimics`); the model and those mimics."""
-    reduced = _lock(model, tip_link, locked, file, mimics or {})
-    _check_chain(reduced, file)
-    return apply_mimics(_unbounded_to_revolute(reduced), mimics or {}, file)
+    apply_mimics`); the model, those mimics and the problems of ``tip_link`` and
+    ``locked_joints`` (the model is built without the bad locks, for the file's other
+    checks to run; a chain that cannot be built raises them with its own)."""
+    reduced, problems = _lock(model, tip_link, locked, file, mimics or {})
+    try:
+        _check_chain(reduced, file)
+        chain, kept = apply_mimics(_unbounded_to_revolute(reduced), mimics or {}, file)
+    except ConfigError as exc:
+        raise ConfigError(file, [*problems, *exc.locations]) from None
+    return chain, kept, problems
 
 
 def joint_axis_local(model: pin.Model, j: int) -> NDArray[np.float64]:
