@@ -190,3 +190,22 @@ def test_a_bad_list_entry_does_not_renumber_the_others(
     assert capsys.readouterr().err == validate
     fields = [line.split(": ")[3] for line in validate.splitlines()]
     assert fields == ["inputs[0]", "methods[1].name", "inputs[2].shell"]
+
+
+def test_every_problem_of_one_shell_is_reported(tmp_path: Path) -> None:
+    shell = {
+        "name": "b",
+        "link": "link5",
+        "reacting_joints": ["joint7", "no_such_joint", "joint1"],
+        "direct_rotation_joint": "joint6",
+    }
+    data = {"urdf": str(XARM), "default_acceleration_limit": 10.0, "shells": [shell]}
+    path = tmp_path / "xarm.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError) as err:
+        sg.load_robot(path)
+    assert [field for field, _ in err.value.problems] == [
+        "shells[0].reacting_joints[0]",
+        "shells[0].reacting_joints[1]",
+        "shells[0].direct_rotation_joint",
+    ]

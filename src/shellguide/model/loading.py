@@ -250,7 +250,6 @@ def _resolve_shell(
     file: str | Path | None,
 ) -> Shell:
     """Shell ``i`` of the file (``s``) on the model: its frame added, its joints found."""
-    joint_index = {name: k for k, name in enumerate(joint_names)}
     if s.link not in link_names:
         raise _err(
             file,
@@ -261,27 +260,7 @@ def _resolve_shell(
     parent_joint = int(link_frame.parentJoint)
     chain = _moving_joints(model, parent_joint)
     chain_v = [int(model.joints[j].idx_v) for j in chain]
-    if s.reacting_joints is None:
-        reacting = chain_v
-    else:
-        reacting = []
-        for k, jn in enumerate(s.reacting_joints):
-            if jn not in joint_index:
-                raise _err(
-                    file,
-                    ["shells", i, "reacting_joints", k],
-                    f"unknown joint {jn!r}; valid joints are {list(joint_names)}",
-                )
-            if joint_index[jn] not in chain_v:
-                raise _err(
-                    file,
-                    ["shells", i, "reacting_joints", k],
-                    f"joint {jn!r} does not move link {s.link!r}; joints that do: "
-                    f"{[joint_names[v] for v in chain_v]}",
-                )
-            reacting.append(joint_index[jn])
-        if len(set(reacting)) != len(reacting):
-            raise _err(file, ["shells", i, "reacting_joints"], "a joint is listed twice")
+    reacting, problems = _reacting_joints(s, i, chain_v, joint_names)
     default = defaults[s.link]
     point = np.asarray(s.point, dtype=float) if s.point is not None else default.point
     if s.axis is not None:
@@ -297,10 +276,17 @@ def _resolve_shell(
     placement = link_frame.placement * pin.SE3(_axis_rotation(axis), point)
     frame_name = f"{s.name}_shell"
     if model.existFrame(frame_name):
-        raise _err(file, ["shells", i, "name"], f"frame name {frame_name!r} already exists")
+        problems.append((["shells", i, "name"], f"frame name {frame_name!r} already exists"))
     fid = model.addFrame(pin.Frame(frame_name, parent_joint, placement, pin.FrameType.OP_FRAME))
     own_is_mimic = model.joints[parent_joint].nv == 0 and parent_joint > 0
-    direct = _direct_rotation_joint(model, s, i, placement, chain, joint_names, file, own_is_mimic)
+    try:
+        direct = _direct_rotation_joint(
+            model, s, i, placement, chain, joint_names, file, own_is_mimic
+        )
+    except ConfigError as exc:
+        problems += exc.locations
+    if problems:
+        raise ConfigError(file, problems)
     return Shell.from_spec(
         s,
         frame_id=int(fid),
@@ -309,6 +295,32 @@ def _resolve_shell(
         reacting=np.asarray(reacting, dtype=np.intp),
         direct_rotation_joint=direct,
     )
+
+
+def _reacting_joints(
+    s: ShellSpec, i: int, chain_v: Sequence[int], joint_names: Sequence[str]
+) -> tuple[list[int], list[Problem]]:
+    """The velocity indices of shell ``i``'s ``reacting_joints`` (default: every joint that
+    moves its link, ``chain_v``) and every problem of the list."""
+    if s.reacting_joints is None:
+        return list(chain_v), []
+    joint_index = {name: k for k, name in enumerate(joint_names)}
+    reacting: list[int] = []
+    problems: list[Problem] = []
+    for k, jn in enumerate(s.reacting_joints):
+        where: list[str | int] = ["shells", i, "reacting_joints", k]
+        if jn not in joint_index:
+            problems.append((where, f"unknown joint {jn!r}; valid joints are {list(joint_names)}"))
+        elif joint_index[jn] not in chain_v:
+            moving = [joint_names[v] for v in chain_v]
+            problems.append(
+                (where, f"joint {jn!r} does not move link {s.link!r}; joints that do: {moving}")
+            )
+        else:
+            reacting.append(joint_index[jn])
+    if len(set(reacting)) != len(reacting):
+        problems.append((["shells", i, "reacting_joints"], "a joint is listed twice"))
+    return reacting, problems
 
 
 def _axis_angle_deg(model: pin.Model, joint: int, parent: int, shell: pin.SE3) -> float:
