@@ -88,8 +88,9 @@ def validate_file(model: type[M], data: Any, file: str | Path | None) -> M:
 
 
 def _drop(data: Any, loc: Sequence[str | int], dropped: set[tuple[str | int, ...]]) -> bool:
-    """Note the key or list entry at ``loc`` for removal; False where nothing can be removed
-    (the top level, a path that is not in ``data``)."""
+    """Note the key or list entry at ``loc`` for removal (for a missing key of a list entry,
+    the entry); False where nothing can be removed (the top level, a missing key of a
+    mapping)."""
     if not loc:
         return False
     parent = data
@@ -105,6 +106,8 @@ def _drop(data: Any, loc: Sequence[str | int], dropped: set[tuple[str | int, ...
     if isinstance(parent, list) and isinstance(last, int) and 0 <= last < len(parent):
         dropped.add(tuple(loc))
         return True
+    if isinstance(parent, dict) and len(loc) >= 2 and isinstance(loc[-2], int):
+        return _drop(data, loc[:-1], dropped)  # a list entry's missing key: the whole entry
     return False
 
 
