@@ -1,6 +1,7 @@
 """Issue 20's targets in one table: DLS, SNS, the least-squares QP, today's and the new default.
 
-    python -m benchmarks.guidance_study --issue20 [--physics] --json results/guidance_issue20.json
+    python -m benchmarks.guidance_study --issue20 [--physics] [--atlas results/atlas_paper] \
+        --json results/guidance_issue20.json
 
 Rows (every number measured in the same run; docs/guidance.md section 7):
 
@@ -13,7 +14,10 @@ Rows (every number measured in the same run; docs/guidance.md section 7):
 * the safety soak's two-hand guidance: largest shell offset;
 * stopping time after the person lets go;
 * ``--physics``: mean hand force on trajectories 1-3 with the sleeves' mass at 0.5, 1, 2 x;
-* the tick cost of each method over today's default QP, interleaved in the same run.
+* the tick cost of each method over today's default QP, interleaved in the same run;
+* ``--atlas``: the paper atlas's four targets (:mod:`benchmarks.guidance_atlas`).
+
+:func:`checks` turns them into one row per target of issue 20, met or missed.
 """
 
 from __future__ import annotations
@@ -139,8 +143,12 @@ def _soak_overrides(
     return {**solver, **_overrides(robot, label, over)}
 
 
-def checks(table: dict[str, dict[str, Any]]) -> list[tuple[str, float, float, bool]]:
-    """Issue 20's targets for the new default: ``(target, measured, bound, met)``."""
+def checks(
+    table: dict[str, dict[str, Any]], atlas: dict[str, float] | None = None
+) -> list[tuple[str, float, float, bool]]:
+    """Issue 20's targets for the new default: ``(target, measured, bound, met)``; with
+    ``atlas`` (:func:`benchmarks.guidance_atlas.compare` of a ``[dls, qp]`` sweep of
+    ``sweeps/atlas_paper.yaml``) its four targets too. An "at least" target is negated."""
     qp, dls = table["qp"], table["dls"]
     t = "paper_trajectory"
     rows: list[tuple[str, float, float]] = [
@@ -177,6 +185,17 @@ def checks(table: dict[str, dict[str, Any]]) -> list[tuple[str, float, float, bo
         rows.append((f"{arm} delivery (at least)", -qp[f"{arm}.delivery"], -0.7))
         rows.append((f"{arm} psi [deg]", qp[f"{arm}.psi_deg"], 5.0))
         rows.append((f"{arm} axial slide", qp[f"{arm}.axial_slide"], 0.02))
+    if atlas is not None:
+        rows += [
+            ("atlas psi no worse than DLS, share (at least)", -atlas["psi_no_worse_share"], -0.9),
+            ("atlas psi median [deg]", atlas["qp_psi_median_deg"], atlas["dls_psi_median_deg"]),
+            ("atlas psi p90 [deg]", atlas["qp_psi_p90_deg"], atlas["dls_psi_p90_deg"]),
+            (
+                "atlas deflection no larger, share (at least)",
+                -atlas["deflection_no_larger_share"],
+                -0.9,
+            ),
+        ]
     for key in [k for k in qp if ".force_mass" in k]:  # against DLS at the same sleeve mass
         rows.append((f"{key} [N]", qp[key], dls[key]))
     return [(name, value, bound, value <= bound) for name, value, bound in rows]

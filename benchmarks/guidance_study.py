@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 import shellguide as sg
+from benchmarks.guidance_atlas import compare as atlas_compare
 from benchmarks.guidance_cases import axial_ratio, deadband_slope, near_deadband_jitter
 from benchmarks.guidance_issue20 import checks as issue20_checks
 from benchmarks.guidance_issue20 import measure as issue20_measure
@@ -171,10 +172,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--issue20", action="store_true", help="only issue 20's table (guidance_issue20)"
     )
     parser.add_argument("--physics", action="store_true", help="with --issue20: MuJoCo forces")
+    parser.add_argument(
+        "--atlas",
+        type=Path,
+        default=None,
+        help="with --issue20: a [dls, qp] sweep of sweeps/atlas_paper.yaml (its out directory)",
+    )
     args = parser.parse_args(argv)
     scenarios = {t: load_scenario(ROOT / "scenarios" / f"{t}.yaml") for t in TRAJECTORIES}
     if args.issue20:
-        return issue20_main(scenarios, args.json, args.physics)
+        return issue20_main(scenarios, args.json, args.physics, args.atlas)
     result: dict[str, Any] = {"targets": targets(scenarios)}
     result["checks"] = check_targets(result["targets"])
     result["cases"] = cases()
@@ -202,18 +209,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-def issue20_main(scenarios: dict[str, Scenario], out: Path, physics: bool) -> int:
-    """Issue 20's table: one row per measurement, one column per method; then the targets."""
+def issue20_main(
+    scenarios: dict[str, Scenario], out: Path, physics: bool, atlas_results: Path | None = None
+) -> int:
+    """Issue 20's table: one row per measurement, one column per method; then every target
+    of the issue as one row, met or missed (the atlas's four with ``atlas_results``)."""
+    atlas = atlas_compare(atlas_results) if atlas_results is not None else None
     table = issue20_measure(scenarios, physics=physics)
-    rows = issue20_checks(table)
+    rows = issue20_checks(table, atlas)
     out.parent.mkdir(parents=True, exist_ok=True)
-    result = {"table": table, "checks": [list(r) for r in rows]}
+    result = {"table": table, "atlas": atlas, "checks": [list(r) for r in rows]}
     out.write_text(json.dumps(result, indent=1))
     methods = list(table)
     print("measurement".ljust(44) + "".join(m.ljust(18) for m in methods))
     for key in table["qp"]:
         print(key.ljust(44) + "".join(_fmt(table[m].get(key)).ljust(18) for m in methods))
-    print("\nnew default against issue 20's targets")
+    print("\nthe default against issue 20's targets (an 'at least' target shown as its size)")
     for name, value, bound, met in rows:
         print(
             f"  {name:44s} {_fmt(abs(value)):>10s} vs {_fmt(abs(bound)):>10s}  "
