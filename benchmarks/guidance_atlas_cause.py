@@ -48,7 +48,7 @@ WEIGHT_ALONG = 0.25
 def _projection_psi(basis: np.ndarray, d: np.ndarray) -> float:
     """Angle (deg) between ``d`` and its projection on the column space of ``basis``."""
     U, S, _ = np.linalg.svd(basis)
-    rank = int(np.sum(S > 1e-6 * max(float(S[0]), 1e-12))) if S.size else 0
+    rank = int(np.sum(1e-6 * max(float(S[0]), 1e-12) < S)) if S.size else 0
     p = U[:, :rank] @ (U[:, :rank].T @ d)
     if float(np.linalg.norm(p)) < 1e-9:
         return 90.0
