@@ -3,7 +3,7 @@
     python -m benchmarks.guidance_study --issue20 [--physics] [--atlas results/atlas_paper] \
         --json results/guidance_issue20.json
 
-Rows (every number measured in the same run; docs/guidance.md section 7):
+Rows (every number measured in the same run; docs/guidance.md section 0):
 
 * trajectories 1-3 (``scenarios/paper_trajectory{1,2,3}.yaml``): max psi moving, mean psi,
   mean deflection, share at range, ``jitter_rad_s``;

@@ -1,4 +1,4 @@
-"""Issue 20's measurement cases beyond Table 3 (docs/guidance.md, section 7).
+"""Issue 20's measurement cases beyond Table 3 (docs/guidance.md, section 0).
 
 * :func:`free_delivery`: one pushed shell, first tick with a long ``dt`` and a small reading
   (no limit active): the shell point's speed along the push over the demanded speed, and psi.
