@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
-
-import shellguide as sg
 from benchmarks.guidance_atlas_cause import floors
 from benchmarks.guidance_cases import PAPER_Q0, PAPER_ROBOT
 from benchmarks.guidance_issue20 import checks
 from benchmarks.guidance_lead import LeadFilter
+
+import shellguide as sg
 from shellguide.control.reading_filter import ReadingFilter
 
 
@@ -49,7 +49,13 @@ def test_atlas_targets_are_rows_met_or_missed() -> None:
             "tick_cost_vs_previous": 1.0,
         }
     )
-    base.update({f"{a}.{k}": 0.0 for a in ("ur5", "iiwa7", "panda") for k in ("delivery", "psi_deg", "axial_slide")})
+    base.update(
+        {
+            f"{a}.{k}": 0.0
+            for a in ("ur5", "iiwa7", "panda")
+            for k in ("delivery", "psi_deg", "axial_slide")
+        }
+    )
     atlas = {
         "psi_no_worse_share": 0.95,
         "qp_psi_median_deg": 30.0,
