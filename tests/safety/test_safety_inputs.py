@@ -181,7 +181,11 @@ def test_missing_reading_makes_no_demand(
     assert f"no_reading:{gone}" in a.info.flags
     assert f"no_reading:{gone}" in b.info.flags
     assert not any(t.startswith(f"{gone}.") for t in a.info.active_tasks)
-    np.testing.assert_array_equal(a.qdot, b.qdot)
+    if backend == "proxqp":  # proxsuite's SIMD sums vary in the last bits with the buffers'
+        # alignment (3e-19 rad/s seen between two identical problems): equal to 1e-15
+        np.testing.assert_allclose(a.qdot, b.qdot, rtol=0.0, atol=1e-15)
+    else:
+        np.testing.assert_array_equal(a.qdot, b.qdot)
     assert_command_safe(robot, a, prev, dt, q)
 
 
