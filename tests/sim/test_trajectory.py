@@ -10,6 +10,7 @@ import pytest
 from tests.helpers import ROBOT, SCENARIOS, scenario_dict
 
 import shellguide as sg
+from shellguide.core.errors import ConfigError
 from shellguide.hand.inputs import harmonic
 from shellguide.scenarios.scenario import load_scenario
 from shellguide.sim.metrics import psi
@@ -182,21 +183,24 @@ def test_scenario_path_is_relative_to_the_scenario_file(tmp_path: Path) -> None:
     assert sc.robot_file == (SCENARIOS.parent / "configs" / "robot_5dof.yaml").resolve()
 
 
-def test_spring_force_and_rotation_input(write_scenario) -> None:
+def test_spring_force_is_the_shells_stiffness_and_rotation_input(write_scenario) -> None:
+    """One stiffness (issue 19): the reported spring force is the robot file's shell
+    stiffness (the one MuJoCo's springs use) times the deflection; an input may not set its
+    own (it was a second, report-only stiffness, NaN when left out)."""
     data = scenario_dict(duration=0.1)
-    data["inputs"][0].update(
-        stiffness_translation=200.0, rotation_amplitude=0.2, rotation_frequency=2.0
-    )
-    r = run_method(load_scenario(write_scenario(data)), "qp")
-    assert np.allclose(r.spring_force["link3"], 200.0 * r.deflection["link3"])
+    data["inputs"][0].update(rotation_amplitude=0.2, rotation_frequency=2.0)
+    sc = load_scenario(write_scenario(data))
+    k = sc.robot.shells["link3"].stiffness_translation
+    r = run_method(sc, "qp")
+    assert np.allclose(r.spring_force["link3"], k * r.deflection["link3"])
     assert np.max(np.abs(r.rotation["link3"])) > 0.01
     assert np.max(np.abs(r.qdot[:, 2])) > 0.1  # joint 3 turns link 3 about its axis
     assert r.summary["max_spring_force_by_shell_n"]["link3"] == pytest.approx(
-        200.0 * r.summary["max_deflection_m"]
+        k * r.summary["max_deflection_m"]
     )
-    no_k = run_method(load_scenario(write_scenario(scenario_dict(duration=0.01), "b.yaml")), "qp")
-    assert np.all(np.isnan(no_k.spring_force["link3"]))
-    assert no_k.summary["max_spring_force_by_shell_n"]["link3"] is None
+    data["inputs"][0]["stiffness_translation"] = 200.0
+    with pytest.raises(ConfigError, match=r"inputs\[0\].*stiffness_translation.*robot file"):
+        load_scenario(write_scenario(data, "b.yaml"))
 
 
 def test_a_world_waypoint_path_moves_the_kinematic_hand_along_the_world() -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -26,8 +26,6 @@ _COMMON_INPUT_FIELDS = (
     "frame",
     "direction",
     "start",
-    "stiffness_translation",
-    "stiffness_rotation",
     "hold_rotation",
 )
 #: The fields each input type takes besides the common ones (docs/scenarios.md).
@@ -51,8 +49,9 @@ class ShellInputSpec(_Strict):
     with the link (eqs. 32/33); ``frame: world``: a fixed world direction. Several entries
     on one shell add up (a Lissajous figure from two perpendicular harmonics). A
     ``rotation_amplitude`` with ``amplitude: 0`` is a rotation-only input (``direction`` may
-    then be left out). ``stiffness_*`` (N/m, N m/rad) only turn the deflection into a
-    reported spring force.
+    then be left out). The reported spring force is the shell's own stiffness (the robot
+    file's ``stiffness_translation``/``stiffness_rotation``, the one the physics uses) times
+    its deflection.
     """
 
     shell: str
@@ -67,9 +66,18 @@ class ShellInputSpec(_Strict):
     start: NonNegativeNumber = 0.0
     rotation_amplitude: NonNegativeNumber = 0.0
     rotation_frequency: NonNegativeNumber | None = None
-    stiffness_translation: NonNegativeNumber | None = None
-    stiffness_rotation: NonNegativeNumber | None = None
     hold_rotation: bool = False
+
+    @model_validator(mode="before")
+    @classmethod
+    def _stiffness_is_the_shells(cls, data: Any) -> Any:
+        for key in ("stiffness_translation", "stiffness_rotation"):
+            if isinstance(data, dict) and key in data:
+                raise ValueError(
+                    f"{key!r} is the shell's, not the input's: set it in the robot file "
+                    f"(shells.<name>.{key}; the report and the physics use that one)"
+                )
+        return data
 
     @model_validator(mode="after")
     def _fields_of_type(self) -> ShellInputSpec:

@@ -50,8 +50,8 @@ class HandInput:
     :class:`~shellguide.hand.inputs.LinePath`: ramp, step, recording, world direction...)
     replaces them when given (:func:`hand_inputs` builds them from a scenario). ``direction``
     is ``u_d`` in the shell frame (perpendicular to the link axis); the optional rotation
-    turns the shell about the axis by ``R sin(2 pi f_r (t - start))``; stiffnesses only turn
-    deflections into forces. Several inputs on one shell add up.
+    turns the shell about the axis by ``R sin(2 pi f_r (t - start))``. Several inputs on one
+    shell add up.
     """
 
     shell: str
@@ -61,8 +61,6 @@ class HandInput:
     start: float = 0.0
     rotation_amplitude: float = 0.0
     rotation_frequency: float | None = None
-    stiffness_translation: float | None = None
-    stiffness_rotation: float | None = None
     hold_rotation: bool = False
     path: LinePath | WaypointPath | None = None
 
@@ -91,8 +89,6 @@ def hand_inputs(spec_inputs: Sequence[Any], recordings: Mapping[int, Any]) -> li
         out.append(
             HandInput(
                 inp.shell,
-                stiffness_translation=inp.stiffness_translation,
-                stiffness_rotation=inp.stiffness_rotation,
                 hold_rotation=inp.hold_rotation,
                 path=path,
             )
@@ -114,12 +110,6 @@ class _DrivenShell:
         rotates = any(isinstance(p, LinePath) and p.rotates for p in self.paths)
         self.has_rotation = rotates and "rz" in shell.dofs
         self.hold_rotation = any(s.hold_rotation for s in specs) and "rz" in shell.dofs
-        self.stiffness_translation = next(
-            (s.stiffness_translation for s in specs if s.stiffness_translation is not None), None
-        )
-        self.stiffness_rotation = next(
-            (s.stiffness_rotation for s in specs if s.stiffness_rotation is not None), None
-        )
         self.position = np.zeros(3)
         self.angle = 0.0  # rotation of the shell about the link axis, relative to the link
         self.last_step = 0.0  # the one path's signed step (single-path shells)
@@ -302,13 +292,10 @@ class ShellHand:
         return 0.0, 0.0
 
     def spring_force(self, shell: str) -> tuple[float, float]:
-        """Spring force (N) and torque (N m) of a shell, NaN where no stiffness is configured."""
+        """Spring force (N) and torque (N m) of a shell: its own stiffness (the robot file's,
+        the one the physics plant uses) times its deflection; NaN for an undriven shell."""
         lin, ang = self.deflection(shell)
         for d in self.driven:
             if d.shell.name == shell:
-                kt, kr = d.stiffness_translation, d.stiffness_rotation
-                return (
-                    math.nan if kt is None else kt * lin,
-                    math.nan if kr is None else kr * abs(ang),
-                )
+                return d.shell.stiffness_translation * lin, d.shell.stiffness_rotation * abs(ang)
         return math.nan, math.nan
