@@ -41,6 +41,7 @@ from shellguide.control.result import StepResult
 from shellguide.control.wiring import build_limits, build_tasks, label_caches, strategy_inputs
 from shellguide.core.diagnostics import Flag
 from shellguide.core.errors import ConcurrentStepError, short_repr
+from shellguide.engine import attach
 from shellguide.limits import Limit
 from shellguide.model.kinematics import Configuration
 from shellguide.model.robot import Robot
@@ -134,6 +135,8 @@ class Controller:
         # One tick at a time: a second thread entering step/reset is refused, not serialised
         # (its caller holds a command that would be computed from a moving state).
         self._busy = threading.Lock()
+        #: The compiled tick (:mod:`shellguide.engine`), or ``None``: the Python path runs.
+        self.engine = attach(self, StepResult)
 
     def _enter(self, what: str) -> None:
         if not self._busy.acquire(blocking=False):
@@ -162,6 +165,8 @@ class Controller:
             self.qdot_prev[:] = 0.0 if arr is None else arr
             self.gate.reset()
             self.reading_filter.reset()
+            if self.engine is not None:
+                self.engine.reset()
         finally:
             self._busy.release()
 
@@ -219,6 +224,8 @@ class Controller:
         stamps: Mapping[str, float] | None,
     ) -> StepResult:
         """:meth:`step` inside the controller's lock."""
+        if self.engine is not None:  # the same tick, compiled (shellguide.engine)
+            return self.engine.step(q, readings, dt, now, stamps)  # type: ignore[no-any-return]
         flags: list[Flag] = []
         ctx = self.context
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)

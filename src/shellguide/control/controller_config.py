@@ -50,7 +50,10 @@ ObjectiveName = Literal["direction", "least_squares"]
 OBJECTIVES: tuple[ObjectiveName, ...] = ("direction", "least_squares")
 
 
-_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective")
+#: The tick's engines (``ControllerConfig.engine``).
+ENGINES: tuple[str, ...] = ("compiled", "python")
+
+_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective", "engine")
 _NEVER_FAILING = sorted(name for name, spec in STRATEGIES.items() if spec.never_fails)
 
 
@@ -121,6 +124,10 @@ class ControllerConfig:
         for the QP's ``direction`` objective with the values of
         :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
         ``least_squares``; ``0``: off.
+    engine
+        ``"compiled"`` (default): the tick runs in :mod:`shellguide.engine` (numba) where the
+        engine supports the configuration, else in Python; ``"python"``: always in Python
+        (the reference). ``StepInfo.engine`` says which ran.
 
     Raises
     ------
@@ -157,6 +164,7 @@ class ControllerConfig:
     relative_damping: float | None = None
     reading_time_constant: float | None = None
     shell_yield: float | None = None
+    engine: Literal["compiled", "python"] = "compiled"
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(
@@ -308,6 +316,10 @@ def _check_choices(cfg: ControllerConfig) -> None:
         raise FieldError(
             ("fallback",),
             f"fallback must be a strategy that never fails: {_NEVER_FAILING}, got {cfg.fallback!r}",
+        )
+    if cfg.engine not in ENGINES:
+        raise FieldError(
+            ("engine",), f"engine must be one of {list(ENGINES)}, got {cfg.engine!r}"
         )
     if cfg.limiter not in LIMITERS:
         raise FieldError(

@@ -51,7 +51,11 @@ class StepInfo:
     solve_time
         Seconds spent in the solver (QP or closed form) this tick.
     iterations
-        The QP back-end's iterations when it reports them, else ``None``.
+        The QP back-end's iterations when it reports them, else ``None`` (the compiled
+        engine reports its own box QP's).
+    engine
+        Which engine ran the tick: ``"compiled"`` (:mod:`shellguide.engine`) or
+        ``"python"``.
     """
 
     solver: str
@@ -65,6 +69,7 @@ class StepInfo:
     active_tasks: tuple[str, ...]
     solve_time: float
     iterations: int | None = None
+    engine: str = "python"
 
     def __init__(
         self,
@@ -79,6 +84,7 @@ class StepInfo:
         active_tasks: tuple[str, ...],
         solve_time: float,
         iterations: int | None = None,
+        engine: str = "python",
     ) -> None:
         # Frozen like any frozen dataclass (assignment raises FrozenInstanceError), but set
         # through the slots' own setters: a third of the generated __init__'s cost per tick.
@@ -94,6 +100,7 @@ class StepInfo:
         s[8](self, active_tasks)
         s[9](self, solve_time)
         s[10](self, iterations)
+        s[11](self, engine)
 
 
 class StepResult:
@@ -122,7 +129,7 @@ class StepResult:
     def __init__(
         self, qdot: Array, info: StepInfo | None = None, *, fields: tuple[Any, ...] = ()
     ) -> None:
-        if info is None and len(fields) not in (10, 11):
+        if info is None and len(fields) not in (10, 11, 12):
             raise TypeError("StepResult needs info, or the fields of its StepInfo")
         _SET_QDOT(self, qdot)
         _SET_INFO(self, info)
