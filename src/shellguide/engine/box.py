@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
+from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
+
 # Rows of the limit parameters (pack): v_max, a_max, q_min, q_max, the position a_max.
 L_VMAX, L_AMAX, L_QMIN, L_QMAX, L_PAMAX = 0, 1, 2, 3, 4
 

@@ -18,6 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
+from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
+
 
 @njit(cache=True)
 def _cholesky_solve(H: np.ndarray, free: np.ndarray, nf: int, rhs: np.ndarray,
@@ -49,6 +51,30 @@ def _cholesky_solve(H: np.ndarray, free: np.ndarray, nf: int, rhs: np.ndarray,
 
 
 @njit(cache=True)
+def _refine(H: np.ndarray, g: np.ndarray, x: np.ndarray, free: np.ndarray, nf: int,
+            rhs: np.ndarray, L: np.ndarray) -> None:
+    """One step of iterative refinement of the free joints' solve (the residual of
+    ``H_FF x_F = -(g_F + H_FW x_W)`` solved with the same factor)."""
+    for i in range(nf):
+        s = -g[free[i]]
+        for j in range(x.shape[0]):
+            s -= H[free[i], j] * x[j]
+        rhs[i] = s
+    for i in range(nf):
+        s = rhs[i]
+        for m in range(i):
+            s -= L[i, m] * rhs[m]
+        rhs[i] = s / L[i, i]
+    for i in range(nf - 1, -1, -1):
+        s = rhs[i]
+        for m in range(i + 1, nf):
+            s -= L[m, i] * rhs[m]
+        rhs[i] = s / L[i, i]
+    for i in range(nf):
+        x[free[i]] += rhs[i]
+
+
+@njit(cache=True)
 def solve_box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                  x: np.ndarray, working: np.ndarray, work: np.ndarray) -> int:
     """The box QP's optimum into ``x`` (its entry: a guess, clipped into the box first);
@@ -69,9 +95,6 @@ def solve_box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
             x[j] = hi
         else:
             x[j] = min(max(x[j], lo), hi)
-    scale = 0.0
-    for j in range(n):
-        scale = max(scale, abs(g[j]), abs(H[j, j]))
     for it in range(4 * n + 20):
         nf = 0
         for j in range(n):
@@ -112,15 +135,18 @@ def solve_box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
             continue
         for i in range(nf):
             x[free[i]] = rhs[i]
-        # multipliers of the fixed joints: the gradient must push out of the box
-        worst, release = 1e-13 * (1.0 + scale), -1
+        _refine(H, g, x, free, nf, rhs, L)
+        # multipliers of the fixed joints: the gradient must push out of the box (within
+        # the rounding of the joint's own row)
+        worst, release = 0.0, -1
         for j in range(n):
             if working[j] == 0 or lower[j] == upper[j]:
                 continue
-            grad = g[j]
+            grad, size = g[j], abs(g[j])
             for k in range(n):
                 grad += H[j, k] * x[k]
-            wrong = -grad if working[j] == -1 else grad
+                size += abs(H[j, k] * x[k])
+            wrong = (-grad if working[j] == -1 else grad) - 1e-13 * size
             if wrong > worst:
                 worst, release = wrong, j
         if release < 0:

@@ -20,6 +20,8 @@ import math
 import numpy as np
 from numba import njit
 
+from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
+
 # Float fields of a shell row (pack.SHELL_FLOATS long).
 S_GAIN_T, S_GAIN_R, S_RANGE_T, S_RANGE_R = 12, 13, 14, 15
 S_DEADBAND_T, S_DEADBAND_R, S_RAMP_T, S_RAMP_R = 16, 17, 18, 19

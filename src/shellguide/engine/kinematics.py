@@ -18,6 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
+from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
+
 __all__ = ["forward_placements", "frame_jacobian"]
 
 #: Joint kinds in the engine's joint rows.

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
+
 # Header of the int buffer: dimensions, then the float and int segment tables.
 H_NV, H_NS, H_NJ = 0, 1, 2
 F_TABLE, I_TABLE, HEADER = 4, 64, 128

@@ -17,6 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
+from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
+
 from shellguide.engine import guidance as gd
 from shellguide.engine import layout as ly
 from shellguide.engine.box import active_bounds, limit_box
