@@ -85,7 +85,7 @@ def random_readings(rng: np.random.Generator, robot: Robot) -> dict[str, Any]:
 
 
 def run_pair(robot: Robot, config: dict[str, Any], rng: np.random.Generator, ticks: int) -> None:
-    fast = Controller(robot, **config)
+    fast = Controller(robot, engine="compiled", **config)
     ref = Controller(robot, engine="python", **config)
     assert fast.engine is not None, "the engine should run this configuration"
     q = robot.neutral() + rng.uniform(-1.0, 1.0, robot.nq)
@@ -123,16 +123,18 @@ def test_robots_match_the_python_path(path: Path, config: dict[str, Any]) -> Non
 def test_unsupported_configurations_run_the_python_path() -> None:
     robot = load_robot(PAPER)
     for config in ({"solver": "dls"}, {"backend": "quadprog"}, {"time_budget": 0.01},
-                   {"posture_weight": 0.1}, {"engine": "python"}):
-        ctrl = Controller(robot, **config)
+                   {"posture_weight": 0.1}):
+        ctrl = Controller(robot, engine="compiled", **config)
         assert ctrl.engine is None, config
         assert ctrl.step(robot.neutral(), {}, 0.001).info.engine == "python"
-    assert Controller(robot).step(robot.neutral(), {}, 0.001).info.engine == "compiled"
+    assert Controller(robot).engine is None  # the default: python, for now
+    compiled = Controller(robot, engine="compiled")
+    assert compiled.step(robot.neutral(), {}, 0.001).info.engine == "compiled"
 
 
 def test_the_box_is_the_controllers_after_a_compiled_tick() -> None:
     robot = load_robot(PAPER)
-    ctrl = Controller(robot)
+    ctrl = Controller(robot, engine="compiled")
     ctrl.step(robot.neutral(), {"link3": np.array([0.02, 0.0, 0.0])}, 0.001)
     np.testing.assert_array_equal(ctrl.limits.lower, -ctrl.limits.upper)  # from rest
     assert np.all(ctrl.limits.upper > 0)

@@ -32,8 +32,12 @@ def _brake_and_check(
 ) -> tuple[int, np.ndarray]:
     """Run ``tick(k) -> StepResult`` until rest; every tick must be the rest command (braking
     at exactly ``a_max`` per joint, speeds never growing). Returns ticks taken and final q."""
-    a_step = robot.acceleration_limit * DT
-    expected_ticks = int(np.max(np.ceil(np.abs(prev) / a_step - 1e-9)))
+    # The ticks braking at a_max takes from prev (ceil(|prev| / (a_max dt)), give or take the
+    # last bits of prev: counted on the rest commands themselves).
+    expected_ticks, braked = 0, prev.copy()
+    while braked.any() and expected_ticks <= max_ticks:
+        braked = rest_command(robot, braked, DT)
+        expected_ticks += 1
     for k in range(max_ticks):
         out = tick(k, q)
         assert_command_safe(robot, out, prev, DT, q)

@@ -125,9 +125,10 @@ class ControllerConfig:
         :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
         ``least_squares``; ``0``: off.
     engine
-        ``"compiled"`` (default): the tick runs in :mod:`shellguide.engine` (numba) where the
-        engine supports the configuration, else in Python; ``"python"``: always in Python
-        (the reference). ``StepInfo.engine`` says which ran.
+        ``"compiled"``: the tick runs in :mod:`shellguide.engine` (numba) where the engine
+        supports the configuration, else in Python; ``"python"`` (default for now, until the
+        front-ends' tests run on both): always in Python (the reference).
+        ``StepInfo.engine`` says which ran.
 
     Raises
     ------
@@ -164,7 +165,7 @@ class ControllerConfig:
     relative_damping: float | None = None
     reading_time_constant: float | None = None
     shell_yield: float | None = None
-    engine: Literal["compiled", "python"] = "compiled"
+    engine: Literal["compiled", "python"] = "python"
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(

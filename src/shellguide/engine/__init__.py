@@ -1,7 +1,7 @@
 """The compiled engine: the whole default tick of :meth:`shellguide.Controller.step` in numba.
 
 :func:`attach` gives a controller its compiled tick when ``ControllerConfig.engine`` is
-``"compiled"`` (the default) and the engine supports its configuration
+``"compiled"`` and the engine supports its configuration
 (:func:`shellguide.engine.pack.unsupported`: the QP on daqp with the default tasks and
 limits; anything else, such as user tasks or limits, SNS, the closed forms, another back-end
 or a time budget, runs the Python path). ``StepInfo.engine`` says which ran. The Python path
@@ -22,7 +22,7 @@ __all__ = ["attach", "reason_for_python"]
 
 def reason_for_python(ctrl: Controller) -> str | None:
     """Why ``ctrl`` runs the Python path (``None``: it runs the compiled engine)."""
-    if getattr(ctrl.config, "engine", "compiled") != "compiled":
+    if getattr(ctrl.config, "engine", "python") != "compiled":
         return "engine='python'"
     from shellguide.engine.pack import unsupported
 
