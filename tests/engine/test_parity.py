@@ -24,8 +24,16 @@ from shellguide.model.robot import Robot
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = ROOT / "src" / "shellguide" / "resources" / "configs" / "robot_5dof.yaml"
 IIWA = ROOT / "tests" / "data" / "robot_iiwa7.yaml"
-INFO_FIELDS = ("solver", "requested", "status", "fallback", "limiter", "active_limits",
-               "flags", "active_tasks")
+INFO_FIELDS = (
+    "solver",
+    "requested",
+    "status",
+    "fallback",
+    "limiter",
+    "active_limits",
+    "flags",
+    "active_tasks",
+)
 CONFIGS: list[dict[str, Any]] = [
     {},
     {"objective": "least_squares"},
@@ -40,32 +48,42 @@ def random_dh_robot(rng: np.random.Generator, directory: Path) -> Robot:
     """A random DH chain with 3-7 joints, position limits on some, and 1-3 shells."""
     n = int(rng.integers(3, 8))
     dh = [
-        {"a": float(rng.uniform(0, 0.3)), "b": float(rng.uniform(0.05, 0.4)),
-         "alpha": float(rng.choice([np.pi / 2, -np.pi / 2, 0.3, 0.0]))}
+        {
+            "a": float(rng.uniform(0, 0.3)),
+            "b": float(rng.uniform(0.05, 0.4)),
+            "alpha": float(rng.choice([np.pi / 2, -np.pi / 2, 0.3, 0.0])),
+        }
         for _ in range(n)
     ]
     joints = []
     for j in range(n):
-        spec: dict[str, Any] = {"name": f"joint{j + 1}",
-                                "velocity_limit": float(rng.uniform(0.5, 3)),
-                                "acceleration_limit": float(rng.uniform(5, 50))}
+        spec: dict[str, Any] = {
+            "name": f"joint{j + 1}",
+            "velocity_limit": float(rng.uniform(0.5, 3)),
+            "acceleration_limit": float(rng.uniform(5, 50)),
+        }
         if rng.random() < 0.6:
             lo = float(rng.uniform(-2.5, -0.2))
             spec["position_limit"] = [lo, float(rng.uniform(0.2, 2.5))]
         joints.append(spec)
     shells = []
     dof_sets = (["tx", "ty", "rz"], ["tx", "ty"], ["tx", "ty", "tz", "rz"], ["ty", "rz"])
-    for k, link in enumerate(sorted(rng.choice(np.arange(2, n + 1), size=min(n - 1, 3),
-                                               replace=False))):
-        shell: dict[str, Any] = {"name": f"s{k}", "link": f"link{link}",
-                                 "point": [0.0, 0.0, float(rng.uniform(0.02, 0.2))],
-                                 "dofs": dof_sets[int(rng.integers(len(dof_sets)))]}
+    for k, link in enumerate(
+        sorted(rng.choice(np.arange(2, n + 1), size=min(n - 1, 3), replace=False))
+    ):
+        shell: dict[str, Any] = {
+            "name": f"s{k}",
+            "link": f"link{link}",
+            "point": [0.0, 0.0, float(rng.uniform(0.02, 0.2))],
+            "dofs": dof_sets[int(rng.integers(len(dof_sets)))],
+        }
         if rng.random() < 0.2:
             shell["hold"] = True
         shells.append(shell)
     path = directory / "robot.yaml"
-    path.write_text(yaml.safe_dump({"name": "random", "dh": dh, "joints": joints,
-                                    "shells": shells}))
+    path.write_text(
+        yaml.safe_dump({"name": "random", "dh": dh, "joints": joints, "shells": shells})
+    )
     return load_robot(path)
 
 
@@ -122,8 +140,12 @@ def test_robots_match_the_python_path(path: Path, config: dict[str, Any]) -> Non
 
 def test_unsupported_configurations_run_the_python_path() -> None:
     robot = load_robot(PAPER)
-    for config in ({"solver": "dls"}, {"backend": "quadprog"}, {"time_budget": 0.01},
-                   {"posture_weight": 0.1}):
+    for config in (
+        {"solver": "dls"},
+        {"backend": "quadprog"},
+        {"time_budget": 0.01},
+        {"posture_weight": 0.1},
+    ):
         ctrl = Controller(robot, engine="compiled", **config)
         assert ctrl.engine is None, config
         assert ctrl.step(robot.neutral(), {}, 0.001).info.engine == "python"

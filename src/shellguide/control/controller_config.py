@@ -319,9 +319,7 @@ def _check_choices(cfg: ControllerConfig) -> None:
             f"fallback must be a strategy that never fails: {_NEVER_FAILING}, got {cfg.fallback!r}",
         )
     if cfg.engine not in ENGINES:
-        raise FieldError(
-            ("engine",), f"engine must be one of {list(ENGINES)}, got {cfg.engine!r}"
-        )
+        raise FieldError(("engine",), f"engine must be one of {list(ENGINES)}, got {cfg.engine!r}")
     if cfg.limiter not in LIMITERS:
         raise FieldError(
             ("limiter",), f"limiter must be one of {list(LIMITERS)}, got {cfg.limiter!r}"

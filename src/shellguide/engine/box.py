@@ -37,9 +37,16 @@ def _nmin(a: float, b: float) -> float:
 
 
 @njit(cache=True)
-def position_bounds(lim: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: float,
-                    gain: float, hold_time: float, return_inside: bool,
-                    out: np.ndarray) -> bool:
+def position_bounds(
+    lim: np.ndarray,
+    q: np.ndarray,
+    qprev: np.ndarray,
+    dt: float,
+    gain: float,
+    hold_time: float,
+    return_inside: bool,
+    out: np.ndarray,
+) -> bool:
     """The position limit's ``[lower; upper]`` into ``out`` (2, nv); whether it may be
     inverted (a joint beyond a limit, without one, or with an unknown ``q``)."""
     inside_all = True
@@ -92,8 +99,9 @@ def position_bounds(lim: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: float
 
 
 @njit(cache=True)
-def _intersect(bounds: np.ndarray, box: np.ndarray, limit: int, tol: float,
-               flags: np.ndarray) -> None:
+def _intersect(
+    bounds: np.ndarray, box: np.ndarray, limit: int, tol: float, flags: np.ndarray
+) -> None:
     """Clip ``bounds`` into ``box`` in place of ``box``; each joint whose gap exceeds ``tol``
     is appended to ``flags`` as an unreachable flag of ``limit`` (code 7)."""
     for j in range(box.shape[1]):
@@ -107,9 +115,18 @@ def _intersect(bounds: np.ndarray, box: np.ndarray, limit: int, tol: float,
 
 
 @njit(cache=True)
-def limit_box(lim: np.ndarray, cfg: np.ndarray, has_position: bool, q: np.ndarray,
-              qprev: np.ndarray, dt: float, each: np.ndarray, box: np.ndarray,
-              flags: np.ndarray, tol: float) -> None:
+def limit_box(
+    lim: np.ndarray,
+    cfg: np.ndarray,
+    has_position: bool,
+    q: np.ndarray,
+    qprev: np.ndarray,
+    dt: float,
+    each: np.ndarray,
+    box: np.ndarray,
+    flags: np.ndarray,
+    tol: float,
+) -> None:
     """This tick's box into ``box`` (2, nv); each limit's own box into ``each`` (3, 2, nv)."""
     nv = q.shape[0]
     for j in range(nv):
@@ -126,8 +143,9 @@ def limit_box(lim: np.ndarray, cfg: np.ndarray, has_position: bool, q: np.ndarra
 
 
 @njit(cache=True)
-def active_bounds(x: np.ndarray, box: np.ndarray, each: np.ndarray, n_limits: int,
-                  out: np.ndarray) -> None:
+def active_bounds(
+    x: np.ndarray, box: np.ndarray, each: np.ndarray, n_limits: int, out: np.ndarray
+) -> None:
     """``(joint, limit, side)`` (side 0 lower, 1 upper) of each bound ``x`` touches within
     1e-9, as :meth:`shellguide.limits.LimitSet.active`; ``out[0]`` is their number."""
     tol = 1e-9

@@ -22,8 +22,9 @@ from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every en
 
 
 @njit(cache=True)
-def _cholesky_solve(H: np.ndarray, free: np.ndarray, nf: int, rhs: np.ndarray,
-                    L: np.ndarray) -> bool:
+def _cholesky_solve(
+    H: np.ndarray, free: np.ndarray, nf: int, rhs: np.ndarray, L: np.ndarray
+) -> bool:
     """Solve ``H[free][:, free] z = rhs`` (in place of ``rhs[:nf]``); ``False`` if not
     positive definite."""
     for i in range(nf):
@@ -51,8 +52,15 @@ def _cholesky_solve(H: np.ndarray, free: np.ndarray, nf: int, rhs: np.ndarray,
 
 
 @njit(cache=True)
-def _refine(H: np.ndarray, g: np.ndarray, x: np.ndarray, free: np.ndarray, nf: int,
-            rhs: np.ndarray, L: np.ndarray) -> None:
+def _refine(
+    H: np.ndarray,
+    g: np.ndarray,
+    x: np.ndarray,
+    free: np.ndarray,
+    nf: int,
+    rhs: np.ndarray,
+    L: np.ndarray,
+) -> None:
     """One step of iterative refinement of the free joints' solve (the residual of
     ``H_FF x_F = -(g_F + H_FW x_W)`` solved with the same factor)."""
     for i in range(nf):
@@ -75,8 +83,15 @@ def _refine(H: np.ndarray, g: np.ndarray, x: np.ndarray, free: np.ndarray, nf: i
 
 
 @njit(cache=True)
-def solve_box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                 x: np.ndarray, working: np.ndarray, work: np.ndarray) -> int:
+def solve_box_qp(
+    H: np.ndarray,
+    g: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    x: np.ndarray,
+    working: np.ndarray,
+    work: np.ndarray,
+) -> int:
     """The box QP's optimum into ``x`` (its entry: a guess, clipped into the box first);
     ``working`` (nv, ints: -1 at lower, 1 at upper, 0 free) is the warm start in and the
     final working set out. Returns the iterations, or -1 (not positive definite, not
@@ -84,7 +99,7 @@ def solve_box_qp(H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndar
     n = g.shape[0]
     free = np.empty(n, dtype=np.int64)
     rhs = work[0:n]
-    L = work[n: n + n * n].reshape(n, n)
+    L = work[n : n + n * n].reshape(n, n)
     for j in range(n):
         lo, hi = lower[j], upper[j]
         if lo == hi:

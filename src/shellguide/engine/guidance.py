@@ -26,7 +26,13 @@ from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every en
 S_GAIN_T, S_GAIN_R, S_RANGE_T, S_RANGE_R = 12, 13, 14, 15
 S_DEADBAND_T, S_DEADBAND_R, S_RAMP_T, S_RAMP_R = 16, 17, 18, 19
 S_WEIGHT_T, S_WEIGHT_R, S_ROW_W0, S_ROW_W1, S_ROW_W2, S_WEIGHT_AXIAL, S_HOLD = (
-    20, 21, 22, 23, 24, 25, 26,
+    20,
+    21,
+    22,
+    23,
+    24,
+    25,
+    26,
 )
 SHELL_FLOATS = 28
 # Int fields of a shell row.
@@ -71,8 +77,14 @@ def _norm(values: np.ndarray, si: np.ndarray, first: int, count: int) -> float:
 
 
 @njit(cache=True)
-def low_pass(alpha: float, present: np.ndarray, values: np.ndarray, state: np.ndarray,
-             has_state: np.ndarray, ndofs: np.ndarray) -> None:
+def low_pass(
+    alpha: float,
+    present: np.ndarray,
+    values: np.ndarray,
+    state: np.ndarray,
+    has_state: np.ndarray,
+    ndofs: np.ndarray,
+) -> None:
     """``y += alpha (x - y)`` per present reading, in place; an absent one forgets its state
     (the filter then restarts from neutral)."""
     for k in range(values.shape[0]):
@@ -88,8 +100,15 @@ def low_pass(alpha: float, present: np.ndarray, values: np.ndarray, state: np.nd
 
 
 @njit(cache=True)
-def _copy_rows(jl: np.ndarray, si: np.ndarray, first: int, count: int, mask: np.ndarray,
-               rows: np.ndarray, slot: int) -> None:
+def _copy_rows(
+    jl: np.ndarray,
+    si: np.ndarray,
+    first: int,
+    count: int,
+    mask: np.ndarray,
+    rows: np.ndarray,
+    slot: int,
+) -> None:
     for k in range(count):
         src = jl[si[first + k]]
         for c in range(jl.shape[1]):
@@ -97,9 +116,18 @@ def _copy_rows(jl: np.ndarray, si: np.ndarray, first: int, count: int, mask: np.
 
 
 @njit(cache=True)
-def shell_rows(sf: np.ndarray, si: np.ndarray, masks: np.ndarray, jl: np.ndarray,
-               values: np.ndarray, present: bool, rows: np.ndarray, target: np.ndarray,
-               scale: np.ndarray, active: np.ndarray) -> float:
+def shell_rows(
+    sf: np.ndarray,
+    si: np.ndarray,
+    masks: np.ndarray,
+    jl: np.ndarray,
+    values: np.ndarray,
+    present: bool,
+    rows: np.ndarray,
+    target: np.ndarray,
+    scale: np.ndarray,
+    active: np.ndarray,
+) -> float:
     """One shell's translation and rotation rows (slots 0-2 and 3-5 of ``rows``), targets,
     row factors and active flags ``active[0]`` (translation), ``active[1]`` (rotation); the
     translation ramp (:class:`shellguide.tasks.shell.ShellTask`)."""
@@ -164,9 +192,18 @@ def _excess(sf: np.ndarray, si: np.ndarray, values: np.ndarray, present: bool) -
 
 
 @njit(cache=True)
-def shell_yield(high: float, low: float, sf: np.ndarray, si: np.ndarray, values: np.ndarray,
-                present: np.ndarray, ramps: np.ndarray, scale: np.ndarray,
-                active: np.ndarray, excess: np.ndarray) -> None:
+def shell_yield(
+    high: float,
+    low: float,
+    sf: np.ndarray,
+    si: np.ndarray,
+    values: np.ndarray,
+    present: np.ndarray,
+    ramps: np.ndarray,
+    scale: np.ndarray,
+    active: np.ndarray,
+    excess: np.ndarray,
+) -> None:
     """Each shell's weights and ramp times its dominance factor ``f_i``
     (:class:`shellguide.tasks.dominance.ShellYield`)."""
     ns = sf.shape[0]
@@ -196,8 +233,15 @@ def shell_yield(high: float, low: float, sf: np.ndarray, si: np.ndarray, values:
 
 
 @njit(cache=True)
-def axial_rows(k: int, sf: np.ndarray, si: np.ndarray, jl: np.ndarray, ramps: np.ndarray,
-               rows: np.ndarray, scale: np.ndarray) -> bool:
+def axial_rows(
+    k: int,
+    sf: np.ndarray,
+    si: np.ndarray,
+    jl: np.ndarray,
+    ramps: np.ndarray,
+    rows: np.ndarray,
+    scale: np.ndarray,
+) -> bool:
     """Shell ``k``'s unsensed rows (slots 6-8), following its ramp and yielding to the
     others' (:class:`shellguide.tasks.axial.AxialTask`); whether the term is active."""
     ramp = ramps[k]
@@ -222,8 +266,9 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
 
 
 @njit(cache=True)
-def _along_gain(rho: float, sf: np.ndarray, si: np.ndarray, jl: np.ndarray,
-                rows: np.ndarray, scale: np.ndarray) -> float:
+def _along_gain(
+    rho: float, sf: np.ndarray, si: np.ndarray, jl: np.ndarray, rows: np.ndarray, scale: np.ndarray
+) -> float:
     g, n = rows[0], rows[1]
     gg, gn, nn = _dot(g, g), _dot(g, n), _dot(n, n)
     if gg <= 0.0:
@@ -244,16 +289,23 @@ def _along_gain(rho: float, sf: np.ndarray, si: np.ndarray, jl: np.ndarray,
 
 
 @njit(cache=True)
-def relative_damping(rho: float, sf: np.ndarray, si: np.ndarray, jl: np.ndarray,
-                     rows: np.ndarray, scale: np.ndarray, active: np.ndarray,
-                     ramps: np.ndarray) -> float:
+def relative_damping(
+    rho: float,
+    sf: np.ndarray,
+    si: np.ndarray,
+    jl: np.ndarray,
+    rows: np.ndarray,
+    scale: np.ndarray,
+    active: np.ndarray,
+    ramps: np.ndarray,
+) -> float:
     """``lambda^2 = rho sum_i c_i a_i^2`` (:class:`shellguide.tasks.damping.RelativeDamping`)."""
     total = 0.0
     for k in range(sf.shape[0]):
         c = ramps[k]
         if not active[k, 0] or c <= 0.0:
             continue
-        block = rows[k * ROWS_PER_SHELL: k * ROWS_PER_SHELL + 3]
+        block = rows[k * ROWS_PER_SHELL : k * ROWS_PER_SHELL + 3]
         if si[k, I_SPLIT] == 1:
             total += c * _along_gain(rho, sf[k], si[k], jl[k], block, scale[k])
         else:

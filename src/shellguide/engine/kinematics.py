@@ -66,15 +66,17 @@ def forward_placements(
             _joint_rotation(axis, math.cos(q[iv]), math.sin(q[iv]), local)
             for r in range(3):
                 for k in range(3):
-                    m[3 * r + k] = (
-                        row[3 * r] * local[k] + row[3 * r + 1] * local[3 + k]
-                    ) + row[3 * r + 2] * local[6 + k]
+                    m[3 * r + k] = (row[3 * r] * local[k] + row[3 * r + 1] * local[3 + k]) + row[
+                        3 * r + 2
+                    ] * local[6 + k]
             m[9], m[10], m[11] = row[9], row[10], row[11]
         else:
             m[:9] = row[:9]
             d0, d1, d2 = axis[0] * q[iv], axis[1] * q[iv], axis[2] * q[iv]
             for r in range(3):
-                m[9 + r] = row[9 + r] + ((row[3 * r] * d0 + row[3 * r + 1] * d1) + row[3 * r + 2] * d2)
+                m[9 + r] = row[9 + r] + (
+                    (row[3 * r] * d0 + row[3 * r + 1] * d1) + row[3 * r + 2] * d2
+                )
         out = omi[j]
         if parent < 0:
             out[:] = m

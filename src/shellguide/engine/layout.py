@@ -74,26 +74,26 @@ def allocate(nv: int, ns: int, nj: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def fseg(F: np.ndarray, I: np.ndarray, k: int) -> np.ndarray:
+def fseg(F: np.ndarray, ints: np.ndarray, k: int) -> np.ndarray:
     """Float segment ``k`` (a 1-D view)."""
-    start = I[F_TABLE + 2 * k]
-    return F[start: start + I[F_TABLE + 2 * k + 1]]
+    start = ints[F_TABLE + 2 * k]
+    return F[start : start + ints[F_TABLE + 2 * k + 1]]
 
 
 @njit(cache=True)
-def iseg(I: np.ndarray, k: int) -> np.ndarray:
+def iseg(ints: np.ndarray, k: int) -> np.ndarray:
     """Int segment ``k`` (a 1-D view)."""
-    start = I[I_TABLE + 2 * k]
-    return I[start: start + I[I_TABLE + 2 * k + 1]]
+    start = ints[I_TABLE + 2 * k]
+    return ints[start : start + ints[I_TABLE + 2 * k + 1]]
 
 
-def fview(F: np.ndarray, I: np.ndarray, k: int) -> np.ndarray:
+def fview(F: np.ndarray, ints: np.ndarray, k: int) -> np.ndarray:
     """Float segment ``k`` from Python (a view)."""
-    start = int(I[F_TABLE + 2 * k])
-    return F[start: start + int(I[F_TABLE + 2 * k + 1])]
+    start = int(ints[F_TABLE + 2 * k])
+    return F[start : start + int(ints[F_TABLE + 2 * k + 1])]
 
 
-def iview(I: np.ndarray, k: int) -> np.ndarray:
+def iview(ints: np.ndarray, k: int) -> np.ndarray:
     """Int segment ``k`` from Python (a view)."""
-    start = int(I[I_TABLE + 2 * k])
-    return I[start: start + int(I[I_TABLE + 2 * k + 1])]
+    start = int(ints[I_TABLE + 2 * k])
+    return ints[start : start + int(ints[I_TABLE + 2 * k + 1])]

@@ -61,7 +61,7 @@ def _task_reason(ctrl: Controller) -> str | None:
         type(t) is ShellTask for t in tasks[: len(shells)]
     ):
         return "the tasks do not start with one shell task per shell"
-    for task in tasks[len(shells):]:
+    for task in tasks[len(shells) :]:
         if type(task) not in (ShellYield, AxialTask, RelativeDamping):
             return f"task {task.name!r} ({type(task).__name__}) runs in Python only"
     for task in ctrl.shell_tasks.values():
@@ -89,8 +89,10 @@ def unsupported(ctrl: Controller) -> str | None:
     if not fb.solver.split or not fb.solver.params.damping > 0.0:
         return "an unsplit or undamped fallback"
     kinds = [type(lim) for lim in ctrl.limits.limits]
-    if kinds not in ([AccelerationLimit, VelocityLimit], [AccelerationLimit, VelocityLimit,
-                                                          PositionLimit]):
+    if kinds not in (
+        [AccelerationLimit, VelocityLimit],
+        [AccelerationLimit, VelocityLimit, PositionLimit],
+    ):
         return "limits other than acceleration, velocity and position"
     return _model_reason(ctrl.robot.model) or _task_reason(ctrl)
 
@@ -101,15 +103,18 @@ class Packed:
     def __init__(self, ctrl: Controller) -> None:
         robot, model = ctrl.robot, ctrl.robot.model
         nv, ns, nj = robot.nv, len(robot.shells), model.njoints - 1
-        self.F, self.I = ly.allocate(nv, ns, nj)
-        F, I = self.F, self.I
+        self.F, self.ints = ly.allocate(nv, ns, nj)
+        F, ints = self.F, self.ints
         self.nv, self.ns = nv, ns
-        self._pack_joints(model, ly.fview(F, I, ly.F_JOINT).reshape(nj, JOINT_FLOATS),
-                          ly.iview(I, ly.I_JINT).reshape(nj, 3))
+        self._pack_joints(
+            model,
+            ly.fview(F, ints, ly.F_JOINT).reshape(nj, JOINT_FLOATS),
+            ly.iview(ints, ly.I_JINT).reshape(nj, 3),
+        )
         self._pack_shells(ctrl)
-        self.cfg = ly.fview(F, I, ly.F_CFG)
-        self.opts = ly.iview(I, ly.I_OPTS)
-        self.limits = ly.fview(F, I, ly.F_LIM).reshape(5, nv)
+        self.cfg = ly.fview(F, ints, ly.F_CFG)
+        self.opts = ly.iview(ints, ly.I_OPTS)
+        self.limits = ly.fview(F, ints, ly.F_LIM).reshape(5, nv)
         self._limit_objects = ctrl.limits.limits
         self._seen: tuple[Any, ...] = ()
         self.sync()
@@ -125,14 +130,14 @@ class Packed:
             if type(task) is ShellYield:
                 cfg[ly.C_YIELD_HIGH], cfg[ly.C_YIELD_LOW] = task.high, task.low
                 self.opts[ly.O_YIELD] = 1
-        self.readings = ly.fview(F, I, ly.F_READ).reshape(ns, 6)
-        self.present = ly.iview(I, ly.I_PRESENT)
-        self.box = ly.fview(F, I, ly.F_BOX).reshape(2, nv)
-        self.out = ly.fview(F, I, ly.F_OUT)
-        self.flags = ly.iview(I, ly.I_FLAGS)
-        self.bounds = ly.iview(I, ly.I_ABOUND)
-        self.result = ly.iview(I, ly.I_OUT)
-        self.filter_state = ly.iview(I, ly.I_HASSTATE)
+        self.readings = ly.fview(F, ints, ly.F_READ).reshape(ns, 6)
+        self.present = ly.iview(ints, ly.I_PRESENT)
+        self.box = ly.fview(F, ints, ly.F_BOX).reshape(2, nv)
+        self.out = ly.fview(F, ints, ly.F_OUT)
+        self.flags = ly.iview(ints, ly.I_FLAGS)
+        self.bounds = ly.iview(ints, ly.I_ABOUND)
+        self.result = ly.iview(ints, ly.I_OUT)
+        self.filter_state = ly.iview(ints, ly.I_HASSTATE)
 
     def sync(self) -> None:
         """Re-read the limits' parameters if any was reassigned (``hold_time`` by the live
@@ -174,12 +179,12 @@ class Packed:
             ints[j - 1] = (int(model.parents[j]) - 1, kind_axis[0], jm.idx_v)
 
     def _pack_shells(self, ctrl: Controller) -> None:
-        F, I, nv, ns = self.F, self.I, self.nv, self.ns
-        sf = ly.fview(F, I, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
-        si = ly.iview(I, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
-        masks = ly.iview(I, ly.I_MASK).reshape(ns, 2, nv)
-        cols = ly.iview(I, ly.I_COLS).reshape(ns, 2, nv + 1)
-        place = ly.fview(F, I, ly.F_PLACE).reshape(ns, 12)
+        F, ints, nv, ns = self.F, self.ints, self.nv, self.ns
+        sf = ly.fview(F, ints, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
+        si = ly.iview(ints, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
+        masks = ly.iview(ints, ly.I_MASK).reshape(ns, 2, nv)
+        cols = ly.iview(ints, ly.I_COLS).reshape(ns, 2, nv + 1)
+        place = ly.fview(F, ints, ly.F_PLACE).reshape(ns, 12)
         model = ctrl.robot.model
         bit = {id(term): k for k, term in enumerate(ctrl.terms)}
         axial = {t.shell_task.name: t for t in ctrl.tasks if type(t) is AxialTask}
@@ -198,7 +203,7 @@ class Packed:
             row[gd.S_WEIGHT_T] = task.translation.weight
             row[gd.S_WEIGHT_R] = task.rotation.weight
             weights = task._row_weights  # the along/across (or unit) row weights
-            row[gd.S_ROW_W0: gd.S_ROW_W0 + len(weights)] = weights
+            row[gd.S_ROW_W0 : gd.S_ROW_W0 + len(weights)] = weights
             row[gd.S_HOLD] = task._hold
             ints = si[k]
             ints[gd.I_PARENT] = int(frame.parentJoint) - 1
@@ -210,10 +215,10 @@ class Packed:
                 (gd.I_TROWS, shell.translation_rows),
                 (gd.I_RROWS, shell.rotation_rows),
             ):
-                ints[first: first + len(values)] = values
+                ints[first : first + len(values)] = values
             unsensed = unsensed_rows(shell.translation_rows)
             ints[gd.I_NUNSENSED] = len(unsensed)
-            ints[gd.I_UNSENSED: gd.I_UNSENSED + len(unsensed)] = unsensed
+            ints[gd.I_UNSENSED : gd.I_UNSENSED + len(unsensed)] = unsensed
             ints[gd.I_SPLIT] = 1 if task.split else 0
             ints[gd.I_DAMPING_ROW] = -1
             if damping is not None:
@@ -228,7 +233,7 @@ class Packed:
             for part, term in enumerate((task.translation, task.rotation)):
                 masks[k, part, term.reacting] = 1
                 cols[k, part, 0] = len(term.reacting)
-                cols[k, part, 1: 1 + len(term.reacting)] = term.reacting
+                cols[k, part, 1 : 1 + len(term.reacting)] = term.reacting
 
 
 def pack(ctrl: Controller) -> Packed:

@@ -28,8 +28,13 @@ if TYPE_CHECKING:
 __all__ = ["CompiledTick"]
 
 _F64 = np.dtype(np.float64)
-_READING_KINDS = ("no_reading", "reading_nonfinite", "reading_stale", "reading_future",
-                  "reading_clamped")
+_READING_KINDS = (
+    "no_reading",
+    "reading_nonfinite",
+    "reading_stale",
+    "reading_future",
+    "reading_clamped",
+)
 _SIDES = ("lower", "upper")
 
 
@@ -136,7 +141,7 @@ class CompiledTick:
             q_arr, dt_value = self._gated_inputs(q, readings, dt, now, stamps, flags)
             self._pregated[0] = 1
         t0 = time.perf_counter()
-        mask = tick(p.F, p.I, q_arr, ctrl.qdot_prev, dt_value)
+        mask = tick(p.F, p.ints, q_arr, ctrl.qdot_prev, dt_value)
         solve_time = time.perf_counter() - t0
         self._decode_flags(flags)
         res = p.result

@@ -18,7 +18,6 @@ import numpy as np
 from numba import njit
 
 from shellguide.engine import _cache  # noqa: F401  (the cache keyed on every engine file)
-
 from shellguide.engine import guidance as gd
 from shellguide.engine import layout as ly
 from shellguide.engine.box import active_bounds, limit_box
@@ -36,8 +35,9 @@ def _flag(flags: np.ndarray, code: int, subject: int) -> None:
 
 
 @njit(cache=True)
-def gate(sf: np.ndarray, si: np.ndarray, present: np.ndarray, values: np.ndarray,
-         flags: np.ndarray) -> None:
+def gate(
+    sf: np.ndarray, si: np.ndarray, present: np.ndarray, values: np.ndarray, flags: np.ndarray
+) -> None:
     """:class:`shellguide.control.gate.InputGate`'s data checks of raw readings: absent,
     non-finite (no demand) and out-of-range (clamped) readings, flagged per shell."""
     for k in range(present.shape[0]):
@@ -81,36 +81,56 @@ def gate(sf: np.ndarray, si: np.ndarray, present: np.ndarray, values: np.ndarray
 
 
 @njit(cache=True)
-def tasks(F: np.ndarray, I: np.ndarray, q: np.ndarray, cfg: np.ndarray) -> int:
+def tasks(F: np.ndarray, ints: np.ndarray, q: np.ndarray, cfg: np.ndarray) -> int:
     """Kinematics and every task's rows at ``q``; the bit mask of the active terms."""
-    nv, ns, nj = I[ly.H_NV], I[ly.H_NS], I[ly.H_NJ]
-    sf = ly.fseg(F, I, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
-    si = ly.iseg(I, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
-    masks = ly.iseg(I, ly.I_MASK).reshape(ns, 2, nv)
-    joints = ly.fseg(F, I, ly.F_JOINT).reshape(nj, 15)
-    jint = ly.iseg(I, ly.I_JINT).reshape(nj, 3)
-    omi = ly.fseg(F, I, ly.F_OMI).reshape(nj, 12)
-    jl = ly.fseg(F, I, ly.F_JL).reshape(ns, 6, nv)
-    place = ly.fseg(F, I, ly.F_PLACE).reshape(ns, 12)
-    values = ly.fseg(F, I, ly.F_READ).reshape(ns, 6)
-    present = ly.iseg(I, ly.I_PRESENT)
-    rows = ly.fseg(F, I, ly.F_ROWS).reshape(ns * RPS, nv)
-    target = ly.fseg(F, I, ly.F_TGT).reshape(ns, RPS)
-    scale = ly.fseg(F, I, ly.F_SCALE).reshape(ns, RPS)
-    active = ly.iseg(I, ly.I_ACTIVE).reshape(ns, 3)
-    ramps = ly.fseg(F, I, ly.F_RAMPS)
+    nv, ns, nj = ints[ly.H_NV], ints[ly.H_NS], ints[ly.H_NJ]
+    sf = ly.fseg(F, ints, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
+    si = ly.iseg(ints, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
+    masks = ly.iseg(ints, ly.I_MASK).reshape(ns, 2, nv)
+    joints = ly.fseg(F, ints, ly.F_JOINT).reshape(nj, 15)
+    jint = ly.iseg(ints, ly.I_JINT).reshape(nj, 3)
+    omi = ly.fseg(F, ints, ly.F_OMI).reshape(nj, 12)
+    jl = ly.fseg(F, ints, ly.F_JL).reshape(ns, 6, nv)
+    place = ly.fseg(F, ints, ly.F_PLACE).reshape(ns, 12)
+    values = ly.fseg(F, ints, ly.F_READ).reshape(ns, 6)
+    present = ly.iseg(ints, ly.I_PRESENT)
+    rows = ly.fseg(F, ints, ly.F_ROWS).reshape(ns * RPS, nv)
+    target = ly.fseg(F, ints, ly.F_TGT).reshape(ns, RPS)
+    scale = ly.fseg(F, ints, ly.F_SCALE).reshape(ns, RPS)
+    active = ly.iseg(ints, ly.I_ACTIVE).reshape(ns, 3)
+    ramps = ly.fseg(F, ints, ly.F_RAMPS)
     forward_placements(joints, jint, q, omi)
     for k in range(ns):
         frame_jacobian(joints, jint, omi, si[k, gd.I_PARENT], place[k], jl[k])
-        ramps[k] = gd.shell_rows(sf[k], si[k], masks[k], jl[k], values[k], present[k] != 0,
-                                 rows[k * RPS: k * RPS + 6], target[k], scale[k], active[k])
-    if ly.iseg(I, ly.I_OPTS)[ly.O_YIELD]:
-        gd.shell_yield(cfg[ly.C_YIELD_HIGH], cfg[ly.C_YIELD_LOW], sf, si, values, present,
-                       ramps, scale, active, ly.fseg(F, I, ly.F_EXCESS))
+        ramps[k] = gd.shell_rows(
+            sf[k],
+            si[k],
+            masks[k],
+            jl[k],
+            values[k],
+            present[k] != 0,
+            rows[k * RPS : k * RPS + 6],
+            target[k],
+            scale[k],
+            active[k],
+        )
+    if ly.iseg(ints, ly.I_OPTS)[ly.O_YIELD]:
+        gd.shell_yield(
+            cfg[ly.C_YIELD_HIGH],
+            cfg[ly.C_YIELD_LOW],
+            sf,
+            si,
+            values,
+            present,
+            ramps,
+            scale,
+            active,
+            ly.fseg(F, ints, ly.F_EXCESS),
+        )
     for k in range(ns):
         active[k, 2] = 0
         if si[k, gd.I_AXIAL_TASK]:
-            block = rows[k * RPS: (k + 1) * RPS]
+            block = rows[k * RPS : (k + 1) * RPS]
             active[k, 2] = gd.axial_rows(k, sf, si, jl[k], ramps, block, scale[k])
             target[k, 6:9] = 0.0
     mask = 0
@@ -125,17 +145,18 @@ def tasks(F: np.ndarray, I: np.ndarray, q: np.ndarray, cfg: np.ndarray) -> int:
 
 
 @njit(cache=True)
-def build_qp(F: np.ndarray, I: np.ndarray, cfg: np.ndarray, H: np.ndarray,
-             g: np.ndarray) -> None:
+def build_qp(
+    F: np.ndarray, ints: np.ndarray, cfg: np.ndarray, H: np.ndarray, g: np.ndarray
+) -> None:
     """``H = sum w c J^T J + lambda^2 I`` and ``g = -sum w c J^T t`` over the active rows
     (:meth:`shellguide.solvers.qp.QPSolver.build`), plus the relative damping."""
-    nv, ns = I[ly.H_NV], I[ly.H_NS]
-    sf = ly.fseg(F, I, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
-    si = ly.iseg(I, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
-    rows = ly.fseg(F, I, ly.F_ROWS).reshape(ns * RPS, nv)
-    target = ly.fseg(F, I, ly.F_TGT).reshape(ns, RPS)
-    scale = ly.fseg(F, I, ly.F_SCALE).reshape(ns, RPS)
-    active = ly.iseg(I, ly.I_ACTIVE).reshape(ns, 3)
+    nv, ns = ints[ly.H_NV], ints[ly.H_NS]
+    sf = ly.fseg(F, ints, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
+    si = ly.iseg(ints, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
+    rows = ly.fseg(F, ints, ly.F_ROWS).reshape(ns * RPS, nv)
+    target = ly.fseg(F, ints, ly.F_TGT).reshape(ns, RPS)
+    scale = ly.fseg(F, ints, ly.F_SCALE).reshape(ns, RPS)
+    active = ly.iseg(ints, ly.I_ACTIVE).reshape(ns, 3)
     H[:, :] = 0.0
     g[:] = 0.0
     a = np.empty(nv)
@@ -164,9 +185,10 @@ def build_qp(F: np.ndarray, I: np.ndarray, cfg: np.ndarray, H: np.ndarray,
         H[c, c] += extra
     rho = cfg[ly.C_RHO]
     if rho > 0.0:
-        jl = ly.fseg(F, I, ly.F_JL).reshape(ns, 6, nv)
-        value = gd.relative_damping(rho, sf, si, jl, rows, scale, active,
-                                    ly.fseg(F, I, ly.F_RAMPS))
+        jl = ly.fseg(F, ints, ly.F_JL).reshape(ns, 6, nv)
+        value = gd.relative_damping(
+            rho, sf, si, jl, rows, scale, active, ly.fseg(F, ints, ly.F_RAMPS)
+        )
         for c in range(nv):
             H[c, c] += value
 
@@ -178,26 +200,28 @@ def _clip_into(x: np.ndarray, box: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def fallback(F: np.ndarray, I: np.ndarray, cfg: np.ndarray, box: np.ndarray,
-             out: np.ndarray) -> int:
+def fallback(
+    F: np.ndarray, ints: np.ndarray, cfg: np.ndarray, box: np.ndarray, out: np.ndarray
+) -> int:
     """Damped least squares per active shell term, summed (eqs. 9, 25-27), clipped into the
     box: 1 (within the box), 2 (clipped), or 0 (failed: rest)."""
-    nv, ns = I[ly.H_NV], I[ly.H_NS]
-    si = ly.iseg(I, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
-    rows = ly.fseg(F, I, ly.F_ROWS).reshape(ns * RPS, nv)
-    target = ly.fseg(F, I, ly.F_TGT).reshape(ns, RPS)
-    active = ly.iseg(I, ly.I_ACTIVE).reshape(ns, 3)
-    cols = ly.iseg(I, ly.I_COLS).reshape(ns, 2, nv + 1)
+    nv, ns = ints[ly.H_NV], ints[ly.H_NS]
+    si = ly.iseg(ints, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
+    rows = ly.fseg(F, ints, ly.F_ROWS).reshape(ns * RPS, nv)
+    target = ly.fseg(F, ints, ly.F_TGT).reshape(ns, RPS)
+    active = ly.iseg(ints, ly.I_ACTIVE).reshape(ns, 3)
+    cols = ly.iseg(ints, ly.I_COLS).reshape(ns, 2, nv + 1)
     out[:] = 0.0
     for k in range(ns):
         for part in (1, 0):  # a shell's rotation term, then its translation
             if not active[k, part]:
                 continue
             first, count = (0, si[k, gd.I_MT]) if part == 0 else (3, si[k, gd.I_MR])
-            block = rows[k * RPS + first: k * RPS + first + count]
-            reacting = cols[k, part, 1: 1 + cols[k, part, 0]]
-            if not dls(block, target[k, first: first + count], cfg[ly.C_DLS_DAMPING],
-                       reacting, out):
+            block = rows[k * RPS + first : k * RPS + first + count]
+            reacting = cols[k, part, 1 : 1 + cols[k, part, 0]]
+            if not dls(
+                block, target[k, first : first + count], cfg[ly.C_DLS_DAMPING], reacting, out
+            ):
                 return 0
     inside = True
     for j in range(nv):
@@ -212,21 +236,21 @@ def fallback(F: np.ndarray, I: np.ndarray, cfg: np.ndarray, box: np.ndarray,
 
 
 @njit(cache=True)
-def tick(F: np.ndarray, I: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: float) -> int:
+def tick(F: np.ndarray, ints: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: float) -> int:
     """One tick; the command is left in ``qprev`` (and the F_OUT segment), the diagnostics
     in the I_FLAGS, I_ABOUND and I_OUT segments. Returns the active-term mask."""
-    nv, ns = I[ly.H_NV], I[ly.H_NS]
-    cfg = ly.fseg(F, I, ly.F_CFG)
-    opts = ly.iseg(I, ly.I_OPTS)
-    flags = ly.iseg(I, ly.I_FLAGS)
-    res = ly.iseg(I, ly.I_OUT)
-    sf = ly.fseg(F, I, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
-    si = ly.iseg(I, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
-    values = ly.fseg(F, I, ly.F_READ).reshape(ns, 6)
-    present = ly.iseg(I, ly.I_PRESENT)
-    box = ly.fseg(F, I, ly.F_BOX).reshape(2, nv)
-    each = ly.fseg(F, I, ly.F_EACH).reshape(3, 2, nv)
-    out = ly.fseg(F, I, ly.F_OUT)
+    nv, ns = ints[ly.H_NV], ints[ly.H_NS]
+    cfg = ly.fseg(F, ints, ly.F_CFG)
+    opts = ly.iseg(ints, ly.I_OPTS)
+    flags = ly.iseg(ints, ly.I_FLAGS)
+    res = ly.iseg(ints, ly.I_OUT)
+    sf = ly.fseg(F, ints, ly.F_SHELL).reshape(ns, gd.SHELL_FLOATS)
+    si = ly.iseg(ints, ly.I_SINT).reshape(ns, gd.SHELL_INTS)
+    values = ly.fseg(F, ints, ly.F_READ).reshape(ns, 6)
+    present = ly.iseg(ints, ly.I_PRESENT)
+    box = ly.fseg(F, ints, ly.F_BOX).reshape(2, nv)
+    each = ly.fseg(F, ints, ly.F_EACH).reshape(3, 2, nv)
+    out = ly.fseg(F, ints, ly.F_OUT)
     flags[0] = 0
     if opts[ly.O_PREGATED]:
         q_finite = opts[ly.O_Q_FINITE] == 1
@@ -240,42 +264,59 @@ def tick(F: np.ndarray, I: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: flo
             _flag(flags, 6, -1)
     tau = cfg[ly.C_TAU]
     if tau > 0.0:
-        gd.low_pass(-math.expm1(-dt / tau), present, values, ly.fseg(F, I, ly.F_FILT).reshape(ns, 6),
-                    ly.iseg(I, ly.I_HASSTATE), si[:, gd.I_NDOFS])
+        gd.low_pass(
+            -math.expm1(-dt / tau),
+            present,
+            values,
+            ly.fseg(F, ints, ly.F_FILT).reshape(ns, 6),
+            ly.iseg(ints, ly.I_HASSTATE),
+            si[:, gd.I_NDOFS],
+        )
     has_position = opts[ly.O_HAS_POSITION] == 1
-    limit_box(ly.fseg(F, I, ly.F_LIM).reshape(5, nv), cfg, has_position, q, qprev, dt, each,
-              box, flags, cfg[ly.C_CONFLICT_TOL])
+    limit_box(
+        ly.fseg(F, ints, ly.F_LIM).reshape(5, nv),
+        cfg,
+        has_position,
+        q,
+        qprev,
+        dt,
+        each,
+        box,
+        flags,
+        cfg[ly.C_CONFLICT_TOL],
+    )
     mask = 0
     if q_finite:
-        mask = tasks(F, I, q, cfg)
+        mask = tasks(F, ints, q, cfg)
     else:
-        ly.iseg(I, ly.I_ACTIVE)[:] = 0
-        ly.fseg(F, I, ly.F_RAMPS)[:] = 0.0
+        ly.iseg(ints, ly.I_ACTIVE)[:] = 0
+        ly.fseg(F, ints, ly.F_RAMPS)[:] = 0.0
     res[ly.R_MASK], res[ly.R_STATUS], res[ly.R_ITERATIONS] = mask, 0, 0
     res[ly.R_FALLBACK], res[ly.R_LIMITER] = 0, 0
     if mask == 0:
         out[:] = 0.0
         res[ly.R_STATUS] = 1
     else:
-        H = ly.fseg(F, I, ly.F_H).reshape(nv, nv)
-        g = ly.fseg(F, I, ly.F_G)
-        x = ly.fseg(F, I, ly.F_X)
-        build_qp(F, I, cfg, H, g)
-        iterations = solve_box_qp(H, g, box[0], box[1], x, ly.iseg(I, ly.I_WORKING),
-                                  ly.fseg(F, I, ly.F_WORK))
+        H = ly.fseg(F, ints, ly.F_H).reshape(nv, nv)
+        g = ly.fseg(F, ints, ly.F_G)
+        x = ly.fseg(F, ints, ly.F_X)
+        build_qp(F, ints, cfg, H, g)
+        iterations = solve_box_qp(
+            H, g, box[0], box[1], x, ly.iseg(ints, ly.I_WORKING), ly.fseg(F, ints, ly.F_WORK)
+        )
         res[ly.R_ITERATIONS] = iterations
         if iterations >= 0:
             out[:] = x
         else:
-            ly.iseg(I, ly.I_WORKING)[:] = 0
+            ly.iseg(ints, ly.I_WORKING)[:] = 0
             x[:] = 0.0
             res[ly.R_STATUS] = 2
-            outcome = fallback(F, I, cfg, box, out)
+            outcome = fallback(F, ints, cfg, box, out)
             res[ly.R_FALLBACK] = 1 if outcome > 0 else 2
             res[ly.R_LIMITER] = 1 if outcome == 2 else 0
             if outcome == 0:
                 out[:] = 0.0
     _clip_into(out, box)
     qprev[:] = out
-    active_bounds(out, box, each, 3 if has_position else 2, ly.iseg(I, ly.I_ABOUND))
+    active_bounds(out, box, each, 3 if has_position else 2, ly.iseg(ints, ly.I_ABOUND))
     return mask
