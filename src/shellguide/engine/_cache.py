@@ -38,7 +38,7 @@ class _InTree(caching.InTreeCacheLocator):
 
     @classmethod
     def from_function(cls, py_func: Any, py_file: str) -> Any:
-        return super().from_function(py_func, py_file) if _ours(py_file) else None
+        return super().from_function(py_func, py_file) if _ours(py_file) else None  # type: ignore[no-untyped-call]
 
 
 class _UserWide(caching.UserWideCacheLocator):
@@ -47,7 +47,7 @@ class _UserWide(caching.UserWideCacheLocator):
 
     @classmethod
     def from_function(cls, py_func: Any, py_file: str) -> Any:
-        return super().from_function(py_func, py_file) if _ours(py_file) else None
+        return super().from_function(py_func, py_file) if _ours(py_file) else None  # type: ignore[no-untyped-call]
 
 
 _classes = caching.CacheImpl._locator_classes

@@ -134,9 +134,10 @@ class CompiledTick:
         rest = now is None and stamps is None and ctrl.gate.timeout is None
         if self._fast_inputs(q, readings, dt, rest):
             gate = ctrl.gate
-            gate.clock = gate.clock + dt  # type: ignore[operator]
+            gate.clock = gate.clock + dt
             self._pregated[0] = 0
-            q_arr, dt_value = q, dt
+            q_arr: np.ndarray = q  # type: ignore[assignment]
+            dt_value = dt
         else:
             q_arr, dt_value = self._gated_inputs(q, readings, dt, now, stamps, flags)
             self._pregated[0] = 1
