@@ -13,6 +13,11 @@ so in its commit)::
     .venv/bin/python tests/test_reproduce_golden.py --write
 
 (or ``make goldens``).
+
+The goldens are the Python engine's (the reference, ``SHELLGUIDE_ENGINE=python`` while they
+run): a SHA-256 compares exactly and the compiled engine (:mod:`shellguide.engine`, the
+default) differs from it in the last bits; :func:`test_compiled_engine_stays_within_1e_12`
+holds the compiled runs of every QP method to the Python ones, 1e-12 rad/s and rad.
 """
 
 from __future__ import annotations
@@ -67,7 +72,21 @@ def _entry(scenario: Any, result: Any) -> dict[str, Any]:
 
 
 def current() -> dict[str, Any]:
-    """The outputs of today's code, in the goldens' layout."""
+    """The outputs of today's code on the Python engine, in the goldens' layout."""
+    import os
+
+    previous = os.environ.get("SHELLGUIDE_ENGINE")
+    os.environ["SHELLGUIDE_ENGINE"] = "python"
+    try:
+        return _current()
+    finally:
+        if previous is None:
+            del os.environ["SHELLGUIDE_ENGINE"]
+        else:
+            os.environ["SHELLGUIDE_ENGINE"] = previous
+
+
+def _current() -> dict[str, Any]:
     from shellguide.results.cli_scenarios import load_with_overrides
     from shellguide.results.dispatch import simulate
     from shellguide.scenarios.scenario import load_scenario
@@ -106,6 +125,27 @@ def test_paper_outputs_are_bit_identical(outputs: dict[str, Any], key: str) -> N
 def test_physics_outputs_are_bit_identical(outputs: dict[str, Any]) -> None:
     key = next(k for k in outputs if k.endswith("@physics"))
     _compare(_golden()[key], outputs[key])
+
+
+@pytest.mark.parametrize("name", PAPER)
+def test_compiled_engine_stays_within_1e_12(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    import numpy as np
+
+    from shellguide.results.dispatch import simulate
+    from shellguide.scenarios.scenario import load_scenario
+
+    runs = {}
+    for engine in ("python", "compiled"):
+        monkeypatch.setenv("SHELLGUIDE_ENGINE", engine)
+        s = load_scenario(SCENARIOS / name)
+        runs[engine] = {m: simulate(s, m) for m in s.methods if s.method(m).solver == "qp"}
+    assert runs["python"]
+    for method, ref in runs["python"].items():
+        got = runs["compiled"][method]
+        np.testing.assert_allclose(got.qdot, ref.qdot, rtol=0, atol=1e-12, err_msg=method)
+        np.testing.assert_allclose(got.q, ref.q, rtol=0, atol=1e-12, err_msg=method)
+        np.testing.assert_array_equal(got.limit_active, ref.limit_active, err_msg=method)
+        assert got.solver == ref.solver, method
 
 
 def _compare(golden: dict[str, Any], got: dict[str, Any]) -> None:

@@ -90,7 +90,7 @@ def test_axial_speed_never_grows_with_its_weight(urdf_robot: sg.Robot, seed: int
 
 
 def test_axial_task_follows_the_translation_ramp(paper_robot: sg.Robot) -> None:
-    ctrl = sg.Controller(paper_robot)
+    ctrl = sg.Controller(paper_robot, engine="python")  # (reads the Python tasks' state)
     axial = [t for t in ctrl.tasks if isinstance(t, AxialTask)]
     assert [t.name for t in axial] == ["link3.axial", "link5.axial"]
     q = np.array([0.3, 2.6, 0.4, 1.2, 0.3])

@@ -66,7 +66,9 @@ def test_off_passes_readings_unchanged_and_reset_returns_to_neutral() -> None:
 def test_controller_filters_for_every_front_end_and_resets(paper_robot: sg.Robot) -> None:
     q = np.array([0.3, 2.6, 0.4, 1.2, 0.3])
     reading = np.array([0.01, 0.0, 0.0])
-    ctrl = sg.Controller(paper_robot, reading_time_constant=0.01)
+    # (the Python path: it reads the context; the compiled engine's filter is held to it by
+    # tests/engine/test_parity.py)
+    ctrl = sg.Controller(paper_robot, reading_time_constant=0.01, engine="python")
     ctrl.step(q, {"link3": reading}, 1e-3)
     seen = ctrl.context.readings["link3"]
     assert seen is not None

@@ -149,7 +149,7 @@ def test_unsupported_configurations_run_the_python_path() -> None:
         ctrl = Controller(robot, engine="compiled", **config)
         assert ctrl.engine is None, config
         assert ctrl.step(robot.neutral(), {}, 0.001).info.engine == "python"
-    assert Controller(robot).engine is None  # the default: python, for now
+    assert Controller(robot).engine is not None  # the default
     compiled = Controller(robot, engine="compiled")
     assert compiled.step(robot.neutral(), {}, 0.001).info.engine == "compiled"
 

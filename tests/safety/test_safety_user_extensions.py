@@ -58,7 +58,7 @@ def test_failing_user_limit_is_no_constraint_and_flagged(
     paper_robot: sg.Robot, solver: str, mode: str
 ) -> None:
     bad = sg.Controller(paper_robot, solver=solver, limits=[_BadLimit(paper_robot.nv, mode)])
-    ref = sg.Controller(paper_robot, solver=solver)
+    ref = sg.Controller(paper_robot, solver=solver, engine="python")  # as bad's (user limit)
     prev = np.zeros(paper_robot.nv)
     for _ in range(5):
         out, expected = bad.step(Q0, PUSH, DT), ref.step(Q0, PUSH, DT)

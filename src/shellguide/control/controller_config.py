@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any, Literal
@@ -52,6 +53,12 @@ OBJECTIVES: tuple[ObjectiveName, ...] = ("direction", "least_squares")
 
 #: The tick's engines (``ControllerConfig.engine``).
 ENGINES: tuple[str, ...] = ("compiled", "python")
+
+
+def default_engine() -> str:
+    """``ControllerConfig.engine``'s default: ``$SHELLGUIDE_ENGINE``, else ``"compiled"``."""
+    return os.environ.get("SHELLGUIDE_ENGINE", "compiled")
+
 
 _TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective", "engine")
 _NEVER_FAILING = sorted(name for name, spec in STRATEGIES.items() if spec.never_fails)
@@ -125,10 +132,10 @@ class ControllerConfig:
         :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
         ``least_squares``; ``0``: off.
     engine
-        ``"compiled"``: the tick runs in :mod:`shellguide.engine` (numba) where the engine
-        supports the configuration, else in Python; ``"python"`` (default for now, until the
-        front-ends' tests run on both): always in Python (the reference).
-        ``StepInfo.engine`` says which ran.
+        ``"compiled"`` (default): the tick runs in :mod:`shellguide.engine` (numba) where
+        the engine supports the configuration, else in Python; ``"python"``: always in
+        Python (the reference). The environment variable ``SHELLGUIDE_ENGINE`` sets the
+        default (:func:`default_engine`). ``StepInfo.engine`` says which ran.
 
     Raises
     ------
@@ -165,7 +172,7 @@ class ControllerConfig:
     relative_damping: float | None = None
     reading_time_constant: float | None = None
     shell_yield: float | None = None
-    engine: Literal["compiled", "python"] = "python"
+    engine: Literal["compiled", "python"] = field(default_factory=lambda: default_engine())
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(

@@ -72,6 +72,10 @@ class CompiledTick:
         limits.bounds = p.box
         limits.lower, limits.upper = p.box[0], p.box[1]
         self._pregated = p.opts[ly.O_PREGATED : ly.O_PREGATED + 1]
+        # Load (or compile) the tick now, on copies: the first step of a loop is then as
+        # fast as the others (a live loop's clock starts after the controller is built).
+        q0 = np.asarray(ctrl.robot.neutral(), dtype=np.float64)
+        tick(p.F.copy(), p.ints.copy(), q0, np.zeros(ctrl.robot.nv), 1e-3)
 
     def reset(self) -> None:
         """Forget the readings' filter state (with :meth:`Controller.reset`)."""
