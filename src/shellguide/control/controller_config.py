@@ -55,9 +55,13 @@ OBJECTIVES: tuple[ObjectiveName, ...] = ("direction", "least_squares")
 ENGINES: tuple[str, ...] = ("compiled", "python")
 
 
-def default_engine() -> str:
-    """``ControllerConfig.engine``'s default: ``$SHELLGUIDE_ENGINE``, else ``"compiled"``."""
-    return os.environ.get("SHELLGUIDE_ENGINE", "compiled")
+EngineName = Literal["compiled", "python"]
+
+
+def default_engine() -> EngineName:
+    """``ControllerConfig.engine``'s default: ``$SHELLGUIDE_ENGINE``, else ``"compiled"``
+    (a wrong value is reported by the field's check)."""
+    return os.environ.get("SHELLGUIDE_ENGINE", "compiled")  # type: ignore[return-value]
 
 
 _TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective", "engine")
@@ -172,7 +176,7 @@ class ControllerConfig:
     relative_damping: float | None = None
     reading_time_constant: float | None = None
     shell_yield: float | None = None
-    engine: Literal["compiled", "python"] = field(default_factory=lambda: default_engine())
+    engine: EngineName = field(default_factory=lambda: default_engine())
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(
