@@ -3,7 +3,9 @@
 For each robot, five cases run interleaved in one process on the same recorded inputs
 (Table 3 trajectory 2, recorded in closed loop by the default controller):
 
-* ``qp/daqp``: ``Controller.step`` with the default QP (every check, limit and diagnostic);
+* ``qp/daqp``: ``Controller.step`` with the default QP (every check, limit and diagnostic) on
+  the default engine, the compiled one (:mod:`shellguide.engine`, issue 24);
+* ``qp/daqp python``: the same on the Python engine (the reference);
 * ``dls``: ``Controller.step`` with closed-form damped least squares (eq. 9);
 * ``mink.solve_ik`` and ``pink.solve_ik`` on the same problem
   (:mod:`benchmarks.baselines`; with their ``ConfigurationLimit`` where the robot has
@@ -54,8 +56,9 @@ ROBOTS: tuple[tuple[str, Path, Any], ...] = (
 )
 
 QP, DLS, MINK, PINK, FLOOR = "qp/daqp", "dls", MinkTick.label, PinkTick.label, FloorTick.label
+QP_PYTHON = "qp/daqp python"
 #: The fixed case set, in this order.
-HEADLINE_CASES = (QP, DLS, MINK, PINK, FLOOR)
+HEADLINE_CASES = (QP, QP_PYTHON, DLS, MINK, PINK, FLOOR)
 
 
 def recording(robot: sg.Robot, q0: Any, n: int) -> Recording:
@@ -73,9 +76,10 @@ def recording(robot: sg.Robot, q0: Any, n: int) -> Recording:
 
 
 def headline_cases(robot: sg.Robot, rec: Recording) -> list[Case]:
-    """The five cases of :data:`HEADLINE_CASES` on ``rec``."""
+    """The six cases of :data:`HEADLINE_CASES` on ``rec``."""
     return [
-        controller_case(QP, robot, rec),
+        controller_case(QP, robot, rec, engine="compiled"),
+        controller_case(QP_PYTHON, robot, rec, engine="python"),
         controller_case(DLS, robot, rec, solver="dls"),
         library_case(MinkTick(robot), rec),
         library_case(PinkTick(robot), rec),
@@ -128,6 +132,7 @@ def headline(
                 "mink_over_qp": median[MINK] / median[QP],
                 "pink_over_qp": median[PINK] / median[QP],
                 "qp_over_dls": median[QP] / median[DLS],
+                "python_over_compiled": median[QP_PYTHON] / median[QP],
                 **floor_agreement(robot, rec),
                 **_share_saturated(robot, rec),
             }
@@ -168,4 +173,11 @@ if __name__ == "__main__":  # quick look: python -m benchmarks.headline [ticks]
     with threadpoolctl.threadpool_limits(1):
         results = headline(n, 300)
     print_headline(results)
-    print({r["robot"]: np.round([r["qp_over_floor"], r["mink_over_qp"]], 2) for r in results})
+    print(
+        {
+            r["robot"]: np.round(
+                [r["qp_over_floor"], r["mink_over_qp"], r["python_over_compiled"]], 2
+            )
+            for r in results
+        }
+    )
