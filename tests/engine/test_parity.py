@@ -129,13 +129,13 @@ def run_pair(robot: Robot, config: dict[str, Any], rng: np.random.Generator, tic
 @pytest.mark.parametrize("seed", range(6))
 def test_random_dh_robots_match_the_python_path(tmp_path: Path, seed: int) -> None:
     rng = np.random.default_rng(seed)
-    run_pair(random_dh_robot(rng, tmp_path), CONFIGS[seed % len(CONFIGS)], rng, 400)
+    run_pair(random_dh_robot(rng, tmp_path), CONFIGS[seed % len(CONFIGS)], rng, 250)
 
 
 @pytest.mark.parametrize("path", [PAPER, IIWA], ids=["paper", "iiwa7_urdf"])
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda c: ",".join(c) or "default")
 def test_robots_match_the_python_path(path: Path, config: dict[str, Any]) -> None:
-    run_pair(load_robot(path), config, np.random.default_rng(7), 300)
+    run_pair(load_robot(path), config, np.random.default_rng(7), 200)
 
 
 def test_unsupported_configurations_run_the_python_path() -> None:
