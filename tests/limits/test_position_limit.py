@@ -109,7 +109,9 @@ def test_a_skipped_box_commands_what_the_evaluated_box_commands() -> None:
     limit never skips commands the same, bit for bit (the skip is exact)."""
     robot = sg.load_robot(IIWA)
     assert robot.position_upper is not None
-    skipping, evaluating = sg.Controller(robot), sg.Controller(robot)
+    # (the Python engine: the skip is LimitSet's; the compiled box always evaluates)
+    skipping = sg.Controller(robot, engine="python")
+    evaluating = sg.Controller(robot, engine="python")
     position = evaluating.limits.limits[2]
     assert isinstance(position, PositionLimit)
     position.has_fast_path = False
