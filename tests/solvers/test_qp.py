@@ -86,7 +86,8 @@ def test_qp_weights_scale_their_terms(rng) -> None:
 
 @pytest.mark.parametrize("backend", sorted(set(qpsolvers.available_solvers)))
 def test_qp_under_saturation_holds_every_limit_exactly(paper_robot, rng, backend) -> None:
-    ctrl = sg.Controller(paper_robot, solver="qp", backend=backend)
+    # (the Python engine: this tests the back-ends, daqp included)
+    ctrl = sg.Controller(paper_robot, solver="qp", backend=backend, engine="python")
     dt = 0.004
     saturated = 0
     for _ in range(20):

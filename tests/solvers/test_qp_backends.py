@@ -108,7 +108,7 @@ def _saturating_run(  # type: ignore[no-untyped-def]
 ):
     """Controller ticks on the paper's robot with pushes large enough to hit the limits (one
     shell pushed: its axial task is active; two: the axial tasks yield)."""
-    ctrl = sg.Controller(robot, backend=backend)
+    ctrl = sg.Controller(robot, backend=backend, engine="python")  # (the back-end's H, g)
     q = np.array([0.0, np.pi / 2, 0.0, 0.3, 0.2])
     dt = 0.004
     for k in range(ticks):

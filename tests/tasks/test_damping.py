@@ -82,7 +82,7 @@ def test_free_delivery_is_robot_independent_on_random_poses(tmp_path) -> None:  
 
 
 def test_damping_is_continuous_and_follows_the_ramp(paper_robot: sg.Robot) -> None:
-    ctrl = sg.Controller(paper_robot)
+    ctrl = sg.Controller(paper_robot, engine="python")  # (reads the task's value)
     damping = next(t for t in ctrl.tasks if isinstance(t, RelativeDamping))
     q = np.array([0.3, 2.6, 0.4, 1.2, 0.3])
     d = paper_robot.shell("link3").deadband_translation

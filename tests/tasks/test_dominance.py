@@ -42,7 +42,7 @@ def test_command_is_continuous_across_the_yield(paper_robot: sg.Robot, ratio: fl
     eps = 1e-9
     outs = []
     for r in (base - eps, base + eps):
-        ctrl = sg.Controller(paper_robot, reading_time_constant=0.0)
+        ctrl = sg.Controller(paper_robot, reading_time_constant=0.0, engine="python")
         readings = {"link3": [d + other, 0.0, 0.0], "link5": [0.0, r, 0.0]}
         outs.append(ctrl.step(Q, readings, 1.0).qdot)
     slope = float(np.linalg.norm(outs[1] - outs[0]) / (2 * eps))
@@ -50,7 +50,7 @@ def test_command_is_continuous_across_the_yield(paper_robot: sg.Robot, ratio: fl
 
 
 def test_yield_scales_the_unpushed_shell_only(paper_robot: sg.Robot) -> None:
-    ctrl = sg.Controller(paper_robot, reading_time_constant=0.0)
+    ctrl = sg.Controller(paper_robot, reading_time_constant=0.0, engine="python")
     d = paper_robot.shell("link3").deadband_translation
     ctrl.step(Q, {"link3": [d + 0.02, 0.0, 0.0], "link5": [0.0, d + 0.001, 0.0]}, 1.0)
     factors = _yield_task(ctrl).factors
