@@ -83,6 +83,86 @@ def _refine(
 
 
 @njit(cache=True)
+def _start(lower: np.ndarray, upper: np.ndarray, x: np.ndarray, working: np.ndarray) -> None:
+    """The warm start: a joint whose box is a point is fixed; each fixed joint on its bound,
+    each free one clipped into the box."""
+    for j in range(x.shape[0]):
+        lo, hi = lower[j], upper[j]
+        if lo == hi:
+            working[j] = -1
+        if working[j] == -1:
+            x[j] = lo
+        elif working[j] == 1:
+            x[j] = hi
+        else:
+            x[j] = min(max(x[j], lo), hi)
+
+
+@njit(cache=True)
+def _step_to_block(
+    lower: np.ndarray,
+    upper: np.ndarray,
+    x: np.ndarray,
+    working: np.ndarray,
+    free: np.ndarray,
+    nf: int,
+    rhs: np.ndarray,
+) -> bool:
+    """If the step to the free joints' solution ``rhs`` leaves the box: step to the nearest
+    blocking bound and fix that joint there (``True``)."""
+    alpha, block = 1.0, -1
+    for i in range(nf):
+        j = free[i]
+        p = rhs[i] - x[j]
+        if p < 0.0 and rhs[i] < lower[j]:
+            a = (lower[j] - x[j]) / p
+            if a < alpha:
+                alpha, block = a, j
+        elif p > 0.0 and rhs[i] > upper[j]:
+            a = (upper[j] - x[j]) / p
+            if a < alpha:
+                alpha, block = a, j
+    if block < 0:
+        return False
+    side = 1
+    for i in range(nf):
+        if free[i] == block and rhs[i] < x[block]:
+            side = -1
+    step = max(alpha, 0.0)
+    for i in range(nf):
+        j = free[i]
+        x[j] = min(max(x[j] + step * (rhs[i] - x[j]), lower[j]), upper[j])
+    working[block] = side
+    x[block] = lower[block] if side == -1 else upper[block]
+    return True
+
+
+@njit(cache=True)
+def _wrong_multiplier(
+    H: np.ndarray,
+    g: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    x: np.ndarray,
+    working: np.ndarray,
+) -> int:
+    """The fixed joint whose multiplier has the wrong sign by the most (its gradient pulls
+    it into the box beyond the rounding of its own row), or -1 (optimal)."""
+    worst, release = 0.0, -1
+    for j in range(x.shape[0]):
+        if working[j] == 0 or lower[j] == upper[j]:
+            continue
+        grad, size = g[j], abs(g[j])
+        for k in range(x.shape[0]):
+            grad += H[j, k] * x[k]
+            size += abs(H[j, k] * x[k])
+        wrong = (-grad if working[j] == -1 else grad) - 1e-13 * size
+        if wrong > worst:
+            worst, release = wrong, j
+    return release
+
+
+@njit(cache=True)
 def solve_box_qp(
     H: np.ndarray,
     g: np.ndarray,
@@ -100,16 +180,7 @@ def solve_box_qp(
     free = np.empty(n, dtype=np.int64)
     rhs = work[0:n]
     L = work[n : n + n * n].reshape(n, n)
-    for j in range(n):
-        lo, hi = lower[j], upper[j]
-        if lo == hi:
-            working[j] = -1
-        if working[j] == -1:
-            x[j] = lo
-        elif working[j] == 1:
-            x[j] = hi
-        else:
-            x[j] = min(max(x[j], lo), hi)
+    _start(lower, upper, x, working)
     for it in range(4 * n + 20):
         nf = 0
         for j in range(n):
@@ -124,46 +195,12 @@ def solve_box_qp(
             rhs[i] = s
         if not _cholesky_solve(H, free, nf, rhs, L):
             return -1
-        alpha, block = 1.0, -1
-        for i in range(nf):
-            j = free[i]
-            p = rhs[i] - x[j]
-            if p < 0.0 and rhs[i] < lower[j]:
-                a = (lower[j] - x[j]) / p
-                if a < alpha:
-                    alpha, block = a, j
-            elif p > 0.0 and rhs[i] > upper[j]:
-                a = (upper[j] - x[j]) / p
-                if a < alpha:
-                    alpha, block = a, j
-        if block >= 0:  # step to the nearest blocking bound and fix it there
-            side = 1
-            for i in range(nf):
-                if free[i] == block and rhs[i] < x[block]:
-                    side = -1
-            step = max(alpha, 0.0)
-            for i in range(nf):
-                j = free[i]
-                x[j] = min(max(x[j] + step * (rhs[i] - x[j]), lower[j]), upper[j])
-            working[block] = side
-            x[block] = lower[block] if side == -1 else upper[block]
+        if _step_to_block(lower, upper, x, working, free, nf, rhs):
             continue
         for i in range(nf):
             x[free[i]] = rhs[i]
         _refine(H, g, x, free, nf, rhs, L)
-        # multipliers of the fixed joints: the gradient must push out of the box (within
-        # the rounding of the joint's own row)
-        worst, release = 0.0, -1
-        for j in range(n):
-            if working[j] == 0 or lower[j] == upper[j]:
-                continue
-            grad, size = g[j], abs(g[j])
-            for k in range(n):
-                grad += H[j, k] * x[k]
-                size += abs(H[j, k] * x[k])
-            wrong = (-grad if working[j] == -1 else grad) - 1e-13 * size
-            if wrong > worst:
-                worst, release = wrong, j
+        release = _wrong_multiplier(H, g, lower, upper, x, working)
         if release < 0:
             for j in range(n):
                 if not math.isfinite(x[j]):

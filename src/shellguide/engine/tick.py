@@ -236,6 +236,38 @@ def fallback(
 
 
 @njit(cache=True)
+def _solve(
+    F: np.ndarray,
+    ints: np.ndarray,
+    cfg: np.ndarray,
+    box: np.ndarray,
+    out: np.ndarray,
+    res: np.ndarray,
+) -> None:
+    """``H``, ``g`` and the box QP into ``out``; on its failure the fallback chain."""
+    nv = ints[ly.H_NV]
+    H = ly.fseg(F, ints, ly.F_H).reshape(nv, nv)
+    g = ly.fseg(F, ints, ly.F_G)
+    x = ly.fseg(F, ints, ly.F_X)
+    build_qp(F, ints, cfg, H, g)
+    iterations = solve_box_qp(
+        H, g, box[0], box[1], x, ly.iseg(ints, ly.I_WORKING), ly.fseg(F, ints, ly.F_WORK)
+    )
+    res[ly.R_ITERATIONS] = iterations
+    if iterations >= 0:
+        out[:] = x
+    else:
+        ly.iseg(ints, ly.I_WORKING)[:] = 0
+        x[:] = 0.0
+        res[ly.R_STATUS] = 2
+        outcome = fallback(F, ints, cfg, box, out)
+        res[ly.R_FALLBACK] = 1 if outcome > 0 else 2
+        res[ly.R_LIMITER] = 1 if outcome == 2 else 0
+        if outcome == 0:
+            out[:] = 0.0
+
+
+@njit(cache=True)
 def tick(F: np.ndarray, ints: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: float) -> int:
     """One tick; the command is left in ``qprev`` (and the F_OUT segment), the diagnostics
     in the I_FLAGS, I_ABOUND and I_OUT segments. Returns the active-term mask."""
@@ -297,25 +329,7 @@ def tick(F: np.ndarray, ints: np.ndarray, q: np.ndarray, qprev: np.ndarray, dt: 
         out[:] = 0.0
         res[ly.R_STATUS] = 1
     else:
-        H = ly.fseg(F, ints, ly.F_H).reshape(nv, nv)
-        g = ly.fseg(F, ints, ly.F_G)
-        x = ly.fseg(F, ints, ly.F_X)
-        build_qp(F, ints, cfg, H, g)
-        iterations = solve_box_qp(
-            H, g, box[0], box[1], x, ly.iseg(ints, ly.I_WORKING), ly.fseg(F, ints, ly.F_WORK)
-        )
-        res[ly.R_ITERATIONS] = iterations
-        if iterations >= 0:
-            out[:] = x
-        else:
-            ly.iseg(ints, ly.I_WORKING)[:] = 0
-            x[:] = 0.0
-            res[ly.R_STATUS] = 2
-            outcome = fallback(F, ints, cfg, box, out)
-            res[ly.R_FALLBACK] = 1 if outcome > 0 else 2
-            res[ly.R_LIMITER] = 1 if outcome == 2 else 0
-            if outcome == 0:
-                out[:] = 0.0
+        _solve(F, ints, cfg, box, out, res)
     _clip_into(out, box)
     qprev[:] = out
     active_bounds(out, box, each, 3 if has_position else 2, ly.iseg(ints, ly.I_ABOUND))
