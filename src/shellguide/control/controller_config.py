@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any, Literal
@@ -50,7 +51,20 @@ ObjectiveName = Literal["direction", "least_squares"]
 OBJECTIVES: tuple[ObjectiveName, ...] = ("direction", "least_squares")
 
 
-_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective")
+#: The tick's engines (``ControllerConfig.engine``).
+ENGINES: tuple[str, ...] = ("compiled", "python")
+
+
+EngineName = Literal["compiled", "python"]
+
+
+def default_engine() -> EngineName:
+    """``ControllerConfig.engine``'s default: ``$SHELLGUIDE_ENGINE``, else ``"compiled"``
+    (a wrong value is reported by the field's check)."""
+    return os.environ.get("SHELLGUIDE_ENGINE", "compiled")  # type: ignore[return-value]
+
+
+_TEXT_FIELDS = ("solver", "backend", "limiter", "fallback", "objective", "engine")
 _NEVER_FAILING = sorted(name for name, spec in STRATEGIES.items() if spec.never_fails)
 
 
@@ -121,6 +135,11 @@ class ControllerConfig:
         for the QP's ``direction`` objective with the values of
         :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
         ``least_squares``; ``0``: off.
+    engine
+        ``"compiled"`` (default): the tick runs in :mod:`shellguide.engine` (numba) where
+        the engine supports the configuration, else in Python; ``"python"``: always in
+        Python (the reference). The environment variable ``SHELLGUIDE_ENGINE`` sets the
+        default (:func:`default_engine`). ``StepInfo.engine`` says which ran.
 
     Raises
     ------
@@ -157,6 +176,7 @@ class ControllerConfig:
     relative_damping: float | None = None
     reading_time_constant: float | None = None
     shell_yield: float | None = None
+    engine: EngineName = field(default_factory=lambda: default_engine())
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(
@@ -309,6 +329,8 @@ def _check_choices(cfg: ControllerConfig) -> None:
             ("fallback",),
             f"fallback must be a strategy that never fails: {_NEVER_FAILING}, got {cfg.fallback!r}",
         )
+    if cfg.engine not in ENGINES:
+        raise FieldError(("engine",), f"engine must be one of {list(ENGINES)}, got {cfg.engine!r}")
     if cfg.limiter not in LIMITERS:
         raise FieldError(
             ("limiter",), f"limiter must be one of {list(LIMITERS)}, got {cfg.limiter!r}"
