@@ -203,6 +203,8 @@ def _assemble(
         hi,
         shells,
         source=None if file is None else Path(file),
+        collision=spec.collision,
+        obstacles=tuple(spec.obstacles),
         **kinematics,
     )
 

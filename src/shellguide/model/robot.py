@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -44,6 +45,9 @@ class Robot:
         The URDF file when the robot was given by one.
     source
         File the robot was loaded from, if any.
+    collision, obstacles
+        The robot file's ``collision:`` section and ``obstacles:`` list as written (validated
+        by :func:`shellguide.geometry.collision_model_for`, docs/obstacles.md).
     """
 
     name: str
@@ -58,6 +62,8 @@ class Robot:
     dh: tuple[DHParameters, ...] | None = None
     source: Path | None = None
     urdf: Path | None = None
+    collision: dict[str, Any] | None = None
+    obstacles: tuple[Any, ...] = ()
 
     @property
     def nq(self) -> int:

@@ -268,6 +268,10 @@ class RobotFile(_Strict):
     default_velocity_limit: PositiveNumber | None = None
     default_acceleration_limit: PositiveNumber | None = None
     shells: list[ShellSpec] = Field(default_factory=list)
+    #: Collision geometry and world obstacles (docs/obstacles.md), validated by
+    #: :mod:`shellguide.geometry.schema` (a layer above this one) when the robot is loaded.
+    collision: dict[str, Any] | None = None
+    obstacles: list[Any] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _one_kinematics(self) -> RobotFile:

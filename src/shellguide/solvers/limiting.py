@@ -18,7 +18,16 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["LIMITERS", "LimiterName", "clip_to_box", "limit_to_box", "scale_to_box"]
+from shellguide.geometry.constraint import scale_into
+
+__all__ = [
+    "LIMITERS",
+    "LimiterName",
+    "clip_to_box",
+    "limit_to_box",
+    "limit_to_rows",
+    "scale_to_box",
+]
 
 Array = NDArray[np.float64]
 LIMITERS: tuple[Literal["clip", "scale"], ...] = ("clip", "scale")
@@ -91,3 +100,16 @@ def limit_to_box(
     if bool(np.all(x >= lower) and np.all(x <= upper)):
         return x.copy(), "none"
     return limiter(x, lower, upper)
+
+
+def limit_to_rows(x: Array, G: Array, h: Array, rest: Array) -> tuple[Array, bool]:
+    """Bring ``x`` (inside the box) into the rows ``G x <= h`` along the segment to ``rest``
+    (the box's point closest to rest, which satisfies every row:
+    :class:`shellguide.limits.collision.CollisionLimit`): ``rest + s (x - rest)`` with the
+    largest ``s`` in [0, 1] (:func:`shellguide.geometry.constraint.scale_into`). Both ends are
+    in the box, so the result is too; the direction from ``rest`` is kept and ``s`` is
+    continuous in the inputs. Returns ``(command, scaled)``."""
+    d = x - rest
+    room = np.maximum(h - G @ rest, 0.0)  # >= 0 by the relaxation; rounding clamped
+    s = scale_into(d, G, room)
+    return rest + d, s < 1.0

@@ -1,0 +1,133 @@
+"""Limits that are general linear rows ``G qdot <= h`` on the command, beside the box.
+
+:class:`LinearRows` holds a tick's rows (fixed-size arrays, the first ``count`` set);
+:class:`CollisionLimit` fills them from a distance-rate row source (the braking-aware
+velocity dampers of :class:`shellguide.geometry.constraint.CollisionConstraint`, a layer
+above: it is taken by its protocol, :class:`RowSource`) and resolves their conflicts with the
+box by the documented priority (docs/obstacles.md, "Priority"):
+
+1. the box (acceleration, velocity, position: the drive's hard limits) always holds;
+2. ``c``, the point of the box closest to rest (what the fallback chain's last resort
+   commands: the robot braking as fast as the box permits), must satisfy every row. A row
+   it violates is relaxed to ``h_i = G_i c`` (the row then asks for no more than that
+   braking) and flagged ``collision_relaxed``. ``h = max(h, G c)`` is continuous.
+
+So the box and the rows always have a common point (``c``), every strategy can satisfy both,
+and rest satisfies the rows whenever the box contains rest (``h >= 0`` from the source).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["ROW_TOLERANCE", "CollisionLimit", "LinearRows", "RowSource"]
+
+Array = NDArray[np.float64]
+
+#: A command within this of a row (m/s of distance rate) counts as on it (binding).
+ROW_TOLERANCE = 1e-7
+
+
+@dataclass(eq=False)
+class LinearRows:
+    """``G qdot <= h`` for this tick: ``G (max_rows, nv)``, ``h (max_rows,)``.
+
+    The first ``count`` rows are set; the others are ``G = 0, h = inf`` (bind nothing).
+    ``relaxed`` (``(max_rows,)`` bool) marks the rows relaxed to the box this tick.
+    """
+
+    G: Array
+    h: Array
+    relaxed: NDArray[np.bool_]
+    count: int = 0
+
+    @classmethod
+    def empty(cls, max_rows: int, nv: int) -> LinearRows:
+        """Rows that bind nothing."""
+        return cls(np.zeros((max_rows, nv)), np.full(max_rows, np.inf), np.zeros(max_rows, bool))
+
+    def active(self) -> tuple[Array, Array]:
+        """Views ``(G, h)`` of the ``count`` set rows."""
+        return self.G[: self.count], self.h[: self.count]
+
+    def violation(self, qdot: Array) -> float:
+        """``max(G qdot - h)`` over the set rows (``-inf`` without rows)."""
+        if self.count == 0:
+            return -np.inf
+        G, h = self.active()
+        return float(np.max(G @ qdot - h))
+
+    def binding(self, qdot: Array, tolerance: float = ROW_TOLERANCE) -> NDArray[np.intp]:
+        """Indices of the set rows ``qdot`` is on (within ``tolerance``)."""
+        G, h = self.active()
+        return np.flatnonzero(G @ qdot >= h - tolerance)
+
+
+class _SourceRows(Protocol):
+    A: Array
+    lower: Array
+    count: int
+
+
+class RowSource(Protocol):
+    """What gives rows ``A qdot >= lower`` per tick (``CollisionConstraint``)."""
+
+    def compute_rows(self, q: Array, qdot_prev: Array, dt: float) -> _SourceRows:
+        """This tick's rows at ``q``, after a command ``qdot_prev``, for a tick of ``dt``."""
+        ...
+
+
+class CollisionLimit:
+    """A hard limit of general linear rows from a :class:`RowSource`, composed by the
+    controller after the box (:class:`shellguide.limits.LimitSet`).
+
+    Parameters
+    ----------
+    source
+        The row source (rows ``A qdot >= lower``: ``G = -A``, ``h = -lower``).
+    nv
+        Number of joint velocities.
+    max_rows
+        Size of the row arrays (the source's maximum number of rows).
+    name
+        The limit's name in diagnostics (``collision``).
+    """
+
+    def __init__(self, source: RowSource, nv: int, max_rows: int, name: str = "collision") -> None:
+        self.source = source
+        self.name = name
+        self.rows = LinearRows.empty(max_rows, nv)
+        self._rest = np.zeros(nv)
+
+    def compute(self, q: Array, qdot_prev: Array, dt: float, lower: Array, upper: Array) -> int:
+        """Fill :attr:`rows` for this tick against the box ``[lower, upper]``; the number of
+        rows relaxed to the box (module docstring, priority 2)."""
+        src = self.source.compute_rows(q, qdot_prev, dt)
+        rows = self.rows
+        m = rows.count = min(int(src.count), len(rows.h))
+        G, h = rows.G, rows.h
+        np.negative(src.A[:m], out=G[:m])
+        np.negative(src.lower[:m], out=h[:m])
+        G[m:] = 0.0
+        h[m:] = np.inf
+        rows.relaxed[:] = False
+        rest = self._rest  # the box's point closest to rest
+        np.maximum(lower, 0.0, out=rest)
+        np.minimum(rest, upper, out=rest)
+        if m == 0:
+            return 0
+        achieved = G[:m] @ rest
+        over = achieved > h[:m]
+        if np.any(over):
+            rows.relaxed[:m] = over
+            np.maximum(h[:m], achieved, out=h[:m])
+        return int(np.count_nonzero(over))
+
+    @property
+    def rest(self) -> Array:
+        """This tick's box point closest to rest (it satisfies every row)."""
+        return self._rest
