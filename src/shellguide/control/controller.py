@@ -38,7 +38,13 @@ from shellguide.control.gate import InputGate, real_array
 from shellguide.control.guidance_defaults import reading_time_constant
 from shellguide.control.reading_filter import ReadingFilter
 from shellguide.control.result import StepResult
-from shellguide.control.wiring import build_limits, build_tasks, label_caches, strategy_inputs
+from shellguide.control.wiring import (
+    build_collision,
+    build_limits,
+    build_tasks,
+    label_caches,
+    strategy_inputs,
+)
 from shellguide.core.diagnostics import Flag
 from shellguide.core.errors import ConcurrentStepError, short_repr
 from shellguide.limits import Limit
@@ -109,7 +115,10 @@ class Controller:
         self.qdot_prev = np.zeros(nv)
         self._command = np.zeros(nv)
         arrays = (self.qdot_prev, self.limits.bounds, self._command)
-        inputs = strategy_inputs(cfg, self._stack, self.shell_tasks, self.tasks, arrays)
+        #: The collision limit (rows ``G qdot <= h`` after the box), ``None`` without obstacles.
+        self.collision = build_collision(robot, cfg)
+        limit = None if self.collision is None else self.collision.limit
+        inputs = strategy_inputs(cfg, self._stack, self.shell_tasks, self.tasks, arrays, limit)
         #: This controller's strategy (``config.solver`` looked up in the registry).
         self.strategy: Strategy = STRATEGIES[cfg.solver].make(inputs)
         self.chain = FallbackChain(cfg.fallback, inputs)
@@ -224,7 +233,11 @@ class Controller:
         q_finite = self.gate.admit(q, readings, dt, now, stamps, ctx, flags)
         self.reading_filter.apply(ctx.readings, ctx.dt)
         lower, upper = self._limit_box(ctx.q, ctx.dt, flags)  # dt as a Python float
-        mask = self._update_tasks(ctx, q_finite, flags)
+        collision = self.collision
+        rows_ok = collision is None or collision.compute(
+            ctx.q, self.qdot_prev, ctx.dt, (lower, upper), flags
+        )
+        mask = self._update_tasks(ctx, q_finite, flags) if rows_ok else 0
         t0 = time.perf_counter()
         if mask == 0:
             decision = Decision(None, "rest", None, "none", Status.NO_DEMAND)
@@ -235,6 +248,8 @@ class Controller:
             decision = self.chain.recover(decision.reason, lower, upper)
         solve_time = time.perf_counter() - t0
         qdot = self._clip(decision.qdot, lower, upper, decision.qdot is self._command)
+        if collision is not None:
+            collision.flag(qdot, flags)
         # StepInfo's fields in order; the StepResult makes the StepInfo when it is read.
         fields = (
             decision.label,  # solver

@@ -4,8 +4,7 @@
 defined. The scenario files' ``controller:`` blocks (and each method's overrides) are read with
 :meth:`ControllerConfig.from_mapping`, so a wrong key or value gets the same message in a file
 as in Python; every problem is a :class:`~shellguide.core.errors.FieldError` whose ``path`` names
-the
-field. Every field is documented in docs/api.md.
+the field. Every field is documented in docs/api.md.
 """
 
 from __future__ import annotations
@@ -13,11 +12,12 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from shellguide.control.obstacle_fields import check_obstacle_fields
 from shellguide.core.errors import FieldError, short_repr
 from shellguide.core.numbers import is_finite_real, is_real, real_float
 from shellguide.model.shells import WEIGHT_KEYS
@@ -121,6 +121,8 @@ class ControllerConfig:
         for the QP's ``direction`` objective with the values of
         :mod:`shellguide.control.guidance_defaults`, off for the closed forms, SNS and
         ``least_squares``; ``0``: off.
+    obstacles, safety_distance, influence_distance, damper_gain, frames
+        Collision avoidance, frame tasks: :mod:`shellguide.control.obstacle_fields`.
 
     Raises
     ------
@@ -157,6 +159,11 @@ class ControllerConfig:
     relative_damping: float | None = None
     reading_time_constant: float | None = None
     shell_yield: float | None = None
+    obstacles: Sequence[Any] = ()
+    safety_distance: float | None = None
+    influence_distance: float | None = None
+    damper_gain: float | None = None
+    frames: Sequence[Mapping[str, Any]] = ()
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(
@@ -169,6 +176,7 @@ class ControllerConfig:
         _check_choices(self)
         _check_numbers(self)
         _check_weights(self.weights)
+        check_obstacle_fields(self)
         if self.objective not in OBJECTIVES:
             raise FieldError(
                 ("objective",),
@@ -238,10 +246,7 @@ class ControllerConfig:
             except ValueError as exc:
                 raise FieldError((key,), f"{key}: {exc}") from None
             values[key] = value
-        base = base or cls()
-        from dataclasses import replace
-
-        return replace(base, **values)
+        return replace(base or cls(), **values)
 
 
 _dataclass_init = ControllerConfig.__init__

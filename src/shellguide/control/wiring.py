@@ -12,7 +12,9 @@ from shellguide.control.gate import real_array
 from shellguide.control.guidance_defaults import relative_damping, shell_yield
 from shellguide.core.diagnostics import ActiveBound, Flag
 from shellguide.core.errors import FieldError, check_shell
+from shellguide.geometry import CollisionConstraint, collision_model_for
 from shellguide.limits import AccelerationLimit, Limit, LimitSet, PositionLimit, VelocityLimit
+from shellguide.limits.collision import CollisionLimit
 from shellguide.model.robot import Robot
 from shellguide.solvers.closed_form import ClosedFormParameters
 from shellguide.solvers.strategy import STRATEGIES, StrategyInputs
@@ -21,8 +23,10 @@ from shellguide.tasks.damping import RelativeDamping
 from shellguide.tasks.dominance import ShellYield
 
 __all__ = [
+    "CollisionWiring",
     "Labels",
     "axial_enabled",
+    "build_collision",
     "build_limits",
     "build_tasks",
     "label_caches",
@@ -116,6 +120,7 @@ def strategy_inputs(
     shell_tasks: dict[str, ShellTask],
     tasks: Sequence[Task],
     arrays: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+    collision: CollisionLimit | None = None,
 ) -> StrategyInputs:
     """What the registry's factories build a controller's strategy and fallback from;
     ``arrays`` are the controller's previous command, limit box ``[lower; upper]`` and
@@ -139,6 +144,7 @@ def strategy_inputs(
         damping=0.0 if relative_damping(cfg) > 0.0 else cfg.damping,
         bound_tolerance=cfg.bound_tolerance,
         time_budget=cfg.time_budget,
+        collision=collision,
     )
 
 
@@ -210,3 +216,74 @@ class Labels:
 def label_caches(robot: Robot, terms: Sequence[TaskTerm]) -> Labels:
     """The :class:`Labels` of a controller."""
     return Labels(robot, terms)
+
+
+def build_collision(robot: Robot, cfg: ControllerConfig) -> CollisionWiring | None:
+    """The collision limit (docs/obstacles.md) when the robot file has a ``collision:``
+    section or there is an obstacle (robot file or ``cfg.obstacles``); else ``None``."""
+    model = collision_model_for(robot, cfg.obstacles)
+    if model is None:
+        return None
+    constraint = CollisionConstraint(
+        model,
+        safety_distance=cfg.safety_distance,
+        influence_distance=cfg.influence_distance,
+        damper_gain=cfg.damper_gain,
+    )
+    limit = CollisionLimit(constraint, robot.nv, len(constraint.rows.lower))
+    return CollisionWiring(limit, constraint)
+
+
+class CollisionWiring:
+    """The controller's collision limit, its rows per tick and its flags.
+
+    Per tick, :meth:`compute` fills the rows after the box (before the solve; a failure of
+    the geometry makes the tick rest: :meth:`compute` returns ``False`` and flags
+    ``limit_failed:collision``) and :meth:`flag` adds, after the command is chosen, a
+    ``collision:<a>-<b>`` flag per pair whose row the command is on (the tick was constrained)
+    and ``collision_relaxed:<a>-<b>`` per pair relaxed to the box.
+    """
+
+    def __init__(self, limit: CollisionLimit, constraint: CollisionConstraint) -> None:
+        self.limit = limit
+        self.constraint = constraint
+        names = [f"{p.name_a}-{p.name_b}" for p in constraint.collision.pairs]
+        self._binding = [Flag("collision", n) for n in names]
+        self._relaxed = [Flag("collision_relaxed", n) for n in names]
+        self._failed = Flag("limit_failed", limit.name)
+
+    def compute(
+        self,
+        q: NDArray[np.float64],
+        qdot_prev: NDArray[np.float64],
+        dt: float,
+        box: tuple[NDArray[np.float64], NDArray[np.float64]],
+        flags: list[Flag],
+    ) -> bool:
+        """This tick's rows against the box ``(lower, upper)``; whether they could be built."""
+        limit = self.limit
+        if not np.all(np.isfinite(q)):  # no task runs either: the command is the box's rest
+            limit.rows.count = 0
+            return True
+        try:
+            with np.errstate(all="ignore"):
+                limit.compute(q, qdot_prev, dt, *box)
+            ok = bool(np.all(np.isfinite(limit.rows.active()[0])))
+        except Exception:  # a geometry failure must not take the tick down: rest
+            ok = False
+        if not ok:
+            limit.rows.count = 0
+            flags.append(self._failed)
+        return ok
+
+    def flag(self, qdot: NDArray[np.float64], flags: list[Flag]) -> None:
+        """The ``collision`` flags of the command ``qdot`` (class docstring)."""
+        rows = self.limit.rows
+        if rows.count == 0:
+            return
+        pairs = self.constraint.rows.pairs[: rows.count]
+        for k in sorted(set(pairs[rows.binding(qdot)].tolist())):
+            flags.append(self._binding[k])
+        if rows.relaxed.any():
+            for k in sorted(set(pairs[rows.relaxed[: rows.count]].tolist())):
+                flags.append(self._relaxed[k])

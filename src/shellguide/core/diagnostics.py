@@ -24,6 +24,8 @@ FlagKind = Literal[
     "unreachable",
     "task_failed",
     "limit_failed",
+    "collision",
+    "collision_relaxed",
 ]
 
 #: Every flag kind, in the order docs/api.md documents them (the values of :data:`FlagKind`).
@@ -38,7 +40,9 @@ class Flag(str):
     kind
         One of :data:`FLAG_KINDS`.
     subject
-        The shell (reading flags), the joint (``unreachable``) or ``None``.
+        The shell (reading flags), the joint (``unreachable``), the pair ``"<a>-<b>"``
+        (``collision``: its row bounds the command; ``collision_relaxed``: its row was
+        relaxed to the limit box, docs/obstacles.md) or ``None``.
     limit
         For ``unreachable``: the limit whose box the previous command could not reach.
 

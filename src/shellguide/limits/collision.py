@@ -30,6 +30,8 @@ Array = NDArray[np.float64]
 
 #: A command within this of a row (m/s of distance rate) counts as on it (binding).
 ROW_TOLERANCE = 1e-7
+#: A row whose coefficients are all within this of 0 is no constraint (its ``h`` is ``inf``).
+NULL_ROW = 1e-12
 
 
 @dataclass(eq=False)
@@ -114,6 +116,9 @@ class CollisionLimit:
         np.negative(src.lower[:m], out=h[:m])
         G[m:] = 0.0
         h[m:] = np.inf
+        # a row the command cannot change (its pair cannot move along its normal now) binds
+        # nothing whatever h >= 0; as G = 0, h = inf it is what solvers expect of unused rows
+        h[:m][np.max(np.abs(G[:m]), axis=1) <= NULL_ROW] = np.inf
         rows.relaxed[:] = False
         rest = self._rest  # the box's point closest to rest
         np.maximum(lower, 0.0, out=rest)

@@ -1,7 +1,9 @@
 """The QP back-end protocol: :class:`QPBackend` solves, :class:`QPResult` is its answer.
 
-Every back-end solves ``min 1/2 x^T H x + g^T x, lb <= x <= ub``; whether its answer is
-commanded is decided by :class:`shellguide.solvers.qp.QPSolver` (docs/api.md).
+Every back-end solves ``min 1/2 x^T H x + g^T x, lb <= x <= ub`` and, when it
+:attr:`~QPBackend.takes_rows`, also general rows ``G x <= h`` (the collision limit's,
+:mod:`shellguide.limits.collision`); whether its answer is commanded
+is decided by :class:`shellguide.solvers.qp.QPSolver` (docs/api.md).
 """
 
 from __future__ import annotations
@@ -67,10 +69,27 @@ class QPBackend(ABC):
     #: ``False`` when :meth:`solve` never reads ``x0`` (its own warm start): it then gets
     #: ``None`` instead of a copy of the previous command.
     reads_x0: bool = True
+    #: ``True`` when :meth:`solve` takes the keyword arguments ``G`` and ``h``: rows
+    #: ``G x <= h`` beside the box (``G`` of a fixed shape per back-end, unused rows ``G = 0,
+    #: h = inf``). They are passed only on ticks that have rows; a back-end without them
+    #: (``False``, the default: user back-ends written for the box) is then not asked, its
+    #: tick goes to the fallback chain, which satisfies the rows.
+    takes_rows: bool = False
 
     @abstractmethod
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
-        """Solve in place of the previous tick's problem (warm start from ``x0`` if given).
+    def solve(
+        self,
+        H: Array,
+        g: Array,
+        lb: Array,
+        ub: Array,
+        x0: Array | None,
+        G: Array | None = None,
+        h: Array | None = None,
+    ) -> QPResult:
+        """Solve in place of the previous tick's problem (warm start from ``x0`` if given);
+        ``G``, ``h``: the rows, given only to a back-end that :attr:`takes_rows` (one that
+        does not may leave them out of its signature).
 
         A back-end may raise or return garbage: :class:`~shellguide.solvers.qp.QPSolver`
         turns that into a rejected answer, never into a crash or an unchecked command.

@@ -1,6 +1,7 @@
 """QP back-ends: one interface, direct implementations, a registry with its own import probes.
 
-Every back-end solves ``min 1/2 x^T H x + g^T x, lb <= x <= ub`` and returns a
+Every back-end solves ``min 1/2 x^T H x + g^T x, lb <= x <= ub`` (and, on ticks with
+collision rows, ``G x <= h``: :mod:`shellguide.solvers.backends_rows`) and returns a
 :class:`QPResult`. ``daqp`` (default) is called through its own API, one persistent
 ``daqp.Model`` updated in place each tick and warm-started from the previous active set: a dual
 active-set method, exact on this box-constrained problem and measured fastest here
@@ -27,6 +28,7 @@ from numpy.typing import NDArray
 
 from shellguide.core.errors import BackendNotInstalledError
 from shellguide.solvers.backend_protocol import QPBackend, QPResult
+from shellguide.solvers.backends_rows import DaqpRows, OsqpRows, ProxqpRows, quadprog_rows
 
 __all__ = [
     "DIRECT_BACKENDS",
@@ -44,6 +46,7 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+Opt = Array | None
 
 
 class DaqpBackend(QPBackend):
@@ -58,6 +61,7 @@ class DaqpBackend(QPBackend):
     name = "daqp"
     numpy_free = True  # daqp's own update/solve calls and a dict lookup
     reads_x0 = False  # warm-started from its own previous active set
+    takes_rows = True
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import daqp
@@ -67,8 +71,13 @@ class DaqpBackend(QPBackend):
         self._A = np.zeros((0, nv))
         self.settings = {"primal_tol": 1e-10, **settings}
         self._primal_tol = float(self.settings["primal_tol"])
+        self._rows = DaqpRows(daqp, nv, self.settings)
 
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Opt, G: Opt = None, h: Opt = None
+    ) -> QPResult:
+        if G is not None and h is not None:  # the rows' own model; the box-only one unchanged
+            return self._rows.solve(H, g, lb, ub, G, h)
         model = self._model
         if model is None:
             model = self._daqp.Model()
@@ -95,6 +104,7 @@ class ProxqpBackend(QPBackend):
     """A persistent proxsuite dense problem with native box constraints, warm-started."""
 
     name = "proxqp"
+    takes_rows = True
 
     def __init__(self, nv: int, eps_abs: float = 1e-10, **settings: Any) -> None:
         from proxsuite import proxqp
@@ -115,8 +125,13 @@ class ProxqpBackend(QPBackend):
         for key, value in settings.items():
             setattr(self._qp.settings, key, value)
         self._initialised = False
+        self._rows = ProxqpRows(proxqp, nv, self._qp)
 
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Opt, G: Opt = None, h: Opt = None
+    ) -> QPResult:
+        if G is not None and h is not None:
+            return self._rows.solve(H, g, lb, ub, G, h, x0)
         qp = self._qp
         if not self._initialised:
             qp.init(H, g, None, None, None, None, None, lb, ub)
@@ -143,6 +158,7 @@ class OsqpBackend(QPBackend):
     """
 
     name = "osqp"
+    takes_rows = True
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import osqp
@@ -164,6 +180,7 @@ class OsqpBackend(QPBackend):
             **settings,
         }
         self._problem: Any = None
+        self._with_rows = OsqpRows(osqp, sparse, nv, self.settings)
 
     def _setup(self, H: Array, g: Array, lb: Array, ub: Array) -> None:
         sparse = self._sparse
@@ -176,7 +193,11 @@ class OsqpBackend(QPBackend):
         )
         self._problem = problem
 
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Opt, G: Opt = None, h: Opt = None
+    ) -> QPResult:
+        if G is not None and h is not None:
+            return self._with_rows.solve(H, g, lb, ub, G, h)
         try:
             if self._problem is None:
                 self._setup(H, g, lb, ub)
@@ -202,6 +223,7 @@ class QuadprogBackend(QPBackend):
     """
 
     name = "quadprog"
+    takes_rows = True
 
     def __init__(self, nv: int, **settings: Any) -> None:
         import quadprog
@@ -214,7 +236,11 @@ class QuadprogBackend(QPBackend):
         self._a = np.zeros(nv)
         self.nv = nv
 
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Opt, G: Opt = None, h: Opt = None
+    ) -> QPResult:
+        if G is not None and h is not None:
+            return quadprog_rows(self._solve_qp, H, g, lb, ub, G, h)
         np.negative(g, out=self._a)
         fixed = lb == ub
         if fixed.any():
@@ -265,6 +291,8 @@ _TIGHT: dict[str, dict[str, Any]] = {
 class QpsolversBackend(QPBackend):
     """Any qpsolvers back-end, with tight tolerances and the previous solution as a guess."""
 
+    takes_rows = True
+
     def __init__(self, solver: str, **settings: Any) -> None:
         import qpsolvers
 
@@ -272,8 +300,13 @@ class QpsolversBackend(QPBackend):
         self.name = solver
         self.settings = {**_TIGHT.get(solver, {}), **settings}
 
-    def solve(self, H: Array, g: Array, lb: Array, ub: Array, x0: Array | None) -> QPResult:
-        problem = self._qpsolvers.Problem(H, g, lb=lb, ub=ub)
+    def solve(
+        self, H: Array, g: Array, lb: Array, ub: Array, x0: Opt, G: Opt = None, h: Opt = None
+    ) -> QPResult:
+        if G is not None and h is not None:
+            used = np.isfinite(h)
+            G, h = (G[used], h[used]) if used.any() else (None, None)
+        problem = self._qpsolvers.Problem(H, g, G=G, h=h, lb=lb, ub=ub)
         try:
             sol = self._qpsolvers.solve_problem(
                 problem, solver=self.name, initvals=x0, **self.settings

@@ -9,8 +9,9 @@
 with ``l, u`` the intersection of the acceleration, velocity and position boxes
 (:class:`shellguide.limits.LimitSet`). Written as ``min 1/2 x^T H x + g^T x`` with
 ``H = sum w J^T J + lambda^2 I`` and ``g = -sum w J^T t``, plus what tasks with their own
-objective add (:meth:`shellguide.tasks.Task.add_objective`); only box constraints, so every
-back-end (:mod:`shellguide.solvers.backends`) gets them as bounds, not as inequality rows.
+objective add (:meth:`shellguide.tasks.Task.add_objective`). The box goes to every back-end
+(:mod:`shellguide.solvers.backends`) as bounds; a collision limit's rows ``G qdot <= h``
+(:mod:`shellguide.limits.collision`), on the ticks that have some, as general inequalities.
 
 :meth:`QPSolver.solve` also decides whether the back-end's answer may be commanded: it must be
 finite, of shape (nv,), within ``bound_tolerance`` of the box (it is then clipped into it
@@ -26,6 +27,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.limits.collision import LinearRows
 from shellguide.solvers.backends import (
     DIRECT_BACKENDS,
     DaqpBackend,
@@ -117,6 +119,8 @@ class QPSolver:
         self._lb = self._box[0]
         self._ub = self._box[1]
         self._x0 = np.zeros(nv)
+        self._G = np.zeros((0, nv))
+        self._h = np.zeros(0)
 
     def build(self, stack: TermStack) -> None:
         """Assemble ``H = sum w J^T J + lambda^2 I`` and ``g = -sum w J^T t`` in place.
@@ -147,8 +151,15 @@ class QPSolver:
         x0: Array | None,
         out: Array,
         box: Array | None = None,
+        rows: LinearRows | None = None,
     ) -> QPResult:
         """Build and solve this tick's QP; never raises for a back-end failure.
+
+        ``rows``, if given and holding rows this tick (``rows.count > 0``), are general
+        constraints ``G qdot <= h`` (:mod:`shellguide.limits.collision`): passed to a back-end
+        that :attr:`~QPBackend.takes_rows` (else the answer is rejected: the fallback chain
+        satisfies them), and an answer more than ``bound_tolerance`` outside them is rejected.
+        Without rows the problem, its calls and its cost are the box-only ones.
 
         ``box``, if given, is ``[lower; upper]`` as one (2, nv) array whose rows are
         ``lower`` and ``upper`` (:attr:`shellguide.limits.LimitSet.bounds`): the back-end's
@@ -176,6 +187,8 @@ class QPSolver:
                 x0 = self._x0
             else:  # the back-end ignores the warm start: it gets none
                 x0 = None
+        if rows is not None and rows.count > 0:
+            return self._solve_rows(rows, lower, upper, x0, out, t0)
         try:
             if backend.numpy_free:
                 result = backend.solve(self.H, self.g, lb, ub, x0)
@@ -189,6 +202,33 @@ class QPSolver:
         except Exception as exc:  # a back-end failure is a status, never a crash
             reason = f"{self.label} raised {type(exc).__name__}: {_message(exc)}"
             return QPResult(None, reason, None, time.perf_counter() - t0, reason)
+
+    def _solve_rows(
+        self, rows: LinearRows, lower: Array, upper: Array, x0: Array | None, out: Array, t0: float
+    ) -> QPResult:
+        """:meth:`solve` with this tick's rows (the box already copied for the back-end)."""
+        backend = self.backend
+        if not getattr(backend, "takes_rows", False):
+            reason = f"{self.label} takes no general constraints (the collision rows)"
+            return QPResult(None, reason, None, time.perf_counter() - t0, reason)
+        if self._G.shape != rows.G.shape:
+            self._G, self._h = np.zeros_like(rows.G), np.zeros_like(rows.h)
+        np.copyto(self._G, rows.G)  # the back-end's copies, as for the box
+        np.copyto(self._h, rows.h)
+        try:
+            with np.errstate(all="ignore"):
+                result = backend.solve(self.H, self.g, self._lb, self._ub, x0, G=self._G, h=self._h)
+            if not isinstance(result, QPResult):
+                reason = f"{self.label} returned {type(result).__name__}, expected a QPResult"
+                return QPResult(None, reason, None, time.perf_counter() - t0, reason)
+            result = self._accept(result, lower, upper, out, t0)
+        except Exception as exc:  # a back-end failure is a status, never a crash
+            reason = f"{self.label} raised {type(exc).__name__}: {_message(exc)}"
+            return QPResult(None, reason, None, time.perf_counter() - t0, reason)
+        if result.reason is None and not rows.violation(out) <= self.bound_tolerance:
+            result.reason = "QP solution violates the collision rows beyond tolerance"
+            result.x = None
+        return result
 
     def _accept(
         self, result: QPResult, lower: Array, upper: Array, out: Array, t0: float

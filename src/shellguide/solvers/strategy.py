@@ -20,13 +20,14 @@ from typing import Literal, NamedTuple, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.limits.collision import CollisionLimit
 from shellguide.solvers.backends import QPBackend
 from shellguide.solvers.closed_form import (
     CLOSED_FORMS,
     ClosedFormParameters,
     ClosedFormSolver,
 )
-from shellguide.solvers.limiting import LimiterName, limit_to_box
+from shellguide.solvers.limiting import LimiterName, limit_to_box, limit_to_rows
 from shellguide.solvers.qp import QPSolver
 from shellguide.solvers.sns import OverBudgetError, SNSSolver
 from shellguide.tasks import Task, TaskTerm, TermStack
@@ -109,6 +110,19 @@ class StrategyInputs:
     damping: float = 0.1
     bound_tolerance: float = 1e-6
     time_budget: float | None = None
+    #: The collision limit whose rows (filled each tick before the solve) every strategy
+    #: satisfies; ``None``: box only, every strategy exactly as without it.
+    collision: CollisionLimit | None = None
+
+
+def _into_rows(collision: CollisionLimit | None, qdot: Array) -> tuple[Array, bool]:
+    """``qdot`` (inside the box) brought into this tick's collision rows along the segment
+    to the box's point closest to rest (:func:`~shellguide.solvers.limiting.limit_to_rows`);
+    unchanged without rows. ``(command, scaled)``."""
+    if collision is None or collision.rows.count == 0:
+        return qdot, False
+    G, h = collision.rows.active()
+    return limit_to_rows(qdot, G, h, collision.rest)
 
 
 def _describe(exc: BaseException) -> str:
@@ -139,10 +153,13 @@ class QPStrategy:
             inputs.box,
             inputs.out,
         )
+        self._rows = None if inputs.collision is None else inputs.collision.rows
 
     def solve(self, lower: Array, upper: Array) -> Answer:
         """The QP's accepted answer (in the command buffer), or its rejection's reason."""
-        answer = self.qp.solve(self._stack, lower, upper, self._x0, self._out, self._box)
+        answer = self.qp.solve(
+            self._stack, lower, upper, self._x0, self._out, self._box, self._rows
+        )
         return Answer(answer.x, self.label, answer.reason, "none", answer.status, answer.iterations)
 
 
@@ -157,6 +174,7 @@ class SNSStrategy:
     def __init__(self, inputs: StrategyInputs) -> None:
         self.sns = SNSSolver(inputs.levels, inputs.damping)
         self.time_budget = inputs.time_budget
+        self.collision = inputs.collision
 
     def solve(self, lower: Array, upper: Array) -> Answer:
         """This tick's SNS answer, or why it may not be commanded."""
@@ -177,8 +195,12 @@ class SNSStrategy:
         if deadline is not None and time.perf_counter() > deadline:
             reason = f"sns solve over its time budget of {budget} s"
             return Answer(None, self.label, reason, "none", Status.FAILED)
-        status = Status.SCALED if any(s < 1.0 for s in out.scales) else Status.SOLVED
-        return Answer(out.qdot, self.label, None, "none", status)
+        qdot, row_scaled = out.qdot, False
+        if self.collision is not None and self.collision.rows.count:
+            # the box's command (SNS is in it up to round-off), then into the rows
+            qdot, row_scaled = _into_rows(self.collision, np.clip(qdot, lower, upper))
+        scaled = row_scaled or any(s < 1.0 for s in out.scales)
+        return Answer(qdot, self.label, None, "none", Status.SCALED if scaled else Status.SOLVED)
 
 
 class ClosedFormStrategy:
@@ -196,6 +218,7 @@ class ClosedFormStrategy:
         self.limiter = inputs.limiter
         self.groups = inputs.groups
         self._buffer = np.zeros(inputs.nv)
+        self.collision = inputs.collision
 
     def solve(self, lower: Array, upper: Array) -> Answer:
         """Solve and bring the result inside the box; a strategy's failure (singular
@@ -207,6 +230,7 @@ class ClosedFormStrategy:
             if not np.all(np.isfinite(out)):
                 return Answer(None, name, f"{name} returned a non-finite command", "none")
             qdot, limiter = limit_to_box(out, lower, upper, self.limiter)
+            qdot, _ = _into_rows(self.collision, qdot)  # then into the collision rows
         # Any Exception (LinAlgError, ArithmeticError, but also a RuntimeError, TypeError or
         # MemoryError of a strategy or a user task's terms): a reason, never a crash; the
         # chain then ends in rest (configuration mistakes are rejected at construction).
