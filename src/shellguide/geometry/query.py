@@ -30,7 +30,13 @@ from shellguide.geometry.schema import CollisionSpec, MeshObstacle, Obstacle, pa
 from shellguide.model.robot import Robot
 from shellguide.model.robot_file import _Strict, validate_file
 
-__all__ = ["CollisionQuery", "PairDistance", "collision_model_for", "pair_distances"]
+__all__ = [
+    "CollisionQuery",
+    "PairDistance",
+    "absolute_paths",
+    "collision_model_for",
+    "pair_distances",
+]
 
 
 class _RobotCollision(_Strict):
@@ -45,6 +51,12 @@ def _absolute(obstacle: Obstacle, base_dir: Path | None) -> Obstacle:
         if not path.is_absolute():
             return obstacle.model_copy(update={"file": str(base_dir / path)})
     return obstacle
+
+
+def absolute_paths(obstacles: Iterable[Obstacle], base_dir: Path | None) -> list[Obstacle]:
+    """``obstacles`` with relative mesh ``file`` paths made absolute against ``base_dir``
+    (the directory of the file they were written in)."""
+    return [_absolute(o, base_dir) for o in obstacles]
 
 
 def collision_model_for(

@@ -28,6 +28,9 @@ from shellguide.control import ControllerConfig
 from shellguide.control.controller_config import resolve_shell_weights, shell_weights
 from shellguide.core.errors import ConfigError, FieldError, unknown_shell_message
 from shellguide.core.guards import MAX_TICKS, repeated, ticks_problem
+from shellguide.geometry import collision_model_for
+from shellguide.geometry.query import absolute_paths
+from shellguide.geometry.schema import Obstacle
 from shellguide.model.loading import robot_from_config
 from shellguide.model.robot import Robot
 from shellguide.model.robot_file import (
@@ -107,6 +110,8 @@ class ScenarioFile(_Strict):
     # The model: eqs. 30-33 (kinematic) or MuJoCo (physics, docs/physics.md).
     simulation: Literal["kinematic", "physics"] = "kinematic"
     physics: PhysicsSpec = Field(default_factory=PhysicsSpec)
+    #: World obstacles added to the robot file's for every method (docs/obstacles.md).
+    obstacles: list[Obstacle] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _check(self) -> ScenarioFile:
@@ -251,6 +256,9 @@ def _controller_configs(
     """Each method's :class:`ControllerConfig`, validated by :meth:`ControllerConfig.from_mapping`
     (the one schema); a problem is located where the field was set."""
     valid_shells = list(robot.shells)
+    obstacles = absolute_paths(spec.obstacles, file.parent)
+    if obstacles or robot.collision is not None or robot.obstacles:
+        collision_model_for(robot, obstacles, obstacles_file=file)  # errors at load time
 
     def check_shells(raw: Mapping[str, Any], where: list[str | int]) -> None:
         weights = raw.get("weights")
@@ -286,7 +294,7 @@ def _controller_configs(
         resolved = {  # a part left out keeps the robot file's weight for that shell
             s: resolve_shell_weights(robot.shell(s), shell_weights(cfg, s)) for s in cfg.weights
         }
-        configs[m.name] = replace(cfg, weights=resolved)
+        configs[m.name] = replace(cfg, weights=resolved, obstacles=(*cfg.obstacles, *obstacles))
     return configs
 
 
