@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 from shellguide.core.errors import FieldError, short_repr
 from shellguide.core.numbers import is_finite_real
+from shellguide.tasks.frame import parse_frame_spec
 
 if TYPE_CHECKING:
     from shellguide.control.controller_config import ControllerConfig
@@ -50,3 +51,4 @@ def check_obstacle_fields(cfg: ControllerConfig) -> None:
             raise FieldError(
                 ("frames", k), f"frames[{k}] must be a mapping (a frame task), got {frame!r}"
             )
+        parse_frame_spec(frame, k)  # the fields; the frame's name is checked with the robot

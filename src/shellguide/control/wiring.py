@@ -21,6 +21,7 @@ from shellguide.solvers.strategy import STRATEGIES, StrategyInputs
 from shellguide.tasks import AxialTask, PostureTask, ShellTask, Task, TaskTerm, TermStack
 from shellguide.tasks.damping import RelativeDamping
 from shellguide.tasks.dominance import ShellYield
+from shellguide.tasks.frame import frame_tasks_from_specs
 
 __all__ = [
     "CollisionWiring",
@@ -84,6 +85,10 @@ def build_tasks(
         reference = robot.neutral() if given is None else given
         posture = PostureTask(robot.nv, cfg.posture_weight, cfg.posture_gain, reference)
         tasks.append(posture)
+    if cfg.frames:
+        if not whole_body:
+            raise FieldError(("frames",), f"frame tasks need solver='qp', got {cfg.solver!r}")
+        tasks.extend(frame_tasks_from_specs(robot, cfg.frames))
     for task in extra:
         if not isinstance(task, Task):
             raise ValueError(f"tasks must be shellguide.tasks.Task objects, got {task!r}")
