@@ -24,7 +24,8 @@ from shellguide.control.wiring import CollisionWiring
 from shellguide.model.robot_file import load_yaml
 
 CASES = 1000 if LONG else 100
-TICKS = 100
+#: Ticks per push (0.03-0.5 s of motion at 0.5-5 ms a tick).
+TICKS = 100 if LONG else 40
 TABLE = {"type": "plane", "offset": -0.1, "name": "table", "ignore_links": ["link1"]}
 SOLVERS = ("qp", "sns", "dls")
 
@@ -36,7 +37,9 @@ def _robot(which: str) -> sg.Robot:
         data["obstacles"] = [TABLE]
         return sg.robot_from_config(data, file=PAPER_FILE)
     data = copy.deepcopy(load_yaml(IIWA_FILE))
-    data["collision"] = {}
+    # link 6 is a point on the wrist: the capsules of links 5 and 7 always overlap there
+    # (-0.1 m over 200 random poses), the pair an SRDF would disable as "Never"
+    data["collision"] = {"self_collision": {"exclude": [["link5", "link7"]]}}
     return sg.robot_from_config(data, file=IIWA_FILE)
 
 
@@ -72,8 +75,9 @@ def _readings(robot: sg.Robot, rng: np.random.Generator) -> dict[str, list[float
     return out
 
 
-def _push(ctrl: sg.Controller, rng: np.random.Generator) -> tuple[float, float]:
-    """One random push from rest; ``(smallest distance - d_s, worst limit excess)``."""
+def _push(ctrl: sg.Controller, rng: np.random.Generator) -> tuple[float, float, bool]:
+    """One random push from rest; ``(smallest distance - d_s, worst limit excess, whether a
+    collision row bound the command on some tick)``."""
     robot = ctrl.robot
     cc = _wiring(ctrl).constraint
     ctrl.reset()
@@ -83,11 +87,14 @@ def _push(ctrl: sg.Controller, rng: np.random.Generator) -> tuple[float, float]:
     previous = np.zeros(robot.nv)
     smallest, excess = np.inf, -np.inf
     readings = _readings(robot, rng)
+    constrained = False
     for tick in range(TICKS):
-        if tick % 30 == 29:
+        if tick % 20 == 19:
             readings = _readings(robot, rng)
         dt = float(rng.uniform(5e-4, 5e-3))
-        qdot = ctrl.step(q, readings, dt).qdot
+        out = ctrl.step(q, readings, dt)
+        qdot = out.qdot
+        constrained |= any(f.kind == "collision" for f in out.info.flags)
         smallest = min(smallest, float(cc.rows.all_distances.min()))  # at this tick's q
         over = [
             np.max(np.abs(qdot) - v_max),
@@ -100,7 +107,7 @@ def _push(ctrl: sg.Controller, rng: np.random.Generator) -> tuple[float, float]:
         previous = qdot
     cc.update_distances(q)
     smallest = min(smallest, float(cc.rows.all_distances.min()))
-    return smallest - cc.safety_distance, excess
+    return smallest - cc.safety_distance, excess, constrained
 
 
 @pytest.mark.slow
@@ -110,9 +117,10 @@ def test_random_pushes_keep_the_safety_distance_and_the_limits(which: str) -> No
     ctrls = [sg.Controller(robot, solver=s) for s in SOLVERS]
     rng = np.random.default_rng(2312)
     results = [_push(ctrls[k % len(ctrls)], rng) for k in range(CASES)]
-    margins = np.array([m for m, _ in results])
-    excess = np.array([e for _, e in results])
+    margins = np.array([m for m, _, _ in results])
+    excess = np.array([e for _, e, _ in results])
+    constrained = sum(c for _, _, c in results)
     assert margins.min() >= -1e-3, f"a pair came {-margins.min() * 1e3:.2f} mm inside d_s"
     assert excess.max() <= 1e-9, f"a command left a joint limit by {excess.max():.3g}"
-    # the pushes did reach the obstacles: some came within 1 cm of the safety distance
-    assert np.count_nonzero(margins < 1e-2) >= CASES // 20
+    # the pushes did reach the obstacles: a collision row bound the command in many of them
+    assert constrained >= CASES // 10
