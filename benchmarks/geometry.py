@@ -8,10 +8,12 @@ run_interleaved`), on the paper's robot along Table 3 trajectory 2 (the recordin
 * ``collision rows``: :meth:`CollisionConstraint.compute_rows` alone with 10 active pairs
   (the 6 non-adjacent self pairs and 4 links against a table, all within the influence
   distance), every witness row and the braking bound included;
-* ``default tick + rows``: both, the cost a tick will have before the QP takes the rows.
+* ``default tick + rows``: both, computed separately (the rows not in the QP);
+* ``tick with 10 active pairs``: ``Controller.step`` with the table and self-collision
+  configured (``obstacles``, ``influence_distance``): the rows built, the box relaxation,
+  the QP with general rows, the flags. Issue 23's target: <= 2x the default tick.
 
-Medians and ratios to the default tick (docs/obstacles.md). The QP's extra cost of solving
-with the rows is not in it: the rows are not wired into the QP yet.
+Medians and ratios to the default tick (docs/obstacles.md).
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ def combined_case(label: str, tick: Case, rows: Case) -> Case:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    """Run the three cases; print the table and return the summary rows."""
+    """Run the four cases; print the table and return the summary rows."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--ticks", type=int, default=5000)
     parser.add_argument("--warmup", type=int, default=500)
@@ -71,7 +73,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     tick = controller_case("default tick", robot, rec)
     rows = rows_case("collision rows", constraint, rec.q, rec.dt)
     both = combined_case("default tick + rows", controller_case("_tick", robot, rec), rows)
-    cases = [tick, rows, both]
+    colliding = controller_case(
+        "tick with 10 active pairs",
+        robot,
+        rec,
+        obstacles=SPEC["obstacles"],
+        influence_distance=SPEC["influence_distance"],
+    )
+    cases = [tick, rows, both, colliding]
     run_interleaved(cases, args.ticks, args.warmup)
     summary = summarise(cases, "default tick")
     print_table(

@@ -286,7 +286,7 @@ class CollisionWiring:
         rows = self.limit.rows
         if rows.count == 0:
             return
-        pairs = self.constraint.rows.pairs[: rows.count]
+        pairs = self.constraint.rows.pairs[rows.source[: rows.count]]
         for k in sorted(set(pairs[rows.binding(qdot)].tolist())):
             flags.append(self._binding[k])
         if rows.relaxed.any():

@@ -39,18 +39,26 @@ class LinearRows:
     """``G qdot <= h`` for this tick: ``G (max_rows, nv)``, ``h (max_rows,)``.
 
     The first ``count`` rows are set; the others are ``G = 0, h = inf`` (bind nothing).
-    ``relaxed`` (``(max_rows,)`` bool) marks the rows relaxed to the box this tick.
+    ``relaxed`` (``(max_rows,)`` bool) marks the rows relaxed to the box this tick;
+    ``source`` gives each row's index in the source's rows (the rows no point of the box can
+    reach are left out: :meth:`CollisionLimit.compute`).
     """
 
     G: Array
     h: Array
     relaxed: NDArray[np.bool_]
+    source: NDArray[np.intp]
     count: int = 0
 
     @classmethod
     def empty(cls, max_rows: int, nv: int) -> LinearRows:
         """Rows that bind nothing."""
-        return cls(np.zeros((max_rows, nv)), np.full(max_rows, np.inf), np.zeros(max_rows, bool))
+        return cls(
+            np.zeros((max_rows, nv)),
+            np.full(max_rows, np.inf),
+            np.zeros(max_rows, bool),
+            np.zeros(max_rows, np.intp),
+        )
 
     def active(self) -> tuple[Array, Array]:
         """Views ``(G, h)`` of the ``count`` set rows."""
@@ -130,7 +138,25 @@ class CollisionLimit:
         if np.any(over):
             rows.relaxed[:m] = over
             np.maximum(h[:m], achieved, out=h[:m])
+        self._keep_reachable(m, lower, upper)
         return int(np.count_nonzero(over))
+
+    def _keep_reachable(self, m: int, lower: Array, upper: Array) -> None:
+        """Keep only the rows some point of the box can reach (within :data:`ROW_TOLERANCE`),
+        moved to the front; ``source`` maps them back. A row no box point can violate
+        changes neither the feasible set nor the flags; dropping it keeps the solvers' cost
+        (often every row: the acceleration box is small) at the box-only one."""
+        rows = self.rows
+        G, h = rows.G[:m], rows.h[:m]
+        reach = np.maximum(G * lower, G * upper).sum(axis=1)  # max over the box of G_i x
+        keep = np.flatnonzero((reach > h - ROW_TOLERANCE) | rows.relaxed[:m])
+        k = len(keep)
+        if k < m:
+            rows.G[:k], rows.h[:k] = G[keep], h[keep]
+            rows.relaxed[:k] = rows.relaxed[keep]
+            rows.G[k:m], rows.h[k:m], rows.relaxed[k:m] = 0.0, np.inf, False
+        rows.source[:k] = keep
+        rows.count = k
 
     @property
     def rest(self) -> Array:
