@@ -5,8 +5,9 @@ ticks the forearm is on the safety distance (within 1 mm) and moving, psi of its
 measured against the push projected on the wall plane (``[0, 0, 1]``); in free space (the
 same scenario without the wall) against the push itself. The wall must not make the motion
 veer more than 5 deg beyond what the free-space motion does (mean and worst tick).
-Measured 2026-12-21: QP 8.2 / 15.7 deg (mean / max) on the wall against 20.1 / 30.0 deg
-free; damped least squares 41.2 / 41.2 against 52.0 / 60.7.
+Measured 2026-12-21 (the first 1.2 s, 172 and 180 sliding ticks): QP 2.6 / 3.4 deg (mean /
+max) on the wall against 11.6 / 13.5 deg free; damped least squares 41.2 / 41.2 against
+44.7 / 46.4 (its per-term sum turns the forearm's push, wall or not).
 """
 
 from __future__ import annotations
