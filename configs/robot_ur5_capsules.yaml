@@ -1,6 +1,8 @@
 # Universal Robots UR5 (tests/data/urdf: the ros-industrial description from
 # example-robot-data, meshes not shipped) with collision capsules around its kinematic chain
 # (docs/obstacles.md: the URDF's collision meshes are not here, so `source: capsules`).
+# The URDF is read from the repository's tests/data: this file (and scenarios/ur5_wall.yaml)
+# works in a checkout, not from an installed wheel.
 # URDF files carry no acceleration limits: 10 rad/s^2 for every joint. Units: m, rad, s.
 name: ur5_capsules
 urdf: ../tests/data/urdf/ur5_robot.urdf
