@@ -1,7 +1,8 @@
 """One control tick: shell readings to a joint-velocity command inside the hard limits.
 
 :meth:`Controller.step` reads as the tick: input gate (:mod:`~shellguide.control.gate`) ->
-limit box (:class:`~shellguide.limits.LimitSet`) -> kinematics and tasks
+limit box (:class:`~shellguide.limits.LimitSet`) -> collision rows when obstacles are
+configured (:mod:`shellguide.limits.collision`, docs/obstacles.md) -> kinematics and tasks
 (:mod:`shellguide.tasks`) -> solve (:class:`~shellguide.solvers.qp.QPSolver`, which accepts or
 rejects its answer, or a closed form) -> fallback chain (:mod:`~shellguide.control.fallback`)
 -> clip -> result (:mod:`~shellguide.control.result`).
