@@ -49,6 +49,7 @@ def _psi_deg(v: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0)))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["qp", "dls"])
 def test_a_link_pushed_into_a_wall_slides_along_it(method: str) -> None:
     motion, distance = _run(method, wall=True)

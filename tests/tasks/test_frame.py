@@ -37,6 +37,7 @@ def _flange_tilt_deg(frames: list[dict[str, object]]) -> float:
     return float(np.degrees(np.arccos(cosines)).max())
 
 
+@pytest.mark.slow
 def test_a_level_tool_tilts_under_one_degree_through_trajectory_1() -> None:
     # without the task the flange tilts by 1.06 deg (the push turns the wrist a little)
     assert _flange_tilt_deg([]) > 1.0
