@@ -4,8 +4,7 @@
 defined. The scenario files' ``controller:`` blocks (and each method's overrides) are read with
 :meth:`ControllerConfig.from_mapping`, so a wrong key or value gets the same message in a file
 as in Python; every problem is a :class:`~shellguide.core.errors.FieldError` whose ``path`` names
-the
-field. Every field is documented in docs/api.md.
+the field. Every field is documented in docs/api.md.
 """
 
 from __future__ import annotations
@@ -14,11 +13,18 @@ import functools
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from shellguide.control.obstacle_fields import check_obstacle_fields
+from shellguide.control.weights_field import (
+    check_weights,
+    resolve_shell_weights,
+    shell_weights,
+    weights_from_mapping,
+)
 from shellguide.core.errors import FieldError, short_repr
 from shellguide.core.numbers import is_finite_real, is_real, real_float
 from shellguide.model.shells import WEIGHT_KEYS
@@ -26,7 +32,6 @@ from shellguide.solvers.limiting import LIMITERS
 from shellguide.solvers.strategy import STRATEGIES
 
 if TYPE_CHECKING:
-    from shellguide.model.shells import Shell
     from shellguide.solvers.backends import QPBackend
 
 __all__ = [
@@ -140,6 +145,8 @@ class ControllerConfig:
         the engine supports the configuration, else in Python; ``"python"``: always in
         Python (the reference). The environment variable ``SHELLGUIDE_ENGINE`` sets the
         default (:func:`default_engine`). ``StepInfo.engine`` says which ran.
+    obstacles, safety_distance, influence_distance, damper_gain, frames
+        Collision avoidance, frame tasks: :mod:`shellguide.control.obstacle_fields`.
 
     Raises
     ------
@@ -177,18 +184,24 @@ class ControllerConfig:
     reading_time_constant: float | None = None
     shell_yield: float | None = None
     engine: EngineName = field(default_factory=lambda: default_engine())
+    obstacles: Sequence[Any] = ()
+    safety_distance: float | None = None
+    influence_distance: float | None = None
+    damper_gain: float | None = None
+    frames: Sequence[Mapping[str, Any]] = ()
 
     def __post_init__(self) -> None:
         if isinstance(self.weights, Mapping) and any(
             isinstance(w, Mapping) for w in self.weights.values()
         ):  # {shell: {translation, rotation}} as in a scenario file
             try:
-                object.__setattr__(self, "weights", _weights_from_mapping(self.weights))
+                object.__setattr__(self, "weights", weights_from_mapping(self.weights))
             except FieldError as exc:
                 raise FieldError(("weights", *exc.path), str(exc)) from None
         _check_choices(self)
         _check_numbers(self)
-        _check_weights(self.weights)
+        check_weights(self.weights)
+        check_obstacle_fields(self)
         if self.objective not in OBJECTIVES:
             raise FieldError(
                 ("objective",),
@@ -248,7 +261,7 @@ class ControllerConfig:
                 continue
             try:
                 if key == "weights":
-                    value = _weights_from_mapping(value)
+                    value = weights_from_mapping(value)
                 elif key == "posture_reference" and isinstance(value, (list, tuple)):
                     value = tuple(parse_number(v) for v in value)
                 elif isinstance(value, str) and key not in _TEXT_FIELDS:
@@ -258,10 +271,7 @@ class ControllerConfig:
             except ValueError as exc:
                 raise FieldError((key,), f"{key}: {exc}") from None
             values[key] = value
-        base = base or cls()
-        from dataclasses import replace
-
-        return replace(base, **values)
+        return replace(base or cls(), **values)
 
 
 _dataclass_init = ControllerConfig.__init__
@@ -276,49 +286,6 @@ def _checked_init(self: ControllerConfig, *args: Any, **kwargs: Any) -> None:
 
 
 ControllerConfig.__init__ = _checked_init  # type: ignore[method-assign]
-
-
-def _weights_from_mapping(value: Any) -> dict[str, tuple[Any, ...]]:
-    from shellguide.model.robot_file import parse_number
-
-    if not isinstance(value, Mapping):
-        raise FieldError((), f"weights must map shell names to weights, got {value!r}")
-    out: dict[str, tuple[Any, ...]] = {}
-    for shell, w in value.items():
-        if isinstance(w, Mapping):
-            extra = sorted(set(w) - set(WEIGHT_KEYS))
-            if extra:
-                raise FieldError(
-                    (shell, extra[0]),
-                    f"unknown key {extra[0]!r}; valid keys here are {list(WEIGHT_KEYS)}",
-                )
-            parts = tuple(w.get(k) for k in WEIGHT_KEYS)
-        elif isinstance(w, (list, tuple)) and len(w) == 2:
-            parts = (w[0], w[1])
-        else:
-            raise FieldError(
-                (shell,), f"weights[{shell!r}] must be {{{', '.join(WEIGHT_KEYS)}}}, got {w!r}"
-            )
-        parts = tuple(parts)
-        while len(parts) > 2 and parts[-1] is None:  # (translation, rotation) when that is all
-            parts = parts[:-1]
-        try:
-            out[shell] = tuple(None if p is None else parse_number(p) for p in parts)
-        except ValueError as exc:
-            raise FieldError((shell,), f"weights[{shell!r}]: {exc}") from None
-    return out
-
-
-def shell_weights(cfg: ControllerConfig, shell: str) -> dict[str, float | None]:
-    """The ``weights`` entry of one shell as ``{translation, rotation, along, across, axial}``
-    (``None``: the robot file's)."""
-    w = cfg.weights.get(shell)
-    if w is None:
-        return dict.fromkeys(WEIGHT_KEYS)
-    if isinstance(w, Mapping):
-        return {k: w.get(k) for k in WEIGHT_KEYS}
-    values = list(w) + [None] * (len(WEIGHT_KEYS) - len(w))
-    return dict(zip(WEIGHT_KEYS, values, strict=True))
 
 
 def _check_choices(cfg: ControllerConfig) -> None:
@@ -379,37 +346,4 @@ def _check_numbers(cfg: ControllerConfig) -> None:
             raise FieldError(
                 ("posture_reference",),
                 f"posture_reference must be a list of finite joint angles, got {short_repr(ref)}",
-            )
-
-
-def resolve_shell_weights(shell: Shell, given: Mapping[str, float | None]) -> tuple[float, ...]:
-    """``(translation, rotation, along, across, axial)`` of ``shell`` with the robot file's
-    weight for every part ``given`` leaves out (``None``): :meth:`Shell.resolved_weights`."""
-    return shell.resolved_weights(given)
-
-
-def _check_weights(weights: object) -> None:
-    if not isinstance(weights, Mapping):
-        raise FieldError(
-            ("weights",),
-            f"weights must map shell names to (translation, rotation), got {weights!r}",
-        )
-    for shell, w in weights.items():
-        if isinstance(w, Mapping):
-            extra = sorted(set(w) - set(WEIGHT_KEYS))
-            if extra:
-                raise FieldError(
-                    ("weights", shell, extra[0]),
-                    f"unknown key {extra[0]!r}; valid keys here are {list(WEIGHT_KEYS)}",
-                )
-            values: list[Any] = list(w.values())
-            ok = True
-        else:
-            ok = isinstance(w, (tuple, list)) and 2 <= len(w) <= len(WEIGHT_KEYS)
-            values = list(w) if ok else []
-        if not (ok and all(x is None or (is_finite_real(x) and x >= 0) for x in values)):
-            raise FieldError(
-                ("weights", shell),
-                f"weights[{shell!r}] must be (translation, rotation) or a mapping of "
-                f"{list(WEIGHT_KEYS)}, finite numbers >= 0 (or None: the robot file's); got {w!r}",
             )

@@ -205,6 +205,8 @@ def _assemble(
         hi,
         shells,
         source=None if file is None else Path(file),
+        collision=spec.collision,
+        obstacles=tuple(spec.obstacles),
         **kinematics,
     )
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -48,6 +49,9 @@ class Robot:
     mimics
         The URDF's mimic joints left on the chain (:mod:`shellguide.model.mimic`): not in
         ``joint_names`` (no velocity of their own), moved by their drivers' columns.
+    collision, obstacles
+        The robot file's ``collision:`` section and ``obstacles:`` list as written (validated
+        by :func:`shellguide.geometry.collision_model_for`, docs/obstacles.md).
     """
 
     name: str
@@ -63,6 +67,8 @@ class Robot:
     source: Path | None = None
     urdf: Path | None = None
     mimics: tuple[MimicJoint, ...] = ()
+    collision: dict[str, Any] | None = None
+    obstacles: tuple[Any, ...] = ()
 
     @property
     def nq(self) -> int:
