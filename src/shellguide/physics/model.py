@@ -15,7 +15,10 @@ Built from the same robot (file) as the controller, through
   rotor's ``armature`` and joint damping (the ``physics.servo`` block);
 * per driven shell, a mocap body ``hand_<shell>`` (the person's hand; the spring-damper that
   couples it to the sleeve is :mod:`shellguide.physics.hand`);
-* visual-only capsules along the links, a floor and a light, for rendering.
+* visual-only capsules along the links, a floor and a light, for rendering;
+* with a collision model (the controller's geometry): its link shapes and obstacles, and
+  contacts on for exactly its pairs (:mod:`shellguide.physics.contacts`); without one,
+  contacts stay off.
 
 Gravity is off, as in the export: the robot is taken as gravity-compensated and each shell's
 encoders as zeroed at the sleeve's rest position (docs/physics.md).
@@ -30,9 +33,11 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.geometry.model import CollisionModel
 from shellguide.model.export import robot_to_mjcf
 from shellguide.model.robot import Robot
 from shellguide.model.shells import Shell
+from shellguide.physics.contacts import add_collision_geoms
 from shellguide.scenarios.physics_spec import PhysicsSpec
 
 __all__ = ["SLEEVE_LENGTH", "SLEEVE_RADIUS", "PhysicsModel", "ShellMechanism", "build_model"]
@@ -97,6 +102,9 @@ class PhysicsModel:
         Mocap index of each driven shell's hand, by shell name.
     kv, force_limit
         Servo gains and saturations, per joint.
+    collision
+        The collision model whose shapes and pairs are in the model (contacts on), or
+        ``None`` (contacts off).
     """
 
     model: mujoco.MjModel
@@ -107,6 +115,7 @@ class PhysicsModel:
     hands: dict[str, int]
     kv: NDArray[np.float64]
     force_limit: NDArray[np.float64]
+    collision: CollisionModel | None = None
 
 
 def _per_joint(value: float | list[float], n: int, name: str) -> NDArray[np.float64]:
@@ -184,14 +193,23 @@ def _link_capsules(body: ET.Element) -> None:
         _link_capsules(child)
 
 
-def build_mjcf(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> str:
-    """MJCF text of the physics model (see the module docstring)."""
+def build_mjcf(
+    robot: Robot,
+    spec: PhysicsSpec,
+    driven: list[str],
+    collision: CollisionModel | None = None,
+) -> str:
+    """MJCF text of the physics model (see the module docstring); ``collision``: the
+    geometry to collide (contacts on for its pairs), else contacts off."""
     root = ET.fromstring(robot_to_mjcf(robot))
     option = root.find("option")
     assert option is not None
     option.set("timestep", repr(float(spec.timestep)))
     option.set("integrator", {"implicitfast": "implicitfast", "euler": "Euler"}[spec.integrator])
-    ET.SubElement(option, "flag", energy="enable", contact="disable")
+    if collision is None:
+        ET.SubElement(option, "flag", energy="enable", contact="disable")
+    else:
+        ET.SubElement(option, "flag", energy="enable")
     ET.SubElement(root, "visual").append(ET.Element("global", offwidth="1920", offheight="1080"))
     world = root.find("worldbody")
     assert world is not None
@@ -233,6 +251,8 @@ def build_mjcf(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> str:
             conaffinity="0",
         ),
     )
+    if collision is not None:
+        add_collision_geoms(root, collision)
     kv = _per_joint(spec.servo.kv, n, "kv")
     force = _per_joint(spec.servo.force_limit, n, "force_limit")
     actuators = ET.SubElement(root, "actuator")
@@ -249,9 +269,15 @@ def build_mjcf(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
-def build_model(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> PhysicsModel:
-    """Compile the physics model of ``robot`` with hands on the ``driven`` shells."""
-    xml = build_mjcf(robot, spec, driven)
+def build_model(
+    robot: Robot,
+    spec: PhysicsSpec,
+    driven: list[str],
+    collision: CollisionModel | None = None,
+) -> PhysicsModel:
+    """Compile the physics model of ``robot`` with hands on the ``driven`` shells (and the
+    ``collision`` model's shapes and contact pairs)."""
+    xml = build_mjcf(robot, spec, driven, collision)
     model = mujoco.MjModel.from_xml_string(xml)
     n = robot.nv
     qpos = np.array([model.joint(j).qposadr[0] for j in robot.joint_names], dtype=np.intp)
@@ -288,4 +314,5 @@ def build_model(robot: Robot, spec: PhysicsSpec, driven: list[str]) -> PhysicsMo
         hands,
         _per_joint(spec.servo.kv, n, "kv"),
         _per_joint(spec.servo.force_limit, n, "force_limit"),
+        collision,
     )

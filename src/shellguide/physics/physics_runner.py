@@ -20,13 +20,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.control import Controller
+from shellguide.geometry.model import CollisionModel
 from shellguide.model.robot import Robot
 from shellguide.physics.energy import EnergyLedger
 from shellguide.physics.model import PhysicsModel
 from shellguide.physics.physics_metrics import physics_summary
 from shellguide.physics.plant import PhysicsMotion, PhysicsPlant
 from shellguide.scenarios.scenario import Scenario
-from shellguide.sim.columns import joint_columns, reading_columns
+from shellguide.sim.columns import CONTACT_COLUMNS, joint_columns, reading_columns
 from shellguide.sim.loop import run_loop
 from shellguide.sim.metrics import json_safe, summarize_run
 from shellguide.sim.recorder import RunRecorder, TickRecord
@@ -49,7 +50,9 @@ class PhysicsRunResult(RunResult):
     the shell at a stop; ``readings`` per shell (driven or not), the encoder readings the
     controller got (ticks x DOFs); ``energy`` the run's ledger; ``frames`` (tick, qpos, mocap pos,
     mocap quat) snapshots for rendering; ``physics_model`` the model; ``diverged`` the reason
-    a run stopped early, else ``None``.
+    a run stopped early, else ``None``; with contacts on (a collision model),
+    ``contacts_obstacle`` and ``contacts_self`` the most robot-obstacle and robot-robot
+    contacts in any MuJoCo step of the tick, else ``None``.
     """
 
     qvel: Array = field(default_factory=lambda: np.zeros((0, 0)))
@@ -63,6 +66,8 @@ class PhysicsRunResult(RunResult):
     frames: list[tuple[int, Array, Array, Array]] = field(default_factory=list)
     physics_model: PhysicsModel | None = None
     diverged: str | None = None
+    contacts_obstacle: NDArray[np.int64] | None = None
+    contacts_self: NDArray[np.int64] | None = None
 
 
 def run_physics(
@@ -72,6 +77,7 @@ def run_physics(
     controller: Controller | None = None,
     progress: Callable[[int], None] | None = None,
     frames: int | None = None,
+    collision: CollisionModel | None = None,
 ) -> PhysicsRunResult:
     """Simulate the scenario with one method in MuJoCo (:class:`~.plant.PhysicsPlant`).
 
@@ -87,9 +93,13 @@ def run_physics(
         Called with the number of ticks done, every 100 ticks and at the end.
     frames
         Number of snapshots to keep for rendering (default: ``physics.render.frames``).
+    collision
+        The geometry MuJoCo collides and whose distances are recorded; default the
+        scenario's (:func:`~shellguide.sim.clearance.scenario_collision`); none: contacts off.
     """
     phys = scenario.spec.physics
-    plant = PhysicsPlant(scenario, phys.render.frames if frames is None else frames)
+    n_frames = phys.render.frames if frames is None else frames
+    plant = PhysicsPlant(scenario, n_frames, collision)
     ctrl = controller or Controller(scenario.robot, config=scenario.method(method))
     recorder = PhysicsRecorder(scenario, plant)
     wall0 = time.perf_counter()
@@ -103,6 +113,9 @@ def run_physics(
     result.extra = _columns(scenario.robot, result)
     result.summary = summarize_run(scenario, result)
     result.summary.update(physics_summary(scenario, result))
+    if result.contacts_obstacle is not None and result.contacts_self is not None:
+        result.summary["contact_ticks_obstacle"] = int(np.count_nonzero(result.contacts_obstacle))
+        result.summary["contact_ticks_self"] = int(np.count_nonzero(result.contacts_self))
     json_safe(result.summary)
     return result
 
@@ -111,8 +124,18 @@ class PhysicsRecorder(RunRecorder):
     """:class:`~shellguide.sim.recorder.RunRecorder` plus the physics series of each tick."""
 
     def __init__(self, scenario: Scenario, plant: PhysicsPlant) -> None:
-        super().__init__(scenario, plant.driven, plant.reading_shells, measured=True)
+        super().__init__(
+            scenario,
+            plant.driven,
+            plant.reading_shells,
+            measured=True,
+            collision=plant.pm.collision,
+        )
         hist = self.hist
+        self.contacts = plant.contacts is not None
+        if self.contacts:
+            for name in CONTACT_COLUMNS:
+                hist.column(name, dtype=np.int64, fill=0)
         self.power = hist.column("power", fill=0)
         self.force = hist.group(plant.driven, fill=0)
         self.torque = hist.group(plant.driven, fill=0)
@@ -130,6 +153,9 @@ class PhysicsRecorder(RunRecorder):
             self.torque[s][k] = motion.hand_torque[s]
         for s in self.stop_share:
             self.stop_share[s][k] = motion.stop_share[s]
+        if self.contacts:
+            self.cols[CONTACT_COLUMNS[0]][k] = motion.contacts_obstacle
+            self.cols[CONTACT_COLUMNS[1]][k] = motion.contacts_self
 
     def physics_result(
         self, method: str, plant: PhysicsPlant, wall: float, diverged: str | None
@@ -149,6 +175,8 @@ class PhysicsRecorder(RunRecorder):
             frames=plant.frames,
             physics_model=plant.pm,
             diverged=diverged,
+            contacts_obstacle=self.cols[CONTACT_COLUMNS[0]] if self.contacts else None,
+            contacts_self=self.cols[CONTACT_COLUMNS[1]] if self.contacts else None,
         )
 
 
@@ -165,4 +193,7 @@ def _columns(robot: Robot, r: PhysicsRunResult) -> dict[str, Array]:
     cols["person_power"] = r.person_power
     for s, v in r.stop_share.items():
         cols[f"stop_share_{s}"] = v
+    if r.contacts_obstacle is not None and r.contacts_self is not None:
+        cols[CONTACT_COLUMNS[0]] = r.contacts_obstacle.astype(np.float64)
+        cols[CONTACT_COLUMNS[1]] = r.contacts_self.astype(np.float64)
     return cols

@@ -10,6 +10,10 @@ its spring-damper wrench is applied to its sleeve (:mod:`.hand`), and the shells
 
 A NaN in MuJoCo's state, MuJoCo's bad-acceleration warning or a joint faster than
 ``physics.divergence_speed`` ends the run (``TickMotion.stop`` says why).
+
+With a collision model (the scenario's, :func:`shellguide.sim.clearance.scenario_collision`)
+contacts are on for its pairs (:mod:`.contacts`) and each tick reports the most contacts any of
+its MuJoCo steps had between the robot and an obstacle, and between two robot links.
 """
 
 from __future__ import annotations
@@ -20,14 +24,17 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from shellguide.geometry.model import CollisionModel
 from shellguide.hand.inputs import LinePath
 from shellguide.hand.paths import HandPath, world_path
+from shellguide.physics.contacts import ContactCounter
 from shellguide.physics.energy import EnergyLedger
 from shellguide.physics.hand import Hand
 from shellguide.physics.model import PhysicsModel, ShellMechanism, build_model
 from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
 from shellguide.scenarios.scenario import Scenario
+from shellguide.sim.clearance import scenario_collision
 from shellguide.sim.plant import HandMotion, Sensed, TickMotion, driven_shells
 
 __all__ = ["PhysicsMotion", "PhysicsPlant", "encoder_reading", "hand_paths"]
@@ -61,13 +68,16 @@ def encoder_reading(value: float, noise: float, step: float, rng: np.random.Gene
 class PhysicsMotion(TickMotion):
     """A tick of the physics plant: :class:`~shellguide.sim.plant.TickMotion` plus, per driven
     shell, the mean magnitude of the hand's force (N) and torque (N m) over the tick, the mean
-    power the hands deliver at the contact (W), and per shell the share of the tick's physics
-    steps at a stop."""
+    power the hands deliver at the contact (W), per shell the share of the tick's physics
+    steps at a stop, and (contacts on) the most robot-obstacle and robot-robot contacts in
+    any of the tick's steps."""
 
     hand_force: dict[str, float] = field(default_factory=dict)
     hand_torque: dict[str, float] = field(default_factory=dict)
     power: float = 0.0
     stop_share: dict[str, float] = field(default_factory=dict)
+    contacts_obstacle: int = 0
+    contacts_self: int = 0
 
 
 class PhysicsPlant:
@@ -80,15 +90,22 @@ class PhysicsPlant:
     frames
         Snapshots ``(tick, qpos, mocap pos, mocap quat)`` to keep for rendering, spread over
         the scenario's ticks (:attr:`frames`).
+    collision
+        The geometry MuJoCo collides (:mod:`.contacts`); default the scenario's; none:
+        contacts off.
     """
 
-    def __init__(self, scenario: Scenario, frames: int = 0) -> None:
+    def __init__(
+        self, scenario: Scenario, frames: int = 0, collision: CollisionModel | None = None
+    ) -> None:
         check_physics(scenario)
         self.scenario = scenario
         self.robot = scenario.robot
         self.phys = scenario.spec.physics
         self.driven = driven_shells(scenario)
-        self.pm = build_model(self.robot, self.phys, self.driven)
+        geometry = collision if collision is not None else scenario_collision(scenario)
+        self.pm = build_model(self.robot, self.phys, self.driven, geometry)
+        self.contacts = None if geometry is None else ContactCounter(self.pm.model, geometry)
         self.mechanisms: list[ShellMechanism] = list(self.pm.shells.values())
         self.reading_shells = {m.shell.name: len(m.qpos) for m in self.mechanisms}
         self.h = float(self.phys.timestep)
@@ -222,6 +239,10 @@ class PhysicsPlant:
         np.subtract(v, self._v_prev, out=self._dv)
         discrete = sum(st.discrete_term(v, h) for st in self.stops.values())
         ledger.integrator_loss(m, d, self._dv, h, discrete)
+        if self.contacts is not None:
+            world, own = self.contacts.count(d)
+            tick.contacts_obstacle = max(tick.contacts_obstacle, world)
+            tick.contacts_self = max(tick.contacts_self, own)
 
     def finish(self) -> None:
         """Close the energy ledger (the hands' stored energy at the end)."""

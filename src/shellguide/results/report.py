@@ -38,6 +38,7 @@ from shellguide.results.plots import PlotStyle, write_plots
 from shellguide.scenarios.scenario import Scenario
 from shellguide.sim.columns import (
     CONTROLLER_COLUMNS,
+    DISTANCE_COLUMNS,
     TEXT_COLUMNS,
     base_columns,
     reading_columns,
@@ -193,6 +194,9 @@ def timeseries_csv(scenario: Scenario, result: RunResult) -> str:
         values += [result.spring_force[s], result.clamps[s]]
     for s in readings:
         values += list(result.readings[s].T)
+    if result.min_distance is not None and result.collision_active is not None:
+        names += DISTANCE_COLUMNS
+        values += [result.min_distance, result.collision_active.astype(int)]
     names += [*result.extra, *CONTROLLER_COLUMNS]
     values += [*result.extra.values(), result.n_active_limits, result.fallback.astype(int)]
     values.append(result.solve_time)

@@ -9,10 +9,16 @@ order of :func:`base_columns` (docs/scenarios.md)::
 
     t, q_<joint>..., qdot_<joint>..., psi_deg, link_speed, [psi_deg_<shell>...],
     deflection_<shell>, rotation_<shell>, spring_force_<shell>, clamps_<shell>, ...,
-    reading_<shell>_<dof>..., <writer's own columns>, n_active_limits, fallback, solve_time,
-    <writer's own columns>, solver, active_limits
+    reading_<shell>_<dof>..., [min_distance_m, collision_active], <writer's own columns>,
+    n_active_limits, fallback, solve_time, <writer's own columns>, solver, active_limits
 
-The last two columns (:data:`TEXT_COLUMNS`) are text; every other one is a number.
+The last two columns (:data:`TEXT_COLUMNS`) are text; every other one is a number. The
+:data:`DISTANCE_COLUMNS` are written only when the run checks collision geometry (a robot file's
+``collision:`` section or a scenario's ``obstacles:``), so a run without keeps its columns:
+``min_distance_m`` is the smallest distance (m) over every checked pair at the tick's ``q``
+(``inf`` when the model checks no pair; negative when two bodies overlap);
+``collision_active`` is 1 on ticks whose ``StepInfo.flags`` hold a ``collision`` flag (a
+collision row of the controller was active), else 0.
 """
 
 from __future__ import annotations
@@ -20,7 +26,9 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 __all__ = [
+    "CONTACT_COLUMNS",
     "CONTROLLER_COLUMNS",
+    "DISTANCE_COLUMNS",
     "PSI_PREFIX",
     "TEXT_COLUMNS",
     "base_columns",
@@ -31,6 +39,11 @@ __all__ = [
 
 #: What the controller said each tick (numbers), after the shells' columns.
 CONTROLLER_COLUMNS = ("n_active_limits", "fallback", "solve_time")
+#: Collision geometry's columns (only when the run checks some): see the module docstring.
+DISTANCE_COLUMNS = ("min_distance_m", "collision_active")
+#: A physics run's MuJoCo contacts (only with contacts on, among its own columns): per tick,
+#: the most contacts in any MuJoCo step between the robot and an obstacle, between two links.
+CONTACT_COLUMNS = ("contacts_obstacle", "contacts_self")
 #: The two text columns, always last: what produced the command, the active bounds.
 TEXT_COLUMNS = ("solver", "active_limits")
 #: Prefix of the per-shell psi columns (written when more than one shell is driven).

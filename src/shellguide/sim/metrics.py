@@ -23,7 +23,15 @@ if TYPE_CHECKING:
     from shellguide.scenarios.scenario import Scenario
     from shellguide.sim.result import RunResult
 
-__all__ = ["finite_stats", "first_stroke", "json_safe", "psi", "summarize", "summarize_run"]
+__all__ = [
+    "distance_summary",
+    "finite_stats",
+    "first_stroke",
+    "json_safe",
+    "psi",
+    "summarize",
+    "summarize_run",
+]
 
 Array = NDArray[np.float64]
 
@@ -128,7 +136,7 @@ def summarize(
     names = list(run.deflection)
     head = headline if headline is not None else (names[0] if names else None)
     by_shell = {k: np.degrees(v[np.isfinite(v)]) for k, v in run.psi_by_shell.items()}
-    return {
+    out: dict[str, Any] = {
         "ticks": n,
         "max_psi_deg": max_psi,
         "mean_psi_deg": mean_psi,
@@ -162,6 +170,21 @@ def summarize(
         "statuses": dict(run.status_counts),
         "median_solve_time_us": float(np.median(solve)) if n else math.nan,
         "p99_solve_time_us": float(np.percentile(solve, 99)) if n else math.nan,
+    }
+    out.update(distance_summary(run))
+    return out
+
+
+def distance_summary(run: RunResult) -> dict[str, Any]:
+    """``min_distance_m`` and ``ticks_constrained`` of a run that checks collision geometry
+    (:func:`summarize`), else nothing."""
+    if run.min_distance is None:
+        return {}
+    distance = np.asarray(run.min_distance, dtype=np.float64)
+    active = run.collision_active
+    return {
+        "min_distance_m": float(distance.min()) if distance.size else math.inf,
+        "ticks_constrained": int(np.count_nonzero(active)) if active is not None else 0,
     }
 
 

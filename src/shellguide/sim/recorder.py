@@ -4,8 +4,10 @@ The closed loop (:mod:`shellguide.sim.loop`) hands every recorder the same
 :class:`TickRecord`; :class:`RunRecorder` keeps what a :class:`~shellguide.sim.runner.RunResult`
 holds for either plant: the configuration and command, psi of every driven shell (section 6.3)
 against the hand's move of the tick, the shells' deflections, clamps and readings, and what the
-controller said (:class:`~shellguide.sim.steplog.StepLog`). The per-tick arrays grow with the
-ticks run (:class:`~shellguide.sim.history.History`).
+controller said (:class:`~shellguide.sim.steplog.StepLog`), and, when the run checks collision
+geometry, the smallest distance at the tick's ``q`` and whether a collision row was active
+(:data:`~shellguide.sim.columns.DISTANCE_COLUMNS`). The per-tick arrays grow with the ticks run
+(:class:`~shellguide.sim.history.History`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from shellguide.control.result import StepInfo
+from shellguide.geometry.model import CollisionModel
 from shellguide.model.kinematics import RobotState
+from shellguide.sim.clearance import Clearance
 from shellguide.sim.history import History
 from shellguide.sim.metrics import psi as psi_angle
 from shellguide.sim.plant import Sensed, TickMotion
@@ -29,7 +33,10 @@ from shellguide.sim.steplog import StepLog
 if TYPE_CHECKING:
     from shellguide.scenarios.scenario import Scenario
 
-__all__ = ["Recorder", "RunRecorder", "TickRecord"]
+__all__ = ["COLLISION_FLAG", "Recorder", "RunRecorder", "TickRecord", "collision_flagged"]
+
+#: The flag kind of a tick on which a collision row of the controller was active.
+COLLISION_FLAG = "collision"
 
 Array = NDArray[np.float64]
 
@@ -46,6 +53,11 @@ class TickRecord:
     qdot: Array
     info: StepInfo
     motion: TickMotion
+
+
+def collision_flagged(info: StepInfo) -> bool:
+    """Whether the tick's ``info`` holds a :data:`COLLISION_FLAG` flag."""
+    return any(getattr(f, "kind", None) == COLLISION_FLAG for f in info.flags)
 
 
 class Recorder(Protocol):
@@ -69,6 +81,9 @@ class RunRecorder:
     measured
         Whether the plant measures joint velocities (``TickMotion.qvel``): then ``qvel`` and
         the psi shell's ``psi_measured`` are kept too.
+    collision
+        The collision model the run checks (:func:`~shellguide.sim.clearance.scenario_collision`):
+        then the smallest distance at each tick's ``q`` and the collision flag are kept.
     """
 
     def __init__(
@@ -78,6 +93,7 @@ class RunRecorder:
         reading_shells: Mapping[str, int],
         *,
         measured: bool = False,
+        collision: CollisionModel | None = None,
     ) -> None:
         self.robot = robot = scenario.robot
         self.driven, self.psi_shell, self.measured = driven, scenario.psi_shell, measured
@@ -93,6 +109,10 @@ class RunRecorder:
             hist.column("qvel", (robot.nv,))
             hist.column("psi_measured")
         self.log = StepLog(hist)  # limit_active, n_active, fallback, solve_time
+        self.clearance = None if collision is None else Clearance(collision)
+        if self.clearance is not None:
+            hist.column("min_distance")
+            hist.column("collision_active", dtype=bool, fill=0)
         self.psi = hist.group(driven)
         self.psi_rotation = hist.group(driven)
         self.hand_move = hist.group({s: (3,) for s in driven}, fill=0)
@@ -121,6 +141,9 @@ class RunRecorder:
             seen[k] = sensed.readings[s]
         self._psi(k, sensed.q, qdot, tick.motion)
         self.log.record(k, tick.info)
+        if self.clearance is not None:
+            cols["min_distance"][k] = self.clearance.update(sensed.q)
+            cols["collision_active"][k] = collision_flagged(tick.info)
         self.ticks = k + 1
 
     def _psi(self, k: int, q: Array, qdot: Array, motion: TickMotion) -> None:
@@ -179,4 +202,7 @@ class RunRecorder:
             wall_time=wall_time,
         )
         result.limit_counts, result.status_counts = log.limit_counts, log.status_counts
+        if self.clearance is not None:
+            result.min_distance = cols["min_distance"]
+            result.collision_active = cols["collision_active"]
         return result

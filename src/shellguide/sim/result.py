@@ -70,6 +70,10 @@ class RunResult:
         The comparison table's row (:func:`shellguide.sim.metrics.summarize`).
     wall_time
         Wall-clock seconds of the simulation loop.
+    min_distance, collision_active
+        Only when the run checks collision geometry (else ``None``): the smallest distance
+        over the checked pairs at each tick's ``q`` (m, ``inf`` without pairs), and whether a
+        collision row of the controller was active (a ``collision`` flag in ``StepInfo``).
     extra
         Further per-tick series (e.g. the physics simulation's forces), written as CSV columns
         in this order.
@@ -102,3 +106,5 @@ class RunResult:
     summary: dict[str, Any] = field(default_factory=dict)
     wall_time: float = 0.0
     extra: dict[str, Array] = field(default_factory=dict)
+    min_distance: Array | None = None
+    collision_active: NDArray[np.bool_] | None = None

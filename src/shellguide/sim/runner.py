@@ -14,7 +14,9 @@ import time
 from collections.abc import Callable, Sequence
 
 from shellguide.control import Controller
+from shellguide.geometry.model import CollisionModel
 from shellguide.scenarios.scenario import Scenario
+from shellguide.sim.clearance import scenario_collision
 from shellguide.sim.loop import run_loop
 from shellguide.sim.metrics import summarize_run
 from shellguide.sim.plant import KinematicPlant
@@ -30,6 +32,7 @@ def run_method(
     *,
     controller: Controller | None = None,
     progress: Callable[[int], None] | None = None,
+    collision: CollisionModel | None = None,
 ) -> RunResult:
     """Simulate the scenario with one method (the kinematic plant).
 
@@ -43,12 +46,16 @@ def run_method(
         Reuse this controller (it is reset); default: build one from the method's config.
     progress
         Called with the number of ticks done, every 100 ticks and at the end.
+    collision
+        The collision geometry whose distances are recorded; default the scenario's
+        (:func:`~shellguide.sim.clearance.scenario_collision`; none: no distance columns).
     """
     cfg = scenario.method(method)
     robot = scenario.robot
     ctrl = controller if controller is not None else Controller(robot, config=cfg)
     plant = KinematicPlant(scenario)
-    recorder = RunRecorder(scenario, plant.driven, plant.reading_shells)
+    geometry = collision if collision is not None else scenario_collision(scenario)
+    recorder = RunRecorder(scenario, plant.driven, plant.reading_shells, collision=geometry)
     wall0 = time.perf_counter()
     run_loop(plant, ctrl, float(scenario.spec.dt), scenario.n_ticks, [recorder], progress)
     wall = time.perf_counter() - wall0

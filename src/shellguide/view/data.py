@@ -21,7 +21,13 @@ from numpy.typing import NDArray
 import shellguide as sg
 from shellguide.core.errors import ConfigError
 from shellguide.model.robot import Robot
-from shellguide.sim.columns import PSI_PREFIX, TEXT_COLUMNS, joint_columns, reading_columns
+from shellguide.sim.columns import (
+    DISTANCE_COLUMNS,
+    PSI_PREFIX,
+    TEXT_COLUMNS,
+    joint_columns,
+    reading_columns,
+)
 from shellguide.view.view_errors import ViewError
 
 __all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_live_replay", "load_replay"]
@@ -48,6 +54,9 @@ class RunData:
     readings
         Per driven shell, the reading the controller saw (N x the shell's DOFs); empty for
         directories written before these columns existed.
+    min_distance
+        The smallest distance over the checked collision pairs (m, ``inf`` without pairs);
+        ``None`` when the run checked no collision geometry (no ``min_distance_m`` column).
     """
 
     method: str
@@ -58,6 +67,7 @@ class RunData:
     psi_deg: Array
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
     readings: dict[str, Array] = field(default_factory=dict)
+    min_distance: Array | None = None
 
     @property
     def n_ticks(self) -> int:
@@ -184,7 +194,11 @@ def _read_csv(path: Path, robot: Robot, label: str) -> RunData:
     if any(np.any(np.isinf(v)) for v in (column("psi_deg"), *psi_by_shell.values())):
         raise ViewError(f"{path}: a psi column is infinite (psi is 0..180 deg, or empty)")
     method = path.stem[len("timeseries_") :]
-    return RunData(method, label, t, q, qdot, column("psi_deg"), psi_by_shell, readings)
+    distance = column(DISTANCE_COLUMNS[0]) if DISTANCE_COLUMNS[0] in cols else None
+    if distance is not None and np.any(np.isnan(distance)):
+        raise ViewError(f"{path}: column {DISTANCE_COLUMNS[0]!r} has NaN values (m, or inf)")
+    psi = column("psi_deg")
+    return RunData(method, label, t, q, qdot, psi, psi_by_shell, readings, distance)
 
 
 def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Replay:
