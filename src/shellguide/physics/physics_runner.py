@@ -27,6 +27,7 @@ from shellguide.physics.model import PhysicsModel
 from shellguide.physics.physics_metrics import physics_summary
 from shellguide.physics.plant import PhysicsMotion, PhysicsPlant
 from shellguide.scenarios.scenario import Scenario
+from shellguide.sim.clearance import scenario_collision
 from shellguide.sim.columns import CONTACT_COLUMNS, joint_columns, reading_columns
 from shellguide.sim.loop import run_loop
 from shellguide.sim.metrics import json_safe, summarize_run
@@ -99,7 +100,8 @@ def run_physics(
     """
     phys = scenario.spec.physics
     n_frames = phys.render.frames if frames is None else frames
-    plant = PhysicsPlant(scenario, n_frames, collision)
+    geometry = collision if collision is not None else scenario_collision(scenario, method)
+    plant = PhysicsPlant(scenario, n_frames, geometry)
     ctrl = controller or Controller(scenario.robot, config=scenario.method(method))
     recorder = PhysicsRecorder(scenario, plant)
     wall0 = time.perf_counter()

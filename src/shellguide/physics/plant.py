@@ -11,7 +11,7 @@ its spring-damper wrench is applied to its sleeve (:mod:`.hand`), and the shells
 A NaN in MuJoCo's state, MuJoCo's bad-acceleration warning or a joint faster than
 ``physics.divergence_speed`` ends the run (``TickMotion.stop`` says why).
 
-With a collision model (the scenario's, :func:`shellguide.sim.clearance.scenario_collision`)
+With a collision model (:func:`shellguide.sim.clearance.scenario_collision`, the controller's)
 contacts are on for its pairs (:mod:`.contacts`) and each tick reports the most contacts any of
 its MuJoCo steps had between the robot and an obstacle, and between two robot links.
 """
@@ -34,7 +34,6 @@ from shellguide.physics.model import PhysicsModel, ShellMechanism, build_model
 from shellguide.physics.stops import ShellStops
 from shellguide.physics.validate import check_physics
 from shellguide.scenarios.scenario import Scenario
-from shellguide.sim.clearance import scenario_collision
 from shellguide.sim.plant import HandMotion, Sensed, TickMotion, driven_shells
 
 __all__ = ["PhysicsMotion", "PhysicsPlant", "encoder_reading", "hand_paths"]
@@ -91,8 +90,7 @@ class PhysicsPlant:
         Snapshots ``(tick, qpos, mocap pos, mocap quat)`` to keep for rendering, spread over
         the scenario's ticks (:attr:`frames`).
     collision
-        The geometry MuJoCo collides (:mod:`.contacts`); default the scenario's; none:
-        contacts off.
+        The geometry MuJoCo collides (:mod:`.contacts`); none: contacts off.
     """
 
     def __init__(
@@ -103,9 +101,8 @@ class PhysicsPlant:
         self.robot = scenario.robot
         self.phys = scenario.spec.physics
         self.driven = driven_shells(scenario)
-        geometry = collision if collision is not None else scenario_collision(scenario)
-        self.pm = build_model(self.robot, self.phys, self.driven, geometry)
-        self.contacts = None if geometry is None else ContactCounter(self.pm.model, geometry)
+        self.pm = build_model(self.robot, self.phys, self.driven, collision)
+        self.contacts = None if collision is None else ContactCounter(self.pm.model, collision)
         self.mechanisms: list[ShellMechanism] = list(self.pm.shells.values())
         self.reading_shells = {m.shell.name: len(m.qpos) for m in self.mechanisms}
         self.h = float(self.phys.timestep)

@@ -8,12 +8,14 @@ closest points (world, m; ``a`` on the robot link, ``b`` on the other link or ob
 :attr:`Clearance.min_distance` the smallest (``+inf`` when the model checks no pair: nothing
 is ever near) and :attr:`Clearance.closest` its pair (``-1`` without pairs).
 
-:func:`scenario_collision` is the one place a run finds its scenario's collision model
-(``None``: no geometry configured, and no distance column is written).
+:func:`config_collision` (a robot and a controller configuration) and
+:func:`scenario_collision` (a scenario's method) are where a run, the view and the MuJoCo plant
+find the collision model (``None``: no geometry configured; no distance column is written).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -23,9 +25,11 @@ from numpy.typing import NDArray
 from shellguide.geometry.model import CollisionModel
 
 if TYPE_CHECKING:
+    from shellguide.control.controller_config import ControllerConfig
+    from shellguide.model.robot import Robot
     from shellguide.scenarios.scenario import Scenario
 
-__all__ = ["Clearance", "scenario_collision"]
+__all__ = ["Clearance", "config_collision", "scenario_collision"]
 
 Array = NDArray[np.float64]
 
@@ -88,11 +92,25 @@ class Clearance:
         return near[np.argsort(self.distance[near], kind="stable")]
 
 
-def scenario_collision(scenario: Scenario) -> CollisionModel | None:
-    """The collision model a run of ``scenario`` checks, or ``None`` without geometry.
-
-    The scenario's own (``scenario.collision``, set where the robot file's ``collision:``
-    section and the scenario's ``obstacles:`` are loaded) when it has one.
-    """
-    model: Any = getattr(scenario, "collision", None)
+def config_collision(
+    robot: Robot, config: ControllerConfig | None = None, file: Path | None = None
+) -> CollisionModel | None:
+    """The collision model a controller of ``config`` on ``robot`` checks, or ``None``
+    without geometry: the robot file's ``collision:``/``obstacles:`` plus the configuration's
+    ``obstacles`` (given in ``file``), the same model the controller's collision limit is
+    built from."""
+    try:  # the loader of the robot file's and scenario's geometry (issue 23 items 2-3)
+        from shellguide.geometry.query import (  # type: ignore[import-not-found,unused-ignore]
+            collision_model_for,
+        )
+    except ImportError:  # not there yet: no file configures geometry
+        return None
+    obstacles: Any = getattr(config, "obstacles", ()) if config is not None else ()
+    model: Any = collision_model_for(robot, obstacles, obstacles_file=file)
     return model if isinstance(model, CollisionModel) else None
+
+
+def scenario_collision(scenario: Scenario, method: str) -> CollisionModel | None:
+    """The collision model a run of ``method`` on ``scenario`` checks
+    (:func:`config_collision` of the method's controller configuration), or ``None``."""
+    return config_collision(scenario.robot, scenario.method(method), scenario.file)

@@ -54,7 +54,7 @@ def run_method(
     robot = scenario.robot
     ctrl = controller if controller is not None else Controller(robot, config=cfg)
     plant = KinematicPlant(scenario)
-    geometry = collision if collision is not None else scenario_collision(scenario)
+    geometry = collision if collision is not None else scenario_collision(scenario, method)
     recorder = RunRecorder(scenario, plant.driven, plant.reading_shells, collision=geometry)
     wall0 = time.perf_counter()
     run_loop(plant, ctrl, float(scenario.spec.dt), scenario.n_ticks, [recorder], progress)

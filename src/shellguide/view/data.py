@@ -20,7 +20,9 @@ from numpy.typing import NDArray
 
 import shellguide as sg
 from shellguide.core.errors import ConfigError
+from shellguide.geometry.model import CollisionModel
 from shellguide.model.robot import Robot
+from shellguide.sim.clearance import config_collision
 from shellguide.sim.columns import (
     DISTANCE_COLUMNS,
     PSI_PREFIX,
@@ -30,7 +32,15 @@ from shellguide.sim.columns import (
 )
 from shellguide.view.view_errors import ViewError
 
-__all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_live_replay", "load_replay"]
+__all__ = [
+    "Replay",
+    "RunData",
+    "ViewError",
+    "find_result_dir",
+    "load_live_replay",
+    "load_replay",
+    "replay_collision",
+]
 
 Array = NDArray[np.float64]
 
@@ -86,7 +96,8 @@ class RunData:
 
 @dataclass
 class Replay:
-    """Everything a replay shows: the robot, the runs by method, the scenario's facts."""
+    """Everything a replay shows: the robot, the runs by method, the scenario's facts, and
+    per method with collision geometry its model (:func:`replay_collision`)."""
 
     directory: Path
     scenario: str
@@ -96,6 +107,7 @@ class Replay:
     duration: float
     psi_shell: str | None
     driven: tuple[str, ...]
+    collision: dict[str, CollisionModel] = field(default_factory=dict)
 
 
 def find_result_dir(path: Path) -> Path:
@@ -251,7 +263,33 @@ def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Repla
         duration,
         psi_shell,
         driven,
+        replay_collision(meta, robot, list(runs)),
     )
+
+
+def replay_collision(
+    meta: dict[str, Any], robot: Robot, methods: list[str]
+) -> dict[str, CollisionModel]:
+    """Per method, the collision model of the run (on the drawn ``robot``): the robot
+    file's geometry plus the method's obstacles in the scenario file ``metadata.json`` names
+    (as it is now; when it is gone or no longer loads, the robot file's geometry only)."""
+    from shellguide.scenarios.scenario import load_scenario
+
+    configs: dict[str, Any] = {}
+    raw = meta.get("scenario_file")
+    file = Path(raw) if isinstance(raw, str) and raw else None
+    if file is not None and file.is_file():
+        try:
+            scenario = load_scenario(file)
+            configs = {m: scenario.method(m) for m in methods if m in scenario.methods}
+        except (ConfigError, OSError, ValueError):
+            configs = {}
+    out: dict[str, CollisionModel] = {}
+    for m in methods:
+        model = config_collision(robot, configs.get(m), file)
+        if model is not None:
+            out[m] = model
+    return out
 
 
 def load_live_replay(path: Path, robot_file: Path | None) -> Replay:

@@ -8,6 +8,9 @@ and rotation about its axis (``rz``). The gizmo's offset *is* the shell reading.
 thread draws the robot at ``page_hz``. Releasing a gizmo lets the shell spring back to
 neutral (unless "hold on release" is ticked). The solver selector swaps the controller
 between ticks, handing it the current joint velocity so acceleration limits still hold.
+With collision geometry (the robot file's, the configuration's ``obstacles``) the obstacles
+are drawn and, each page frame, the segments between the witness points of the pairs within
+the influence distance, the nearest in red (:mod:`.obstacle_view`).
 """
 
 from __future__ import annotations
@@ -22,10 +25,13 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from shellguide import SOLVERS, Controller, ControllerConfig
+from shellguide.geometry.model import CollisionModel
 from shellguide.model.robot import Robot
+from shellguide.sim.clearance import config_collision
 from shellguide.sim.loop import run_tick
 from shellguide.sim.plant import HeldReadingsPlant
 from shellguide.view.geometry import CAMERA_FOV, look_direction, pose_points, robot_drawing
+from shellguide.view.obstacle_view import ObstacleView
 from shellguide.view.scene import Arrow, RobotView, setup_scene
 from shellguide.view.view_loop import FixedRateLoop
 
@@ -58,6 +64,9 @@ class LiveApp:
         Simple link geometry instead of URDF visuals; cast shadows.
     realtime
         Run the controller thread under ``SCHED_FIFO`` (:class:`FixedRateLoop`).
+    collision
+        The collision geometry drawn; default the robot's and ``config``'s
+        (:func:`~shellguide.sim.clearance.config_collision`).
     """
 
     def __init__(
@@ -73,6 +82,7 @@ class LiveApp:
         skeleton: bool = False,
         shadows: bool = False,
         realtime: bool = False,
+        collision: CollisionModel | None = None,
     ) -> None:
         self.server = server
         self.robot = robot
@@ -98,6 +108,12 @@ class LiveApp:
             s: Arrow(scene, f"/robot/velocity_{s}", (40, 190, 40), 0.6 * r) for s in robot.shells
         }
         self.gizmos = {s: self._gizmo(scene, s) for s in robot.shells}
+        if collision is None:
+            collision = config_collision(robot, self.config)
+        self.obstacles = (
+            None if collision is None else ObstacleView(scene, "/robot", collision, 4.0 * reach)
+        )
+        self.nearest = float("inf")
         self.velocity_scale = VELOCITY_SCALE
         position, look_at = look_direction(reach, points=pose_points(robot, self.q))
         self.camera = (position, look_at)
@@ -245,6 +261,8 @@ class LiveApp:
                 )
                 p = self.view.shell_pose(s).translation
                 arrow.set(p, self.velocity_scale * (J[:3] @ qdot))
+            if self.obstacles is not None:
+                self.nearest = self.obstacles.set_pose(q)
         self.page_frames += 1
 
     def status_text(self) -> str:
@@ -257,6 +275,7 @@ class LiveApp:
             f"controller {st.rate_hz:.0f} Hz (target {1.0 / self.dt:.0f}), step p99 "
             f"{st.tick_p99_us:.0f} us, late p99 {st.lateness_p99_us:.0f} us, skipped "
             f"{st.skipped}  \nlast command: {self.last_solver}{err}"
+            + (f"  \nnearest pair {100.0 * self.nearest:.1f} cm" if self.obstacles else "")
         )
 
     def start(self) -> None:

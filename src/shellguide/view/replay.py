@@ -3,7 +3,9 @@
 Per method: the robot at the slider's time, every shell (its sleeve displaced by the reading
 the controller saw), the hand's push on each driven shell (blue arrow: the shell's
 deflection, ``R_shell [tx, ty, 0]``), and the velocity of each driven shell's point produced
-by the command (``J_shell qdot``, arrow coloured by psi: green 0 deg, red 90 deg). Methods
+by the command (``J_shell qdot``, arrow coloured by psi: green 0 deg, red 90 deg); with
+collision geometry, the obstacles and the segments between the witness points of the pairs
+within the influence distance, the nearest pair in red (:mod:`.obstacle_view`). Methods
 are overlaid or side by side; psi(t) and one joint's velocity are plotted under the panel,
 synchronised with the slider.
 """
@@ -29,6 +31,7 @@ from shellguide.view.geometry import (
     pose_points,
     robot_drawing,
 )
+from shellguide.view.obstacle_view import ObstacleView
 from shellguide.view.scene import Arrow, RobotView, psi_color, setup_scene
 from shellguide.view.view_plots import ReplayPlots
 
@@ -64,6 +67,12 @@ class _MethodScene:
         }
         self.label = scene.add_label(f"{base}/label", run.label, position=(0.0, 0.0, -0.08))
         self.jac = np.zeros((6, replay.robot.nv))
+        collision = replay.collision.get(run.method)
+        self.obstacles = (
+            None
+            if collision is None
+            else ObstacleView(scene, base, collision, size=4.0 * drawing.reach)
+        )
 
 
 class ReplayApp:
@@ -231,6 +240,9 @@ class ReplayApp:
                 k_plot = max(k_plot, k)
                 readings = {s: v[k] for s, v in run.readings.items()}
                 ms.view.set_pose(run.q[k], readings)
+                if ms.obstacles is not None:
+                    nearest = ms.obstacles.set_pose(run.q[k])
+                    lines.append(f"{m}: nearest pair {100.0 * nearest:.1f} cm")
                 for s in self.replay.driven:
                     pose = ms.view.shell_pose(s)
                     R, p = pose.rotation, pose.translation
