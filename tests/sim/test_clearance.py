@@ -114,3 +114,17 @@ def test_no_pair_writes_inf_and_a_json_null(tmp_path: Path) -> None:
     path.write_text(timeseries_csv(scenario, run))
     read = _read_csv(path, scenario.robot, "qp")
     assert read.min_distance is not None and np.all(np.isposinf(read.min_distance))
+
+
+def test_reader_names_a_nan_distance_column(tmp_path: Path) -> None:
+    from shellguide.view.view_errors import ViewError
+
+    scenario = _scenario(tmp_path)
+    model = _table_model(scenario.robot)
+    run = run_method(scenario, "qp", collision=model)
+    assert run.min_distance is not None
+    run.min_distance[3] = np.nan
+    path = tmp_path / "timeseries_qp.csv"
+    path.write_text(timeseries_csv(scenario, run))
+    with pytest.raises(ViewError, match=r"timeseries_qp.csv: column 'min_distance_m' has NaN"):
+        _read_csv(path, scenario.robot, "qp")
