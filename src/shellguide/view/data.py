@@ -20,11 +20,27 @@ from numpy.typing import NDArray
 
 import shellguide as sg
 from shellguide.core.errors import ConfigError
+from shellguide.geometry.model import CollisionModel
 from shellguide.model.robot import Robot
-from shellguide.sim.columns import PSI_PREFIX, TEXT_COLUMNS, joint_columns, reading_columns
+from shellguide.sim.clearance import config_collision
+from shellguide.sim.columns import (
+    DISTANCE_COLUMNS,
+    PSI_PREFIX,
+    TEXT_COLUMNS,
+    joint_columns,
+    reading_columns,
+)
 from shellguide.view.view_errors import ViewError
 
-__all__ = ["Replay", "RunData", "ViewError", "find_result_dir", "load_live_replay", "load_replay"]
+__all__ = [
+    "Replay",
+    "RunData",
+    "ViewError",
+    "find_result_dir",
+    "load_live_replay",
+    "load_replay",
+    "replay_collision",
+]
 
 Array = NDArray[np.float64]
 
@@ -48,6 +64,9 @@ class RunData:
     readings
         Per driven shell, the reading the controller saw (N x the shell's DOFs); empty for
         directories written before these columns existed.
+    min_distance
+        The smallest distance over the checked collision pairs (m, ``inf`` without pairs);
+        ``None`` when the run checked no collision geometry (no ``min_distance_m`` column).
     """
 
     method: str
@@ -58,6 +77,7 @@ class RunData:
     psi_deg: Array
     psi_by_shell: dict[str, Array] = field(default_factory=dict)
     readings: dict[str, Array] = field(default_factory=dict)
+    min_distance: Array | None = None
 
     @property
     def n_ticks(self) -> int:
@@ -76,7 +96,8 @@ class RunData:
 
 @dataclass
 class Replay:
-    """Everything a replay shows: the robot, the runs by method, the scenario's facts."""
+    """Everything a replay shows: the robot, the runs by method, the scenario's facts, and
+    per method with collision geometry its model (:func:`replay_collision`)."""
 
     directory: Path
     scenario: str
@@ -86,6 +107,7 @@ class Replay:
     duration: float
     psi_shell: str | None
     driven: tuple[str, ...]
+    collision: dict[str, CollisionModel] = field(default_factory=dict)
 
 
 def find_result_dir(path: Path) -> Path:
@@ -184,7 +206,11 @@ def _read_csv(path: Path, robot: Robot, label: str) -> RunData:
     if any(np.any(np.isinf(v)) for v in (column("psi_deg"), *psi_by_shell.values())):
         raise ViewError(f"{path}: a psi column is infinite (psi is 0..180 deg, or empty)")
     method = path.stem[len("timeseries_") :]
-    return RunData(method, label, t, q, qdot, column("psi_deg"), psi_by_shell, readings)
+    distance = column(DISTANCE_COLUMNS[0]) if DISTANCE_COLUMNS[0] in cols else None
+    if distance is not None and np.any(np.isnan(distance)):
+        raise ViewError(f"{path}: column {DISTANCE_COLUMNS[0]!r} has NaN values (m, or inf)")
+    psi = column("psi_deg")
+    return RunData(method, label, t, q, qdot, psi, psi_by_shell, readings, distance)
 
 
 def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Replay:
@@ -237,7 +263,33 @@ def load_replay(path: str | Path, robot_file: str | Path | None = None) -> Repla
         duration,
         psi_shell,
         driven,
+        replay_collision(meta, robot, list(runs)),
     )
+
+
+def replay_collision(
+    meta: dict[str, Any], robot: Robot, methods: list[str]
+) -> dict[str, CollisionModel]:
+    """Per method, the collision model of the run (on the drawn ``robot``): the robot
+    file's geometry plus the method's obstacles in the scenario file ``metadata.json`` names
+    (as it is now; when it is gone or no longer loads, the robot file's geometry only)."""
+    from shellguide.scenarios.scenario import load_scenario
+
+    configs: dict[str, Any] = {}
+    raw = meta.get("scenario_file")
+    file = Path(raw) if isinstance(raw, str) and raw else None
+    if file is not None and file.is_file():
+        try:
+            scenario = load_scenario(file)
+            configs = {m: scenario.method(m) for m in methods if m in scenario.methods}
+        except (ConfigError, OSError, ValueError):
+            configs = {}
+    out: dict[str, CollisionModel] = {}
+    for m in methods:
+        model = config_collision(robot, configs.get(m), file)
+        if model is not None:
+            out[m] = model
+    return out
 
 
 def load_live_replay(path: Path, robot_file: Path | None) -> Replay:
