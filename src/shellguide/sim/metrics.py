@@ -91,6 +91,33 @@ def finite_stats(x: Array) -> tuple[float, float, float]:
     return float(ok.max()), float(ok.mean()), float(math.sqrt(float(np.mean(ok * ok))))
 
 
+def _psi_statistics(
+    run: RunResult, moving_fraction: float, first_stroke: NDArray[np.bool_] | None
+) -> dict[str, Any]:
+    """:func:`summarize`'s psi columns (degrees): the whole run, while moving, first stroke."""
+    psi_deg = np.degrees(np.asarray(run.psi, dtype=np.float64))
+    max_psi, mean_psi, rms_psi = finite_stats(psi_deg)
+    speed = np.asarray(run.speed, dtype=np.float64)
+    peak = float(np.max(speed)) if speed.size else 0.0
+    moving = speed >= moving_fraction * peak
+    max_moving, mean_moving, _ = finite_stats(np.where(moving, psi_deg, np.nan))
+    if first_stroke is not None and np.any(first_stroke):
+        max_first = finite_stats(np.where(first_stroke, psi_deg, np.nan))[0]
+    else:
+        max_first = math.nan
+    return {
+        "max_psi_deg": max_psi,
+        "mean_psi_deg": mean_psi,
+        "rms_psi_deg": rms_psi,
+        "psi_undefined_ticks": int(np.count_nonzero(~np.isfinite(psi_deg))),
+        "max_psi_moving_deg": max_moving,
+        "mean_psi_moving_deg": mean_moving,
+        "moving_fraction": moving_fraction,
+        "max_psi_first_stroke_deg": max_first,
+        "peak_link_speed_m_s": peak,
+    }
+
+
 def summarize(
     run: RunResult,
     velocity_limit: Array,
@@ -113,19 +140,9 @@ def summarize(
     driven shell's ``p_max`` in ``ranges``; NaN without), ``jitter_rad_s``; and
     ``max_psi_by_shell_deg`` / ``mean_psi_by_shell_deg`` for every driven shell.
     """
-    psi_deg = np.degrees(np.asarray(run.psi, dtype=np.float64))
-    max_psi, mean_psi, rms_psi = finite_stats(psi_deg)
-    speed = np.asarray(run.speed, dtype=np.float64)
-    peak = float(np.max(speed)) if speed.size else 0.0
-    moving = speed >= moving_fraction * peak
-    max_moving, mean_moving, _ = finite_stats(np.where(moving, psi_deg, np.nan))
-    if first_stroke is not None and np.any(first_stroke):
-        max_first = finite_stats(np.where(first_stroke, psi_deg, np.nan))[0]
-    else:
-        max_first = math.nan
     solve = np.asarray(run.solve_time, dtype=np.float64) * 1e6
     qdot = np.asarray(run.qdot, dtype=np.float64)
-    n = int(psi_deg.size)
+    n = int(np.asarray(run.psi).size)
     deflection = {k: float(np.max(v)) for k, v in run.deflection.items()}
     rotation = {k: float(np.max(np.abs(v))) for k, v in run.rotation.items()}
     force = {
@@ -138,15 +155,7 @@ def summarize(
     by_shell = {k: np.degrees(v[np.isfinite(v)]) for k, v in run.psi_by_shell.items()}
     out: dict[str, Any] = {
         "ticks": n,
-        "max_psi_deg": max_psi,
-        "mean_psi_deg": mean_psi,
-        "rms_psi_deg": rms_psi,
-        "psi_undefined_ticks": int(np.count_nonzero(~np.isfinite(psi_deg))),
-        "max_psi_moving_deg": max_moving,
-        "mean_psi_moving_deg": mean_moving,
-        "moving_fraction": moving_fraction,
-        "max_psi_first_stroke_deg": max_first,
-        "peak_link_speed_m_s": peak,
+        **_psi_statistics(run, moving_fraction, first_stroke),
         "max_deflection_m": max(deflection.values()) if deflection else 0.0,
         "mean_deflection_m": mean_deflection(run.deflection[head]) if head else math.nan,
         "share_at_range": share_at_range(run.deflection, ranges) if ranges else math.nan,
