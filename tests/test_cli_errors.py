@@ -209,3 +209,27 @@ def test_every_problem_of_one_shell_is_reported(tmp_path: Path) -> None:
         "shells[0].reacting_joints[1]",
         "shells[0].direct_rotation_joint",
     ]
+
+
+@pytest.mark.parametrize("timing", [{"dt": -0.001}, {"dt": None}, {"duration": "soon"}])
+def test_a_bad_or_missing_timing_field_hides_no_other_problem(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], timing: dict[str, object]
+) -> None:
+    """A bad required ``dt``/``duration`` stopped the checks against the robot (only its own
+    line came out); it now holds a placeholder for them, and the tick count is not checked."""
+    data = scenario_dict()
+    for key, value in timing.items():
+        if value is None:
+            del data[key]
+        else:
+            data[key] = value
+    data["initial_q"] = [0.0, 1.0]
+    data["inputs"][0]["shell"] = "link9"
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert main(["validate", str(path)]) == 2
+    validate = capsys.readouterr().err
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err == validate
+    fields = [line.split(": ")[3] for line in validate.splitlines()]
+    assert fields == [next(iter(timing)), "initial_q", "inputs[0].shell"]

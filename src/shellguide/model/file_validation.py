@@ -134,11 +134,15 @@ class PartialFile(Generic[M]):
         The schema's problems, one per field.
     dropped
         The paths removed to get ``spec``.
+    placeheld
+        The required fields that hold a placeholder in ``spec`` (checks that depend on their
+        value are not run on it).
     """
 
     spec: M
     problems: list[Problem]
     dropped: frozenset[tuple[str | int, ...]] = frozenset()
+    placeheld: frozenset[str] = frozenset()
 
     def original_path(self, path: Sequence[str | int]) -> tuple[str | int, ...]:
         """``path`` in ``spec`` as a path in the file (list indices past removed entries)."""
@@ -160,12 +164,19 @@ class PartialFile(Generic[M]):
         return [*self.problems, *(p for p in located if not is_under(p[0], self.problems))]
 
 
-def validate_partial(model: type[M], data: Any, file: str | Path | None) -> PartialFile[M]:
+def validate_partial(
+    model: type[M],
+    data: Any,
+    file: str | Path | None,
+    placeholders: Mapping[str, Any] | None = None,
+) -> PartialFile[M]:
     """``data`` validated, with the schema's problems: when there are some, the spec is the
     rest of the file (each bad key or list entry removed) for the checks against the robot to
-    run too, their problems reported with these (:meth:`PartialFile.with_more`). A
-    :class:`ConfigError` of the schema's problems when no rest is valid (a required field is
-    bad, a list left too short, the top level)."""
+    run too, their problems reported with these (:meth:`PartialFile.with_more`). A bad
+    required top-level field named in ``placeholders`` is replaced by its placeholder in the
+    rest (``PartialFile.placeheld``), so the file's other problems are still found. A
+    :class:`ConfigError` of the schema's problems when no rest is valid (another required
+    field is bad, a list left too short, the top level)."""
     if data is None:
         data = {}
     if not isinstance(data, dict):
@@ -177,12 +188,19 @@ def validate_partial(model: type[M], data: Any, file: str | Path | None) -> Part
     except ValidationError as exc:
         problems = _problems(exc, model)
     dropped: set[tuple[str | int, ...]] = set()
-    if not all(_drop(data, loc, dropped) for loc, _ in problems):
+    held_keys = set(placeholders or {})
+    if not all(
+        _drop(data, loc, dropped) or (len(loc) == 1 and loc[0] in held_keys) for loc, _ in problems
+    ):
         raise ConfigError(file, problems)
     rest = copy.deepcopy(data)
     _remove(rest, dropped)
+    held = [k for k in placeholders or {} if (k,) in dropped or k not in data]
+    for key in held:
+        rest[key] = copy.deepcopy((placeholders or {})[key])
     try:
-        return PartialFile(model.model_validate(rest), problems, frozenset(dropped))
+        spec = model.model_validate(rest)
+        return PartialFile(spec, problems, frozenset(dropped), frozenset(held))
     except ValidationError:
         raise ConfigError(file, problems) from None
 

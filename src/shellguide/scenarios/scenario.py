@@ -191,10 +191,15 @@ def _with_valid_keys(problems: Sequence[Problem]) -> list[Problem]:
     return out
 
 
+#: Stand-ins for a bad (or missing) required timing field, so that the rest of the file is
+#: still checked against the robot (the tick-count check, which needs them, is not run then).
+_PLACEHOLDERS = {"dt": 0.001, "duration": 0.001}
+
+
 def _validate(data: Any, file: Path) -> PartialFile[ScenarioFile]:
     """:func:`validate_partial` with unknown keys reported with the valid ones."""
     try:
-        partial = validate_partial(ScenarioFile, data, file)
+        partial = validate_partial(ScenarioFile, data, file, _PLACEHOLDERS)
     except ConfigError as exc:
         raise ConfigError(file, _with_valid_keys(exc.locations)) from None
     return replace(partial, problems=_with_valid_keys(partial.problems))
@@ -346,7 +351,8 @@ def scenario_from_mapping(
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the rest of a bad file: its problems only
-            _resolve(partial.spec, data, file, robots, source, max_ticks)
+            ticks = 0 if partial.placeheld else max_ticks  # 0: no tick-count check
+            _resolve(partial.spec, data, file, robots, source, ticks)
     except ConfigError as exc:
         if exc.file == str(file):
             raise ConfigError(file, partial.with_more(exc.locations)) from None
@@ -361,8 +367,9 @@ def _resolve(
     source: bytes | None,
     max_ticks: int,
 ) -> Scenario:
-    """The scenario resolved against its robot; every problem of the file at once."""
-    if too_long := ticks_problem(spec.duration, spec.dt, max_ticks):
+    """The scenario resolved against its robot; every problem of the file at once
+    (``max_ticks`` 0: the tick count is not checked, its fields held placeholders)."""
+    if max_ticks and (too_long := ticks_problem(spec.duration, spec.dt, max_ticks)):
         raise _problem(file, ["duration"], too_long)
     robot, robot_file = load_scenario_robot(spec, file, robots)
     problems = _repeated_methods(spec) + robot_problems(spec, robot)
