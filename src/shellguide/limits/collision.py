@@ -32,6 +32,11 @@ Array = NDArray[np.float64]
 ROW_TOLERANCE = 1e-7
 #: A row whose coefficients are all within this of 0 is no constraint (its ``h`` is ``inf``).
 NULL_ROW = 1e-12
+#: A row violated at ``c`` by this much (m/s) or more moves the relaxation point fully.
+RELAX_SCALE = 1e-3
+#: A joint whose share of a violated row's largest coefficient is at least this goes to the
+#: box's braking edge for that row.
+BRAKE_SATURATION = 0.05
 
 
 @dataclass(eq=False)
@@ -134,12 +139,35 @@ class CollisionLimit:
         if m == 0:
             return 0
         achieved = G[:m] @ rest
+        if np.any(achieved > h[:m]):  # brake along the violated rows, not only toward rest
+            self._toward_braking(G[:m], achieved - h[:m], lower, upper)
+            achieved = G[:m] @ rest
         over = achieved > h[:m]
         if np.any(over):
             rows.relaxed[:m] = over
             np.maximum(h[:m], achieved, out=h[:m])
         self._keep_reachable(m, lower, upper)
         return int(np.count_nonzero(over))
+
+    def _toward_braking(self, G: Array, violation: Array, lower: Array, upper: Array) -> None:
+        """Move :attr:`rest` (``c``, the box's point nearest rest) toward the box's corner that
+        brakes the violated rows hardest, in place (docs/obstacles.md, "Priority").
+
+        ``c`` brakes every joint toward 0, including a joint whose motion *opens* the gap:
+        braking that one makes ``G c`` larger, so a row relaxed to ``G c`` let the strategy keep
+        the closing joint fast and the opening one on (issue 23's push 0: joint 2 at -1.18
+        rad/s, 70 ticks, into the table). The shift is ``-(sum_i w_i G_i / max|G_i|) /
+        BRAKE_SATURATION`` box widths, ``w_i = min(1, violation_i / RELAX_SCALE)``: 0 where
+        ``c`` meets every row (``c`` unchanged), continuous in the inputs, clipped to the box.
+        """
+        weight = np.clip(violation / RELAX_SCALE, 0.0, 1.0)
+        scale = np.max(np.abs(G), axis=1)
+        weight = np.divide(weight, scale, out=np.zeros_like(weight), where=scale > NULL_ROW)
+        direction = weight @ G
+        rest = self._rest
+        rest -= direction * (upper - lower) / BRAKE_SATURATION
+        np.maximum(rest, lower, out=rest)
+        np.minimum(rest, upper, out=rest)
 
     def _keep_reachable(self, m: int, lower: Array, upper: Array) -> None:
         """Keep only the rows some point of the box can reach (within :data:`ROW_TOLERANCE`),
