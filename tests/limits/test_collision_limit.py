@@ -45,3 +45,28 @@ def test_rows_no_point_of_the_box_reaches_are_left_out() -> None:
     assert limit.rows.count == 1 and limit.rows.source[0] == 0
     assert np.allclose(limit.rows.G[0], [1.0, 0.0]) and limit.rows.h[0] == 0.05
     assert np.all(limit.rows.h[1:] == np.inf) and np.all(limit.rows.G[1:] == 0.0)
+
+
+def test_a_relaxed_row_asks_for_the_box_s_hardest_braking_along_it() -> None:
+    # issue 23's push 0: joint 0 closes the gap at +1 rad/s, joint 1 opens it at +0.5 rad/s.
+    # c (the box's point nearest rest) brakes both, so G c gives back what joint 0's braking
+    # gains; relaxed to G c the row let joint 0 keep its speed (joint 1 held its opening one).
+    source = _Source(np.array([[-1.0, 0.4]]), np.array([-0.5]))  # qdot_0 - 0.4 qdot_1 <= 0.5
+    limit = CollisionLimit(source, 2, 1)
+    prev = np.array([1.0, 0.5])
+    lower, upper = prev - 0.02, prev + 0.02
+    assert limit.compute(np.zeros(2), prev, 1e-3, lower, upper) == 1
+    G, h = limit.rows.active()
+    hardest = 0.98 - 0.4 * 0.52  # min over the box of qdot_0 - 0.4 qdot_1
+    assert np.allclose(h, [hardest])  # was 0.98 - 0.4 * 0.48 = G c
+    rest = limit.rest  # the common point of the box and the rows
+    assert np.all(lower <= rest) and np.all(rest <= upper)
+    assert np.all(G @ rest <= h + 1e-12)
+
+
+def test_the_relaxation_point_is_rest_s_nearest_while_rest_s_nearest_meets_the_rows() -> None:
+    source = _Source(np.array([[-1.0, 0.4]]), np.array([-2.0]))  # met by every box point
+    limit = CollisionLimit(source, 2, 1)
+    prev = np.array([1.0, 0.5])
+    assert limit.compute(np.zeros(2), prev, 1e-3, prev - 0.02, prev + 0.02) == 0
+    assert np.allclose(limit.rest, [0.98, 0.48])

@@ -316,8 +316,9 @@ class Controller:
         solver's accepted answer, already clipped into ``self._command``."""
         out = self._command
         if not clipped:
-            if qdot is None:
-                out[:] = 0.0
+            if qdot is None:  # rest, or the rows' relaxation point when rows are set
+                rows = None if self.collision is None else self.collision.limit
+                out[:] = 0.0 if rows is None or rows.rows.count == 0 else rows.rest
             else:
                 out[:] = qdot
             # np.clip(out, lower, upper) as two ufuncs (np.clip's overhead dominates here).
