@@ -7,10 +7,11 @@ above: it is taken by its protocol, :class:`RowSource`) and resolves their confl
 box by the documented priority (docs/obstacles.md, "Priority"):
 
 1. the box (acceleration, velocity, position: the drive's hard limits) always holds;
-2. ``c``, the point of the box closest to rest (what the fallback chain's last resort
-   commands: the robot braking as fast as the box permits), must satisfy every row. A row
-   it violates is relaxed to ``h_i = G_i c`` (the row then asks for no more than that
-   braking) and flagged ``collision_relaxed``. ``h = max(h, G c)`` is continuous.
+2. ``c``, the point of the box closest to rest, must satisfy every row. Where it violates
+   one, ``c`` is first moved toward the box's corner braking the violated rows hardest
+   (:meth:`CollisionLimit._toward_braking`); a row the moved ``c`` still violates is relaxed
+   to ``h_i = G_i c`` and flagged ``collision_relaxed``. The moved ``c`` is what the
+   fallback chain's last resort commands. Both steps are continuous.
 
 So the box and the rows always have a common point (``c``), every strategy can satisfy both,
 and rest satisfies the rows whenever the box contains rest (``h >= 0`` from the source).
@@ -188,5 +189,6 @@ class CollisionLimit:
 
     @property
     def rest(self) -> Array:
-        """This tick's box point closest to rest (it satisfies every row)."""
+        """This tick's box point closest to rest, moved toward braking along the rows it
+        violated (:meth:`_toward_braking`): it satisfies every row."""
         return self._rest
