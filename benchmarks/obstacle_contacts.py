@@ -3,12 +3,12 @@ random pushes toward a table under the paper robot (both shells, random poses, d
 should make no contact between the robot and the table in MuJoCo (contacts on, the same
 geometry as the controller: tests/physics/test_contacts.py).
 
-**Missed today** (docs/obstacles.md, "Known limits"): 33 of 200 pushes touched the table
-(obstview's run), push 0 of the default seed among them. The controller's own commands go
-below the safety distance: replayed without MuJoCo, push 0's rows are relaxed
-(``collision_relaxed``) from 40 mm on while joint 2 keeps -1.18 rad/s, i.e. the link enters the
-influence distance faster than the damper's braking-aware bound lets it stop. This script is
-the measurement until that is fixed; it becomes a test again then.
+**Missed on 1 of 16 pushes** (docs/obstacles.md, "Known limits"): before the relaxation fix
+(``CollisionLimit._toward_braking``) 33 of 200 pushes touched the table, push 0 among them
+(rows relaxed to ``G c`` while joint 2 kept -1.18 rad/s); after it push 11 still touches,
+its commands keeping every row but MuJoCo's joints not following them (the hand's path
+pushing the link down through the velocity servo). tests/physics/test_contacts_constrained.py
+pins push 0; this script is the measurement of the rest.
 
     python -m benchmarks.obstacle_contacts --pushes 16
 """
