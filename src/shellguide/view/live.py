@@ -147,7 +147,10 @@ class LiveApp:
             depth_test=False,
         )
 
-        def moved(event: Any, _name: str = name, _g: Any = gizmo) -> None:
+        async def moved(event: Any, _name: str = name, _g: Any = gizmo) -> None:
+            # async: viser awaits it on its event loop, so the phases arrive in order (a plain
+            # callback runs in a thread pool, where an "update" can land after the "end" and
+            # leave the shell pushed after the person let go)
             if event.phase == "end" and not self.hold.value:
                 self.release(_name)
                 return
