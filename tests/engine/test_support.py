@@ -47,8 +47,8 @@ def test_obstacles_run_the_python_path_and_hold_the_table(paper_robot: sg.Robot)
         assert res.info.engine == "python"
         q = q + res.qdot * 1e-3
         closest = min(closest, min(p.distance for p in pair_distances(model, q)))
-    safety = 0.02  # the robot file's default collision.safety_distance
-    assert closest >= safety - 1e-3
+    assert ctrl.collision is not None
+    assert closest >= ctrl.collision.constraint.safety_distance - 1e-3
 
 
 def test_frame_tasks_run_the_python_path(paper_robot: sg.Robot) -> None:

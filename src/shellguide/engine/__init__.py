@@ -22,7 +22,7 @@ __all__ = ["attach", "reason_for_python"]
 
 def reason_for_python(ctrl: Controller) -> str | None:
     """Why ``ctrl`` runs the Python path (``None``: it runs the compiled engine)."""
-    if getattr(ctrl.config, "engine", "compiled") != "compiled":
+    if ctrl.config.engine != "compiled":
         return "engine='python'"
     from shellguide.engine.pack import unsupported
 

@@ -75,7 +75,7 @@ def _task_reason(ctrl: Controller) -> str | None:
 
 def unsupported(ctrl: Controller) -> str | None:
     """Why ``ctrl`` must run the Python path (``None``: the engine can run it)."""
-    if getattr(ctrl, "collision", None) is not None:
+    if ctrl.collision is not None:
         return "collision rows (obstacles or a collision: section)"
     strategy = ctrl.strategy
     if type(strategy) is not QPStrategy:

@@ -188,16 +188,17 @@ def validate_partial(
     except ValidationError as exc:
         problems = _problems(exc, model)
     dropped: set[tuple[str | int, ...]] = set()
-    held_keys = set(placeholders or {})
+    placeholders = placeholders or {}
     if not all(
-        _drop(data, loc, dropped) or (len(loc) == 1 and loc[0] in held_keys) for loc, _ in problems
+        _drop(data, loc, dropped) or (len(loc) == 1 and loc[0] in placeholders)
+        for loc, _ in problems
     ):
         raise ConfigError(file, problems)
     rest = copy.deepcopy(data)
     _remove(rest, dropped)
-    held = [k for k in placeholders or {} if (k,) in dropped or k not in data]
+    held = [k for k in placeholders if (k,) in dropped or k not in data]
     for key in held:
-        rest[key] = copy.deepcopy((placeholders or {})[key])
+        rest[key] = copy.deepcopy(placeholders[key])
     try:
         spec = model.model_validate(rest)
         return PartialFile(spec, problems, frozenset(dropped), frozenset(held))
